@@ -1,0 +1,52 @@
+//! Controllers: what turn rate to command now. Missions drive any [`Controller`].
+//!
+//! [`baseline`] holds the two simple controllers every other method is compared with.
+
+pub mod baseline;
+
+pub use baseline::{CurrentCompensating, StraightToGoal};
+
+use crate::error::Result;
+use crate::fields::CurrentField;
+use crate::missions::Mission;
+use crate::vehicle::{Glider, GliderState};
+
+/// What a controller sees at each step. The current is assumed known (predictable) over the
+/// near horizon, as in the paper, so controllers may query the field.
+#[derive(Clone, Copy)]
+pub struct ControlContext<'a> {
+    pub field: &'a dyn CurrentField,
+    pub glider: &'a Glider,
+    pub state: GliderState,
+    pub t_s: f64,
+    pub goal_in_world: [f64; 2],
+    pub goal_radius_m: f64,
+    pub dt_s: f64,
+    pub step_index: usize,
+}
+
+/// A feedback law: a turn-rate command (rad/s) for the vehicle's situation.
+pub trait Controller: Send {
+    /// Short name for tables and plots ("straight", "ilqr-mpc", "policy", ...).
+    fn name(&self) -> &str;
+
+    /// Called once before a mission starts; stateful controllers clear their memory here.
+    fn reset(&mut self, _field: &dyn CurrentField, _mission: &Mission) -> Result<()> {
+        Ok(())
+    }
+
+    /// The turn rate to command now. Values beyond the glider's limit are saturated.
+    fn turn_rate(&mut self, ctx: &ControlContext<'_>) -> Result<f64>;
+}
+
+impl<C: Controller + ?Sized> Controller for Box<C> {
+    fn name(&self) -> &str {
+        (**self).name()
+    }
+    fn reset(&mut self, field: &dyn CurrentField, mission: &Mission) -> Result<()> {
+        (**self).reset(field, mission)
+    }
+    fn turn_rate(&mut self, ctx: &ControlContext<'_>) -> Result<f64> {
+        (**self).turn_rate(ctx)
+    }
+}

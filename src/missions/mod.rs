@@ -1,0 +1,346 @@
+//! Missions: fly a controller from a start to a goal through a field, and measure how it went.
+
+use crate::controllers::{ControlContext, Controller};
+use crate::error::{ensure_finite, ensure_positive, Error, Result};
+use crate::fields::{CurrentField, Medium};
+use crate::vehicle::{Glider, GliderState};
+
+/// Everything that defines one trial except the field and the controller.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Mission {
+    pub start: GliderState,
+    /// Time of the start, seconds from the field's `t = 0`.
+    pub start_time_s: f64,
+    pub goal_in_world: [f64; 2],
+    /// The goal counts as reached once the track comes within this distance (m).
+    pub goal_radius_m: f64,
+    pub glider: Glider,
+    /// Control and integration interval (s).
+    pub dt_s: f64,
+    /// Longest duration of the mission (s) before it counts as timed out.
+    pub time_limit_s: f64,
+}
+
+impl Mission {
+    /// A mission with the library's defaults: 100 m goal radius, 20 s steps, 300 steps (6000 s),
+    /// as in the paper's episodes.
+    pub fn new(start: GliderState, goal_in_world: [f64; 2]) -> Self {
+        Mission {
+            start,
+            start_time_s: 0.0,
+            goal_in_world,
+            goal_radius_m: 100.0,
+            glider: Glider::default(),
+            dt_s: 20.0,
+            time_limit_s: 6000.0,
+        }
+    }
+
+    /// Most steps the mission can take.
+    pub fn max_steps(&self) -> usize {
+        (self.time_limit_s / self.dt_s).ceil() as usize
+    }
+
+    /// Checks every number, and that start and goal lie in water at the start time.
+    pub fn validate(&self, field: &dyn CurrentField) -> Result<()> {
+        self.start.validated()?;
+        ensure_finite("start_time_s", self.start_time_s)?;
+        ensure_finite("goal x", self.goal_in_world[0])?;
+        ensure_finite("goal y", self.goal_in_world[1])?;
+        ensure_positive("goal_radius_m", self.goal_radius_m)?;
+        ensure_positive("dt_s", self.dt_s)?;
+        ensure_positive("time_limit_s", self.time_limit_s)?;
+        self.glider.validated()?;
+        if self.max_steps() > 10_000_000 {
+            return Err(Error::invalid(format!("time_limit_s / dt_s = {} steps is more than 10 million", self.max_steps())));
+        }
+        let at = |what: &str, x: f64, y: f64| -> Result<()> {
+            match field.medium(x, y, self.start_time_s) {
+                Medium::Water => Ok(()),
+                Medium::Land => Err(Error::OnLand(format!("{what} ({x:.1} m, {y:.1} m) is on land or inside an obstacle"))),
+                Medium::OutsideDomain => Err(Error::OutsideDomain(format!("{what} ({x:.1} m, {y:.1} m) lies outside the field's domain"))),
+                Medium::OutsideTime => Err(Error::OutsideDomain(format!(
+                    "start time {} s lies outside the field's time span [{}, {}] s",
+                    self.start_time_s,
+                    field.extent().t_min_s,
+                    field.extent().t_max_s
+                ))),
+            }
+        };
+        at("start", self.start.x_m, self.start.y_m)?;
+        at("goal", self.goal_in_world[0], self.goal_in_world[1])
+    }
+}
+
+/// How a rollout ended (stable numbering, shared with the C API).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[repr(i32)]
+pub enum Outcome {
+    /// The track came within the goal radius.
+    Reached = 0,
+    /// The vehicle ran onto land or into an obstacle.
+    Grounded = 1,
+    /// The vehicle left the field's domain.
+    LeftDomain = 2,
+    /// The time limit passed first.
+    TimedOut = 3,
+    /// The field's data ended before the mission did.
+    FieldTimeExhausted = 4,
+}
+
+impl Outcome {
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Reached => "reached",
+            Outcome::Grounded => "grounded",
+            Outcome::LeftDomain => "left_domain",
+            Outcome::TimedOut => "timed_out",
+            Outcome::FieldTimeExhausted => "field_time_exhausted",
+        }
+    }
+}
+
+/// One recorded sample of a trajectory: the state at `t_s` and the command applied from it.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TrajectoryPoint {
+    pub t_s: f64,
+    pub state: GliderState,
+    /// Turn rate applied during the following step (0 at the last point).
+    pub turn_rate_radps: f64,
+    pub current_mps: [f64; 2],
+}
+
+/// The measures the paper reports, and a few more.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct Metrics {
+    /// Time from start to the end of the mission (s); on success, the moment the track first
+    /// touches the goal circle, interpolated within the last step.
+    pub time_cost_s: f64,
+    /// Number of grid-cell transitions (the paper's step cost), on the field's cell size.
+    pub step_cost: u64,
+    /// Length of the track over ground (m).
+    pub path_length_m: f64,
+    /// `Σ u² Δt` (rad²/s).
+    pub control_effort: f64,
+    /// Distance to the goal at the end (m).
+    pub final_distance_m: f64,
+    /// Smallest distance to the goal along the track (m).
+    pub min_distance_m: f64,
+    /// Steps taken.
+    pub steps: u64,
+}
+
+/// A finished rollout.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Rollout {
+    pub outcome: Outcome,
+    pub trajectory: Vec<TrajectoryPoint>,
+    pub metrics: Metrics,
+}
+
+/// First fraction `α ∈ [0, 1]` at which the segment `p0 → p1` comes within `radius` of `goal`.
+fn segment_entry(p0: [f64; 2], p1: [f64; 2], goal: [f64; 2], radius: f64) -> Option<f64> {
+    let d = [p1[0] - p0[0], p1[1] - p0[1]];
+    let f = [p0[0] - goal[0], p0[1] - goal[1]];
+    let a = d[0] * d[0] + d[1] * d[1];
+    let c = f[0] * f[0] + f[1] * f[1] - radius * radius;
+    if c <= 0.0 {
+        return Some(0.0);
+    }
+    if a == 0.0 {
+        return None;
+    }
+    let b = 2.0 * (f[0] * d[0] + f[1] * d[1]);
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return None;
+    }
+    let alpha = (-b - disc.sqrt()) / (2.0 * a);
+    (0.0..=1.0).contains(&alpha).then_some(alpha)
+}
+
+/// Smallest distance from `goal` to the segment `p0 → p1`.
+fn segment_distance(p0: [f64; 2], p1: [f64; 2], goal: [f64; 2]) -> f64 {
+    let d = [p1[0] - p0[0], p1[1] - p0[1]];
+    let a = d[0] * d[0] + d[1] * d[1];
+    let alpha = if a > 0.0 { (((goal[0] - p0[0]) * d[0] + (goal[1] - p0[1]) * d[1]) / a).clamp(0.0, 1.0) } else { 0.0 };
+    (p0[0] + alpha * d[0] - goal[0]).hypot(p0[1] + alpha * d[1] - goal[1])
+}
+
+/// Flies `controller` on `mission` through `field` until an [`Outcome`].
+///
+/// Fails (without a rollout) when the mission is invalid (start or goal on land or outside the
+/// domain, bad numbers) or when the controller reports an error or a non-finite command.
+pub fn rollout(field: &dyn CurrentField, mission: &Mission, controller: &mut dyn Controller) -> Result<Rollout> {
+    mission.validate(field)?;
+    controller.reset(field, mission)?;
+    let extent = field.extent();
+    let glider = mission.glider;
+    let goal = mission.goal_in_world;
+    let mut state = mission.start;
+    let mut t = mission.start_time_s;
+    let mut metrics = Metrics { min_distance_m: state.distance_to(goal), ..Metrics::default() };
+    let mut trajectory = Vec::with_capacity(mission.max_steps().min(100_000) + 1);
+    let mut cell = extent.cell_of(state.x_m, state.y_m);
+
+    let outcome = if metrics.min_distance_m <= mission.goal_radius_m {
+        Outcome::Reached
+    } else {
+        let mut outcome = Outcome::TimedOut;
+        for k in 0..mission.max_steps() {
+            let ctx = ControlContext {
+                field,
+                glider: &glider,
+                state,
+                t_s: t,
+                goal_in_world: goal,
+                goal_radius_m: mission.goal_radius_m,
+                dt_s: mission.dt_s,
+                step_index: k,
+            };
+            let command = controller.turn_rate(&ctx)?;
+            if !command.is_finite() {
+                return Err(Error::Internal(format!("controller `{}` returned a non-finite turn rate at step {k}", controller.name())));
+            }
+            let dt = mission.dt_s.min(mission.start_time_s + mission.time_limit_s - t);
+            let step = glider.step(field, &state, command, t, dt)?;
+            let current = field.sample(state.x_m, state.y_m, t).velocity_mps;
+            trajectory.push(TrajectoryPoint { t_s: t, state, turn_rate_radps: step.applied_turn_rate_radps, current_mps: current });
+            let (p0, p1) = ([state.x_m, state.y_m], [step.next.x_m, step.next.y_m]);
+            metrics.path_length_m += (p1[0] - p0[0]).hypot(p1[1] - p0[1]);
+            metrics.control_effort += step.applied_turn_rate_radps.powi(2) * dt;
+            metrics.min_distance_m = metrics.min_distance_m.min(segment_distance(p0, p1, goal));
+            metrics.steps += 1;
+            let next_cell = extent.cell_of(p1[0], p1[1]);
+            if next_cell != cell {
+                metrics.step_cost += 1;
+                cell = next_cell;
+            }
+            state = step.next;
+            if let Some(alpha) = segment_entry(p0, p1, goal, mission.goal_radius_m) {
+                t += alpha * dt;
+                outcome = Outcome::Reached;
+                break;
+            }
+            t += dt;
+            match step.medium {
+                Medium::Water => {}
+                Medium::Land => {
+                    outcome = Outcome::Grounded;
+                    break;
+                }
+                Medium::OutsideDomain => {
+                    outcome = Outcome::LeftDomain;
+                    break;
+                }
+                Medium::OutsideTime => {
+                    outcome = Outcome::FieldTimeExhausted;
+                    break;
+                }
+            }
+        }
+        outcome
+    };
+    trajectory.push(TrajectoryPoint {
+        t_s: t,
+        state,
+        turn_rate_radps: 0.0,
+        current_mps: field.sample(state.x_m, state.y_m, t).velocity_mps,
+    });
+    metrics.time_cost_s = t - mission.start_time_s;
+    metrics.final_distance_m = state.distance_to(goal);
+    Ok(Rollout { outcome, trajectory, metrics })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controllers::{CurrentCompensating, StraightToGoal};
+    use crate::fields::{AnalyticField, AnalyticOptions, Obstacle, Obstacles, PatternKind};
+
+    fn still_water() -> AnalyticField {
+        let mut o = AnalyticOptions::new(PatternKind::Uniform);
+        o.peak_speed_mps = 0.0;
+        AnalyticField::new(o, Obstacles::none()).unwrap()
+    }
+
+    #[test]
+    fn straight_line_in_still_water_takes_distance_over_speed() {
+        let field = still_water();
+        let mission = Mission::new(GliderState::new(500.0, 500.0, 0.0), [4500.0, 500.0]);
+        let r = rollout(&field, &mission, &mut StraightToGoal).unwrap();
+        assert_eq!(r.outcome, Outcome::Reached);
+        // 4000 m minus the 100 m radius at 1 m/s.
+        assert!((r.metrics.time_cost_s - 3900.0).abs() < 1e-6, "{}", r.metrics.time_cost_s);
+        assert!((r.metrics.path_length_m - 3900.0).abs() < 20.0 + 1e-6);
+        // Cells of 100 m from x = 500 to x ≈ 4400: 39 transitions.
+        assert_eq!(r.metrics.step_cost, 39);
+        assert_eq!(r.metrics.control_effort, 0.0);
+        assert!(r.metrics.final_distance_m <= 100.0 + 20.0);
+    }
+
+    #[test]
+    fn compensating_controller_beats_a_cross_current() {
+        let mut o = AnalyticOptions::new(PatternKind::Uniform);
+        o.peak_speed_mps = 0.5;
+        o.direction_rad = std::f64::consts::FRAC_PI_2;
+        let field = AnalyticField::new(o, Obstacles::none()).unwrap();
+        let mission = Mission::new(GliderState::new(500.0, 1000.0, 0.0), [4500.0, 1000.0]);
+        let straight = rollout(&field, &mission, &mut StraightToGoal).unwrap();
+        let comp = rollout(&field, &mission, &mut CurrentCompensating).unwrap();
+        assert_eq!(comp.outcome, Outcome::Reached);
+        // Ground speed along the line: sqrt(1 − 0.25) m/s.
+        let expected = 3900.0 / 0.75f64.sqrt();
+        assert!((comp.metrics.time_cost_s - expected).abs() < 30.0, "{} vs {}", comp.metrics.time_cost_s, expected);
+        assert!(straight.outcome != Outcome::Reached || straight.metrics.time_cost_s >= comp.metrics.time_cost_s);
+    }
+
+    #[test]
+    fn outcomes_are_detected() {
+        let field = still_water();
+        // Timed out.
+        let mut m = Mission::new(GliderState::new(500.0, 500.0, 0.0), [4500.0, 500.0]);
+        m.time_limit_s = 1000.0;
+        let r = rollout(&field, &m, &mut StraightToGoal).unwrap();
+        assert_eq!(r.outcome, Outcome::TimedOut);
+        assert!((r.metrics.time_cost_s - 1000.0).abs() < 1e-9);
+        // Grounded on an obstacle across the way.
+        let mut o = AnalyticOptions::new(PatternKind::Uniform);
+        o.peak_speed_mps = 0.0;
+        let obstacles =
+            Obstacles::new(vec![Obstacle::Rectangle { min_x_m: 2000.0, min_y_m: 0.0, max_x_m: 2200.0, max_y_m: 5000.0 }], None).unwrap();
+        let walled = AnalyticField::new(o, obstacles).unwrap();
+        let r = rollout(&walled, &Mission::new(GliderState::new(500.0, 500.0, 0.0), [4500.0, 500.0]), &mut StraightToGoal).unwrap();
+        assert_eq!(r.outcome, Outcome::Grounded);
+        // Left the domain in a strong current.
+        let mut o = AnalyticOptions::new(PatternKind::Uniform);
+        o.peak_speed_mps = 2.0;
+        o.direction_rad = -std::f64::consts::FRAC_PI_2;
+        let river = AnalyticField::new(o, Obstacles::none()).unwrap();
+        let r = rollout(&river, &Mission::new(GliderState::new(500.0, 500.0, 0.0), [4500.0, 4500.0]), &mut StraightToGoal).unwrap();
+        assert_eq!(r.outcome, Outcome::LeftDomain);
+    }
+
+    #[test]
+    fn invalid_missions_are_errors() {
+        let mut o = AnalyticOptions::new(PatternKind::Uniform);
+        o.peak_speed_mps = 0.0;
+        let obstacles = Obstacles::new(vec![Obstacle::Circle { center_x_m: 500.0, center_y_m: 500.0, radius_m: 50.0 }], None).unwrap();
+        let f = AnalyticField::new(o, obstacles).unwrap();
+        let on_land = Mission::new(GliderState::new(500.0, 500.0, 0.0), [4500.0, 500.0]);
+        assert!(matches!(rollout(&f, &on_land, &mut StraightToGoal), Err(Error::OnLand(_))));
+        let outside = Mission::new(GliderState::new(-5.0, 500.0, 0.0), [4500.0, 500.0]);
+        assert!(matches!(rollout(&f, &outside, &mut StraightToGoal), Err(Error::OutsideDomain(_))));
+        let mut nan = Mission::new(GliderState::new(1500.0, 500.0, 0.0), [4500.0, 500.0]);
+        nan.dt_s = f64::NAN;
+        assert!(matches!(rollout(&f, &nan, &mut StraightToGoal), Err(Error::InvalidArgument(_))));
+    }
+
+    #[test]
+    fn segment_entry_finds_the_first_touch() {
+        let a = segment_entry([0.0, 0.0], [10.0, 0.0], [8.0, 0.0], 1.0).unwrap();
+        assert!((a - 0.7).abs() < 1e-12);
+        assert!(segment_entry([0.0, 0.0], [10.0, 0.0], [5.0, 3.0], 1.0).is_none());
+        assert!((segment_distance([0.0, 0.0], [10.0, 0.0], [5.0, 3.0]) - 3.0).abs() < 1e-12);
+    }
+}
