@@ -53,6 +53,8 @@ pub enum OceanNavStatus {
 
 impl OceanNavStatus {
     /// Every status, for tests and tables.
+    ///
+    /// cbindgen:ignore
     pub const ALL: [OceanNavStatus; 19] = [
         OceanNavStatus::Ok,
         OceanNavStatus::NullPointer,

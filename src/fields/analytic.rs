@@ -24,9 +24,13 @@ pub enum PatternKind {
 
 impl PatternKind {
     /// The four artificial patterns of the paper, in its table order.
+    ///
+    /// cbindgen:ignore
     pub const PAPER: [PatternKind; 4] = [PatternKind::Vortex, PatternKind::Meander, PatternKind::Spin, PatternKind::Centripetal];
 
     /// Every pattern.
+    ///
+    /// cbindgen:ignore
     pub const ALL: [PatternKind; 6] = [
         PatternKind::Uniform,
         PatternKind::DoubleGyre,

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The main job: builds the library and runs the C examples on analytic and real data.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+source scripts/env.sh
+
+cargo build --release --quiet
+lib_dir="$PWD/target/release"
+mkdir -p build/examples
+for src in examples-c/*.c; do
+  exe="build/examples/$(basename "${src%.c}")"
+  cc -std=c99 -Wall -Wextra -Wpedantic -Werror -Iinclude "$src" -o "$exe" -L"$lib_dir" -locean_nav -Wl,-rpath,"$lib_dir" -lm
+  echo "== $exe"
+  "$exe"
+done

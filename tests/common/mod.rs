@@ -1,0 +1,66 @@
+//! Helpers for integration tests that go through the C ABI as a user would: compile C/C++ with
+//! the system compiler against the freshly built shared library, then run the program.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The project root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The target directory of the running test's profile (holds `libocean_nav.so`).
+pub fn profile_dir() -> PathBuf {
+    let exe = std::env::current_exe().expect("test executable path");
+    // target/<profile>/deps/<test>-<hash>
+    exe.parent().and_then(Path::parent).expect("target/<profile>").to_path_buf()
+}
+
+/// Path of the cdylib cargo built beside this test.
+pub fn shared_library() -> PathBuf {
+    let lib = profile_dir().join("libocean_nav.so");
+    assert!(lib.exists(), "{} missing: cargo builds the cdylib with the tests", lib.display());
+    lib
+}
+
+/// Directory for this test's build products.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = profile_dir().join("c-tests").join(name);
+    std::fs::create_dir_all(&dir).expect("create scratch dir");
+    dir
+}
+
+/// Runs a command, panicking with its output when it fails.
+pub fn run_ok(cmd: &mut Command) -> Output {
+    let out = cmd.output().unwrap_or_else(|e| panic!("cannot run {cmd:?}: {e}"));
+    assert!(
+        out.status.success(),
+        "{cmd:?} failed ({}):\nstdout:\n{}\nstderr:\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// Strict C99 flags every example must pass.
+pub const C_FLAGS: &[&str] = &["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror"];
+
+/// Compiles C sources against the header and the shared library; returns the executable.
+pub fn build_c(name: &str, sources: &[PathBuf]) -> PathBuf {
+    let dir = scratch(name);
+    let exe = dir.join(name);
+    let lib_dir = profile_dir();
+    let mut cmd = Command::new(std::env::var("CC").unwrap_or_else(|_| "cc".into()));
+    cmd.args(C_FLAGS).arg("-I").arg(root().join("include")).args(sources).arg("-o").arg(&exe);
+    cmd.arg("-L").arg(&lib_dir).arg("-locean_nav").arg(format!("-Wl,-rpath,{}", lib_dir.display())).arg("-lm");
+    run_ok(&mut cmd);
+    exe
+}
+
+/// Runs a built example from the project root; returns its stdout.
+pub fn run_example(exe: &Path) -> String {
+    let out = run_ok(Command::new(exe).current_dir(root()));
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
