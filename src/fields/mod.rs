@@ -122,6 +122,16 @@ pub trait CurrentField: Send + Sync {
         None
     }
 
+    /// Local `(x, y)` (m) as latitude/longitude, when the field is geographic (`None` otherwise).
+    fn xy_to_latlon(&self, _x_m: f64, _y_m: f64) -> Option<LatLon> {
+        None
+    }
+
+    /// Latitude/longitude as local `(x, y)` (m), when the field is geographic (`None` otherwise).
+    fn latlon_to_xy(&self, _point: LatLon) -> Option<(f64, f64)> {
+        None
+    }
+
     /// The field's `t = 0` as Unix time (seconds since 1970-01-01 UTC); 0 for analytic fields.
     fn start_unix_s(&self) -> f64 {
         0.0
@@ -143,6 +153,12 @@ impl<F: CurrentField + ?Sized> CurrentField for std::sync::Arc<F> {
     }
     fn geo_reference(&self) -> Option<LatLon> {
         (**self).geo_reference()
+    }
+    fn xy_to_latlon(&self, x_m: f64, y_m: f64) -> Option<LatLon> {
+        (**self).xy_to_latlon(x_m, y_m)
+    }
+    fn latlon_to_xy(&self, point: LatLon) -> Option<(f64, f64)> {
+        (**self).latlon_to_xy(point)
     }
     fn start_unix_s(&self) -> f64 {
         (**self).start_unix_s()
