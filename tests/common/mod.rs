@@ -17,10 +17,19 @@ pub fn profile_dir() -> PathBuf {
     exe.parent().and_then(Path::parent).expect("target/<profile>").to_path_buf()
 }
 
-/// Path of the cdylib cargo built beside this test.
+/// The shared library's soname (set by build.rs): programs linked against it look for this name.
+pub const SONAME: &str = concat!("libocean_nav.so.", env!("CARGO_PKG_VERSION_MAJOR"));
+
+/// Path of the cdylib cargo built beside this test. Also makes sure `libocean_nav.so.MAJOR`
+/// (its soname) links to it, so programs linked here find it at run time.
 pub fn shared_library() -> PathBuf {
     let lib = profile_dir().join("libocean_nav.so");
     assert!(lib.exists(), "{} missing: cargo builds the cdylib with the tests", lib.display());
+    let link = profile_dir().join(SONAME);
+    if std::fs::symlink_metadata(&link).is_err() {
+        // Another test may create it at the same moment; either way the link then exists.
+        let _ = std::os::unix::fs::symlink("libocean_nav.so", &link);
+    }
     lib
 }
 
@@ -51,6 +60,7 @@ pub const C_FLAGS: &[&str] = &["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-W
 pub fn build_c(name: &str, sources: &[PathBuf]) -> PathBuf {
     let dir = scratch(name);
     let exe = dir.join(name);
+    shared_library();
     let lib_dir = profile_dir();
     let mut cmd = Command::new(std::env::var("CC").unwrap_or_else(|_| "cc".into()));
     cmd.args(C_FLAGS).arg("-I").arg(root().join("include")).args(sources).arg("-o").arg(&exe);

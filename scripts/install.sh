@@ -1,0 +1,152 @@
+#!/usr/bin/env bash
+# Installs ocean-nav for C and C++ users, the way cargo-c would:
+#   PREFIX/include/ocean_nav.h
+#   PREFIX/LIBDIR/libocean_nav.so.X.Y.Z  (soname libocean_nav.so.X, set by build.rs)
+#   PREFIX/LIBDIR/libocean_nav.so.X -> libocean_nav.so.X.Y.Z,  libocean_nav.so -> libocean_nav.so.X
+#   PREFIX/LIBDIR/libocean_nav.a
+#   PREFIX/LIBDIR/pkgconfig/ocean_nav.pc                  (pkg-config --cflags --libs ocean_nav)
+#   PREFIX/LIBDIR/cmake/ocean_nav/ocean_navConfig.cmake   (find_package(ocean_nav) -> ocean_nav::ocean_nav,
+#   PREFIX/LIBDIR/cmake/ocean_nav/ocean_navConfigVersion.cmake                      ocean_nav::ocean_nav_static)
+#
+# Usage: scripts/install.sh --prefix DIR [--libdir lib] [--from DIR]
+#   --prefix DIR  where to install (required)
+#   --libdir DIR  library directory relative to the prefix (default: lib; e.g. lib/x86_64-linux-gnu)
+#   --from DIR    take the already built libocean_nav.so and libocean_nav.a from DIR instead of
+#                 running `cargo build --release` (the tests use this; cargo must not run inside cargo test)
+# DESTDIR, when set, is prepended to every path written (staged installs); the files' contents
+# refer to PREFIX.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+
+prefix="" libdir="lib" from=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --prefix) prefix="${2:?--prefix needs a directory}"; shift 2 ;;
+    --prefix=*) prefix="${1#*=}"; shift ;;
+    --libdir) libdir="${2:?--libdir needs a directory}"; shift 2 ;;
+    --libdir=*) libdir="${1#*=}"; shift ;;
+    --from) from="${2:?--from needs a directory}"; shift 2 ;;
+    --from=*) from="${1#*=}"; shift ;;
+    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    *) echo "install.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
+[ -n "$prefix" ] || { echo "install.sh: --prefix DIR is required" >&2; exit 2; }
+case "$prefix" in /*) ;; *) prefix="$(pwd)/$prefix" ;; esac
+prefix="${prefix%/}"
+case "$libdir" in /*|*..*) echo "install.sh: --libdir must be relative to the prefix, without '..'" >&2; exit 2 ;; esac
+libdir="${libdir%/}"
+
+# The version, from Cargo.toml's [package] section (the first `version =` line).
+version=$(sed -n 's/^version *= *"\([0-9][0-9.]*\)".*/\1/p' "$root/Cargo.toml" | head -n 1)
+[ -n "$version" ] || { echo "install.sh: no version in Cargo.toml" >&2; exit 1; }
+major="${version%%.*}"
+minor_patch="${version#*.}"
+minor="${minor_patch%%.*}"
+soname="libocean_nav.so.$major"
+
+if [ -z "$from" ]; then
+  (cd "$root" && cargo build --release --lib --quiet)
+  from="${CARGO_TARGET_DIR:-$root/target}"
+  case "$from" in /*) ;; *) from="$root/$from" ;; esac
+  from="$from/release"
+fi
+for artefact in libocean_nav.so libocean_nav.a; do
+  [ -f "$from/$artefact" ] || { echo "install.sh: $from/$artefact missing (build with cargo build --release)" >&2; exit 1; }
+done
+recorded=$(readelf -d "$from/libocean_nav.so" | sed -n 's/.*Library soname: \[\(.*\)\]/\1/p')
+if [ "$recorded" != "$soname" ]; then
+  echo "install.sh: $from/libocean_nav.so has soname '${recorded:-none}', expected '$soname' (set by build.rs)" >&2
+  exit 1
+fi
+
+# Native libraries a program linking the static library also needs (rustc --print
+# native-static-libs on x86_64-linux-gnu); tests/packaging.rs links statically with them.
+native_static_libs="-lgcc_s -lutil -lrt -lpthread -lm -ldl -lc"
+
+dest="${DESTDIR:-}$prefix"
+install -d "$dest/include" "$dest/$libdir/pkgconfig" "$dest/$libdir/cmake/ocean_nav"
+install -m 644 "$root/include/ocean_nav.h" "$dest/include/ocean_nav.h"
+install -m 755 "$from/libocean_nav.so" "$dest/$libdir/libocean_nav.so.$version"
+ln -sfn "libocean_nav.so.$version" "$dest/$libdir/$soname"
+ln -sfn "$soname" "$dest/$libdir/libocean_nav.so"
+install -m 644 "$from/libocean_nav.a" "$dest/$libdir/libocean_nav.a"
+
+cat > "$dest/$libdir/pkgconfig/ocean_nav.pc" <<EOF
+prefix=$prefix
+exec_prefix=\${prefix}
+libdir=\${exec_prefix}/$libdir
+includedir=\${prefix}/include
+
+Name: ocean_nav
+Description: Navigation of underwater gliders and slow surface vehicles through ocean currents
+Version: $version
+Libs: -L\${libdir} -locean_nav
+Libs.private: $native_static_libs
+Cflags: -I\${includedir}
+EOF
+
+# The CMake package finds its prefix relative to its own location, so a staged or moved install works.
+up=""
+IFS=/ read -r -a parts <<< "$libdir/cmake/ocean_nav"
+for _ in "${parts[@]}"; do up="$up/.."; done
+cmake_libs=$(for l in $native_static_libs; do printf '%s;' "${l#-l}"; done)
+cmake_libs="${cmake_libs%;}"
+
+cat > "$dest/$libdir/cmake/ocean_nav/ocean_navConfig.cmake" <<EOF
+# CMake package of ocean-nav $version, written by scripts/install.sh.
+#   find_package(ocean_nav $major.$minor REQUIRED)
+#   target_link_libraries(app PRIVATE ocean_nav::ocean_nav)         # shared library
+#   target_link_libraries(app PRIVATE ocean_nav::ocean_nav_static)  # static library
+get_filename_component(_ocean_nav_prefix "\${CMAKE_CURRENT_LIST_DIR}$up" ABSOLUTE)
+set(ocean_nav_VERSION $version)
+set(ocean_nav_INCLUDE_DIRS "\${_ocean_nav_prefix}/include")
+set(ocean_nav_LIBRARIES ocean_nav::ocean_nav)
+
+if(NOT TARGET ocean_nav::ocean_nav)
+  add_library(ocean_nav::ocean_nav SHARED IMPORTED)
+  set_target_properties(ocean_nav::ocean_nav PROPERTIES
+    IMPORTED_LOCATION "\${_ocean_nav_prefix}/$libdir/libocean_nav.so.$version"
+    IMPORTED_SONAME "$soname"
+    INTERFACE_INCLUDE_DIRECTORIES "\${_ocean_nav_prefix}/include")
+endif()
+if(NOT TARGET ocean_nav::ocean_nav_static)
+  add_library(ocean_nav::ocean_nav_static STATIC IMPORTED)
+  set_target_properties(ocean_nav::ocean_nav_static PROPERTIES
+    IMPORTED_LOCATION "\${_ocean_nav_prefix}/$libdir/libocean_nav.a"
+    IMPORTED_LINK_INTERFACE_LANGUAGES "C"
+    INTERFACE_INCLUDE_DIRECTORIES "\${_ocean_nav_prefix}/include"
+    INTERFACE_LINK_LIBRARIES "$cmake_libs")
+endif()
+unset(_ocean_nav_prefix)
+EOF
+
+cat > "$dest/$libdir/cmake/ocean_nav/ocean_navConfigVersion.cmake" <<EOF
+# Version check of the ocean-nav CMake package, written by scripts/install.sh.
+# Compatible when the major version matches and the installed version is not older than the one
+# asked for; before 1.0, the minor version must match too (0.x minors may change the ABI).
+set(PACKAGE_VERSION "$version")
+if("\${PACKAGE_FIND_VERSION}" STREQUAL "")
+  set(PACKAGE_VERSION_COMPATIBLE TRUE)
+elseif(PACKAGE_FIND_VERSION VERSION_GREATER PACKAGE_VERSION)
+  set(PACKAGE_VERSION_COMPATIBLE FALSE)
+elseif(NOT "\${PACKAGE_FIND_VERSION_MAJOR}" STREQUAL "$major")
+  set(PACKAGE_VERSION_COMPATIBLE FALSE)
+elseif("$major" STREQUAL "0" AND NOT "\${PACKAGE_FIND_VERSION_MINOR}" STREQUAL "$minor")
+  set(PACKAGE_VERSION_COMPATIBLE FALSE)
+else()
+  set(PACKAGE_VERSION_COMPATIBLE TRUE)
+endif()
+if(PACKAGE_FIND_VERSION VERSION_EQUAL PACKAGE_VERSION)
+  set(PACKAGE_VERSION_EXACT TRUE)
+else()
+  set(PACKAGE_VERSION_EXACT FALSE)
+endif()
+# The library is built for 64-bit targets.
+if(NOT "\${CMAKE_SIZEOF_VOID_P}" STREQUAL "" AND NOT "\${CMAKE_SIZEOF_VOID_P}" STREQUAL "8")
+  set(PACKAGE_VERSION "\${PACKAGE_VERSION} (64-bit)")
+  set(PACKAGE_VERSION_UNSUITABLE TRUE)
+endif()
+EOF
+
+echo "installed ocean-nav $version into ${DESTDIR:-}$prefix (include/, $libdir/, $libdir/pkgconfig/, $libdir/cmake/ocean_nav/)"

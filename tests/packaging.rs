@@ -1,0 +1,166 @@
+//! Packaging as a C/C++ user meets it: `scripts/install.sh` into a temporary prefix (from the
+//! artefacts this test run built), then the examples built against that prefix through
+//! pkg-config + `examples-c/Makefile` and through CMake's `find_package(ocean_nav)`, and run.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+use common::*;
+
+const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// Installs once per test binary; every test uses the same prefix.
+fn prefix() -> &'static Path {
+    static PREFIX: OnceLock<PathBuf> = OnceLock::new();
+    PREFIX.get_or_init(|| {
+        shared_library();
+        let prefix = scratch("packaging").join("prefix");
+        let _ = std::fs::remove_dir_all(&prefix);
+        run_ok(Command::new("bash").arg(root().join("scripts/install.sh")).arg("--prefix").arg(&prefix).arg("--from").arg(profile_dir()));
+        prefix
+    })
+}
+
+fn pkg_config(args: &[&str]) -> String {
+    let out = run_ok(Command::new("pkg-config").env("PKG_CONFIG_PATH", prefix().join("lib/pkgconfig")).args(args).arg("ocean_nav"));
+    String::from_utf8_lossy(&out.stdout).trim().to_owned()
+}
+
+fn readelf_dynamic(path: &Path) -> String {
+    String::from_utf8_lossy(&run_ok(Command::new("readelf").arg("-d").arg(path)).stdout).into_owned()
+}
+
+/// The example programs: every examples-c/*.c and *.cpp, by name.
+fn example_names() -> (Vec<String>, Vec<String>) {
+    let mut c = Vec::new();
+    let mut cpp = Vec::new();
+    for entry in std::fs::read_dir(root().join("examples-c")).unwrap() {
+        let path = entry.unwrap().path();
+        let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
+        match path.extension().and_then(|e| e.to_str()) {
+            Some("c") => c.push(stem),
+            Some("cpp") => cpp.push(stem),
+            _ => {}
+        }
+    }
+    c.sort();
+    cpp.sort();
+    assert!(!c.is_empty() && !cpp.is_empty(), "examples-c needs C and C++ examples");
+    (c, cpp)
+}
+
+/// Runs every program from the project root; checks the one with known output.
+fn run_programs(dir: &Path, names: &[String]) {
+    for name in names {
+        let out = run_example(&dir.join(name));
+        if name.starts_with("mission_vortex") {
+            assert!(out.contains("reached") && out.contains("start on the island -> on land"), "{name}: {out}");
+        }
+        if name == "mission_raii" {
+            assert!(out.contains("from C++") && out.contains("status 12"), "{name}: {out}");
+        }
+    }
+}
+
+#[test]
+fn install_lays_out_versioned_libraries_header_and_metadata() {
+    let lib = prefix().join("lib");
+    let real = lib.join(format!("libocean_nav.so.{VERSION}"));
+    assert!(real.is_file() && !real.is_symlink());
+    assert_eq!(std::fs::read_link(lib.join(SONAME)).unwrap(), PathBuf::from(format!("libocean_nav.so.{VERSION}")));
+    assert_eq!(std::fs::read_link(lib.join("libocean_nav.so")).unwrap(), PathBuf::from(SONAME));
+    assert!(lib.join("libocean_nav.a").is_file());
+    assert!(readelf_dynamic(&real).contains(&format!("Library soname: [{SONAME}]")), "installed library lacks the soname");
+    assert!(readelf_dynamic(&shared_library()).contains(&format!("Library soname: [{SONAME}]")), "build.rs did not set the soname");
+    let header = std::fs::read(prefix().join("include/ocean_nav.h")).unwrap();
+    assert_eq!(header, std::fs::read(root().join("include/ocean_nav.h")).unwrap());
+
+    assert_eq!(pkg_config(&["--modversion"]), VERSION);
+    let flags = pkg_config(&["--cflags", "--libs"]);
+    assert_eq!(flags, format!("-I{0}/include -L{0}/lib -locean_nav", prefix().display()));
+    assert!(pkg_config(&["--static", "--libs"]).contains("-lpthread"));
+}
+
+#[test]
+fn examples_build_through_pkg_config_and_make_and_run() {
+    let (c, cpp) = example_names();
+    let build = scratch("packaging").join("make");
+    let _ = std::fs::remove_dir_all(&build);
+    run_ok(
+        Command::new("make")
+            .arg("-C")
+            .arg(root().join("examples-c"))
+            .arg(format!("BUILD_DIR={}", build.display()))
+            .args(["all", "static"])
+            .env("PKG_CONFIG_PATH", prefix().join("lib/pkgconfig")),
+    );
+    run_programs(&build, &c);
+    run_programs(&build, &cpp);
+    let statics: Vec<String> = c.iter().map(|n| format!("{n}-static")).collect();
+    run_programs(&build, &statics);
+    // Dynamic programs record the soname and find the library through their rpath; static ones
+    // carry it inside.
+    let dynamic = readelf_dynamic(&build.join(&c[0]));
+    assert!(dynamic.contains(&format!("Shared library: [{SONAME}]")), "{dynamic}");
+    assert!(!readelf_dynamic(&build.join(&statics[0])).contains("libocean_nav"));
+}
+
+#[test]
+fn examples_build_through_cmake_find_package_and_run() {
+    let (c, cpp) = example_names();
+    let build = scratch("packaging").join("cmake");
+    let _ = std::fs::remove_dir_all(&build);
+    run_ok(
+        Command::new("cmake")
+            .arg("-S")
+            .arg(root().join("examples-c"))
+            .arg("-B")
+            .arg(&build)
+            .arg(format!("-DCMAKE_PREFIX_PATH={}", prefix().display()))
+            .arg("-DCMAKE_BUILD_TYPE=Release"),
+    );
+    run_ok(Command::new("cmake").arg("--build").arg(&build).args(["--parallel", "2"]));
+    run_programs(&build, &c);
+    run_programs(&build, &cpp);
+    let statics: Vec<String> = c.iter().map(|n| format!("{n}-static")).collect();
+    run_programs(&build, &statics);
+    assert!(!readelf_dynamic(&build.join(&statics[0])).contains("libocean_nav"));
+}
+
+#[test]
+fn cmake_package_checks_the_version_asked_for() {
+    let project = scratch("packaging").join("cmake-versions");
+    let _ = std::fs::remove_dir_all(&project);
+    std::fs::create_dir_all(&project).unwrap();
+    let (major, minor) = (env!("CARGO_PKG_VERSION_MAJOR"), env!("CARGO_PKG_VERSION_MINOR"));
+    let next_minor: u32 = minor.parse::<u32>().unwrap() + 1;
+    let next_major: u32 = major.parse::<u32>().unwrap() + 1;
+    let cases = [
+        (format!("{major}.{minor}"), true),
+        (VERSION.to_string(), true),
+        (format!("{major}.{next_minor}"), false),
+        (format!("{next_major}.0"), false),
+        (format!("{VERSION}.1"), false),
+    ];
+    let mut script = String::from("cmake_minimum_required(VERSION 3.16)\nproject(versions NONE)\n");
+    for (i, (version, _)) in cases.iter().enumerate() {
+        script += &format!("find_package(ocean_nav {version} QUIET)\nmessage(STATUS \"case {i}: ${{ocean_nav_FOUND}}\")\n");
+    }
+    std::fs::write(project.join("CMakeLists.txt"), script).unwrap();
+    let out = run_ok(
+        Command::new("cmake")
+            .arg("-S")
+            .arg(&project)
+            .arg("-B")
+            .arg(project.join("build"))
+            .arg(format!("-DCMAKE_PREFIX_PATH={}", prefix().display())),
+    );
+    let log = String::from_utf8_lossy(&out.stdout);
+    for (i, (version, expected)) in cases.iter().enumerate() {
+        let found = if *expected { "1" } else { "0" };
+        assert!(log.contains(&format!("case {i}: {found}")), "find_package(ocean_nav {version}) should give {found}:\n{log}");
+    }
+}
