@@ -1,0 +1,64 @@
+"""Python binding of ocean-nav: navigation of underwater gliders and slow surface vehicles
+through ocean currents, over the library's C ABI (ctypes).
+
+>>> import ocean_nav as on
+>>> with on.Field.analytic("vortex", peak_speed_mps=0.6) as field:
+...     result = on.rollout(field, on.mission_options(start=(500, 500), goal=(4500, 4200)))
+>>> result.outcome
+<Outcome.REACHED: 0>
+
+The library is found through ``OCEAN_NAV_LIB`` (a path), then next to this package, then the
+project's ``target/release`` (see :func:`ocean_nav._native.candidate_paths`).
+"""
+
+from ._native import ControllerKind, Integrator, LibraryNotFound, Medium, ObstacleShape, Outcome, PatternKind, Status, lib
+from .errors import OceanNavError, check, last_error, status_str
+from .errors import *  # noqa: F401,F403 - one exception class per status
+from .errors import ERRORS as _ERRORS
+from .field import AnalyticOptions, CurrentSample, Field, Obstacle, analytic_options, circle, rectangle
+from .glider import GliderParams, Step, glider_params, step
+from .mission import TRAJECTORY_DTYPE, MissionOptions, Rollout, RolloutSummary, mission_options, rollout
+
+
+def version() -> str:
+    """The loaded library's version, "MAJOR.MINOR.PATCH" (``ocean_nav_version``)."""
+    return lib.ocean_nav_version().decode()
+
+
+__version__ = "0.1.0"
+library_path = lib.path
+
+__all__ = [
+    "AnalyticOptions",
+    "ControllerKind",
+    "CurrentSample",
+    "Field",
+    "GliderParams",
+    "Integrator",
+    "LibraryNotFound",
+    "Medium",
+    "MissionOptions",
+    "Obstacle",
+    "ObstacleShape",
+    "OceanNavError",
+    "Outcome",
+    "PatternKind",
+    "Rollout",
+    "RolloutSummary",
+    "Status",
+    "Step",
+    "TRAJECTORY_DTYPE",
+    "analytic_options",
+    "check",
+    "circle",
+    "glider_params",
+    "last_error",
+    "library_path",
+    "mission_options",
+    "rectangle",
+    "rollout",
+    "status_str",
+    "step",
+    "version",
+    *(cls.__name__ for cls in _ERRORS.values()),
+]

@@ -1,0 +1,408 @@
+"""The C ABI of libocean_nav, declared for ctypes: library location, struct layouts, enum codes
+and every function's argument and return types.
+
+This module mirrors ``include/ocean_nav.h`` one to one; ``tests/test_header.py`` parses the
+header and fails when a function, parameter, struct field or enum value here differs from it.
+Adding a C function to the binding is one entry in ``FUNCTIONS`` (and its structs, if new).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import enum
+import os
+import sys
+from ctypes import POINTER, c_char, c_char_p, c_double, c_int32, c_size_t, c_uint64
+from pathlib import Path
+
+# The ABI this binding was written for: the library's MAJOR.MINOR must match (0.x minors may
+# change the ABI); the patch level may differ.
+ABI_VERSION = (0, 1)
+
+# ---------------------------------------------------------------------------------------------
+# Enumerations (int32_t codes in the ABI; values never renumbered)
+
+
+class Status(enum.IntEnum):
+    """``OceanNavStatus``: the result of every fallible function."""
+
+    OK = 0
+    NULL_POINTER = 1
+    INVALID_ARGUMENT = 2
+    BUFFER_TOO_SMALL = 3
+    PANIC = 4
+    FILE_NOT_FOUND = 5
+    MALFORMED_FILE = 6
+    MISSING_VARIABLE = 7
+    GRID_MISMATCH = 8
+    UNSUPPORTED = 9
+    EMPTY_SELECTION = 10
+    OUTSIDE_DOMAIN = 11
+    ON_LAND = 12
+    NOT_CONVERGED = 13
+    UNREACHABLE = 14
+    RUNTIME_UNAVAILABLE = 15
+    MODEL_CONTRACT = 16
+    INFERENCE_FAILED = 17
+    INTERNAL = 18
+
+
+class PatternKind(enum.IntEnum):
+    """``OceanNavPatternKind``: the analytic current patterns."""
+
+    UNIFORM = 0
+    DOUBLE_GYRE = 1
+    VORTEX = 2
+    MEANDER = 3
+    SPIN = 4
+    CENTRIPETAL = 5
+
+
+class Medium(enum.IntEnum):
+    """``OceanNavMedium``: what lies at a point."""
+
+    WATER = 0
+    LAND = 1
+    OUTSIDE_DOMAIN = 2
+    OUTSIDE_TIME = 3
+
+
+class Integrator(enum.IntEnum):
+    """``OceanNavIntegrator``: the time integration of one step."""
+
+    RK4 = 0
+    EULER = 1
+
+
+class Outcome(enum.IntEnum):
+    """``OceanNavOutcome``: how a rollout ended."""
+
+    REACHED = 0
+    GROUNDED = 1
+    LEFT_DOMAIN = 2
+    TIMED_OUT = 3
+    FIELD_TIME_EXHAUSTED = 4
+
+
+class ObstacleShape(enum.IntEnum):
+    """``OceanNavObstacleShape``."""
+
+    CIRCLE = 0
+    RECTANGLE = 1
+
+
+class ControllerKind(enum.IntEnum):
+    """``OceanNavControllerKind``: built-in controllers of ``ocean_nav_rollout``."""
+
+    STRAIGHT = 0
+    COMPENSATING = 1
+
+
+# Each Python enum and the C enum (header name, value prefix) it mirrors.
+ENUMS = {
+    "OceanNavStatus": (Status, "OCEAN_NAV_STATUS_"),
+    "OceanNavPatternKind": (PatternKind, "OCEAN_NAV_PATTERN_KIND_"),
+    "OceanNavMedium": (Medium, "OCEAN_NAV_MEDIUM_"),
+    "OceanNavIntegrator": (Integrator, "OCEAN_NAV_INTEGRATOR_"),
+    "OceanNavOutcome": (Outcome, "OCEAN_NAV_OUTCOME_"),
+    "OceanNavObstacleShape": (ObstacleShape, "OCEAN_NAV_OBSTACLE_SHAPE_"),
+    "OceanNavControllerKind": (ControllerKind, "OCEAN_NAV_CONTROLLER_KIND_"),
+}
+
+# ---------------------------------------------------------------------------------------------
+# Structs (same names, field order and types as the header)
+
+
+class _Struct(ctypes.Structure):
+    """A C struct with keyword construction, a readable repr and conversion to a dict."""
+
+    def to_dict(self) -> dict:
+        return {name: getattr(self, name) for name, _ in self._fields_ if name != "reserved"}
+
+    def __repr__(self) -> str:
+        fields = ", ".join(f"{k}={v!r}" for k, v in self.to_dict().items())
+        return f"{type(self).__name__}({fields})"
+
+    def __eq__(self, other) -> bool:
+        return type(self) is type(other) and bytes(self) == bytes(other)
+
+    __hash__ = None  # mutable
+
+
+class OceanNavAnalyticOptions(_Struct):
+    _fields_ = [
+        ("kind", c_int32),
+        ("reserved", c_int32),
+        ("width_m", c_double),
+        ("height_m", c_double),
+        ("cell_size_m", c_double),
+        ("peak_speed_mps", c_double),
+        ("length_scale_m", c_double),
+        ("period_s", c_double),
+        ("direction_rad", c_double),
+        ("perturbation", c_double),
+    ]
+
+
+class OceanNavObstacle(_Struct):
+    _fields_ = [
+        ("shape", c_int32),
+        ("reserved", c_int32),
+        ("center_x_m", c_double),
+        ("center_y_m", c_double),
+        ("radius_m", c_double),
+        ("min_x_m", c_double),
+        ("min_y_m", c_double),
+        ("max_x_m", c_double),
+        ("max_y_m", c_double),
+    ]
+
+
+class OceanNavCurrentSample(_Struct):
+    _fields_ = [
+        ("medium", c_int32),
+        ("reserved", c_int32),
+        ("u_mps", c_double),
+        ("v_mps", c_double),
+        ("du_dx_per_s", c_double),
+        ("du_dy_per_s", c_double),
+        ("dv_dx_per_s", c_double),
+        ("dv_dy_per_s", c_double),
+    ]
+
+
+class OceanNavGliderParams(_Struct):
+    _fields_ = [
+        ("speed_mps", c_double),
+        ("max_turn_rate_radps", c_double),
+        ("integrator", c_int32),
+        ("reserved", c_int32),
+    ]
+
+
+class OceanNavState(_Struct):
+    _fields_ = [("x_m", c_double), ("y_m", c_double), ("heading_rad", c_double)]
+
+
+class OceanNavMissionOptions(_Struct):
+    _fields_ = [
+        ("start_x_m", c_double),
+        ("start_y_m", c_double),
+        ("start_heading_rad", c_double),
+        ("start_time_s", c_double),
+        ("goal_x_m", c_double),
+        ("goal_y_m", c_double),
+        ("goal_radius_m", c_double),
+        ("speed_mps", c_double),
+        ("max_turn_rate_radps", c_double),
+        ("dt_s", c_double),
+        ("time_limit_s", c_double),
+        ("integrator", c_int32),
+        ("reserved", c_int32),
+    ]
+
+
+class OceanNavTrajectoryPoint(_Struct):
+    _fields_ = [
+        ("t_s", c_double),
+        ("x_m", c_double),
+        ("y_m", c_double),
+        ("heading_rad", c_double),
+        ("turn_rate_radps", c_double),
+        ("current_u_mps", c_double),
+        ("current_v_mps", c_double),
+    ]
+
+
+class OceanNavRolloutSummary(_Struct):
+    _fields_ = [
+        ("outcome", c_int32),
+        ("reserved", c_int32),
+        ("time_cost_s", c_double),
+        ("step_cost", c_uint64),
+        ("steps", c_uint64),
+        ("path_length_m", c_double),
+        ("control_effort", c_double),
+        ("final_distance_m", c_double),
+        ("min_distance_m", c_double),
+    ]
+
+
+STRUCTS = {
+    cls.__name__: cls
+    for cls in (
+        OceanNavAnalyticOptions,
+        OceanNavObstacle,
+        OceanNavCurrentSample,
+        OceanNavGliderParams,
+        OceanNavState,
+        OceanNavMissionOptions,
+        OceanNavTrajectoryPoint,
+        OceanNavRolloutSummary,
+    )
+}
+
+
+# Opaque handles: only pointers to them cross the ABI.
+class OceanNavField(ctypes.Structure):
+    pass
+
+
+OPAQUE = {cls.__name__: cls for cls in (OceanNavField,)}
+
+# ---------------------------------------------------------------------------------------------
+# Functions: name -> (return type, [(parameter name, type), ...]); None is void.
+
+status_t = c_int32
+P = POINTER
+
+FUNCTIONS: dict[str, tuple[object, list[tuple[str, object]]]] = {
+    "ocean_nav_version": (c_char_p, []),
+    "ocean_nav_status_str": (c_char_p, [("status", c_int32)]),
+    "ocean_nav_last_error": (status_t, [("buf", P(c_char)), ("len", c_size_t), ("needed", P(c_size_t))]),
+    "ocean_nav_analytic_options_default": (status_t, [("kind", c_int32), ("out", P(OceanNavAnalyticOptions))]),
+    "ocean_nav_field_new_analytic": (
+        status_t,
+        [
+            ("options", P(OceanNavAnalyticOptions)),
+            ("obstacles", P(OceanNavObstacle)),
+            ("obstacle_count", c_size_t),
+            ("out", P(P(OceanNavField))),
+        ],
+    ),
+    "ocean_nav_field_sample": (
+        status_t,
+        [("field", P(OceanNavField)), ("x_m", c_double), ("y_m", c_double), ("t_s", c_double), ("out", P(OceanNavCurrentSample))],
+    ),
+    "ocean_nav_field_free": (None, [("field", P(OceanNavField))]),
+    "ocean_nav_glider_params_default": (status_t, [("out", P(OceanNavGliderParams))]),
+    "ocean_nav_glider_step": (
+        status_t,
+        [
+            ("field", P(OceanNavField)),
+            ("params", P(OceanNavGliderParams)),
+            ("state", P(OceanNavState)),
+            ("turn_rate_radps", c_double),
+            ("t_s", c_double),
+            ("dt_s", c_double),
+            ("next", P(OceanNavState)),
+            ("jacobian_state", P(c_double)),
+            ("jacobian_control", P(c_double)),
+            ("medium", P(c_int32)),
+        ],
+    ),
+    "ocean_nav_mission_options_default": (status_t, [("out", P(OceanNavMissionOptions))]),
+    "ocean_nav_rollout": (
+        status_t,
+        [
+            ("field", P(OceanNavField)),
+            ("mission", P(OceanNavMissionOptions)),
+            ("controller", c_int32),
+            ("points", P(OceanNavTrajectoryPoint)),
+            ("capacity", c_size_t),
+            ("needed", P(c_size_t)),
+            ("summary", P(OceanNavRolloutSummary)),
+        ],
+    ),
+}
+
+# ---------------------------------------------------------------------------------------------
+# Locating and loading the library
+
+
+class LibraryNotFound(ImportError):
+    """libocean_nav could not be found or loaded, or is of another ABI version."""
+
+
+def _library_file_name() -> str:
+    if sys.platform == "darwin":
+        return "libocean_nav.dylib"
+    if sys.platform == "win32":
+        return "ocean_nav.dll"
+    return "libocean_nav.so"
+
+
+def candidate_paths() -> list[Path]:
+    """Where the library is looked for, in order (``OCEAN_NAV_LIB`` is handled separately):
+    next to the package, ``$CARGO_TARGET_DIR/release``, the project's ``target/release``."""
+    name = _library_file_name()
+    package_dir = Path(__file__).resolve().parent
+    candidates = [package_dir / name]
+    target = os.environ.get("CARGO_TARGET_DIR")
+    project_root = package_dir.parents[2]  # bindings/python/ocean_nav -> project root
+    if target:
+        target_path = Path(target)
+        if not target_path.is_absolute():
+            target_path = project_root / target_path
+        candidates.append(target_path / "release" / name)
+    candidates.append(project_root / "target" / "release" / name)
+    return candidates
+
+
+def _load() -> tuple[ctypes.CDLL, str]:
+    override = os.environ.get("OCEAN_NAV_LIB")
+    if override:
+        path = Path(override)
+        if path.is_dir():
+            path = path / _library_file_name()
+        try:
+            return ctypes.CDLL(str(path)), str(path)
+        except OSError as e:
+            raise LibraryNotFound(f"OCEAN_NAV_LIB={override!r} cannot be loaded: {e}") from e
+    tried = []
+    for path in candidate_paths():
+        if path.is_file():
+            try:
+                return ctypes.CDLL(str(path)), str(path)
+            except OSError as e:
+                tried.append(f"{path} ({e})")
+        else:
+            tried.append(f"{path} (missing)")
+    # Finally the system's loader: an install by scripts/install.sh into a searched prefix.
+    soname = f"libocean_nav.so.{ABI_VERSION[0]}" if sys.platform.startswith("linux") else _library_file_name()
+    try:
+        return ctypes.CDLL(soname), soname
+    except OSError as e:
+        tried.append(f"{soname} via the system loader ({e})")
+    raise LibraryNotFound(
+        "libocean_nav not found; build it with `cargo build --release` or set OCEAN_NAV_LIB to its path. Tried:\n  "
+        + "\n  ".join(tried)
+    )
+
+
+class _Functions:
+    """The declared C functions as attributes (``lib.ocean_nav_version()``); tests may wrap them."""
+
+    def __init__(self, cdll: ctypes.CDLL, path: str):
+        self._cdll = cdll
+        self.path = path
+        missing = []
+        for name, (restype, params) in FUNCTIONS.items():
+            try:
+                function = getattr(cdll, name)
+            except AttributeError:
+                missing.append(name)
+                continue
+            function.restype = restype
+            function.argtypes = [t for _, t in params]
+            setattr(self, name, function)
+        if missing:
+            raise LibraryNotFound(f"{path} lacks {', '.join(missing)}: it is older than this binding")
+
+
+def _open() -> _Functions:
+    cdll, path = _load()
+    functions = _Functions(cdll, path)
+    version = functions.ocean_nav_version().decode()
+    try:
+        major, minor = (int(p) for p in version.split(".")[:2])
+    except ValueError as e:
+        raise LibraryNotFound(f"{path} reports an unreadable version {version!r}") from e
+    if (major, minor) != ABI_VERSION:
+        raise LibraryNotFound(
+            f"{path} is ocean-nav {version}; this binding needs {ABI_VERSION[0]}.{ABI_VERSION[1]}.x (set OCEAN_NAV_LIB to a matching build)"
+        )
+    return functions
+
+
+lib = _open()

@@ -1,0 +1,242 @@
+"""A gymnasium environment over the library's glider simulator: the same dynamics, integrator,
+fields and mission rules the library uses for planning and evaluation, so other reinforcement
+learning algorithms can be trained and compared on the same missions.
+
+>>> import gymnasium, ocean_nav.env
+>>> env = gymnasium.make("OceanNav-v0", pattern="meander")
+>>> observation, info = env.reset(seed=1)
+
+Requires ``gymnasium`` (``pip install ocean-nav[gym]``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Sequence
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from ._native import Medium, Outcome
+from .field import Field
+from .glider import glider_params, step
+from .mission import MissionOptions, mission_options
+
+# Observation vector, in this order (float32):
+OBSERVATION_NAMES = (
+    "goal_dx_km",  # goal minus vehicle position, east (km)
+    "goal_dy_km",  # goal minus vehicle position, north (km)
+    "cos_heading",
+    "sin_heading",
+    "current_u_mps",  # current at the vehicle, east (m/s)
+    "current_v_mps",  # current at the vehicle, north (m/s)
+    "time_left_fraction",  # remaining fraction of the mission's time limit
+)
+
+
+# Bound of the current components in the observation space (m/s).
+MAX_CURRENT_MPS = 10.0
+
+
+def segment_entry(p0: np.ndarray, p1: np.ndarray, goal: np.ndarray, radius_m: float) -> float | None:
+    """First fraction α ∈ [0, 1] at which the segment p0 → p1 comes within ``radius_m`` of
+    ``goal`` (None if it does not): the library's goal test of a step (missions::rollout)."""
+    d = p1 - p0
+    f = p0 - goal
+    c = f @ f - radius_m * radius_m
+    if c <= 0.0:
+        return 0.0
+    a = d @ d
+    if a == 0.0:
+        return None
+    b = 2.0 * (f @ d)
+    disc = b * b - 4.0 * a * c
+    if disc < 0.0:
+        return None
+    alpha = (-b - math.sqrt(disc)) / (2.0 * a)
+    return alpha if 0.0 <= alpha <= 1.0 else None
+
+
+class OceanNavEnv(gymnasium.Env):
+    """Fly a glider to a goal through a current field.
+
+    Each episode is a mission: a random start (position and heading) and goal in water, at
+    least ``min_start_goal_distance_m`` apart and ``margin_m`` inside ``bounds_m`` (or the ones
+    given by ``reset(options={"start": (x, y, heading), "goal": (x, y)})``). The vehicle, step,
+    time limit and goal radius come from ``mission`` (default: the library's default mission).
+
+    Actions: the turn rate (rad/s) in ``[-limit, limit]`` (``Box``), or, with ``actions`` (a
+    list of turn rates), an index into it (``Discrete``). Observations: the float32 vector
+    :data:`OBSERVATION_NAMES`.
+
+    An episode terminates when a step reaches the goal circle (the library's swept test), runs
+    aground or leaves the domain, and is truncated at the time limit or when the field's data
+    ends. Reward per step: the progress towards the goal as a fraction of the start distance,
+    plus 1 on reaching the goal and −1 on grounding or leaving the domain.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(
+        self,
+        field: Field | None = None,
+        *,
+        pattern: str = "vortex",
+        field_options: dict | None = None,
+        obstacles: Sequence = (),
+        bounds_m: tuple[float, float, float, float] | None = None,
+        mission: MissionOptions | None = None,
+        actions: Sequence[float] | None = None,
+        min_start_goal_distance_m: float = 2000.0,
+        margin_m: float = 250.0,
+        render_mode: str | None = None,
+    ):
+        if render_mode is not None:
+            raise ValueError("OceanNavEnv does not render")
+        self._owns_field = field is None
+        self.field = Field.analytic(pattern, obstacles, **(field_options or {})) if field is None else field
+        if bounds_m is None:
+            options = getattr(self.field, "options", None)
+            if options is None:
+                raise ValueError("bounds_m=(min_x_m, max_x_m, min_y_m, max_y_m) is needed for this field")
+            bounds_m = (0.0, options.width_m, 0.0, options.height_m)
+        self.bounds_m = tuple(float(b) for b in bounds_m)
+        self.mission_template = mission_options() if mission is None else MissionOptions.from_buffer_copy(bytes(mission))
+        m = self.mission_template
+        self.params = glider_params(speed_mps=m.speed_mps, max_turn_rate_radps=m.max_turn_rate_radps, integrator=m.integrator)
+        self.min_start_goal_distance_m = float(min_start_goal_distance_m)
+        self.margin_m = float(margin_m)
+        limit = m.max_turn_rate_radps
+        if actions is None:
+            self.turn_rates = None
+            self.action_space = spaces.Box(-limit, limit, shape=(1,), dtype=np.float32)
+        else:
+            self.turn_rates = np.asarray(actions, dtype=np.float64).reshape(-1)
+            if self.turn_rates.size == 0 or not np.all(np.isfinite(self.turn_rates)):
+                raise ValueError("actions must be a non-empty list of finite turn rates (rad/s)")
+            self.action_space = spaces.Discrete(self.turn_rates.size)
+        x0, x1, y0, y1 = self.bounds_m
+        reach_km = math.hypot(x1 - x0, y1 - y0) / 1000.0
+        # No ocean current comes near 10 m/s; the bound only keeps the space finite.
+        high = np.array([reach_km, reach_km, 1, 1, MAX_CURRENT_MPS, MAX_CURRENT_MPS, 1], dtype=np.float32)
+        low = np.array([-reach_km, -reach_km, -1, -1, -MAX_CURRENT_MPS, -MAX_CURRENT_MPS, 0], dtype=np.float32)
+        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        self.state = np.zeros(3)
+        self.t_s = 0.0
+        self.goal = np.zeros(2)
+
+    # -- episode ------------------------------------------------------------------------------
+
+    def _water(self, x_m: float, y_m: float, t_s: float) -> bool:
+        return bool(self.field.sample(x_m, y_m, t_s).medium == Medium.WATER)
+
+    def _random_mission(self) -> tuple[np.ndarray, np.ndarray]:
+        x0, x1, y0, y1 = self.bounds_m
+        lo = np.array([x0 + self.margin_m, y0 + self.margin_m])
+        hi = np.array([x1 - self.margin_m, y1 - self.margin_m])
+        if np.any(hi <= lo):
+            raise ValueError(f"bounds {self.bounds_m} leave no room inside the {self.margin_m} m margin")
+        t0 = self.mission_template.start_time_s
+        for _ in range(1000):
+            start = self.np_random.uniform(lo, hi)
+            goal = self.np_random.uniform(lo, hi)
+            if np.hypot(*(goal - start)) < self.min_start_goal_distance_m:
+                continue
+            if self._water(*start, t0) and self._water(*goal, t0):
+                heading = self.np_random.uniform(-math.pi, math.pi)
+                return np.array([start[0], start[1], heading]), goal
+        raise RuntimeError("no start and goal in water found in 1000 tries: check bounds, margin and distance")
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        options = options or {}
+        if "start" in options or "goal" in options:
+            start = np.asarray(options["start"], dtype=np.float64).reshape(-1)
+            if start.size == 2:
+                start = np.append(start, 0.0)
+            self.state, self.goal = start.reshape(3).copy(), np.asarray(options["goal"], dtype=np.float64).reshape(2).copy()
+            t0 = self.mission_template.start_time_s
+            for name, point in (("start", self.state[:2]), ("goal", self.goal)):
+                if not self._water(point[0], point[1], t0):
+                    raise ValueError(f"{name} {tuple(point)} is not in water at t = {t0} s")
+        else:
+            self.state, self.goal = self._random_mission()
+        self.t_s = float(self.mission_template.start_time_s)
+        self.start_distance_m = max(float(np.hypot(*(self.goal - self.state[:2]))), 1e-9)
+        self.distance_m = self.start_distance_m
+        self.steps = 0
+        observation = self._observe()
+        return observation, self._info(None)
+
+    def _turn_rate(self, action) -> float:
+        if self.turn_rates is None:
+            return float(np.clip(np.asarray(action, dtype=np.float64).reshape(-1)[0], -self.params.max_turn_rate_radps, self.params.max_turn_rate_radps))
+        return float(self.turn_rates[int(action)])
+
+    def step(self, action):
+        m = self.mission_template
+        end_s = m.start_time_s + m.time_limit_s
+        dt = min(m.dt_s, end_s - self.t_s)
+        u = self._turn_rate(action)
+        result = step(self.field, self.state, u, self.t_s, dt, self.params)
+        p0, p1 = self.state[:2], result.state[:2]
+        self.state = result.state
+        self.steps += 1
+        alpha = segment_entry(p0, p1, self.goal, m.goal_radius_m)
+        outcome = None
+        if alpha is not None:
+            self.t_s += alpha * dt
+            outcome = Outcome.REACHED
+        else:
+            self.t_s += dt
+            if result.medium == Medium.LAND:
+                outcome = Outcome.GROUNDED
+            elif result.medium == Medium.OUTSIDE_DOMAIN:
+                outcome = Outcome.LEFT_DOMAIN
+            elif result.medium == Medium.OUTSIDE_TIME:
+                outcome = Outcome.FIELD_TIME_EXHAUSTED
+            elif self.t_s >= end_s - 1e-9:
+                outcome = Outcome.TIMED_OUT
+        previous = self.distance_m
+        self.distance_m = float(np.hypot(*(self.goal - p1)))
+        reward = (previous - self.distance_m) / self.start_distance_m
+        if outcome is Outcome.REACHED:
+            reward += 1.0
+        elif outcome in (Outcome.GROUNDED, Outcome.LEFT_DOMAIN):
+            reward -= 1.0
+        terminated = outcome in (Outcome.REACHED, Outcome.GROUNDED, Outcome.LEFT_DOMAIN)
+        truncated = outcome in (Outcome.TIMED_OUT, Outcome.FIELD_TIME_EXHAUSTED)
+        return self._observe(), float(reward), terminated, truncated, self._info(outcome, u)
+
+    # -- observation --------------------------------------------------------------------------
+
+    def _observe(self) -> np.ndarray:
+        sample = self.field.sample(self.state[0], self.state[1], self.t_s)
+        current = sample.velocity_mps if sample.medium == Medium.WATER else (0.0, 0.0)
+        m = self.mission_template
+        left = (m.start_time_s + m.time_limit_s - self.t_s) / m.time_limit_s
+        dx, dy = (self.goal - self.state[:2]) / 1000.0
+        heading = self.state[2]
+        observation = [dx, dy, math.cos(heading), math.sin(heading), current[0], current[1], left]
+        return np.clip(np.array(observation, dtype=np.float32), self.observation_space.low, self.observation_space.high)
+
+    def _info(self, outcome: Outcome | None, turn_rate_radps: float | None = None) -> dict[str, Any]:
+        return {
+            "state": self.state.copy(),
+            "t_s": self.t_s,
+            "goal": self.goal.copy(),
+            "distance_m": self.distance_m,
+            "steps": self.steps,
+            "outcome": outcome,
+            "turn_rate_radps": turn_rate_radps,
+        }
+
+    def close(self):
+        if self._owns_field:
+            self.field.close()
+        super().close()
+
+
+if "OceanNav-v0" not in gymnasium.registry:
+    gymnasium.register(id="OceanNav-v0", entry_point="ocean_nav.env:OceanNavEnv")
