@@ -11,10 +11,12 @@ cargo test --release --all-features --all-targets
 echo "== cargo test --doc"
 cargo test --release --all-features --doc
 
-if compgen -G "bindings/python/tests/test_*.py" > /dev/null || compgen -G "tests/python/test_*.py" > /dev/null; then
+if compgen -G "bindings/*/tests/test_*.py" > /dev/null || compgen -G "tests/python/test_*.py" > /dev/null; then
   echo "== pytest"
+  # The Python bindings load the library the cargo run above built.
+  export OCEAN_NAV_LIB="${CARGO_TARGET_DIR:-$PWD/target}/release/libocean_nav.so"
   set +e
-  .venv/bin/python -m pytest -q $(ls -d bindings/python/tests tests/python 2>/dev/null)
+  .venv/bin/python -m pytest -q $(ls -d bindings/python/tests bindings/matlab/tests tests/python 2>/dev/null)
   rc=$?
   set -e
   # 5 = no tests collected: not a failure of the code.

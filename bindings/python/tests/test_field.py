@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import CALLS
+from native_calls import CALLS
 
 import ocean_nav as on
 

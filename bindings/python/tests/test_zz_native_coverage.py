@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from conftest import CALLS, RAN_MODULES
+from native_calls import CALLS, RAN_MODULES
 
 from ocean_nav import _native as N
 

@@ -1,0 +1,10 @@
+function mission = mission_options(varargin)
+%OCEAN_NAV.MISSION_OPTIONS The default mission (100 m goal radius, default vehicle, 20 s steps,
+%6000 s limit) with name-value overrides, e.g.
+%   m = ocean_nav.mission_options('start_x_m', 500, 'start_y_m', 500, 'goal_x_m', 4500, 'goal_y_m', 4200);
+ocean_nav.load();
+out = libstruct('OceanNavMissionOptions');
+status = calllib('ocean_nav', 'ocean_nav_mission_options_default', out);
+ocean_nav.check(status, 'ocean_nav_mission_options_default');
+mission = ocean_nav.set_fields(get(out), varargin{:});
+end

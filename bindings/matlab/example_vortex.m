@@ -1,0 +1,29 @@
+% Flies a glider across the paper's vortex pattern with both built-in controllers and shows how
+% errors come back. Run from bindings/matlab (or add it to the path) after `cargo build --release`.
+ocean_nav.load();
+fprintf('ocean-nav %s\n', ocean_nav.version());
+
+field = ocean_nav.Field.analytic('vortex', 'peak_speed_mps', 0.6, ...
+    'obstacles', ocean_nav.obstacle('circle', 3800, 1200, 250));
+
+s = field.sample(2000, 1500, 600);
+fprintf('current at (2000 m, 1500 m, 600 s): u = %.3f m/s, v = %.3f m/s, medium %d\n', s.u_mps, s.v_mps, s.medium);
+
+[next, A, B] = ocean_nav.glider_step(field, [500 500 0], 0.01, 0, 20);
+fprintf('one step: (%.1f, %.1f) heading %.3f rad; dnext/du = [%.1f %.1f %.1f]\n', next, B);
+
+mission = ocean_nav.mission_options('start_x_m', 500, 'start_y_m', 500, 'goal_x_m', 4500, 'goal_y_m', 4200);
+for controller = {'straight', 'compensating'}
+    [track, summary] = ocean_nav.rollout(field, mission, controller{1});
+    fprintf('%-12s outcome %d  time %7.1f s  steps %4d  end (%.0f, %.0f)\n', controller{1}, summary.outcome, ...
+        summary.time_cost_s, summary.steps, track.x_m(end), track.y_m(end));
+end
+
+try
+    ocean_nav.rollout(field, ocean_nav.mission_options('start_x_m', 3800, 'start_y_m', 1200, ...
+        'goal_x_m', 4500, 'goal_y_m', 4200));
+catch err
+    fprintf('start on the island -> %s: %s\n', err.identifier, err.message);
+end
+
+clear field   % releases the field (ocean_nav_field_free)
