@@ -172,6 +172,10 @@ enum OceanNavControllerKind
    * Cancel the cross-current so the ground track points at the goal.
    */
   OCEAN_NAV_CONTROLLER_KIND_COMPENSATING = 1,
+  /**
+   * Receding-horizon iLQR with default options (100-step horizon, re-plan every step).
+   */
+  OCEAN_NAV_CONTROLLER_KIND_ILQR_MPC = 2,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -300,12 +304,108 @@ typedef int32_t OceanNavOutcome;
 #endif // __cplusplus
 
 /**
+ * Which running cost (stable numbering, shared with the C API).
+ */
+enum OceanNavRunningCost
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * `½ (s_k − s_f)ᵀ W_p (s_k − s_f)`: summed squared distance to the goal (default).
+   */
+  OCEAN_NAV_RUNNING_COST_GOAL_RELATIVE = 0,
+  /**
+   * `½ s_kᵀ W_p s_k`, exactly as printed in the paper's appendix.
+   */
+  OCEAN_NAV_RUNNING_COST_PAPER_ABSOLUTE = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum OceanNavRunningCost OceanNavRunningCost;
+#else
+typedef int32_t OceanNavRunningCost;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * Why a solve stopped (stable numbering, shared with the C API).
+ */
+enum OceanNavStopReason
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * An accepted step lowered the cost by less than the relative tolerance (converged).
+   */
+  OCEAN_NAV_STOP_REASON_COST_CONVERGED = 0,
+  /**
+   * The control step (accepted, or the full Newton step) fell below the step tolerance
+   * (converged).
+   */
+  OCEAN_NAV_STOP_REASON_STEP_CONVERGED = 1,
+  /**
+   * The iteration cap was reached first (not converged).
+   */
+  OCEAN_NAV_STOP_REASON_MAX_ITERATIONS = 2,
+  /**
+   * No step was accepted even at the largest regularisation (not converged).
+   */
+  OCEAN_NAV_STOP_REASON_REGULARISATION_EXHAUSTED = 3,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum OceanNavStopReason OceanNavStopReason;
+#else
+typedef int32_t OceanNavStopReason;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * How a plan ended (stable numbering, shared with the C API's summary).
+ */
+enum OceanNavPlanStatus
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * A waypoint lies within the goal radius and every waypoint up to it is in water.
+   */
+  OCEAN_NAV_PLAN_STATUS_REACHED = 0,
+  /**
+   * Not reached, and the solver stopped before converging.
+   */
+  OCEAN_NAV_PLAN_STATUS_NOT_CONVERGED = 1,
+  /**
+   * Not reached although the solver converged: the goal is unreachable within the horizon
+   * from this start (for this local optimum), or the plan runs aground / out of the domain.
+   */
+  OCEAN_NAV_PLAN_STATUS_UNREACHABLE = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum OceanNavPlanStatus OceanNavPlanStatus;
+#else
+typedef int32_t OceanNavPlanStatus;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * A current field (analytic or loaded from a file).
  *
  * Immutable once made: one field may be sampled and flown through from several threads at
  * once. Release it with `ocean_nav_field_free`.
  */
 typedef struct OceanNavField OceanNavField;
+
+/**
+ * A planner: a field, options, and the solver's workspace and last plan, for repeated solves
+ * and receding-horizon control. Mutable: use one planner from one thread at a time (make one
+ * planner per thread; they may share a field).
+ */
+typedef struct OceanNavPlanner OceanNavPlanner;
 
 /**
  * Parameters of an analytic field. Initialise with `ocean_nav_analytic_options_default`.
@@ -547,6 +647,224 @@ typedef struct {
   double min_distance_m;
 } OceanNavRolloutSummary;
 
+/**
+ * Options of `ocean_nav_plan` and of a planner. Initialise with
+ * `ocean_nav_plan_options_default`, then change what you need.
+ *
+ * The cost is `J = Σ_k ½ (e_kᵀ W_p e_k + ρ u_k²) + ½ (s_f − s_N)ᵀ W_f (s_f − s_N)` with
+ * `e_k = s_k − s_f` (goal-relative, the default) or `e_k = s_k` (the paper's form as printed,
+ * `running_cost = OCEAN_NAV_RUNNING_COST_PAPER_ABSOLUTE`; the paper's weights are
+ * `W_p = W_f = diag(1, 1, 0)`), plus a penalty for leaving the domain.
+ */
+typedef struct {
+  /**
+   * Vehicle speed through the water (m/s).
+   */
+  double speed_mps;
+  /**
+   * Turn-rate limit (rad/s); every planned turn rate respects it.
+   */
+  double max_turn_rate_radps;
+  /**
+   * Step between waypoints (s).
+   */
+  double dt_s;
+  /**
+   * A plan reaches the goal when one of its waypoints lies this close (m).
+   */
+  double goal_radius_m;
+  /**
+   * `W_p` diagonal: x (1/m²), y (1/m²), heading (1/rad²).
+   */
+  double running_weight_x_per_m2;
+  double running_weight_y_per_m2;
+  double running_weight_heading_per_rad2;
+  /**
+   * `W_f` diagonal: x (1/m²), y (1/m²), heading (1/rad²).
+   */
+  double final_weight_x_per_m2;
+  double final_weight_y_per_m2;
+  double final_weight_heading_per_rad2;
+  /**
+   * `ρ`, the weight of the squared turn rate (s²/rad²).
+   */
+  double control_weight_s2_per_rad2;
+  /**
+   * Heading of the goal state (only matters with a heading weight), rad.
+   */
+  double goal_heading_rad;
+  /**
+   * States deeper than this inside the domain's edge are not penalised (m).
+   */
+  double domain_margin_m;
+  /**
+   * Weight of the squared distance beyond that margin, relative to the largest position weight.
+   */
+  double domain_weight_relative;
+  /**
+   * Converged when an accepted step lowers the cost by less than this fraction.
+   */
+  double relative_cost_tolerance;
+  /**
+   * Converged when the turn-rate step falls below this fraction of the limit.
+   */
+  double step_tolerance;
+  /**
+   * Waypoint steps planned (clipped to the field's data when it ends sooner).
+   */
+  uint32_t horizon_steps;
+  /**
+   * Most solver iterations per solve.
+   */
+  uint32_t max_iterations;
+  /**
+   * One of `OceanNavIntegrator` (RK4 by default).
+   */
+  int32_t integrator;
+  /**
+   * One of `OceanNavRunningCost` (goal-relative by default).
+   */
+  int32_t running_cost;
+  /**
+   * "Next control": re-plan every this many calls (1..=horizon_steps).
+   */
+  uint32_t replan_every_steps;
+  /**
+   * "Next control": iteration cap of warm re-plans.
+   */
+  uint32_t max_iterations_per_replan;
+  /**
+   * "Next control": 1 = apply the plan's feedback gains between re-plans, 0 = open loop.
+   */
+  int32_t feedback;
+  /**
+   * Unused; set to 0.
+   */
+  int32_t reserved;
+} OceanNavPlanOptions;
+
+/**
+ * One time-stamped waypoint of a plan: the state at `t_s` and the turn rate to hold until the
+ * next waypoint.
+ */
+typedef struct {
+  /**
+   * Seconds from the field's start.
+   */
+  double t_s;
+  /**
+   * The same instant as Unix time (s since 1970-01-01 UTC): the field's start plus `t_s`.
+   */
+  double unix_time_s;
+  /**
+   * Position in the local east-north frame (m).
+   */
+  double x_m;
+  double y_m;
+  /**
+   * Heading, rad counter-clockwise from east (not wrapped: continuous along the plan).
+   */
+  double heading_rad;
+  /**
+   * Turn rate to apply from this waypoint to the next (rad/s); 0 at the last waypoint.
+   */
+  double turn_rate_radps;
+  /**
+   * Latitude and longitude (degrees) when the field is geographic; NaN otherwise.
+   */
+  double lat_deg;
+  double lon_deg;
+  /**
+   * One of `OceanNavMedium`: what lies at the waypoint.
+   */
+  int32_t medium;
+  /**
+   * Unused; 0.
+   */
+  int32_t reserved;
+} OceanNavWaypoint;
+
+/**
+ * How a plan went.
+ */
+typedef struct {
+  /**
+   * One of `OceanNavPlanStatus`.
+   */
+  int32_t plan_status;
+  /**
+   * One of `OceanNavStopReason`: why the solver stopped.
+   */
+  int32_t stop_reason;
+  /**
+   * Solver iterations.
+   */
+  uint32_t iterations;
+  /**
+   * Steps actually planned (the option, or fewer when the field's data ends sooner).
+   */
+  uint32_t horizon_steps;
+  /**
+   * Waypoints of the plan (what `needed` receives).
+   */
+  uint64_t waypoint_count;
+  /**
+   * Index of the first waypoint within the goal radius; -1 when none.
+   */
+  int64_t arrival_index;
+  /**
+   * Index of the first waypoint not in water; -1 when all are.
+   */
+  int64_t first_infeasible_index;
+  /**
+   * Waypoints of the whole planned horizon that are not in water.
+   */
+  uint64_t infeasible_count;
+  /**
+   * Cost of the initial guess and of the plan.
+   */
+  double initial_cost;
+  double cost;
+  /**
+   * Time of the arrival waypoint (s from the field's start); NaN when not reached.
+   */
+  double arrival_time_s;
+  /**
+   * Distance from the last waypoint written to the goal (m).
+   */
+  double final_distance_m;
+} OceanNavPlanSummary;
+
+/**
+ * Counters of a planner's receding-horizon use since it was made or reset.
+ */
+typedef struct {
+  /**
+   * Solves run (by `ocean_nav_planner_solve` and re-plans of `ocean_nav_planner_next_control`).
+   */
+  uint64_t solves;
+  /**
+   * Of which started cold (no usable previous plan).
+   */
+  uint64_t cold_solves;
+  /**
+   * Solver iterations over all solves.
+   */
+  uint64_t iterations;
+  /**
+   * Solves that stopped before converging.
+   */
+  uint64_t not_converged;
+  /**
+   * `OceanNavStopReason` of the last solve; -1 before the first.
+   */
+  int32_t last_stop_reason;
+  /**
+   * Unused; 0.
+   */
+  int32_t reserved;
+} OceanNavMpcStats;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -665,6 +983,130 @@ OceanNavStatus ocean_nav_rollout(const OceanNavField *field,
                                  size_t capacity,
                                  size_t *needed,
                                  OceanNavRolloutSummary *summary);
+
+/**
+ * Fills `out` with the default plan options: the default vehicle (1 m/s, 0.02 rad/s, RK4),
+ * 20 s steps over 300 steps (6000 s), a 100 m goal radius; the goal-relative cost with
+ * `W_p = diag(1e-6, 1e-6, 0)`, `W_f = diag(1e-5, 1e-5, 0)`, `ρ = 1`; a 50 m domain margin
+ * (relative weight 1000); up to 100 iterations, relative cost tolerance 1e-6, step tolerance
+ * 1e-4; for "next control", re-plan every step with at most 10 warm iterations and feedback on.
+ */
+OceanNavStatus ocean_nav_plan_options_default(OceanNavPlanOptions *out);
+
+/**
+ * Plans a path for a glider from `start` at `start_time_s` (seconds from the field's start) to
+ * the goal `(goal_x_m, goal_y_m)` through `field`, by control-limited iLQR over
+ * `options->horizon_steps` steps of `options->dt_s` (fewer when the field's data ends sooner),
+ * and writes the time-stamped waypoints into `waypoints` (`capacity` elements).
+ *
+ * A buffer of `options->horizon_steps + 1` waypoints always suffices. `needed` (required)
+ * receives the number of waypoints of the plan whenever a plan was made.
+ *
+ * Returns, and writes:
+ * - `OCEAN_NAV_STATUS_OK`: the plan reaches the goal. `waypoints` holds the plan from the
+ *   start up to and including the first waypoint within `goal_radius_m` (every one in water);
+ *   `summary` is filled (`plan_status = OCEAN_NAV_PLAN_STATUS_REACHED`; `stop_reason` may
+ *   still say the iteration cap was hit: the plan is valid either way).
+ * - `OCEAN_NAV_STATUS_NOT_CONVERGED`: the solver stopped before converging and its best plan
+ *   does not reach the goal. `waypoints` holds that whole plan (horizon + 1 waypoints) and
+ *   `summary` is filled.
+ * - `OCEAN_NAV_STATUS_UNREACHABLE`: the solver converged but the plan does not reach the goal
+ *   within the horizon, or runs onto land / out of the domain on the way (see each waypoint's
+ *   `medium` and `summary->first_infeasible_index`). `waypoints` holds the whole plan
+ *   (horizon + 1 waypoints) and `summary` is filled.
+ * - `OCEAN_NAV_STATUS_BUFFER_TOO_SMALL`: the plan does not fit; only `*needed` is written.
+ * - `OCEAN_NAV_STATUS_NULL_POINTER`, `OCEAN_NAV_STATUS_INVALID_ARGUMENT` (NaN, bad options),
+ *   `OCEAN_NAV_STATUS_ON_LAND` (start or goal on land), `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN`
+ *   (start or goal outside the domain, or the start time outside the field's data): nothing is
+ *   written.
+ *
+ * `summary` must not be NULL; `waypoints` may be NULL only when `capacity` is 0. Safe to call
+ * from several threads at once with the same field.
+ */
+OceanNavStatus ocean_nav_plan(const OceanNavField *field,
+                              const OceanNavState *start,
+                              double start_time_s,
+                              double goal_x_m,
+                              double goal_y_m,
+                              const OceanNavPlanOptions *options,
+                              OceanNavWaypoint *waypoints,
+                              size_t capacity,
+                              size_t *needed,
+                              OceanNavPlanSummary *summary);
+
+/**
+ * Makes a planner for `field` with `options` (checked). The planner keeps its own reference
+ * to the field, so the field may be released before the planner. A planner is mutable: use it
+ * from one thread at a time. Release it with `ocean_nav_planner_free`.
+ */
+OceanNavStatus ocean_nav_planner_new(const OceanNavField *field,
+                                     const OceanNavPlanOptions *options,
+                                     OceanNavPlanner **out);
+
+/**
+ * Plans from `start` at `start_time_s` to the goal, like `ocean_nav_plan`, and keeps the plan
+ * in the planner: fetch its waypoints with `ocean_nav_planner_waypoints`; later
+ * `ocean_nav_planner_next_control` calls fly it. When the previous plan was made for the same
+ * goal and `start_time_s` lies within it, the solve is warm-started from it (shifted), which
+ * makes re-planning along the way fast.
+ *
+ * Returns `OCEAN_NAV_STATUS_OK`, `OCEAN_NAV_STATUS_NOT_CONVERGED` or
+ * `OCEAN_NAV_STATUS_UNREACHABLE` exactly as `ocean_nav_plan` does, with `summary` filled in all
+ * three cases; on any other status nothing is written and the planner holds no plan.
+ * One thread at a time per planner.
+ */
+OceanNavStatus ocean_nav_planner_solve(OceanNavPlanner *planner,
+                                       const OceanNavState *start,
+                                       double start_time_s,
+                                       double goal_x_m,
+                                       double goal_y_m,
+                                       OceanNavPlanSummary *summary);
+
+/**
+ * Copies the waypoints of the planner's last plan (from `ocean_nav_planner_solve`) into
+ * `waypoints` (`capacity` elements; NULL when 0). `needed` receives their number; when they do
+ * not fit, the status is `OCEAN_NAV_STATUS_BUFFER_TOO_SMALL` and nothing else is written.
+ * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` when the planner has no plan yet.
+ */
+OceanNavStatus ocean_nav_planner_waypoints(const OceanNavPlanner *planner,
+                                           OceanNavWaypoint *waypoints,
+                                           size_t capacity,
+                                           size_t *needed);
+
+/**
+ * Receding-horizon control: the turn rate (rad/s, within the limit) to command now, for the
+ * measured `state` at time `t_s` and the goal. Every `options->replan_every_steps` calls (and
+ * whenever the goal changes or `t_s` is not the next step of the current plan) the planner
+ * re-solves from the measured state, warm-started from its previous plan shifted in time;
+ * in between it applies the plan's feedback law (or its open-loop controls). Call it once per
+ * step of `options->dt_s`. A re-plan that stops before converging still yields the best plan
+ * found (the status stays OK; see `ocean_nav_planner_mpc_stats`).
+ *
+ * Returns `OCEAN_NAV_STATUS_ON_LAND` / `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` when the measured
+ * state is not in water, `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for NaN. `*turn_rate_radps` is
+ * written only on success. One thread at a time per planner.
+ */
+OceanNavStatus ocean_nav_planner_next_control(OceanNavPlanner *planner,
+                                              const OceanNavState *state,
+                                              double t_s,
+                                              double goal_x_m,
+                                              double goal_y_m,
+                                              double *turn_rate_radps);
+
+/**
+ * Writes the planner's counters to `out`.
+ */
+OceanNavStatus ocean_nav_planner_mpc_stats(const OceanNavPlanner *planner, OceanNavMpcStats *out);
+
+/**
+ * Forgets the planner's plan (the next solve or control starts cold) and clears its counters.
+ */
+OceanNavStatus ocean_nav_planner_reset(OceanNavPlanner *planner);
+
+/**
+ * Releases a planner. NULL is accepted and ignored.
+ */
+void ocean_nav_planner_free(OceanNavPlanner *planner);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -1,10 +1,15 @@
 //! Controllers: what turn rate to command now. Missions drive any [`Controller`].
 //!
-//! [`baseline`] holds the two simple controllers every other method is compared with.
+//! [`baseline`] holds the two simple controllers every other method is compared with;
+//! [`ilqr`] the control-limited iLQR planner and [`mpc`] its receding-horizon controller.
 
 pub mod baseline;
+pub mod ilqr;
+pub mod mpc;
 
 pub use baseline::{CurrentCompensating, StraightToGoal};
+pub use ilqr::{CostWeights, Ilqr, IlqrOptions, IlqrSolution, Plan, PlanStatus, Problem, RunningCost, SolveReport, StopReason};
+pub use mpc::{IlqrMpc, MpcOptions, MpcStats};
 
 use crate::error::Result;
 use crate::fields::CurrentField;

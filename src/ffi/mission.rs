@@ -3,7 +3,7 @@
 use super::field::OceanNavField;
 use super::status::{guard, OceanNavStatus};
 use super::{borrow, fill_buffer, require_out, write_out};
-use crate::controllers::{Controller, CurrentCompensating, StraightToGoal};
+use crate::controllers::{Controller, CurrentCompensating, IlqrMpc, StraightToGoal};
 use crate::error::{Error, Result};
 use crate::missions::{rollout, Mission};
 use crate::vehicle::{Glider, GliderState, Integrator};
@@ -16,6 +16,8 @@ pub enum OceanNavControllerKind {
     Straight = 0,
     /// Cancel the cross-current so the ground track points at the goal.
     Compensating = 1,
+    /// Receding-horizon iLQR with default options (100-step horizon, re-plan every step).
+    IlqrMpc = 2,
 }
 
 /// One mission. Initialise with `ocean_nav_mission_options_default`, then set start and goal.
@@ -164,7 +166,8 @@ pub extern "C" fn ocean_nav_rollout(
         let mut chosen: Box<dyn Controller> = match controller {
             0 => Box::new(StraightToGoal),
             1 => Box::new(CurrentCompensating),
-            other => return Err(Error::invalid(format!("unknown controller {other} (0 = straight, 1 = compensating)"))),
+            2 => Box::new(IlqrMpc::default()),
+            other => return Err(Error::invalid(format!("unknown controller {other} (0 = straight, 1 = compensating, 2 = iLQR MPC)"))),
         };
         let result = rollout(field.inner.as_ref(), &mission, chosen.as_mut())?;
         let track: Vec<OceanNavTrajectoryPoint> = result
