@@ -1,8 +1,10 @@
-// The C API from C++: RAII owners for the handles, exceptions for error statuses, and one const
-// field flown through from several threads at once (fields may be shared between threads).
+// The C API from C++: RAII owners for the handles (field, planner), exceptions for error
+// statuses, one const field flown through from several threads at once (fields may be shared
+// between threads), and a receding-horizon iLQR loop as legacy glider software would run it.
 //
 // Build against an installed library (see examples-c/Makefile and examples-c/CMakeLists.txt):
 //   c++ -std=c++17 mission_raii.cpp $(pkg-config --cflags --libs ocean_nav) -pthread
+#include <cmath>
 #include <cstdio>
 #include <future>
 #include <memory>
@@ -64,6 +66,35 @@ class Field {
   std::unique_ptr<OceanNavField, Free> handle_;
 };
 
+// Owns an OceanNavPlanner (iLQR, warm-started re-planning); one thread at a time.
+class Planner {
+ public:
+  Planner(const Field &field, const OceanNavPlanOptions &options) {
+    OceanNavPlanner *raw = nullptr;
+    check(ocean_nav_planner_new(field.get(), &options, &raw));
+    handle_.reset(raw);
+  }
+
+  // The turn rate to command now for the measured state (receding-horizon control).
+  double next_control(const OceanNavState &state, double t_s, double goal_x_m, double goal_y_m) {
+    double turn_rate_radps = 0.0;
+    check(ocean_nav_planner_next_control(handle_.get(), &state, t_s, goal_x_m, goal_y_m, &turn_rate_radps));
+    return turn_rate_radps;
+  }
+
+  OceanNavMpcStats stats() const {
+    OceanNavMpcStats out;
+    check(ocean_nav_planner_mpc_stats(handle_.get(), &out));
+    return out;
+  }
+
+ private:
+  struct Free {
+    void operator()(OceanNavPlanner *planner) const noexcept { ocean_nav_planner_free(planner); }
+  };
+  std::unique_ptr<OceanNavPlanner, Free> handle_;
+};
+
 // A rollout's track and summary.
 struct Rollout {
   std::vector<OceanNavTrajectoryPoint> track;
@@ -114,6 +145,30 @@ int main() {
                   s.time_cost_s, static_cast<unsigned long long>(s.steps), s.path_length_m, s.min_distance_m);
       if (results[i].track.size() != s.steps + 1) throw std::logic_error("track length differs from steps + 1");
     }
+
+    // The legacy-glider loop: measure, ask the planner for the next turn rate, step, repeat.
+    OceanNavPlanOptions plan_options;
+    ocean_nav::check(ocean_nav_plan_options_default(&plan_options));
+    plan_options.horizon_steps = 150;
+    ocean_nav::Planner planner(field, plan_options);
+    OceanNavGliderParams glider;
+    ocean_nav::check(ocean_nav_glider_params_default(&glider));
+    OceanNavState state{mission.start_x_m, mission.start_y_m, 0.0};
+    double t_s = 0.0;
+    int32_t medium = OCEAN_NAV_MEDIUM_WATER;
+    auto distance = [&] { return std::hypot(state.x_m - mission.goal_x_m, state.y_m - mission.goal_y_m); };
+    while (distance() > plan_options.goal_radius_m && t_s < mission.time_limit_s && medium == OCEAN_NAV_MEDIUM_WATER) {
+      const double u = planner.next_control(state, t_s, mission.goal_x_m, mission.goal_y_m);
+      OceanNavState next;
+      ocean_nav::check(ocean_nav_glider_step(field.get(), &glider, &state, u, t_s, plan_options.dt_s, &next, nullptr, nullptr, &medium));
+      state = next;
+      t_s += plan_options.dt_s;
+    }
+    const OceanNavMpcStats stats = planner.stats();
+    std::printf("ilqr-mpc     %s after %.0f s, %.1f m from the goal (%llu solves, %llu iterations)\n",
+                distance() <= plan_options.goal_radius_m ? "reached" : "missed", t_s, distance(),
+                static_cast<unsigned long long>(stats.solves), static_cast<unsigned long long>(stats.iterations));
+    if (distance() > plan_options.goal_radius_m) return 1;
 
     // A start on the reef comes back as an exception carrying the status.
     mission.start_x_m = 2500.0;

@@ -19,6 +19,21 @@ for controller = {'straight', 'compensating'}
         summary.time_cost_s, summary.steps, track.x_m(end), track.y_m(end));
 end
 
+% Plan with iLQR, then fly the plan receding-horizon, re-planning from each measured state.
+[waypoints, summary] = ocean_nav.plan(field, [500 500 0], [4500 4200]);
+fprintf('iLQR plan: %d waypoints, arrives at %.0f s after %d iterations\n', numel(waypoints.t_s), ...
+    summary.arrival_time_s, summary.iterations);
+planner = ocean_nav.Planner(field, ocean_nav.plan_options('horizon_steps', uint32(150)));
+state = [500 500 0];
+t = 0;
+while hypot(state(1) - 4500, state(2) - 4200) > 100 && t < 6000
+    u = planner.next_control(state, t, [4500 4200]);
+    state = ocean_nav.glider_step(field, state, u, t, 20);
+    t = t + 20;
+end
+fprintf('receding horizon: at (%.0f, %.0f) after %.0f s\n', state(1), state(2), t);
+clear planner
+
 try
     ocean_nav.rollout(field, ocean_nav.mission_options('start_x_m', 3800, 'start_y_m', 1200, ...
         'goal_x_m', 4500, 'goal_y_m', 4200));

@@ -1,7 +1,7 @@
 function [track, summary] = rollout(field, mission, controller)
 %OCEAN_NAV.ROLLOUT Flies a built-in controller on MISSION through FIELD (ocean_nav_rollout).
 %   [track, summary] = ocean_nav.rollout(field, mission, 'compensating')
-%   CONTROLLER is 'straight' (0) or 'compensating' (1). TRACK is a table-like struct of column
+%   CONTROLLER is 'straight' (0), 'compensating' (1) or 'ilqr_mpc' (2). TRACK is a table-like struct of column
 %   vectors t_s, x_m, y_m, heading_rad, turn_rate_radps, current_u_mps, current_v_mps;
 %   SUMMARY has outcome (OceanNavOutcome code), time_cost_s, step_cost, steps, path_length_m, ...
 %   A start or goal on land raises 'ocean_nav:ON_LAND'.
@@ -9,9 +9,9 @@ if nargin < 3
     controller = 'compensating';
 end
 if ischar(controller) || isstring(controller)
-    code = find(strcmpi(char(controller), {'straight', 'compensating'})) - 1;
+    code = find(strcmpi(char(controller), {'straight', 'compensating', 'ilqr_mpc'})) - 1;
     if isempty(code)
-        error('ocean_nav:INVALID_ARGUMENT', 'controller is ''straight'' or ''compensating''');
+        error('ocean_nav:INVALID_ARGUMENT', 'controller is ''straight'', ''compensating'' or ''ilqr_mpc''');
     end
 else
     code = controller;
@@ -20,10 +20,10 @@ end
 capacity = floor(mission.time_limit_s / mission.dt_s) + 2;
 needed = libpointer('uint64Ptr', uint64(0));
 out = libstruct('OceanNavRolloutSummary');
+zero = struct('t_s', 0, 'x_m', 0, 'y_m', 0, 'heading_rad', 0, 'turn_rate_radps', 0, ...
+    'current_u_mps', 0, 'current_v_mps', 0);
 for attempt = 1:2
-    zero = struct('t_s', 0, 'x_m', 0, 'y_m', 0, 'heading_rad', 0, 'turn_rate_radps', 0, ...
-        'current_u_mps', 0, 'current_v_mps', 0);
-    points = libpointer('OceanNavTrajectoryPointPtr', repmat(zero, 1, capacity));
+    points = ocean_nav.struct_buffer('OceanNavTrajectoryPoint', zero, capacity);
     status = calllib('ocean_nav', 'ocean_nav_rollout', field.Pointer, mission, int32(code), points, ...
         uint64(capacity), needed, out);
     if status ~= 3                                       % OCEAN_NAV_STATUS_BUFFER_TOO_SMALL
@@ -32,18 +32,6 @@ for attempt = 1:2
     capacity = double(needed.Value);
 end
 ocean_nav.check(status, 'ocean_nav_rollout');
-n = double(needed.Value);
-names = fieldnames(zero);
-for j = 1:numel(names)
-    track.(names{j}) = zeros(n, 1);
-end
-p = points;
-for k = 1:n
-    v = p.Value;
-    for j = 1:numel(names)
-        track.(names{j})(k) = v.(names{j});
-    end
-    p = p + 1;
-end
+track = ocean_nav.read_struct_buffer(points, double(needed.Value), fieldnames(zero));
 summary = get(out);
 end

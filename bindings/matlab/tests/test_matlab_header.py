@@ -175,6 +175,8 @@ def test_libstruct_and_libpointer_types_exist(header):
         code = _code(path)
         for name in re.findall(r"libstruct\(\s*'(\w+)'", code):
             assert name in structs, f"{path.name}: libstruct('{name}') is no struct of the header"
+        for name in re.findall(r"struct_buffer\(\s*'(\w+)'", code):
+            assert name in structs, f"{path.name}: struct_buffer('{name}') is no struct of the header"
         for name in re.findall(r"libpointer\(\s*'(\w+)'", code):
             base = name.removesuffix("Ptr").removesuffix("Ptr")
             assert base in MATLAB_PRIMITIVES or base in structs, f"{path.name}: libpointer('{name}')"
@@ -193,6 +195,7 @@ def test_structs_built_in_matlab_have_the_headers_fields(header):
     assert _struct_literal_fields(MATLAB_DIR / "+ocean_nav" / "obstacle.m") == fields("OceanNavObstacle")
     assert _struct_literal_fields(MATLAB_DIR / "+ocean_nav" / "rollout.m") == fields("OceanNavTrajectoryPoint")
     assert _struct_literal_fields(MATLAB_DIR / "+ocean_nav" / "glider_step.m") == fields("OceanNavState")
+    assert _struct_literal_fields(MATLAB_DIR / "+ocean_nav" / "waypoint_template.m") == fields("OceanNavWaypoint")
 
 
 def test_status_names_follow_the_header_enum(header):

@@ -11,13 +11,27 @@ The library is found through ``OCEAN_NAV_LIB`` (a path), then next to this packa
 project's ``target/release`` (see :func:`ocean_nav._native.candidate_paths`).
 """
 
-from ._native import ControllerKind, Integrator, LibraryNotFound, Medium, ObstacleShape, Outcome, PatternKind, Status, lib
+from ._native import (
+    ControllerKind,
+    Integrator,
+    LibraryNotFound,
+    Medium,
+    ObstacleShape,
+    Outcome,
+    PatternKind,
+    PlanStatus,
+    RunningCost,
+    Status,
+    StopReason,
+    lib,
+)
 from .errors import OceanNavError, check, last_error, status_str
 from .errors import *  # noqa: F401,F403 - one exception class per status
 from .errors import ERRORS as _ERRORS
 from .field import AnalyticOptions, CurrentSample, Field, Obstacle, analytic_options, circle, rectangle
 from .glider import GliderParams, Step, glider_params, step
 from .mission import TRAJECTORY_DTYPE, MissionOptions, Rollout, RolloutSummary, mission_options, rollout
+from .planner import WAYPOINT_DTYPE, MpcStats, Plan, PlanOptions, Planner, PlanSummary, plan, plan_options
 
 
 def version() -> str:
@@ -38,11 +52,22 @@ __all__ = [
     "LibraryNotFound",
     "Medium",
     "MissionOptions",
+    "MpcStats",
     "Obstacle",
     "ObstacleShape",
     "OceanNavError",
     "Outcome",
     "PatternKind",
+    "Plan",
+    "PlanOptions",
+    "PlanStatus",
+    "PlanSummary",
+    "Planner",
+    "RunningCost",
+    "StopReason",
+    "WAYPOINT_DTYPE",
+    "plan",
+    "plan_options",
     "Rollout",
     "RolloutSummary",
     "Status",

@@ -12,7 +12,7 @@ import ctypes
 import enum
 import os
 import sys
-from ctypes import POINTER, c_char, c_char_p, c_double, c_int32, c_size_t, c_uint64
+from ctypes import POINTER, c_char, c_char_p, c_double, c_int32, c_int64, c_size_t, c_uint32, c_uint64
 from pathlib import Path
 
 # The ABI this binding was written for: the library's MAJOR.MINOR must match (0.x minors may
@@ -96,6 +96,31 @@ class ControllerKind(enum.IntEnum):
 
     STRAIGHT = 0
     COMPENSATING = 1
+    ILQR_MPC = 2
+
+
+class RunningCost(enum.IntEnum):
+    """``OceanNavRunningCost``: the iLQR running cost's form."""
+
+    GOAL_RELATIVE = 0
+    PAPER_ABSOLUTE = 1
+
+
+class StopReason(enum.IntEnum):
+    """``OceanNavStopReason``: why an iLQR solve stopped."""
+
+    COST_CONVERGED = 0
+    STEP_CONVERGED = 1
+    MAX_ITERATIONS = 2
+    REGULARISATION_EXHAUSTED = 3
+
+
+class PlanStatus(enum.IntEnum):
+    """``OceanNavPlanStatus``: how a plan ended."""
+
+    REACHED = 0
+    NOT_CONVERGED = 1
+    UNREACHABLE = 2
 
 
 # Each Python enum and the C enum (header name, value prefix) it mirrors.
@@ -107,6 +132,9 @@ ENUMS = {
     "OceanNavOutcome": (Outcome, "OCEAN_NAV_OUTCOME_"),
     "OceanNavObstacleShape": (ObstacleShape, "OCEAN_NAV_OBSTACLE_SHAPE_"),
     "OceanNavControllerKind": (ControllerKind, "OCEAN_NAV_CONTROLLER_KIND_"),
+    "OceanNavRunningCost": (RunningCost, "OCEAN_NAV_RUNNING_COST_"),
+    "OceanNavStopReason": (StopReason, "OCEAN_NAV_STOP_REASON_"),
+    "OceanNavPlanStatus": (PlanStatus, "OCEAN_NAV_PLAN_STATUS_"),
 }
 
 # ---------------------------------------------------------------------------------------------
@@ -228,6 +256,78 @@ class OceanNavRolloutSummary(_Struct):
     ]
 
 
+class OceanNavPlanOptions(_Struct):
+    _fields_ = [
+        ("speed_mps", c_double),
+        ("max_turn_rate_radps", c_double),
+        ("dt_s", c_double),
+        ("goal_radius_m", c_double),
+        ("running_weight_x_per_m2", c_double),
+        ("running_weight_y_per_m2", c_double),
+        ("running_weight_heading_per_rad2", c_double),
+        ("final_weight_x_per_m2", c_double),
+        ("final_weight_y_per_m2", c_double),
+        ("final_weight_heading_per_rad2", c_double),
+        ("control_weight_s2_per_rad2", c_double),
+        ("goal_heading_rad", c_double),
+        ("domain_margin_m", c_double),
+        ("domain_weight_relative", c_double),
+        ("relative_cost_tolerance", c_double),
+        ("step_tolerance", c_double),
+        ("horizon_steps", c_uint32),
+        ("max_iterations", c_uint32),
+        ("integrator", c_int32),
+        ("running_cost", c_int32),
+        ("replan_every_steps", c_uint32),
+        ("max_iterations_per_replan", c_uint32),
+        ("feedback", c_int32),
+        ("reserved", c_int32),
+    ]
+
+
+class OceanNavWaypoint(_Struct):
+    _fields_ = [
+        ("t_s", c_double),
+        ("unix_time_s", c_double),
+        ("x_m", c_double),
+        ("y_m", c_double),
+        ("heading_rad", c_double),
+        ("turn_rate_radps", c_double),
+        ("lat_deg", c_double),
+        ("lon_deg", c_double),
+        ("medium", c_int32),
+        ("reserved", c_int32),
+    ]
+
+
+class OceanNavPlanSummary(_Struct):
+    _fields_ = [
+        ("plan_status", c_int32),
+        ("stop_reason", c_int32),
+        ("iterations", c_uint32),
+        ("horizon_steps", c_uint32),
+        ("waypoint_count", c_uint64),
+        ("arrival_index", c_int64),
+        ("first_infeasible_index", c_int64),
+        ("infeasible_count", c_uint64),
+        ("initial_cost", c_double),
+        ("cost", c_double),
+        ("arrival_time_s", c_double),
+        ("final_distance_m", c_double),
+    ]
+
+
+class OceanNavMpcStats(_Struct):
+    _fields_ = [
+        ("solves", c_uint64),
+        ("cold_solves", c_uint64),
+        ("iterations", c_uint64),
+        ("not_converged", c_uint64),
+        ("last_stop_reason", c_int32),
+        ("reserved", c_int32),
+    ]
+
+
 STRUCTS = {
     cls.__name__: cls
     for cls in (
@@ -239,6 +339,10 @@ STRUCTS = {
         OceanNavMissionOptions,
         OceanNavTrajectoryPoint,
         OceanNavRolloutSummary,
+        OceanNavPlanOptions,
+        OceanNavWaypoint,
+        OceanNavPlanSummary,
+        OceanNavMpcStats,
     )
 }
 
@@ -248,7 +352,11 @@ class OceanNavField(ctypes.Structure):
     pass
 
 
-OPAQUE = {cls.__name__: cls for cls in (OceanNavField,)}
+class OceanNavPlanner(ctypes.Structure):
+    pass
+
+
+OPAQUE = {cls.__name__: cls for cls in (OceanNavField, OceanNavPlanner)}
 
 # ---------------------------------------------------------------------------------------------
 # Functions: name -> (return type, [(parameter name, type), ...]); None is void.
@@ -304,6 +412,55 @@ FUNCTIONS: dict[str, tuple[object, list[tuple[str, object]]]] = {
             ("summary", P(OceanNavRolloutSummary)),
         ],
     ),
+    "ocean_nav_plan_options_default": (status_t, [("out", P(OceanNavPlanOptions))]),
+    "ocean_nav_plan": (
+        status_t,
+        [
+            ("field", P(OceanNavField)),
+            ("start", P(OceanNavState)),
+            ("start_time_s", c_double),
+            ("goal_x_m", c_double),
+            ("goal_y_m", c_double),
+            ("options", P(OceanNavPlanOptions)),
+            ("waypoints", P(OceanNavWaypoint)),
+            ("capacity", c_size_t),
+            ("needed", P(c_size_t)),
+            ("summary", P(OceanNavPlanSummary)),
+        ],
+    ),
+    "ocean_nav_planner_new": (
+        status_t,
+        [("field", P(OceanNavField)), ("options", P(OceanNavPlanOptions)), ("out", P(P(OceanNavPlanner)))],
+    ),
+    "ocean_nav_planner_solve": (
+        status_t,
+        [
+            ("planner", P(OceanNavPlanner)),
+            ("start", P(OceanNavState)),
+            ("start_time_s", c_double),
+            ("goal_x_m", c_double),
+            ("goal_y_m", c_double),
+            ("summary", P(OceanNavPlanSummary)),
+        ],
+    ),
+    "ocean_nav_planner_waypoints": (
+        status_t,
+        [("planner", P(OceanNavPlanner)), ("waypoints", P(OceanNavWaypoint)), ("capacity", c_size_t), ("needed", P(c_size_t))],
+    ),
+    "ocean_nav_planner_next_control": (
+        status_t,
+        [
+            ("planner", P(OceanNavPlanner)),
+            ("state", P(OceanNavState)),
+            ("t_s", c_double),
+            ("goal_x_m", c_double),
+            ("goal_y_m", c_double),
+            ("turn_rate_radps", P(c_double)),
+        ],
+    ),
+    "ocean_nav_planner_mpc_stats": (status_t, [("planner", P(OceanNavPlanner)), ("out", P(OceanNavMpcStats))]),
+    "ocean_nav_planner_reset": (status_t, [("planner", P(OceanNavPlanner))]),
+    "ocean_nav_planner_free": (None, [("planner", P(OceanNavPlanner))]),
 }
 
 # ---------------------------------------------------------------------------------------------
