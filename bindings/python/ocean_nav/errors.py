@@ -119,14 +119,14 @@ def last_error() -> str:
     """The calling thread's last error message (``ocean_nav_last_error``)."""
     needed = ctypes.c_size_t(0)
     lib.ocean_nav_last_error(None, 0, ctypes.byref(needed))
-    while True:
+    for _ in range(3):  # a second try only if the message changed in between (it cannot, on one thread)
         buf = ctypes.create_string_buffer(max(needed.value, 1))
         status = lib.ocean_nav_last_error(buf, len(buf), ctypes.byref(needed))
         if status == Status.OK:
             return buf.value.decode("utf-8", "replace")
-        if status != Status.BUFFER_TOO_SMALL:  # cannot happen with a valid buffer
-            return ""
-        # Another call on this thread replaced the message in between: ask again.
+        if status != Status.BUFFER_TOO_SMALL:
+            break
+    return ""
 
 
 def check(status: int, function: str) -> None:
