@@ -120,10 +120,17 @@ impl Glider {
         turn_rate_radps.clamp(-self.max_turn_rate_radps, self.max_turn_rate_radps)
     }
 
-    /// Continuous dynamics `f(s, u, t)` and, when asked, `∂f/∂s` (which carries the current's
-    /// spatial Jacobian). `u` is taken as given (already saturated).
+    /// Continuous dynamics `f(s, u, t)` (`u` already saturated).
     #[inline]
-    fn derivative(&self, field: &dyn CurrentField, s: &Vector3<f64>, u: f64, t: f64) -> (Vector3<f64>, Matrix3<f64>) {
+    fn derivative(&self, field: &dyn CurrentField, s: &Vector3<f64>, u: f64, t: f64) -> Vector3<f64> {
+        let w = field.velocity(s[0], s[1], t);
+        let (sin_h, cos_h) = s[2].sin_cos();
+        Vector3::new(self.speed_mps * cos_h + w[0], self.speed_mps * sin_h + w[1], u)
+    }
+
+    /// `f(s, u, t)` and `∂f/∂s`, which carries the current's spatial Jacobian.
+    #[inline]
+    fn derivative_linearised(&self, field: &dyn CurrentField, s: &Vector3<f64>, u: f64, t: f64) -> (Vector3<f64>, Matrix3<f64>) {
         let c = field.sample(s[0], s[1], t);
         let (sin_h, cos_h) = s[2].sin_cos();
         let v = self.speed_mps;
@@ -142,8 +149,33 @@ impl Glider {
     }
 
     /// Advances `state` by `dt_s` from time `t_s` under the turn-rate command.
+    ///
+    /// Computes exactly the state [`Glider::step_linearised`] computes, without the Jacobians.
     pub fn step(&self, field: &dyn CurrentField, state: &GliderState, turn_rate_radps: f64, t_s: f64, dt_s: f64) -> Result<Step> {
-        Ok(self.step_linearised(field, state, turn_rate_radps, t_s, dt_s)?.step)
+        self.check_inputs(state, turn_rate_radps, t_s, dt_s)?;
+        let u = self.saturate(turn_rate_radps);
+        let s0 = state.to_vector();
+        let h = dt_s;
+        let next = match self.integrator {
+            Integrator::Euler => s0 + self.derivative(field, &s0, u, t_s) * h,
+            Integrator::Rk4 => {
+                let k1 = self.derivative(field, &s0, u, t_s);
+                let k2 = self.derivative(field, &(s0 + k1 * (0.5 * h)), u, t_s + 0.5 * h);
+                let k3 = self.derivative(field, &(s0 + k2 * (0.5 * h)), u, t_s + 0.5 * h);
+                let k4 = self.derivative(field, &(s0 + k3 * h), u, t_s + h);
+                s0 + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
+            }
+        };
+        self.finish_step(field, state, next, u, t_s + h)
+    }
+
+    /// Checks the new state and looks up the medium there.
+    #[inline]
+    fn finish_step(&self, field: &dyn CurrentField, from: &GliderState, next: Vector3<f64>, u: f64, t_next_s: f64) -> Result<Step> {
+        if !(next[0].is_finite() && next[1].is_finite() && next[2].is_finite()) {
+            return Err(Error::Internal(format!("step from {from:?} produced a non-finite state")));
+        }
+        Ok(Step { next: GliderState::from_vector(&next), applied_turn_rate_radps: u, medium: field.medium(next[0], next[1], t_next_s) })
     }
 
     /// Like [`Glider::step`], with the exact Jacobians of the discrete map.
@@ -164,18 +196,18 @@ impl Glider {
         let e_u = Vector3::new(0.0, 0.0, 1.0);
         let (next, a, b) = match self.integrator {
             Integrator::Euler => {
-                let (f, fs) = self.derivative(field, &s0, u, t_s);
+                let (f, fs) = self.derivative_linearised(field, &s0, u, t_s);
                 (s0 + f * h, Matrix3::identity() + fs * h, e_u * h)
             }
             Integrator::Rk4 => {
                 let i3 = Matrix3::identity();
-                let (k1, a1) = self.derivative(field, &s0, u, t_s);
+                let (k1, a1) = self.derivative_linearised(field, &s0, u, t_s);
                 let s2 = s0 + k1 * (0.5 * h);
-                let (k2, a2) = self.derivative(field, &s2, u, t_s + 0.5 * h);
+                let (k2, a2) = self.derivative_linearised(field, &s2, u, t_s + 0.5 * h);
                 let s3 = s0 + k2 * (0.5 * h);
-                let (k3, a3) = self.derivative(field, &s3, u, t_s + 0.5 * h);
+                let (k3, a3) = self.derivative_linearised(field, &s3, u, t_s + 0.5 * h);
                 let s4 = s0 + k3 * h;
-                let (k4, a4) = self.derivative(field, &s4, u, t_s + h);
+                let (k4, a4) = self.derivative_linearised(field, &s4, u, t_s + h);
                 let next = s0 + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
                 // Chain rule through the stages: dk_i = A_i (I + c_i h dk_{i−1}) for states,
                 // dk_i/du = A_i (c_i h dk_{i−1}/du) + e_u for the control.
@@ -192,16 +224,8 @@ impl Glider {
                 (next, a, b)
             }
         };
-        let next_state = GliderState::from_vector(&next);
-        if !(next[0].is_finite() && next[1].is_finite() && next[2].is_finite()) {
-            return Err(Error::Internal(format!("step from {state:?} produced a non-finite state")));
-        }
-        let medium = field.medium(next[0], next[1], t_s + h);
-        Ok(LinearisedStep {
-            step: Step { next: next_state, applied_turn_rate_radps: u, medium },
-            a,
-            b: if saturated { Vector3::zeros() } else { b },
-        })
+        let step = self.finish_step(field, state, next, u, t_s + h)?;
+        Ok(LinearisedStep { step, a, b: if saturated { Vector3::zeros() } else { b } })
     }
 }
 
@@ -255,6 +279,22 @@ mod tests {
                     let eb = (lin.b - b_fd).abs().max();
                     assert!(ea < 1e-6, "{integrator:?} {kind:?}: |A − FD| = {ea:e}\n{}\n{}", lin.a, a_fd);
                     assert!(eb < 1e-5, "{integrator:?} {kind:?}: |B − FD| = {eb:e}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn fast_step_equals_linearised_step() {
+        for integrator in [Integrator::Rk4, Integrator::Euler] {
+            let glider = Glider { integrator, ..Glider::default() };
+            for kind in PatternKind::ALL {
+                let field = AnalyticField::with_defaults(kind).unwrap();
+                let s = GliderState::new(1700.0, 2300.0, 1.1);
+                for u in [-0.05, -0.01, 0.0, 0.015, 0.3] {
+                    let fast = glider.step(&field, &s, u, 1234.0, 20.0).unwrap();
+                    let full = glider.step_linearised(&field, &s, u, 1234.0, 20.0).unwrap().step;
+                    assert_eq!(fast, full, "{integrator:?} {kind:?} u={u}");
                 }
             }
         }

@@ -14,9 +14,19 @@ fn header_compiles_alone_as_c_and_cpp() {
     std::fs::write(&c, "#include \"ocean_nav.h\"\nint main(void) { return OCEAN_NAV_STATUS_OK; }\n").unwrap();
     run_ok(Command::new("cc").args(C_FLAGS).arg("-I").arg(root().join("include")).arg("-c").arg(&c).arg("-o").arg(dir.join("c.o")));
     let cpp = dir.join("only_header.cpp");
-    std::fs::write(&cpp, "#include \"ocean_nav.h\"\nint main() { OceanNavStatus s = OCEAN_NAV_STATUS_OK; return static_cast<int>(s); }\n").unwrap();
+    std::fs::write(&cpp, "#include \"ocean_nav.h\"\nint main() { OceanNavStatus s = OCEAN_NAV_STATUS_OK; return static_cast<int>(s); }\n")
+        .unwrap();
     for std in ["-std=c++11", "-std=c++17"] {
-        run_ok(Command::new("c++").args([std, "-Wall", "-Wextra", "-Wpedantic", "-Werror"]).arg("-I").arg(root().join("include")).arg("-c").arg(&cpp).arg("-o").arg(dir.join("cpp.o")));
+        run_ok(
+            Command::new("c++")
+                .args([std, "-Wall", "-Wextra", "-Wpedantic", "-Werror"])
+                .arg("-I")
+                .arg(root().join("include"))
+                .arg("-c")
+                .arg(&cpp)
+                .arg("-o")
+                .arg(dir.join("cpp.o")),
+        );
     }
 }
 
@@ -25,7 +35,11 @@ fn header_links_from_two_translation_units() {
     let dir = scratch("two_units");
     let a = dir.join("a.c");
     let b = dir.join("b.c");
-    std::fs::write(&a, "#include \"ocean_nav.h\"\nconst char *other(void);\nint main(void) { return other() == ocean_nav_version() ? 0 : 1; }\n").unwrap();
+    std::fs::write(
+        &a,
+        "#include \"ocean_nav.h\"\nconst char *other(void);\nint main(void) { return other() == ocean_nav_version() ? 0 : 1; }\n",
+    )
+    .unwrap();
     std::fs::write(&b, "#include \"ocean_nav.h\"\nconst char *other(void) { return ocean_nav_version(); }\n").unwrap();
     let exe = build_c("two_units", &[a, b]);
     run_example(&exe);

@@ -8,12 +8,7 @@ fn header_matches_cbindgen_output() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let config = cbindgen::Config::from_file(root.join("cbindgen.toml")).expect("cbindgen.toml parses");
     let mut generated = Vec::new();
-    cbindgen::Builder::new()
-        .with_crate(root)
-        .with_config(config)
-        .generate()
-        .expect("cbindgen generates the header")
-        .write(&mut generated);
+    cbindgen::Builder::new().with_crate(root).with_config(config).generate().expect("cbindgen generates the header").write(&mut generated);
     let generated = String::from_utf8(generated).expect("header is UTF-8");
     let path = root.join("include/ocean_nav.h");
     if std::env::var_os("OCEAN_NAV_BLESS").is_some() {

@@ -220,8 +220,9 @@ impl Pattern {
         }
     }
 
-    /// Velocity and its spatial Jacobian at `(x, y, t)`.
-    #[inline]
+    /// Velocity and its spatial Jacobian at `(x, y, t)`. Inlined everywhere so that callers
+    /// that drop the Jacobian do not pay for it.
+    #[inline(always)]
     pub fn evaluate(&self, x: f64, y: f64, t: f64) -> ([f64; 2], [[f64; 2]; 2]) {
         match *self {
             Pattern::Uniform { base_speed_mps, direction_rad, oscillation, omega_radps } => {
@@ -358,6 +359,14 @@ impl CurrentField for AnalyticField {
         }
         let (velocity_mps, jacobian_per_s) = self.pattern.evaluate(x_m, y_m, t_s);
         CurrentSample { medium, velocity_mps, jacobian_per_s }
+    }
+
+    #[inline]
+    fn velocity(&self, x_m: f64, y_m: f64, t_s: f64) -> [f64; 2] {
+        match self.medium(x_m, y_m, t_s) {
+            Medium::OutsideDomain | Medium::OutsideTime => [0.0; 2],
+            Medium::Water | Medium::Land => self.pattern.evaluate(x_m, y_m, t_s).0,
+        }
     }
 
     #[inline]

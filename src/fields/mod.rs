@@ -108,6 +108,12 @@ pub trait CurrentField: Send + Sync {
     /// The current, its spatial Jacobian and the medium at `(x_m, y_m)` and time `t_s`.
     fn sample(&self, x_m: f64, y_m: f64, t_s: f64) -> CurrentSample;
 
+    /// The current alone, without its Jacobian: the simulator's fast path. Override when that
+    /// is cheaper than a full sample; it must equal `sample(..).velocity_mps`.
+    fn velocity(&self, x_m: f64, y_m: f64, t_s: f64) -> [f64; 2] {
+        self.sample(x_m, y_m, t_s).velocity_mps
+    }
+
     /// The space and time the field covers.
     fn extent(&self) -> FieldExtent;
 
@@ -144,6 +150,9 @@ pub trait CurrentField: Send + Sync {
 impl<F: CurrentField + ?Sized> CurrentField for std::sync::Arc<F> {
     fn sample(&self, x_m: f64, y_m: f64, t_s: f64) -> CurrentSample {
         (**self).sample(x_m, y_m, t_s)
+    }
+    fn velocity(&self, x_m: f64, y_m: f64, t_s: f64) -> [f64; 2] {
+        (**self).velocity(x_m, y_m, t_s)
     }
     fn extent(&self) -> FieldExtent {
         (**self).extent()
