@@ -4,17 +4,20 @@
 //! The modules follow the flow of data:
 //! [`fields`] (what the water does) → [`vehicle`] (how the glider moves in it) →
 //! [`controllers`] (which way to turn) → [`missions`] (fly a controller to a goal and measure it)
+//! → `evaluation` (feature `eval`: seeded suites, the paper's tables, pictures)
 //! → [`ffi`] (the C ABI, a thin skin over all of the above).
 //!
 //! Units are SI throughout (metres, seconds, m/s, radians); positions are in a local east-north
 //! frame; headings are counter-clockwise from east.
 
-pub mod controllers;
 pub mod error;
-pub mod ffi;
 pub mod fields;
-pub mod missions;
 pub mod vehicle;
+pub mod controllers;
+pub mod missions;
+#[cfg(feature = "eval")]
+pub mod evaluation;
+pub mod ffi;
 
 pub use error::{Error, Result};
 
