@@ -71,3 +71,10 @@ fn shared_library_exports_the_api() {
         assert!(symbols.lines().any(|l| l.ends_with(&format!(" {symbol}"))), "{symbol} not exported");
     }
 }
+
+#[test]
+fn bad_input_returns_documented_statuses() {
+    let exe = build_c("bad_input", &[root().join("tests/c/bad_input.c")]);
+    let out = run_example(&exe);
+    assert!(out.contains("0 failures"), "{out}");
+}
