@@ -104,28 +104,26 @@ fn find<'a>(summaries: &'a [Summary], suite: &str, method: &str) -> Option<&'a S
 pub fn markdown(eval: &Evaluation) -> String {
     let summaries = summarise(eval);
     let mut md = String::new();
-    let header = |md: &mut String, first: &str| {
-        let _ = write!(md, "| {first} |");
+    // One table: a row per method, a column per suite, `value` in each cell.
+    let table = |md: &mut String, title: &str, value: &dyn Fn(&Summary) -> String| {
+        let _ = write!(md, "\n### {title}\n\n| method |");
         for s in &eval.suites {
             let _ = write!(md, " {s} |");
         }
-        md.push('\n');
-        md.push_str("|---|");
+        md.push_str("\n|---|");
         for _ in &eval.suites {
             md.push_str("---|");
         }
         md.push('\n');
-    };
-    md.push_str("### Success rate\n\n");
-    header(&mut md, "method");
-    for m in &eval.methods {
-        let _ = write!(md, "| {m} |");
-        for s in &eval.suites {
-            let v = find(&summaries, s, m).map_or("–".into(), |x| format!("{:.2} ({}/{})", x.success_rate, x.successes, x.trials));
-            let _ = write!(md, " {v} |");
+        for m in &eval.methods {
+            let _ = write!(md, "| {m} |");
+            for s in &eval.suites {
+                let _ = write!(md, " {} |", find(&summaries, s, m).map_or("–".into(), value));
+            }
+            md.push('\n');
         }
-        md.push('\n');
-    }
+    };
+    table(&mut md, "Success rate", &|x| format!("{:.2} ({}/{})", x.success_rate, x.successes, x.trials));
     let unreachable: Vec<String> = eval
         .suites
         .iter()
@@ -140,40 +138,13 @@ pub fn markdown(eval: &Evaluation) -> String {
     if !unreachable.is_empty() {
         let _ = writeln!(md, "\nTrials whose goal is unreachable within the horizon (not counted): {}.", unreachable.join(", "));
     }
-    md.push_str("\n### Time cost (s), successful trials, mean ± std\n\n");
-    header(&mut md, "method");
-    for m in &eval.methods {
-        let _ = write!(md, "| {m} |");
-        for s in &eval.suites {
-            let _ = write!(md, " {} |", find(&summaries, s, m).map_or("–".into(), |x| cell(&x.time_cost_s, 0)));
-        }
-        md.push('\n');
-    }
-    md.push_str("\n### Step cost (grid-cell transitions), successful trials, mean ± std\n\n");
-    header(&mut md, "method");
-    for m in &eval.methods {
-        let _ = write!(md, "| {m} |");
-        for s in &eval.suites {
-            let _ = write!(md, " {} |", find(&summaries, s, m).map_or("–".into(), |x| cell(&x.step_cost, 1)));
-        }
-        md.push('\n');
-    }
+    table(&mut md, "Time cost (s), successful trials, mean ± std", &|x| cell(&x.time_cost_s, 0));
+    table(&mut md, "Step cost (grid-cell transitions), successful trials, mean ± std", &|x| cell(&x.step_cost, 1));
     if summaries.iter().any(|s| s.time_over_t_star.is_some()) {
-        md.push_str("\n### Time over the minimum travel time T*, successful trials: mean ± std (worst)\n\n");
-        header(&mut md, "method");
-        for m in &eval.methods {
-            let _ = write!(md, "| {m} |");
-            for s in &eval.suites {
-                let v = find(&summaries, s, m)
-                    .and_then(|x| {
-                        x.time_over_t_star
-                            .map(|r| format!("{:.3} ± {:.3} ({:.3})", r.mean, r.std, x.worst_time_over_t_star.unwrap_or(f64::NAN)))
-                    })
-                    .unwrap_or_else(|| "–".into());
-                let _ = write!(md, " {v} |");
-            }
-            md.push('\n');
-        }
+        table(&mut md, "Time over the minimum travel time T*, successful trials: mean ± std (worst)", &|x| {
+            x.time_over_t_star
+                .map_or("–".into(), |r| format!("{:.3} ± {:.3} ({:.3})", r.mean, r.std, x.worst_time_over_t_star.unwrap_or(f64::NAN)))
+        });
     }
     md.push_str("\n### Path length (m) and control effort (rad²/s), successful trials\n\n");
     md.push_str("| suite | method | path length | control effort | outcomes |\n|---|---|---|---|---|\n");
