@@ -13,6 +13,7 @@ pub mod controllers;
 pub mod error;
 pub mod ffi;
 pub mod fields;
+pub mod geo;
 pub mod missions;
 pub mod vehicle;
 

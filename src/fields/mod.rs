@@ -6,9 +6,11 @@
 //! obstacles that count as land in [`obstacles`].
 
 pub mod analytic;
+pub mod gridded;
 pub mod obstacles;
 
 pub use analytic::{AnalyticField, AnalyticOptions, Pattern, PatternKind};
+pub use gridded::{GriddedField, GriddedSpec, NodeClass, RegularGrid, TimeOutside};
 pub use obstacles::{Obstacle, Obstacles};
 
 /// What lies at a point: the vehicle may only be in [`Medium::Water`].
