@@ -7,10 +7,12 @@
 
 pub mod analytic;
 pub mod gridded;
+pub mod netcdf;
 pub mod obstacles;
 
 pub use analytic::{AnalyticField, AnalyticOptions, Pattern, PatternKind};
 pub use gridded::{GriddedField, GriddedSpec, NodeClass, RegularGrid, TimeOutside};
+pub use self::netcdf::{load_netcdf, Convention, NetcdfOptions, VariableNames, Vertical};
 pub use obstacles::{Obstacle, Obstacles};
 
 /// What lies at a point: the vehicle may only be in [`Medium::Water`].

@@ -1,0 +1,273 @@
+//! A thin layer over the `netcdf` crate: opening with errors that name the file, attributes,
+//! and reading hyperslabs with CF unpacking (`scale_factor`, `add_offset`, `_FillValue`,
+//! `missing_value`, `valid_min`/`valid_max`/`valid_range`; missing values become NaN).
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use ::netcdf::AttributeValue;
+
+use crate::error::{Error, Result};
+
+/// An open NetCDF file and its path (for messages).
+pub(crate) struct NcFile {
+    pub path: PathBuf,
+    file: ::netcdf::File,
+}
+
+/// A variable's name, dimension names and lengths.
+#[derive(Debug, Clone)]
+pub(crate) struct VarInfo {
+    pub name: String,
+    pub dims: Vec<(String, usize)>,
+}
+
+impl VarInfo {
+    pub fn shape(&self) -> Vec<usize> {
+        self.dims.iter().map(|d| d.1).collect()
+    }
+
+    pub fn dim_names(&self) -> Vec<&str> {
+        self.dims.iter().map(|d| d.0.as_str()).collect()
+    }
+}
+
+impl NcFile {
+    /// Opens `path` read-only: [`Error::FileNotFound`] when it is missing or unreadable,
+    /// [`Error::Format`] when it is not NetCDF (classic, 64-bit offset, CDF5 or netCDF-4/HDF5).
+    pub fn open(path: &Path) -> Result<Self> {
+        let meta = std::fs::metadata(path).map_err(|e| Error::FileNotFound { path: path.to_path_buf(), message: e.to_string() })?;
+        if meta.is_dir() {
+            return Err(Error::FileNotFound { path: path.to_path_buf(), message: "is a directory, not a file".into() });
+        }
+        // Read access is checked here so that permission problems are not reported as format ones.
+        std::fs::File::open(path).map_err(|e| Error::FileNotFound { path: path.to_path_buf(), message: e.to_string() })?;
+        let file = ::netcdf::open(path)
+            .map_err(|e| Error::Format { path: path.to_path_buf(), message: format!("not a readable NetCDF file ({e})") })?;
+        Ok(NcFile { path: path.to_path_buf(), file })
+    }
+
+    pub fn format_error(&self, message: impl Into<String>) -> Error {
+        Error::Format { path: self.path.clone(), message: message.into() }
+    }
+
+    pub fn missing(&self, message: impl Into<String>) -> Error {
+        Error::MissingVariable { path: self.path.clone(), message: message.into() }
+    }
+
+    pub fn mismatch(&self, message: impl Into<String>) -> Error {
+        Error::GridMismatch { path: self.path.clone(), message: message.into() }
+    }
+
+    pub fn unsupported(&self, message: impl std::fmt::Display) -> Error {
+        Error::Unsupported(format!("{}: {message}", self.path.display()))
+    }
+
+    pub fn empty(&self, message: impl std::fmt::Display) -> Error {
+        Error::EmptySelection(format!("{}: {message}", self.path.display()))
+    }
+
+    pub fn has_var(&self, name: &str) -> bool {
+        self.file.variable(name).is_some()
+    }
+
+    /// Names of all variables.
+    pub fn var_names(&self) -> Vec<String> {
+        self.file.variables().map(|v| v.name()).collect()
+    }
+
+    pub fn var_info(&self, name: &str) -> Option<VarInfo> {
+        let v = self.file.variable(name)?;
+        Some(VarInfo { name: name.to_string(), dims: v.dimensions().iter().map(|d| (d.name(), d.len())).collect() })
+    }
+
+    /// The first of `names` that the file has.
+    pub fn first_var(&self, names: &[&str]) -> Option<String> {
+        names.iter().find(|n| self.has_var(n)).map(|n| n.to_string())
+    }
+
+    /// Variables whose `standard_name` is one of `standard_names`.
+    pub fn vars_with_standard_name(&self, standard_names: &[&str]) -> Vec<String> {
+        self.file
+            .variables()
+            .filter(|v| matches!(self.attr_string(&v.name(), "standard_name"), Some(s) if standard_names.contains(&s.trim())))
+            .map(|v| v.name())
+            .collect()
+    }
+
+    /// A text attribute of a variable (trimmed of NULs).
+    pub fn attr_string(&self, var: &str, attr: &str) -> Option<String> {
+        match self.file.variable(var)?.attribute_value(attr)?.ok()? {
+            AttributeValue::Str(s) => Some(s.trim_end_matches('\0').to_string()),
+            AttributeValue::Strs(v) => Some(v.join(" ")),
+            _ => None,
+        }
+    }
+
+    /// A numeric attribute of a variable, as f64 values.
+    pub fn attr_numbers(&self, var: &str, attr: &str) -> Option<Vec<f64>> {
+        let value = self.file.variable(var)?.attribute_value(attr)?.ok()?;
+        numbers(value)
+    }
+
+    pub fn attr_number(&self, var: &str, attr: &str) -> Option<f64> {
+        self.attr_numbers(var, attr).and_then(|v| v.first().copied())
+    }
+
+    /// Reads a hyperslab of raw (packed) values as f64, one range per dimension.
+    pub fn read_raw(&self, var: &str, ranges: &[Range<usize>]) -> Result<Vec<f64>> {
+        let v = self.file.variable(var).ok_or_else(|| self.missing(format!("variable `{var}` not found")))?;
+        let dims = v.dimensions();
+        if dims.len() != ranges.len() {
+            return Err(Error::Internal(format!("{var}: {} ranges for {} dimensions", ranges.len(), dims.len())));
+        }
+        for (d, r) in dims.iter().zip(ranges) {
+            if r.start >= r.end || r.end > d.len() {
+                return Err(Error::Internal(format!("{var}: range {r:?} outside dimension {} of length {}", d.name(), d.len())));
+            }
+        }
+        let extents: Vec<::netcdf::Extent> = ranges.iter().map(|r| ::netcdf::Extent::from(r.clone())).collect();
+        if ranges.is_empty() {
+            return v.get_values::<f64, _>(..).map_err(|e| self.format_error(format!("cannot read variable `{var}` ({e})")));
+        }
+        v.get_values::<f64, _>(extents).map_err(|e| self.format_error(format!("cannot read variable `{var}` ({e})")))
+    }
+
+    /// Reads a whole variable as unpacked physical values (NaN where missing).
+    pub fn read_all(&self, var: &str) -> Result<Vec<f64>> {
+        let info = self.var_info(var).ok_or_else(|| self.missing(format!("variable `{var}` not found")))?;
+        let ranges: Vec<Range<usize>> = info.dims.iter().map(|d| 0..d.1).collect();
+        if ranges.iter().any(|r| r.is_empty()) {
+            return Err(self.empty(format!("variable `{var}` has no values (a dimension of length 0)")));
+        }
+        self.read(var, &ranges)
+    }
+
+    /// Reads a hyperslab as unpacked physical values (NaN where missing).
+    pub fn read(&self, var: &str, ranges: &[Range<usize>]) -> Result<Vec<f64>> {
+        let packing = self.packing(var);
+        let mut values = self.read_raw(var, ranges)?;
+        for x in &mut values {
+            *x = packing.unpack(*x);
+        }
+        Ok(values)
+    }
+
+    /// How a variable's stored values become physical ones.
+    pub fn packing(&self, var: &str) -> Packing {
+        let mut fills = Vec::new();
+        let has_fill_attr = self.file.variable(var).is_some_and(|v| v.attribute("_FillValue").is_some());
+        fills.extend(self.attr_numbers(var, "_FillValue").unwrap_or_default());
+        fills.extend(self.attr_numbers(var, "missing_value").unwrap_or_default());
+        if !has_fill_attr {
+            // Without `_FillValue`, libnetcdf's default fill for the type marks unwritten data.
+            if let Some(v) = self.file.variable(var) {
+                if let Some(fill) = default_fill(&v.vartype()) {
+                    fills.push(fill);
+                }
+            }
+        }
+        let range = self.attr_numbers(var, "valid_range").filter(|r| r.len() == 2);
+        Packing {
+            scale: self.attr_number(var, "scale_factor").unwrap_or(1.0),
+            offset: self.attr_number(var, "add_offset").unwrap_or(0.0),
+            fills,
+            valid_min: range.as_ref().map(|r| r[0]).or_else(|| self.attr_number(var, "valid_min")),
+            valid_max: range.as_ref().map(|r| r[1]).or_else(|| self.attr_number(var, "valid_max")),
+        }
+    }
+}
+
+/// CF packing and missing-value rules of one variable.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Packing {
+    pub scale: f64,
+    pub offset: f64,
+    /// Stored values that mean "missing" (`_FillValue`, `missing_value`, the type's default fill).
+    pub fills: Vec<f64>,
+    /// Valid range of stored values.
+    pub valid_min: Option<f64>,
+    pub valid_max: Option<f64>,
+}
+
+impl Packing {
+    /// The physical value of a stored one, or NaN when it is missing.
+    pub fn unpack(&self, raw: f64) -> f64 {
+        if raw.is_nan() || self.is_fill(raw) {
+            return f64::NAN;
+        }
+        if self.valid_min.is_some_and(|m| raw < m) || self.valid_max.is_some_and(|m| raw > m) {
+            return f64::NAN;
+        }
+        raw * self.scale + self.offset
+    }
+
+    fn is_fill(&self, raw: f64) -> bool {
+        // Large float fills (1e37, 9.96921e36) may have been stored at another precision
+        // than the attribute: compare them relatively.
+        self.fills.iter().any(|&f| raw == f || (f.abs() > 1e30 && (raw - f).abs() <= 1e-6 * f.abs()))
+    }
+}
+
+fn numbers(value: AttributeValue) -> Option<Vec<f64>> {
+    use AttributeValue as A;
+    Some(match value {
+        A::Uchar(x) => vec![x as f64],
+        A::Uchars(x) => x.into_iter().map(f64::from).collect(),
+        A::Schar(x) => vec![x as f64],
+        A::Schars(x) => x.into_iter().map(f64::from).collect(),
+        A::Ushort(x) => vec![x as f64],
+        A::Ushorts(x) => x.into_iter().map(f64::from).collect(),
+        A::Short(x) => vec![x as f64],
+        A::Shorts(x) => x.into_iter().map(f64::from).collect(),
+        A::Uint(x) => vec![x as f64],
+        A::Uints(x) => x.into_iter().map(f64::from).collect(),
+        A::Int(x) => vec![x as f64],
+        A::Ints(x) => x.into_iter().map(f64::from).collect(),
+        A::Ulonglong(x) => vec![x as f64],
+        A::Ulonglongs(x) => x.into_iter().map(|v| v as f64).collect(),
+        A::Longlong(x) => vec![x as f64],
+        A::Longlongs(x) => x.into_iter().map(|v| v as f64).collect(),
+        A::Float(x) => vec![x as f64],
+        A::Floats(x) => x.into_iter().map(f64::from).collect(),
+        A::Double(x) => vec![x],
+        A::Doubles(x) => x,
+        A::Str(s) => vec![s.trim().parse().ok()?],
+        A::Strs(_) => return None,
+    })
+}
+
+/// libnetcdf's default fill value for a numeric type (NC_FILL_*); none for bytes, as the
+/// netCDF conventions advise.
+fn default_fill(t: &::netcdf::types::NcVariableType) -> Option<f64> {
+    use ::netcdf::types::{FloatType, IntType, NcVariableType as T};
+    Some(match t {
+        T::Int(IntType::I16) => -32767.0,
+        T::Int(IntType::U16) => 65535.0,
+        T::Int(IntType::I32) => -2147483647.0,
+        T::Int(IntType::U32) => 4294967295.0,
+        T::Int(IntType::I64) => -9223372036854775806.0,
+        T::Int(IntType::U64) => 18446744073709551614.0,
+        T::Float(FloatType::F32) => 9.969_209_968_386_869e36,
+        T::Float(FloatType::F64) => 9.969_209_968_386_869e36,
+        _ => return None,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unpacking_applies_scale_offset_fill_and_range() {
+        let p = Packing { scale: 0.001, offset: 0.5, fills: vec![-32767.0, -32768.0], valid_min: Some(-30000.0), valid_max: None };
+        assert!((p.unpack(100.0) - 0.6).abs() < 1e-15);
+        assert!(p.unpack(-32767.0).is_nan());
+        assert!(p.unpack(-32768.0).is_nan());
+        assert!(p.unpack(-30001.0).is_nan());
+        assert!(p.unpack(f64::NAN).is_nan());
+        let big = Packing { scale: 1.0, offset: 0.0, fills: vec![1e37], valid_min: None, valid_max: None };
+        assert!(big.unpack(9.99999993381581e36).is_nan());
+        assert_eq!(big.unpack(0.25), 0.25);
+    }
+}

@@ -1,0 +1,338 @@
+//! ROMS and CROCO native output on the curvilinear Arakawa C-grid.
+//!
+//! Grid: rho-points `lon_rho/lat_rho(eta_rho, xi_rho)` (`Mp × Lp`); `u` on u-points
+//! `(eta_u, xi_u) = (Mp, Lp-1)`, between rho-points `i` and `i+1`; `v` on v-points
+//! `(eta_v, xi_v) = (Mp-1, Lp)`, between rho-points `j` and `j+1`.
+//!
+//! Velocities at a rho-point are the means of its two u-faces and its two v-faces. A face that
+//! `mask_u`/`mask_v` marks as land is a coastline wall with no flow through it (0); a face
+//! holding a fill value counts as such a wall when the file has no face mask, and makes the
+//! rho-point land when the mask says the face is water (missing data). A rho-point is land
+//! where `mask_rho` is 0 (or, without `mask_rho`, where all four faces are walls). The outer
+//! ring of rho-points has only one u (or v) neighbour in the file and is not used.
+//!
+//! The `(ξ, η)` components are rotated by `angle` (radians from east to the ξ-axis) to
+//! east/north. Without an `angle` variable the angle is taken from the grid itself (the
+//! direction of increasing ξ on the ellipsoid, by central differences of `lon_rho`/`lat_rho`).
+//!
+//! Levels: 3-D history files `u(time, s_rho, eta_u, xi_u)` give the surface as the last
+//! `s_rho` index, any level by index, or `ubar`/`vbar` as the depth average; surface files
+//! carry `u_sur/v_sur` (ROMS) or `u_surf/v_surf` (CROCO/XIOS). Time is `ocean_time` (ROMS) or
+//! `time`/`scrum_time`/`time_counter` (CROCO).
+
+use super::reader::{NcFile, VarInfo};
+use super::{select_time, Layout, NetcdfOptions, Source, Vertical};
+use crate::error::{Error, Result};
+use crate::fields::gridded::NodeClass;
+use crate::fields::LatLon;
+use crate::geo::{wrap_lon_deg, WGS84_A_M, WGS84_F};
+
+/// Names of the rho-point longitude, in order of preference.
+pub(crate) const LON_NAMES: &[&str] = &["lon_rho", "nav_lon_rho"];
+const LAT_NAMES: &[&str] = &["lat_rho", "nav_lat_rho"];
+const TIME_NAMES: &[&str] = &["ocean_time", "time", "scrum_time", "time_counter"];
+
+/// Reads the selection from a ROMS/CROCO file.
+pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions) -> Result<Source> {
+    let names = &options.variables;
+    let lon_name = pick(nc, names.lon.as_deref(), LON_NAMES, "rho-point longitude (lon_rho)")?;
+    let lat_name = pick(nc, names.lat.as_deref(), LAT_NAMES, "rho-point latitude (lat_rho)")?;
+    let (u_name, v_name) = velocity_names(nc, options)?;
+    let lon_info = var(nc, &lon_name)?;
+    let lat_info = var(nc, &lat_name)?;
+    if lon_info.dims.len() != 2 || lat_info.shape() != lon_info.shape() {
+        return Err(nc.mismatch(format!(
+            "`{lon_name}` {:?} and `{lat_name}` {:?} must be 2-D arrays of the same shape",
+            lon_info.shape(),
+            lat_info.shape()
+        )));
+    }
+    let (mp, lp) = (lon_info.dims[0].1, lon_info.dims[1].1);
+    if mp < 3 || lp < 3 {
+        return Err(nc.mismatch(format!("the rho grid `{lon_name}` is {mp} x {lp}; at least 3 x 3 points are needed")));
+    }
+    let u_info = var(nc, &u_name)?;
+    let v_info = var(nc, &v_name)?;
+    check_staggering(nc, &u_info, (mp, lp - 1), "u-points (eta_u, xi_u)", &lon_name, (mp, lp))?;
+    check_staggering(nc, &v_info, (mp - 1, lp), "v-points (eta_v, xi_v)", &lon_name, (mp, lp))?;
+    if u_info.dims.len() != v_info.dims.len() || u_info.dims[..u_info.dims.len() - 2] != v_info.dims[..v_info.dims.len() - 2] {
+        return Err(nc.mismatch(format!(
+            "`{u_name}` {:?} and `{v_name}` {:?} have different leading dimensions",
+            u_info.dim_names(),
+            v_info.dim_names()
+        )));
+    }
+
+    // Leading dimensions: time, then (3-D files) the vertical.
+    let lead = &u_info.dims[..u_info.dims.len() - 2];
+    let (time_dim, level) = match (lead.len(), options.vertical) {
+        (1, Vertical::Level(_)) => {
+            return Err(Error::invalid(format!("{}: `{u_name}` has no vertical dimension to choose a level from", nc.path.display())))
+        }
+        (1, _) => (&lead[0], None),
+        (2, vertical) => {
+            let n = lead[1].1;
+            let k = match vertical {
+                Vertical::Level(k) if k >= n => {
+                    return Err(Error::invalid(format!(
+                        "{}: level {k} requested but `{u_name}` has {n} levels along `{}` (0 = bottom)",
+                        nc.path.display(),
+                        lead[1].0
+                    )))
+                }
+                Vertical::Level(k) => k,
+                _ => n - 1,
+            };
+            (&lead[0], Some(k))
+        }
+        _ => {
+            return Err(nc.mismatch(format!(
+                "`{u_name}` has dimensions {:?}; expected (time, eta, xi) or (time, s_rho, eta, xi)",
+                u_info.dim_names()
+            )))
+        }
+    };
+    let time_name = match names.time.as_deref() {
+        Some(t) => pick(nc, Some(t), &[], "time")?,
+        None if nc.var_info(&time_dim.0).is_some_and(|v| v.dims.len() == 1) => time_dim.0.clone(),
+        None => TIME_NAMES
+            .iter()
+            .find(|n| nc.var_info(n).is_some_and(|v| v.dims.len() == 1 && v.dims[0] == *time_dim))
+            .map(|n| n.to_string())
+            .ok_or_else(|| nc.missing(format!("no time variable along `{}` (tried {TIME_NAMES:?})", time_dim.0)))?,
+    };
+    if var(nc, &time_name)?.dims.first() != Some(time_dim) {
+        return Err(nc.mismatch(format!("time variable `{time_name}` is not along `{}`, the first dimension of `{u_name}`", time_dim.0)));
+    }
+    let (k0, times_unix_s) = select_time(nc, &time_name, options.time_window_unix_s)?;
+    let nt = times_unix_s.len();
+
+    // Coordinates and masks of the whole rho grid (2-D, small next to the data).
+    let lon = nc.read_all(&lon_name)?;
+    let lat = nc.read_all(&lat_name)?;
+    check_coordinates(nc, &lon, &lat, &lon_name, &lat_name)?;
+    let mask_rho = read_mask(nc, "mask_rho", (mp, lp))?;
+    let mask_u = read_mask(nc, "mask_u", (mp, lp - 1))?;
+    let mask_v = read_mask(nc, "mask_v", (mp - 1, lp))?;
+    let angle = match nc.var_info("angle") {
+        Some(info) if info.shape() == [mp, lp] => Some(nc.read_all("angle")?),
+        Some(info) => return Err(nc.mismatch(format!("`angle` has shape {:?}; the rho grid is {mp} x {lp}", info.shape()))),
+        None => None,
+    };
+
+    // Interior rho-points inside the box (plus one around it).
+    let (mut j0, mut j1, mut i0, mut i1) = (1, mp - 2, 1, lp - 2);
+    if let Some(area) = &options.area {
+        let (mut a, mut b, mut c, mut d) = (usize::MAX, 0, usize::MAX, 0);
+        for j in 1..mp - 1 {
+            for i in 1..lp - 1 {
+                let p = LatLon { lat_deg: lat[j * lp + i], lon_deg: lon[j * lp + i] };
+                if area.contains(p) {
+                    (a, b, c, d) = (a.min(j), b.max(j), c.min(i), d.max(i));
+                }
+            }
+        }
+        if a == usize::MAX {
+            return Err(nc.empty(format!("no grid point lies in the box {area:?}")));
+        }
+        (j0, j1, i0, i1) = (a.saturating_sub(1).max(1), (b + 1).min(mp - 2), c.saturating_sub(1).max(1), (d + 1).min(lp - 2));
+    }
+    let (nj, ni) = (j1 - j0 + 1, i1 - i0 + 1);
+
+    // The hyperslabs: u faces i0-1 ..= i1, v faces j0-1 ..= j1.
+    let slab = |rows: std::ops::Range<usize>, cols: std::ops::Range<usize>| {
+        let mut r = vec![k0..k0 + nt];
+        if let Some(k) = level {
+            r.push(k..k + 1);
+        }
+        r.push(rows);
+        r.push(cols);
+        r
+    };
+    let (nu_cols, nv_rows) = (ni + 1, nj + 1);
+    let u = nc.read(&u_name, &slab(j0..j1 + 1, i0 - 1..i1 + 1))?;
+    let v = nc.read(&v_name, &slab(j0 - 1..j1 + 1, i0..i1 + 1))?;
+
+    let ang = angle.unwrap_or_else(|| grid_angle(&lon, &lat, mp, lp));
+    let mut latlon = Vec::with_capacity(nj * ni);
+    let mut class = vec![NodeClass::Water; nj * ni];
+    for j in j0..=j1 {
+        for i in i0..=i1 {
+            let p = j * lp + i;
+            latlon.push(LatLon { lat_deg: lat[p], lon_deg: lon[p] });
+            let c = &mut class[(j - j0) * ni + (i - i0)];
+            if !lat[p].is_finite() || !lon[p].is_finite() || !ang[p].is_finite() {
+                *c = NodeClass::NoData;
+            } else if mask_rho.as_ref().is_some_and(|m| m[p] == 0.0) {
+                *c = NodeClass::Land;
+            }
+        }
+    }
+    let mut east_north = vec![vec![[0.0; 2]; nj * ni]; nt];
+    for k in 0..nt {
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                let q = (j - j0) * ni + (i - i0);
+                if class[q] != NodeClass::Water {
+                    continue;
+                }
+                // Faces: u west (i-1), u east (i), v south (j-1), v north (j).
+                let uw = face(u[(k * nj + (j - j0)) * nu_cols + (i - i0)], mask_u.as_ref().map(|m| m[j * (lp - 1) + i - 1]));
+                let ue = face(u[(k * nj + (j - j0)) * nu_cols + (i - i0) + 1], mask_u.as_ref().map(|m| m[j * (lp - 1) + i]));
+                let vs = face(v[(k * nv_rows + (j - j0)) * ni + (i - i0)], mask_v.as_ref().map(|m| m[(j - 1) * lp + i]));
+                let vn = face(v[(k * nv_rows + (j - j0) + 1) * ni + (i - i0)], mask_v.as_ref().map(|m| m[j * lp + i]));
+                let faces = [uw, ue, vs, vn];
+                let missing = faces.iter().any(|f| matches!(f, Face::Missing));
+                let all_walls = faces.iter().all(|f| matches!(f, Face::Wall));
+                if missing || (mask_rho.is_none() && all_walls) {
+                    class[q] = NodeClass::Land;
+                    continue;
+                }
+                let (ux, vy) = (0.5 * (uw.value() + ue.value()), 0.5 * (vs.value() + vn.value()));
+                let (s, c) = ang[j * lp + i].sin_cos();
+                east_north[k][q] = [c * ux - s * vy, s * ux + c * vy];
+            }
+        }
+    }
+    // A point that is land at any kept step is land throughout.
+    for en in &mut east_north {
+        for (q, c) in class.iter().enumerate() {
+            if *c != NodeClass::Water {
+                en[q] = [0.0; 2];
+            }
+        }
+    }
+    let file_name = nc.path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let level_text = match (options.vertical, level) {
+        (Vertical::DepthAverage, _) => "depth average".to_string(),
+        (_, Some(k)) => format!("level {k}"),
+        (_, None) => "surface".to_string(),
+    };
+    Ok(Source {
+        nj,
+        ni,
+        latlon,
+        class,
+        east_north,
+        times_unix_s,
+        layout: Layout::Curvilinear,
+        description: format!("ROMS {file_name} ({u_name}/{v_name}, {level_text})"),
+    })
+}
+
+/// One C-grid face at one step.
+#[derive(Debug, Clone, Copy)]
+enum Face {
+    Flow(f64),
+    /// A coastline: no flow through it.
+    Wall,
+    /// Water without data.
+    Missing,
+}
+
+impl Face {
+    fn value(self) -> f64 {
+        match self {
+            Face::Flow(v) => v,
+            _ => 0.0,
+        }
+    }
+}
+
+fn face(value: f64, mask: Option<f64>) -> Face {
+    match mask {
+        Some(m) if m == 0.0 || m.is_nan() => Face::Wall,
+        Some(_) if value.is_nan() => Face::Missing,
+        None if value.is_nan() => Face::Wall,
+        _ => Face::Flow(value),
+    }
+}
+
+fn pick(nc: &NcFile, chosen: Option<&str>, candidates: &[&str], what: &str) -> Result<String> {
+    match chosen {
+        Some(name) if nc.has_var(name) => Ok(name.to_string()),
+        Some(name) => Err(nc.missing(format!("variable `{name}` (chosen for the {what}) not found"))),
+        None => nc.first_var(candidates).ok_or_else(|| nc.missing(format!("no {what} variable (tried {candidates:?})"))),
+    }
+}
+
+fn var(nc: &NcFile, name: &str) -> Result<VarInfo> {
+    nc.var_info(name).ok_or_else(|| nc.missing(format!("variable `{name}` not found")))
+}
+
+/// The u and v variables for the chosen level.
+fn velocity_names(nc: &NcFile, options: &NetcdfOptions) -> Result<(String, String)> {
+    let names = &options.variables;
+    let (u_c, v_c): (&[&str], &[&str]) = match options.vertical {
+        Vertical::Surface => (&["u_sur", "u_surf", "u_surface", "u"], &["v_sur", "v_surf", "v_surface", "v"]),
+        Vertical::Level(_) => (&["u"], &["v"]),
+        Vertical::DepthAverage => (&["ubar"], &["vbar"]),
+    };
+    let what = match options.vertical {
+        Vertical::DepthAverage => "depth-averaged velocity",
+        _ => "velocity",
+    };
+    Ok((pick(nc, names.u.as_deref(), u_c, &format!("ξ-{what}"))?, pick(nc, names.v.as_deref(), v_c, &format!("η-{what}"))?))
+}
+
+fn check_staggering(nc: &NcFile, info: &VarInfo, want: (usize, usize), place: &str, rho: &str, rho_shape: (usize, usize)) -> Result<()> {
+    let n = info.dims.len();
+    if n < 3 {
+        return Err(nc.mismatch(format!(
+            "`{}` has dimensions {:?}; it needs a time dimension and two horizontal ones",
+            info.name,
+            info.dim_names()
+        )));
+    }
+    let got = (info.dims[n - 2].1, info.dims[n - 1].1);
+    if got != want {
+        return Err(nc.mismatch(format!(
+            "`{}` is {} x {} but on the {place} of the {} x {} rho grid `{rho}` it must be {} x {}",
+            info.name, got.0, got.1, rho_shape.0, rho_shape.1, want.0, want.1
+        )));
+    }
+    Ok(())
+}
+
+fn check_coordinates(nc: &NcFile, lon: &[f64], lat: &[f64], lon_name: &str, lat_name: &str) -> Result<()> {
+    let finite: Vec<(f64, f64)> = lon.iter().zip(lat).filter(|(a, b)| a.is_finite() && b.is_finite()).map(|(a, b)| (*a, *b)).collect();
+    if finite.is_empty() {
+        return Err(nc.format_error(format!("`{lon_name}`/`{lat_name}` hold no finite coordinates")));
+    }
+    let (a0, b0) = finite[0];
+    if finite.iter().all(|&(a, b)| a == a0 && b == b0) {
+        return Err(nc.format_error(format!("`{lon_name}`/`{lat_name}` are all ({a0}, {b0}): the file has no usable grid coordinates")));
+    }
+    if finite.iter().any(|&(_, b)| b.abs() > 90.0) {
+        return Err(nc.format_error(format!("`{lat_name}` holds values beyond ±90°")));
+    }
+    Ok(())
+}
+
+/// A 0/1 mask of the given shape, when the file has it.
+fn read_mask(nc: &NcFile, name: &str, shape: (usize, usize)) -> Result<Option<Vec<f64>>> {
+    let Some(info) = nc.var_info(name) else { return Ok(None) };
+    if info.shape() != [shape.0, shape.1] {
+        return Err(nc.mismatch(format!("`{name}` has shape {:?}; expected {} x {}", info.shape(), shape.0, shape.1)));
+    }
+    nc.read_all(name).map(Some)
+}
+
+/// The ξ-axis direction (radians from east) at each rho-point, from the grid coordinates on
+/// the WGS84 ellipsoid (meridional and prime-vertical radii), by central differences.
+fn grid_angle(lon: &[f64], lat: &[f64], mp: usize, lp: usize) -> Vec<f64> {
+    let e2 = WGS84_F * (2.0 - WGS84_F);
+    let mut out = vec![f64::NAN; mp * lp];
+    for j in 0..mp {
+        for i in 0..lp {
+            let (a, b) = (j * lp + i.saturating_sub(1), j * lp + (i + 1).min(lp - 1));
+            let phi = lat[j * lp + i].to_radians();
+            let w = (1.0 - e2 * phi.sin().powi(2)).sqrt();
+            let (m, n) = (WGS84_A_M * (1.0 - e2) / (w * w * w), WGS84_A_M / w);
+            let dlon = wrap_lon_deg(lon[b] - lon[a]).to_radians();
+            let dlat = (lat[b] - lat[a]).to_radians();
+            out[j * lp + i] = (m * dlat).atan2(n * phi.cos() * dlon);
+        }
+    }
+    out
+}
