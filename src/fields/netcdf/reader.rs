@@ -42,6 +42,7 @@ impl NcFile {
         }
         // Read access is checked here so that permission problems are not reported as format ones.
         std::fs::File::open(path).map_err(|e| Error::FileNotFound { path: path.to_path_buf(), message: e.to_string() })?;
+        silence_hdf5_error_printing();
         let file = ::netcdf::open(path)
             .map_err(|e| Error::Format { path: path.to_path_buf(), message: format!("not a readable NetCDF file ({e})") })?;
         Ok(NcFile { path: path.to_path_buf(), file })
@@ -174,6 +175,33 @@ impl NcFile {
             fills,
             valid_min: range.as_ref().map(|r| r[0]).or_else(|| self.attr_number(var, "valid_min")),
             valid_max: range.as_ref().map(|r| r[1]).or_else(|| self.attr_number(var, "valid_max")),
+        }
+    }
+}
+
+/// Turns off HDF5's printing of its error stack to stderr on the calling thread.
+///
+/// libnetcdf does this once, for the thread that first opens a netCDF-4 file; a thread-safe
+/// HDF5 keeps the setting per thread, so loads from other threads would print harmless but
+/// alarming "HDF5-DIAG" traces (from probing optional attributes). Errors still come back as
+/// values. HDF5 is reached through the symbol libnetcdf already loaded; nothing happens when
+/// it is absent.
+fn silence_hdf5_error_printing() {
+    thread_local! {
+        static DONE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    }
+    if DONE.with(|d| d.replace(true)) {
+        return;
+    }
+    type SetAuto = unsafe extern "C" fn(estack_id: i64, func: *const std::ffi::c_void, client_data: *mut std::ffi::c_void) -> i32;
+    // SAFETY: dlsym with a NUL-terminated name; the symbol, when found, is HDF5's
+    // `herr_t H5Eset_auto2(hid_t, H5E_auto2_t, void *)` (hid_t is int64_t since HDF5 1.10);
+    // H5E_DEFAULT is 0 and a NULL function disables printing.
+    unsafe {
+        let sym = libc::dlsym(libc::RTLD_DEFAULT, c"H5Eset_auto2".as_ptr());
+        if !sym.is_null() {
+            let set_auto: SetAuto = std::mem::transmute::<*mut libc::c_void, SetAuto>(sym);
+            let _ = set_auto(0, std::ptr::null(), std::ptr::null_mut());
         }
     }
 }

@@ -1,0 +1,175 @@
+//! The two real files: loaded currents equal an independent Python reference (xarray, scipy,
+//! pyproj; tests/python/netcdf_reference.py) to 1e-6 m/s; land where the file says land;
+//! times as the file's units say.
+
+mod netcdf_common;
+
+use netcdf_common::*;
+use ocean_nav::fields::{load_netcdf, CurrentField, GriddedField, LatLon, Medium, NetcdfOptions};
+use ocean_nav::geo::LatLonBox;
+use serde_json::json;
+
+/// Points spread over the field's rectangle (and a little beyond) and its time span (and a
+/// little beyond).
+fn query_points(field: &GriddedField, n: usize, seed: u64) -> Vec<[f64; 3]> {
+    let e = field.extent();
+    let mut rng = Lcg(seed);
+    (0..n)
+        .map(|_| {
+            let x = e.x_min_m - 0.02 * e.width_m() + 1.04 * e.width_m() * rng.next();
+            let y = e.y_min_m - 0.02 * e.height_m() + 1.04 * e.height_m() * rng.next();
+            let t = -0.02 * e.t_max_s + 1.04 * e.t_max_s * rng.next();
+            [x, y, t]
+        })
+        .collect()
+}
+
+fn medium_code(m: Medium) -> i64 {
+    m as i64
+}
+
+/// Loads with Rust, asks Python for the same thing, compares node classes, times and samples.
+fn compare_with_reference(tag: &str, name: &str, kind: &str, options: NetcdfOptions, area: Option<LatLonBox>) -> GriddedField {
+    let path = ocean_data(name);
+    let field = load_netcdf(&path, &options).unwrap();
+    let grid = field.grid();
+    let reference = field.geo_reference().unwrap();
+    let points = query_points(&field, 3000, 7);
+    let request = json!({
+        "file": path,
+        "kind": kind,
+        "area": area,
+        "time_window_unix_s": options.time_window_unix_s,
+        "reference": reference,
+        "grid": grid,
+        "points": points,
+    });
+    let dir = scratch(&format!("real_{tag}"));
+    let answer = run_reference(&dir, &request);
+
+    let times: Vec<f64> = answer["times_unix_s"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let ours: Vec<f64> = field.times_s().iter().map(|t| t + field.start_unix_s()).collect();
+    assert_eq!(times.len(), ours.len());
+    for (a, b) in times.iter().zip(&ours) {
+        assert!((a - b).abs() < 1e-3, "time {a} (Python) vs {b} (Rust)");
+    }
+
+    let classes = answer["node_classes"].as_array().unwrap();
+    let mut class_mismatch = 0;
+    for j in 0..grid.ny {
+        for i in 0..grid.nx {
+            let py = classes[j * grid.nx + i].as_i64().unwrap();
+            if field.node_class(i, j).unwrap() as i64 != py {
+                class_mismatch += 1;
+            }
+        }
+    }
+    assert_eq!(class_mismatch, 0, "{class_mismatch} node classes differ from the reference");
+
+    let (mut water, mut worst) = (0, 0f64);
+    for (k, p) in points.iter().enumerate() {
+        let s = field.sample(p[0], p[1], p[2]);
+        let medium = answer["medium"][k].as_i64().unwrap();
+        assert_eq!(medium_code(s.medium), medium, "medium at {p:?}");
+        if s.medium == Medium::Water {
+            water += 1;
+            let u = answer["u"][k].as_f64().unwrap();
+            let v = answer["v"][k].as_f64().unwrap();
+            worst = worst.max((s.velocity_mps[0] - u).abs()).max((s.velocity_mps[1] - v).abs());
+        }
+    }
+    assert!(water > 500, "only {water} water points");
+    assert!(worst < 1e-6, "largest difference from the reference {worst} m/s");
+    eprintln!("{name}: {water} water points, largest difference {worst:e} m/s");
+    field
+}
+
+#[test]
+fn wcofs_matches_the_python_reference() {
+    let field = compare_with_reference("wcofs", "WCOFS_subset.nc", "roms", NetcdfOptions::default(), None);
+    // Times: ocean_time is seconds since 2016-01-01: 277520400 s is 2024-10-17 01:00 UTC.
+    assert_eq!(field.start_unix_s(), 1_729_126_800.0);
+    assert_eq!(field.times_s(), &[0.0, 3600.0, 7200.0, 10800.0]);
+    // About the native 4 km resolution of WCOFS.
+    assert!((3000.0..5000.0).contains(&field.grid().cell_size_m), "{}", field.grid().cell_size_m);
+}
+
+#[test]
+fn wcofs_in_a_box_and_time_window_matches_the_python_reference() {
+    let area = LatLonBox { south_deg: 44.0, north_deg: 45.5, west_deg: -125.2, east_deg: -124.0 };
+    let window = (1_729_130_500.0, 1_729_134_000.0);
+    let options = NetcdfOptions { area: Some(area), time_window_unix_s: Some(window), ..Default::default() };
+    let field = compare_with_reference("wcofs_box", "WCOFS_subset.nc", "roms", options, Some(area));
+    // 02:01:40 to 03:00 UTC: the steps at 02:00 and 03:00 cover it.
+    assert_eq!(field.start_unix_s(), 1_729_130_400.0);
+    assert_eq!(field.time_steps(), 2);
+    let r = field.geo_reference().unwrap();
+    assert!((r.lat_deg - 44.75).abs() < 1e-12 && (r.lon_deg + 124.6).abs() < 1e-12, "{r:?}");
+}
+
+#[test]
+fn cmems_matches_the_python_reference() {
+    let area = LatLonBox { south_deg: 25.0, north_deg: 45.0, west_deg: -80.0, east_deg: -55.0 };
+    let field = compare_with_reference(
+        "cmems",
+        "cmems_glo_cur_2024-01_1deg_5day.nc",
+        "cf",
+        NetcdfOptions { area: Some(area), ..Default::default() },
+        Some(area),
+    );
+    // time = 0, 5, ..., 25 days since 2024-01-03.
+    assert_eq!(field.start_unix_s(), 1_704_240_000.0);
+    assert_eq!(field.times_s(), &[0.0, 432000.0, 864000.0, 1296000.0, 1728000.0, 2160000.0]);
+}
+
+/// Every rho-point that `mask_rho` calls land is land (or, at the rim, outside) in the field.
+#[test]
+fn wcofs_land_is_where_the_file_says() {
+    let path = ocean_data("WCOFS_subset.nc");
+    let field = load_netcdf(&path, &NetcdfOptions::default()).unwrap();
+    let file = netcdf::open(&path).unwrap();
+    let read = |n: &str| file.variable(n).unwrap().get_values::<f64, _>(..).unwrap();
+    let (lon, lat, mask) = (read("lon_rho"), read("lat_rho"), read("mask_rho"));
+    let (mut land, mut water_ok, mut water) = (0, 0, 0);
+    for k in 0..mask.len() {
+        let (x, y) = field.latlon_to_xy(LatLon { lat_deg: lat[k], lon_deg: lon[k] }).unwrap();
+        let m = field.medium(x, y, 0.0);
+        if mask[k] == 0.0 {
+            land += 1;
+            assert_ne!(m, Medium::Water, "land rho-point {k} ({}, {}) is water in the field", lat[k], lon[k]);
+        } else {
+            water += 1;
+            water_ok += usize::from(m == Medium::Water);
+        }
+    }
+    assert!(land > 100, "{land}");
+    // Most water stays water (the coastline and the rim are lost, by design).
+    assert!(water_ok as f64 > 0.75 * water as f64, "{water_ok} of {water}");
+}
+
+/// Every NaN (land) point of the Copernicus file inside the box is land in the field.
+#[test]
+fn cmems_land_is_where_the_file_says() {
+    let path = ocean_data("cmems_glo_cur_2024-01_1deg_5day.nc");
+    let area = LatLonBox { south_deg: 25.0, north_deg: 45.0, west_deg: -80.0, east_deg: -55.0 };
+    let field = load_netcdf(&path, &NetcdfOptions { area: Some(area), ..Default::default() }).unwrap();
+    let file = netcdf::open(&path).unwrap();
+    let lat = file.variable("latitude").unwrap().get_values::<f64, _>(..).unwrap();
+    let lon = file.variable("longitude").unwrap().get_values::<f64, _>(..).unwrap();
+    let uo = file.variable("uo").unwrap().get_values::<f32, _>((0, .., ..)).unwrap();
+    let mut land = 0;
+    for (j, la) in lat.iter().enumerate() {
+        for (i, lo) in lon.iter().enumerate() {
+            if !(*la > 26.0 && *la < 44.0 && *lo > -79.0 && *lo < -56.0) {
+                continue;
+            }
+            let (x, y) = field.latlon_to_xy(LatLon { lat_deg: *la, lon_deg: *lo }).unwrap();
+            let m = field.medium(x, y, 0.0);
+            if uo[j * lon.len() + i].is_nan() {
+                land += 1;
+                assert_eq!(m, Medium::Land, "NaN point ({la}, {lo}) is {m:?}");
+            }
+        }
+    }
+    assert!(land > 20, "{land}");
+}
