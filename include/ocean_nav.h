@@ -39,6 +39,27 @@
 #define OCEAN_NAV_VERSION_PATCH 0
 
 /**
+ * Capacity of the variable-name fields of `OceanNavNetcdfOptions`, NUL included.
+ */
+#define OCEAN_NAV_NETCDF_NAME_LEN 64
+
+/**
+ * WGS84 semi-major axis (m).
+ */
+#define WGS84_A_M 6378137.0
+
+/**
+ * WGS84 flattening.
+ */
+#define WGS84_F (1.0 / 298.257223563)
+
+/**
+ * The farthest east or west of the reference meridian (m) that loaders place data: beyond it
+ * plane distances are more than 5 % longer than true ones. Larger areas need a bounding box.
+ */
+#define MAX_HALF_WIDTH_M 2000000.0
+
+/**
  * Result of every fallible function. 0 is success; values are never renumbered.
  */
 enum OceanNavStatus
@@ -300,6 +321,89 @@ typedef int32_t OceanNavOutcome;
 #endif // __cplusplus
 
 /**
+ * Which kind of NetCDF file to expect (`OceanNavNetcdfOptions.convention`).
+ */
+enum OceanNavNetcdfConvention
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * ROMS/CROCO when the file has `lon_rho`/`lat_rho`, a regular CF product otherwise.
+   */
+  OCEAN_NAV_NETCDF_CONVENTION_AUTO = 0,
+  /**
+   * ROMS or CROCO native curvilinear C-grid output.
+   */
+  OCEAN_NAV_NETCDF_CONVENTION_ROMS = 1,
+  /**
+   * A regular latitude/longitude CF product (Copernicus, HYCOM, ...).
+   */
+  OCEAN_NAV_NETCDF_CONVENTION_CF_REGULAR = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum OceanNavNetcdfConvention OceanNavNetcdfConvention;
+#else
+typedef int32_t OceanNavNetcdfConvention;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * Which vertical level to load (`OceanNavNetcdfOptions.vertical`).
+ */
+enum OceanNavVertical
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * The surface: ROMS `u_sur`/`v_sur` or the last `s_rho` level; CF: depth nearest 0.
+   */
+  OCEAN_NAV_VERTICAL_SURFACE = 0,
+  /**
+   * The level `OceanNavNetcdfOptions.level` (0-based, as in the file; ROMS: 0 = bottom).
+   */
+  OCEAN_NAV_VERTICAL_LEVEL = 1,
+  /**
+   * ROMS depth-averaged `ubar`/`vbar`.
+   */
+  OCEAN_NAV_VERTICAL_DEPTH_AVERAGE = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum OceanNavVertical OceanNavVertical;
+#else
+typedef int32_t OceanNavVertical;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * What a loaded field answers for times outside its data (`OceanNavNetcdfOptions.time_outside`).
+ */
+enum OceanNavTimeOutside
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * `OCEAN_NAV_MEDIUM_OUTSIDE_TIME` and no current.
+   */
+  OCEAN_NAV_TIME_OUTSIDE_STRICT = 0,
+  /**
+   * The first or last time step's current, held.
+   */
+  OCEAN_NAV_TIME_OUTSIDE_HOLD_ENDS = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum OceanNavTimeOutside OceanNavTimeOutside;
+#else
+typedef int32_t OceanNavTimeOutside;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * A current field (analytic or loaded from a file).
  *
  * Immutable once made: one field may be sampled and flown through from several threads at
@@ -547,6 +651,118 @@ typedef struct {
   double min_distance_m;
 } OceanNavRolloutSummary;
 
+/**
+ * What to load from a NetCDF file. Initialise with `ocean_nav_netcdf_options_default`, then
+ * change what you need. NaN means "not set" for the floating-point fields.
+ */
+typedef struct {
+  /**
+   * One of `OceanNavNetcdfConvention` (default AUTO).
+   */
+  int32_t convention;
+  /**
+   * One of `OceanNavVertical` (default SURFACE).
+   */
+  int32_t vertical;
+  /**
+   * Level index for `OCEAN_NAV_VERTICAL_LEVEL`.
+   */
+  int32_t level;
+  /**
+   * One of `OceanNavTimeOutside` (default STRICT).
+   */
+  int32_t time_outside;
+  /**
+   * Time window, Unix seconds; the steps covering it are kept. NaN: open at that end.
+   */
+  double t_start_unix_s;
+  double t_end_unix_s;
+  /**
+   * Bounding box in degrees; all four NaN (the default) for the whole file. A box that
+   * crosses the antimeridian is written with `east_deg > 180`.
+   */
+  double south_deg;
+  double north_deg;
+  double west_deg;
+  double east_deg;
+  /**
+   * Grid cell of the loaded field (m); 0 (the default) for the file's native resolution.
+   */
+  double cell_size_m;
+  /**
+   * Origin of the field's plane; NaN (the default) for the centre of the box or data.
+   */
+  double reference_lat_deg;
+  double reference_lon_deg;
+  /**
+   * Variable names that replace auto-detection: NUL-terminated, empty (the default) to
+   * detect. `u`/`v` are the eastward/northward (CF) or ξ/η (ROMS) velocities; `lon`/`lat`
+   * the 1-D (CF) or rho-point (ROMS) coordinates.
+   */
+  char u_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  char v_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  char time_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  char lon_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  char lat_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+} OceanNavNetcdfOptions;
+
+/**
+ * Everything `ocean_nav_field_info` tells about a field.
+ */
+typedef struct {
+  /**
+   * Extent in the field's plane (m).
+   */
+  double x_min_m;
+  double x_max_m;
+  double y_min_m;
+  double y_max_m;
+  /**
+   * Grid cell (m): the resolution of a loaded field, the nominal cell of an analytic one.
+   */
+  double cell_size_m;
+  /**
+   * Time span with data, seconds from the field's start (`t_max_s` is infinite for
+   * analytic fields and for loaded ones that hold their ends).
+   */
+  double t_min_s;
+  double t_max_s;
+  /**
+   * The field's `t = 0` as Unix time (s); 0 for analytic fields.
+   */
+  double start_unix_s;
+  /**
+   * Number of time steps of a loaded field; 0 for analytic fields.
+   */
+  uint64_t time_steps;
+  /**
+   * Grid nodes east-west and south-north of a loaded field; 0 for analytic fields.
+   */
+  uint64_t nx;
+  uint64_t ny;
+  /**
+   * 1 when the field came from latitude/longitude (the fields below are then set), else 0.
+   */
+  int32_t is_geographic;
+  /**
+   * Unused; 0.
+   */
+  int32_t reserved;
+  /**
+   * The point the plane's origin stands for (degrees); NaN when not geographic.
+   */
+  double reference_lat_deg;
+  double reference_lon_deg;
+  /**
+   * The latitude/longitude box that holds the plane extent; NaN when not geographic.
+   * Longitudes are continuous about the reference (`lon_max_deg` may exceed 180).
+   */
+  double lat_min_deg;
+  double lat_max_deg;
+  double lon_min_deg;
+  double lon_max_deg;
+} OceanNavFieldInfo;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -665,6 +881,69 @@ OceanNavStatus ocean_nav_rollout(const OceanNavField *field,
                                  size_t capacity,
                                  size_t *needed,
                                  OceanNavRolloutSummary *summary);
+
+/**
+ * Fills `out` with the default NetCDF options: auto-detected convention and variables, the
+ * surface, the whole file, every time step, native resolution, strict time span.
+ */
+OceanNavStatus ocean_nav_netcdf_options_default(OceanNavNetcdfOptions *out);
+
+/**
+ * Loads the ocean current of a NetCDF file into a new field.
+ *
+ * Reads native ROMS/CROCO output (curvilinear C-grid: `u`/`v` averaged to rho-points and
+ * rotated by `angle`; surface `u_sur`/`v_sur`, a level of 3-D `u`/`v`, or `ubar`/`vbar`) and
+ * regular CF latitude/longitude products (Copernicus `uo`/`vo`, HYCOM `water_u`/`water_v`, or
+ * `standard_name` eastward/northward_sea_water_velocity). Masks, fill values and NaN become
+ * land; packed values are unpacked; times follow the CF `units` (standard, gregorian or
+ * proleptic_gregorian calendar). The data are regridded onto a regular grid in a local
+ * east-north plane (metres, transverse Mercator about the reference point; see
+ * `ocean_nav_field_info`), bilinear in space and linear in time. Only the selected slice is
+ * read.
+ *
+ * `path` is a NUL-terminated file name; `options` may be NULL for the defaults. On success
+ * `*out` receives a new field, to release with `ocean_nav_field_free`. A loaded field is
+ * immutable: it may be shared between threads and sampled from all of them at once.
+ *
+ * Errors (the message from `ocean_nav_last_error` names the file and the problem):
+ * `FILE_NOT_FOUND`, `MALFORMED_FILE` (not NetCDF, truncated, degenerate coordinates, bad
+ * dates), `MISSING_VARIABLE`, `GRID_MISMATCH` (u/v shapes that do not fit the rho grid),
+ * `UNSUPPORTED` (calendar, time unit, area too large for one plane), `EMPTY_SELECTION` (a
+ * window or box that selects nothing, all values fill), `INVALID_ARGUMENT` (bad options).
+ */
+OceanNavStatus ocean_nav_field_load_netcdf(const char *path,
+                                           const OceanNavNetcdfOptions *options,
+                                           OceanNavField **out);
+
+/**
+ * Describes a field: its extent in metres (and, when geographic, in degrees), resolution,
+ * time span, number of time steps, start time and reference point.
+ */
+OceanNavStatus ocean_nav_field_info(const OceanNavField *field, OceanNavFieldInfo *out);
+
+/**
+ * Converts longitude/latitude (degrees) to the field's plane coordinates (m).
+ *
+ * Returns `INVALID_ARGUMENT` for a field without a geographic reference or non-finite input,
+ * `OUTSIDE_DOMAIN` for a point the plane cannot represent (90° of longitude or more from the
+ * reference, or beyond the poles).
+ */
+OceanNavStatus ocean_nav_field_lonlat_to_xy(const OceanNavField *field,
+                                            double lon_deg,
+                                            double lat_deg,
+                                            double *x_m,
+                                            double *y_m);
+
+/**
+ * Converts the field's plane coordinates (m) to longitude/latitude (degrees, longitude in
+ * [-180, 180)). Returns `INVALID_ARGUMENT` for a field without a geographic reference or
+ * non-finite input.
+ */
+OceanNavStatus ocean_nav_field_xy_to_lonlat(const OceanNavField *field,
+                                            double x_m,
+                                            double y_m,
+                                            double *lon_deg,
+                                            double *lat_deg);
 
 #ifdef __cplusplus
 }  // extern "C"
