@@ -51,8 +51,8 @@ int main(int argc, char **argv) {
   print_utc("      first ", info.start_unix_s);
   print_utc("      last  ", info.start_unix_s + info.t_max_s);
 
-  /* A few places on the Oregon shelf, and one ashore (Corvallis). */
-  const double places[5][2] = {{-124.60, 44.60}, {-124.90, 45.20}, {-125.30, 44.00}, {-124.30, 45.80}, {-123.26, 44.56}};
+  /* A few places on the Oregon shelf, one ashore in the Coast Range, one off the rotated grid. */
+  const double places[5][2] = {{-124.60, 44.60}, {-124.90, 45.20}, {-125.30, 44.00}, {-124.30, 45.80}, {-123.70, 44.30}};
   for (int k = 0; k < 5; ++k) {
     double x = 0.0, y = 0.0;
     if (check(ocean_nav_field_lonlat_to_xy(field, places[k][0], places[k][1], &x, &y), "lonlat_to_xy")) return 1;
