@@ -42,8 +42,17 @@ impl Opt {
     }
 }
 
-/// The bad inputs: (name, file, options, status, words the message must hold besides the path).
-fn cases(dir: &Path) -> Vec<(&'static str, PathBuf, Opt, OceanNavStatus, &'static str)> {
+type Case = (&'static str, PathBuf, Opt, OceanNavStatus, &'static str);
+
+/// The bad inputs, written once for both tests (so that no file is being written while the
+/// other test loads).
+fn cases() -> &'static [Case] {
+    static CASES: std::sync::OnceLock<Vec<Case>> = std::sync::OnceLock::new();
+    CASES.get_or_init(|| make_cases(&scratch("errors")))
+}
+
+/// (name, file, options, status, words the message must hold besides the path).
+fn make_cases(dir: &Path) -> Vec<Case> {
     let wcofs = ocean_data("WCOFS_subset.nc");
     let text = dir.join("not_netcdf.nc");
     std::fs::write(&text, "this is not a NetCDF file\n").unwrap();
@@ -115,9 +124,8 @@ fn cases(dir: &Path) -> Vec<(&'static str, PathBuf, Opt, OceanNavStatus, &'stati
 
 #[test]
 fn bad_input_gets_its_status_and_a_message_naming_the_file() {
-    let dir = scratch("errors_rust");
-    for (name, path, opt, status, words) in cases(&dir) {
-        let err = load_netcdf(&path, &opt.rust()).expect_err(name);
+    for &(name, ref path, opt, status, words) in cases() {
+        let err = load_netcdf(path, &opt.rust()).expect_err(name);
         let message = err.to_string();
         assert_eq!(OceanNavStatus::of(&err), status, "{name}: {message}");
         assert!(message.contains(path.to_str().unwrap()), "{name}: message does not name the file: {message}");
@@ -183,8 +191,8 @@ fn bad_input_through_the_c_api() {
         let out = common::run_ok(Command::new(&exe).arg(path).arg(opt.arg()));
         String::from_utf8_lossy(&out.stdout).into_owned()
     };
-    for (name, path, opt, status, words) in cases(&dir) {
-        let out = run(&path, opt);
+    for &(name, ref path, opt, status, words) in cases() {
+        let out = run(path, opt);
         assert!(out.contains(&format!("status={}\n", status as i32)), "{name}: {out}");
         assert!(out.contains("ocean_nav_field_load_netcdf: "), "{name}: {out}");
         assert!(out.contains(path.to_str().unwrap()) && out.contains(words), "{name}: {out}");
