@@ -12,6 +12,7 @@
 
 pub mod error;
 pub mod fields;
+pub mod geo;
 pub mod vehicle;
 pub mod controllers;
 pub mod missions;
