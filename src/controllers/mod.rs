@@ -3,6 +3,7 @@
 //! [`baseline`] holds the two simple controllers every other method is compared with.
 
 pub mod baseline;
+pub mod policy;
 
 pub use baseline::{CurrentCompensating, StraightToGoal};
 

@@ -1,0 +1,15 @@
+//! The learned policy: the paper's recurrent-convolutional network, its ONNX model contract, the
+//! observation builder that the trainer and the C API share, and inference.
+//!
+//! - [`network`]: architecture ([`NetworkSpec`]), weights ([`PolicyWeights`]) and a plain-Rust
+//!   reference forward pass;
+//! - [`contract`]: the `ocean_nav.policy` metadata JSON ([`PolicyContract`]);
+//! - [`observation`]: THE observation builder ([`ObservationBuilder`], [`ObservationHistory`]).
+
+pub mod contract;
+pub mod network;
+pub mod observation;
+
+pub use contract::{ActionSet, CellSizeSource, FieldChannel, MapEncoding, Normalisation, PolicyContract, VehicleFeature, CONTRACT_KEY};
+pub use network::{ForwardOutput, NetworkSpec, ParamInfo, ParamRole, ParamTensor, PolicyWeights};
+pub use observation::{Observation, ObservationBuilder, ObservationHistory};
