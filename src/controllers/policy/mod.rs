@@ -4,12 +4,15 @@
 //! - [`network`]: architecture ([`NetworkSpec`]), weights ([`PolicyWeights`]) and a plain-Rust
 //!   reference forward pass;
 //! - [`contract`]: the `ocean_nav.policy` metadata JSON ([`PolicyContract`]);
-//! - [`observation`]: THE observation builder ([`ObservationBuilder`], [`ObservationHistory`]).
+//! - [`observation`]: THE observation builder ([`ObservationBuilder`], [`ObservationHistory`]);
+//! - [`onnx_export`]: the ONNX exporter ([`export_onnx`], [`write_onnx`]) and its reader.
 
 pub mod contract;
 pub mod network;
 pub mod observation;
+pub mod onnx_export;
 
 pub use contract::{ActionSet, CellSizeSource, FieldChannel, MapEncoding, Normalisation, PolicyContract, VehicleFeature, CONTRACT_KEY};
 pub use network::{ForwardOutput, NetworkSpec, ParamInfo, ParamRole, ParamTensor, PolicyWeights};
 pub use observation::{Observation, ObservationBuilder, ObservationHistory};
+pub use onnx_export::{export_onnx, read_onnx, write_onnx};
