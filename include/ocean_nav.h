@@ -23,6 +23,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+
+
 /**
  * Major version of the library (matches `ocean_nav_version()`).
  */
@@ -182,6 +184,31 @@ typedef int32_t OceanNavControllerKind;
 #endif // __cplusplus
 
 /**
+ * How an agent picks its action (`OceanNavAgentOptions.selection`).
+ */
+enum OceanNavActionSelection
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * The most probable action.
+   */
+  OCEAN_NAV_ACTION_SELECTION_GREEDY = 0,
+  /**
+   * A draw from the probabilities, seeded by `seed` (re-seeded by `ocean_nav_agent_reset`).
+   */
+  OCEAN_NAV_ACTION_SELECTION_SAMPLE = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum OceanNavActionSelection OceanNavActionSelection;
+#else
+typedef int32_t OceanNavActionSelection;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * Which analytic pattern (stable numbering, shared with the C API).
  */
 enum OceanNavPatternKind
@@ -300,12 +327,29 @@ typedef int32_t OceanNavOutcome;
 #endif // __cplusplus
 
 /**
+ * One agent: the observation history of the vehicle(s) it steers, and its action choice.
+ *
+ * Mutable: use an agent from one thread at a time (different agents may run on different
+ * threads at once, over the same policy). Release it with `ocean_nav_agent_free`.
+ */
+typedef struct OceanNavAgent OceanNavAgent;
+
+/**
  * A current field (analytic or loaded from a file).
  *
  * Immutable once made: one field may be sampled and flown through from several threads at
  * once. Release it with `ocean_nav_field_free`.
  */
 typedef struct OceanNavField OceanNavField;
+
+/**
+ * A loaded policy model (an ONNX file with `ocean_nav.policy` metadata).
+ *
+ * Immutable once loaded: one policy may be shared by several threads and agents at once
+ * (inferences run in parallel). Release it with `ocean_nav_policy_free`; agents made from it
+ * keep it alive until they are freed too.
+ */
+typedef struct OceanNavPolicy OceanNavPolicy;
 
 /**
  * Parameters of an analytic field. Initialise with `ocean_nav_analytic_options_default`.
@@ -547,6 +591,90 @@ typedef struct {
   double min_distance_m;
 } OceanNavRolloutSummary;
 
+/**
+ * How to find and run ONNX Runtime. Initialise with `ocean_nav_policy_options_default`.
+ */
+typedef struct {
+  /**
+   * Path of the ONNX Runtime shared library (NUL-terminated, UTF-8), or NULL: then the
+   * `ORT_DYLIB_PATH` environment variable, then the system's library search path
+   * (`libonnxruntime.so`). One process loads one ONNX Runtime: the first successful load
+   * wins; a later load naming a different library fails with
+   * `OCEAN_NAV_STATUS_RUNTIME_UNAVAILABLE`.
+   */
+  const char *runtime_library_path;
+  /**
+   * Threads ONNX Runtime may use inside one inference (default 1; 1..=256).
+   */
+  int32_t intra_op_threads;
+  /**
+   * Unused; set to 0.
+   */
+  int32_t reserved;
+} OceanNavPolicyOptions;
+
+/**
+ * What a loaded policy expects and does.
+ */
+typedef struct {
+  /**
+   * Side of the observation patch (cells).
+   */
+  uint32_t patch_size;
+  /**
+   * Number of actions K (turn rates).
+   */
+  uint32_t num_actions;
+  /**
+   * Observations per decision (the current and the prior ones).
+   */
+  uint32_t history_length;
+  /**
+   * Entries of one vehicle vector.
+   */
+  uint32_t vehicle_features;
+  /**
+   * Control interval the policy was trained at (s): call `ocean_nav_agent_act` once per step
+   * of this length.
+   */
+  double dt_s;
+  /**
+   * Vehicle speed through the water in training (m/s).
+   */
+  double speed_mps;
+  /**
+   * Turn-rate limit in training (rad/s).
+   */
+  double max_turn_rate_radps;
+  /**
+   * Patch cell size (m) in training.
+   */
+  double cell_size_m;
+} OceanNavPolicyInfo;
+
+/**
+ * How an agent behaves. Initialise with `ocean_nav_agent_options_default`.
+ */
+typedef struct {
+  /**
+   * One of `OceanNavActionSelection` (greedy by default).
+   */
+  int32_t selection;
+  /**
+   * Number of vehicles the agent steers: 1 (default) for `ocean_nav_agent_act`, more for
+   * `ocean_nav_agent_act_batch`.
+   */
+  uint32_t vehicle_count;
+  /**
+   * Seed of the sampler (used when `selection` is `OCEAN_NAV_ACTION_SELECTION_SAMPLE`).
+   */
+  uint64_t seed;
+  /**
+   * Through-water speed (m/s) the observations assume; 0 means the policy's training speed.
+   */
+  double speed_mps;
+} OceanNavAgentOptions;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -665,6 +793,116 @@ OceanNavStatus ocean_nav_rollout(const OceanNavField *field,
                                  size_t capacity,
                                  size_t *needed,
                                  OceanNavRolloutSummary *summary);
+
+/**
+ * Fills `out` with the default policy options: ONNX Runtime from `ORT_DYLIB_PATH` or the system
+ * search path, one intra-op thread.
+ */
+OceanNavStatus ocean_nav_policy_options_default(OceanNavPolicyOptions *out);
+
+/**
+ * Loads the ONNX policy at `path` (NUL-terminated, UTF-8) with ONNX Runtime, as `options` say
+ * (NULL: the defaults), and checks it against the ocean-nav policy contract. On success `*out`
+ * receives a policy to release with `ocean_nav_policy_free`.
+ *
+ * Returns `OCEAN_NAV_STATUS_FILE_NOT_FOUND` when the file cannot be read,
+ * `OCEAN_NAV_STATUS_RUNTIME_UNAVAILABLE` when ONNX Runtime is missing or too old (install it,
+ * e.g. `pip install onnxruntime`, and pass its libonnxruntime path in the options or in
+ * `ORT_DYLIB_PATH`), `OCEAN_NAV_STATUS_MALFORMED_FILE` when the file is not an ONNX model, and
+ * `OCEAN_NAV_STATUS_MODEL_CONTRACT` when its inputs, outputs or `ocean_nav.policy` metadata do
+ * not match the contract. `ocean_nav_last_error` says what to do.
+ */
+OceanNavStatus ocean_nav_policy_load(const char *path,
+                                     const OceanNavPolicyOptions *options,
+                                     OceanNavPolicy **out);
+
+/**
+ * Describes a loaded policy: `info` receives its sizes and training settings, and the K turn
+ * rates (rad/s) of its actions go into `turn_rates` (`capacity` doubles; NULL when 0);
+ * `needed` (may be NULL) receives K. When `capacity < K` the status is
+ * `OCEAN_NAV_STATUS_BUFFER_TOO_SMALL` and only `needed` is written.
+ */
+OceanNavStatus ocean_nav_policy_info(const OceanNavPolicy *policy,
+                                     OceanNavPolicyInfo *info,
+                                     double *turn_rates_radps,
+                                     size_t capacity,
+                                     size_t *needed);
+
+/**
+ * Releases a policy. NULL is accepted and ignored. Agents made from it stay valid (they hold
+ * the model until they are freed).
+ */
+void ocean_nav_policy_free(OceanNavPolicy *policy);
+
+/**
+ * Fills `out` with the default agent options: greedy, one vehicle, seed 0, the policy's
+ * training speed.
+ */
+OceanNavStatus ocean_nav_agent_options_default(OceanNavAgentOptions *out);
+
+/**
+ * Makes an agent that flies `policy` as `options` say (NULL: the defaults), with an empty
+ * observation history. On success `*out` receives an agent to release with
+ * `ocean_nav_agent_free`. Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for an unknown selection,
+ * a vehicle count of 0 or a negative or non-finite speed.
+ */
+OceanNavStatus ocean_nav_agent_new(const OceanNavPolicy *policy,
+                                   const OceanNavAgentOptions *options,
+                                   OceanNavAgent **out);
+
+/**
+ * Forgets the agent's observation history (and re-seeds its sampler): call it before a new
+ * mission.
+ */
+OceanNavStatus ocean_nav_agent_reset(OceanNavAgent *agent);
+
+/**
+ * One decision for a one-vehicle agent: builds the observation of the vehicle at `state`
+ * heading for `(goal_x_m, goal_y_m)` in `field` at time `t_s` (with the observation builder
+ * the policy was trained with), records it in the history, runs the model and chooses an
+ * action. `*turn_rate_radps` receives the commanded turn rate (rad/s); `probabilities` (K
+ * doubles, `capacity` of them; NULL when 0) receives the model's action probabilities.
+ *
+ * Call once per control step of the policy's `dt_s`, and `ocean_nav_agent_reset` between
+ * missions. Returns `OCEAN_NAV_STATUS_BUFFER_TOO_SMALL` when `0 < capacity < K`, and
+ * `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for non-finite input or an agent of several vehicles
+ * (nothing is written then, and the history is unchanged).
+ */
+OceanNavStatus ocean_nav_agent_act(OceanNavAgent *agent,
+                                   const OceanNavField *field,
+                                   const OceanNavState *state,
+                                   double goal_x_m,
+                                   double goal_y_m,
+                                   double t_s,
+                                   double *turn_rate_radps,
+                                   double *probabilities,
+                                   size_t capacity);
+
+/**
+ * Decisions for every vehicle of a batch agent (made with `vehicle_count = count`) in one
+ * inference: `states` holds `count` states, `goals_xy` `2·count` doubles (x, y per vehicle),
+ * all at time `t_s` in `field`. `turn_rates_radps` (`count` doubles) receives the commands and
+ * `probabilities` (`count·K` doubles, row-major per vehicle, `capacity` of them; NULL when 0)
+ * the action probabilities.
+ *
+ * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` when `count` is not the agent's vehicle count or
+ * an input is not finite (the message names the vehicle), `OCEAN_NAV_STATUS_BUFFER_TOO_SMALL`
+ * when `0 < capacity < count·K` (nothing is written then, and no history changes).
+ */
+OceanNavStatus ocean_nav_agent_act_batch(OceanNavAgent *agent,
+                                         const OceanNavField *field,
+                                         const OceanNavState *states,
+                                         const double *goals_xy,
+                                         size_t count,
+                                         double t_s,
+                                         double *turn_rates_radps,
+                                         double *probabilities,
+                                         size_t capacity);
+
+/**
+ * Releases an agent. NULL is accepted and ignored.
+ */
+void ocean_nav_agent_free(OceanNavAgent *agent);
 
 #ifdef __cplusplus
 }  // extern "C"

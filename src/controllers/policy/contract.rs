@@ -36,6 +36,8 @@ use super::network::NetworkSpec;
 pub const CONTRACT_KEY: &str = "ocean_nav.policy";
 
 /// The schema version this library writes and reads.
+///
+/// cbindgen:ignore
 pub const SCHEMA_VERSION: u32 = 1;
 
 /// Names of the input and output tensors.
@@ -70,6 +72,8 @@ pub enum FieldChannel {
 }
 
 /// The schema's channel order.
+///
+/// cbindgen:ignore
 pub const FIELD_CHANNELS: [FieldChannel; 3] = [FieldChannel::CurrentEast, FieldChannel::CurrentNorth, FieldChannel::Map];
 
 /// Values of the map channel.
@@ -121,6 +125,8 @@ pub enum VehicleFeature {
 
 impl VehicleFeature {
     /// Every feature this version can build.
+    ///
+    /// cbindgen:ignore
     pub const ALL: [VehicleFeature; 9] = [
         VehicleFeature::GroundVelocityEast,
         VehicleFeature::GroundVelocityNorth,
@@ -134,6 +140,8 @@ impl VehicleFeature {
     ];
 
     /// The default layout (V = 7): ground velocity, heading, goal direction, goal distance.
+    ///
+    /// cbindgen:ignore
     pub const DEFAULT_LAYOUT: [VehicleFeature; 7] = [
         VehicleFeature::GroundVelocityEast,
         VehicleFeature::GroundVelocityNorth,

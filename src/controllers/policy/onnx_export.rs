@@ -32,8 +32,12 @@ use onnx::tensor_proto::DataType;
 use onnx::tensor_shape_proto::{dimension, Dimension};
 
 /// The ONNX IR version written (IR 8 goes with opset 17).
+///
+/// cbindgen:ignore
 pub const IR_VERSION: i64 = 8;
 /// The default-domain opset written.
+///
+/// cbindgen:ignore
 pub const OPSET_VERSION: i64 = 17;
 /// `producer_name` of every exported model.
 pub const PRODUCER_NAME: &str = "ocean-nav";
