@@ -83,3 +83,107 @@ fn onnx_runtime_matches_the_reference_forward_pass() {
     assert!(d < 1e-5, "recorded inputs: max |ORT - reference| = {d:e}");
     eprintln!("runtime {:?}", policy.runtime());
 }
+
+/// A few missions through different patterns, flown by `agent` for `steps` steps each with the
+/// glider's own dynamics; returns every probability vector in order.
+fn fly(agent: &mut Agent, steps: usize) -> Vec<f32> {
+    let glider = ocean_nav::vehicle::Glider::default();
+    let mut all = Vec::new();
+    for (i, kind) in [PatternKind::Vortex, PatternKind::Meander, PatternKind::Spin].into_iter().enumerate() {
+        let field = AnalyticField::new(AnalyticOptions::new(kind), Obstacles::none()).unwrap();
+        let goal = [4200.0, 3900.0 - 300.0 * i as f64];
+        let mut state = GliderState::new(700.0 + 100.0 * i as f64, 800.0, 0.4 * i as f64);
+        agent.reset();
+        for k in 0..steps {
+            let t = 20.0 * k as f64;
+            let d = agent.act(&field, &state, goal, t).unwrap();
+            all.extend_from_slice(agent.probabilities());
+            state = glider.step(&field, &state, d.turn_rate_radps, t, 20.0).unwrap().next;
+        }
+    }
+    all
+}
+
+#[test]
+fn threads_sharing_one_policy_answer_as_one_thread() {
+    let dir = scratch("threads");
+    let (path, _) = export_random(&dir, "policy.onnx", &default_contract(), 5);
+    let policy = Arc::new(Policy::load(&path, &options()).unwrap());
+    let steps = 12;
+    let alone = fly(&mut Agent::new(Arc::clone(&policy), AgentOptions::default()).unwrap(), steps);
+    let handles: Vec<_> = (0..4)
+        .map(|_| {
+            let policy = Arc::clone(&policy);
+            std::thread::spawn(move || fly(&mut Agent::new(policy, AgentOptions::default()).unwrap(), steps))
+        })
+        .collect();
+    for h in handles {
+        assert_eq!(h.join().unwrap(), alone, "a thread's answers differ from the single-thread run");
+    }
+}
+
+#[test]
+fn batch_agents_answer_as_single_agents_and_sampling_is_seeded() {
+    let dir = scratch("batch");
+    let (path, _) = export_random(&dir, "policy.onnx", &default_contract(), 6);
+    let policy = Arc::new(Policy::load(&path, &options()).unwrap());
+    let field = vortex();
+    let states = [GliderState::new(600.0, 700.0, 0.0), GliderState::new(2500.0, 900.0, 2.0), GliderState::new(1200.0, 4000.0, -1.0)];
+    let goals = [[4000.0, 4000.0], [500.0, 4500.0], [4500.0, 500.0]];
+    let mut batch = Agent::new(Arc::clone(&policy), AgentOptions { vehicles: 3, ..AgentOptions::default() }).unwrap();
+    let mut singles: Vec<Agent> = (0..3).map(|_| Agent::new(Arc::clone(&policy), AgentOptions::default()).unwrap()).collect();
+    let mut decisions = [ocean_nav::controllers::policy::Decision { action_index: 0, turn_rate_radps: 0.0 }; 3];
+    for k in 0..3 {
+        let t = 20.0 * k as f64;
+        batch.act_batch(&field, &states, &goals, t, &mut decisions).unwrap();
+        for (i, a) in singles.iter_mut().enumerate() {
+            let d = a.act(&field, &states[i], goals[i], t).unwrap();
+            assert_eq!(d, decisions[i]);
+            let k_actions = policy.contract().num_actions();
+            let (pb, ps) = (&batch.probabilities()[i * k_actions..(i + 1) * k_actions], a.probabilities());
+            assert!(pb.iter().zip(ps).all(|(x, y)| (x - y).abs() < 1e-6), "{pb:?} vs {ps:?}");
+        }
+    }
+    // One bad vehicle in a batch is an error naming it, and changes no history.
+    let mut bad = states;
+    bad[1].x_m = f64::NAN;
+    let err = batch.act_batch(&field, &bad, &goals, 60.0, &mut decisions).unwrap_err();
+    assert!(err.to_string().contains("vehicle 1"), "{err}");
+    assert!(batch.act(&field, &states[0], goals[0], 0.0).is_err(), "act on a 3-vehicle agent");
+
+    // Seeded sampling replays after a reset, and differs from greedy somewhere.
+    let sampler = AgentOptions { selection: ActionSelection::Sample { seed: 11 }, ..AgentOptions::default() };
+    let mut a = Agent::new(Arc::clone(&policy), sampler).unwrap();
+    let run = |a: &mut Agent| -> Vec<usize> {
+        a.reset();
+        (0..40).map(|k| a.act(&field, &states[0], goals[0], 20.0 * k as f64).unwrap().action_index).collect()
+    };
+    let first = run(&mut a);
+    assert_eq!(run(&mut a), first);
+    let mut greedy = Agent::new(Arc::clone(&policy), AgentOptions::default()).unwrap();
+    assert_ne!(run(&mut greedy), first, "40 seeded draws all equal to the greedy choice");
+}
+
+#[test]
+fn the_policy_flies_missions_as_a_controller() {
+    let dir = scratch("controller");
+    let (path, _) = export_random(&dir, "policy.onnx", &default_contract(), 8);
+    let policy = Arc::new(Policy::load(&path, &options()).unwrap());
+    let field = vortex();
+    let mut mission = Mission::new(GliderState::new(600.0, 700.0, 0.3), [4300.0, 4100.0]);
+    mission.time_limit_s = 1000.0;
+    let mut controller = PolicyController::new(Arc::clone(&policy), ActionSelection::Greedy).unwrap();
+    assert_eq!(controller.name(), "policy");
+    let flown = rollout(&field, &mission, &mut controller).unwrap();
+    assert!(flown.metrics.steps > 0);
+    // Every command is one of the policy's actions, and a fresh agent replays them.
+    let rates = &policy.contract().actions.turn_rates_radps;
+    let mut agent = Agent::new(Arc::clone(&policy), AgentOptions::default()).unwrap();
+    for p in &flown.trajectory[..flown.trajectory.len() - 1] {
+        assert!(rates.contains(&p.turn_rate_radps), "{} is not an action", p.turn_rate_radps);
+        let d = agent.act(&field, &p.state, mission.goal_in_world, p.t_s).unwrap();
+        assert_eq!(d.turn_rate_radps, p.turn_rate_radps);
+    }
+    // A second rollout starts afresh (reset clears the history): the same track.
+    assert_eq!(rollout(&field, &mission, &mut controller).unwrap().trajectory, flown.trajectory);
+}
