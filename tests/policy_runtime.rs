@@ -187,3 +187,81 @@ fn the_policy_flies_missions_as_a_controller() {
     // A second rollout starts afresh (reset clears the history): the same track.
     assert_eq!(rollout(&field, &mission, &mut controller).unwrap().trajectory, flown.trajectory);
 }
+
+#[test]
+fn models_that_break_the_contract_are_refused_and_fixed_batches_work() {
+    use ocean_nav::controllers::policy::onnx_export::{build_model, onnx};
+    use ocean_nav::Error;
+    use prost::Message;
+    let dir = scratch("contract");
+    let contract = default_contract().with_patch_size(16);
+    let weights = PolicyWeights::random(&contract.network, 4).unwrap();
+    let save = |name: &str, model: &onnx::ModelProto| {
+        let p = dir.join(name);
+        std::fs::write(&p, model.encode_to_vec()).unwrap();
+        p
+    };
+    let refused = |name: &str, model: &onnx::ModelProto| match Policy::load(&save(name, model), &options()) {
+        Err(Error::ModelContract(m)) => m,
+        other => panic!("{name}: expected a contract error, got {other:?}"),
+    };
+    let good = build_model(&weights, &contract).unwrap();
+
+    let mut m = good.clone();
+    m.metadata_props.clear();
+    assert!(refused("no_metadata.onnx", &m).contains("no `ocean_nav.policy` metadata"));
+
+    let mut m = good.clone();
+    m.metadata_props[0].value = Some("{\"schema_version\": 1, \"patch_size\": 16}".into());
+    assert!(refused("partial_metadata.onnx", &m).contains("missing field"));
+
+    // The metadata promises a 32-cell patch, the graph takes 16.
+    let mut m = good.clone();
+    let bigger = default_contract().with_patch_size(32);
+    m.metadata_props[0].value = Some(bigger.to_json().unwrap());
+    let msg = refused("wrong_patch.onnx", &m);
+    assert!(msg.contains("`field` has shape") && msg.contains("32"), "{msg}");
+
+    // An input under another name.
+    let mut m = good.clone();
+    let g = m.graph.as_mut().unwrap();
+    g.input[1].name = Some("vehicle_state".into());
+    for n in &mut g.node {
+        for i in &mut n.input {
+            if i == "vehicle" {
+                *i = "vehicle_state".into();
+            }
+        }
+    }
+    assert!(refused("renamed_input.onnx", &m).contains("no input `vehicle`"));
+
+    // No `probs` output.
+    let mut m = good.clone();
+    m.graph.as_mut().unwrap().output.remove(0);
+    assert!(refused("no_probs.onnx", &m).contains("no output `probs`"));
+
+    // A model with a fixed batch of 1 runs batches in chunks, with the same answers.
+    let mut m = good.clone();
+    let g = m.graph.as_mut().unwrap();
+    for vi in g.input.iter_mut().chain(g.output.iter_mut()) {
+        if let Some(onnx::type_proto::Value::TensorType(t)) = vi.r#type.as_mut().and_then(|t| t.value.as_mut()) {
+            t.shape.as_mut().unwrap().dim[0].value = Some(onnx::tensor_shape_proto::dimension::Value::DimValue(1));
+        }
+    }
+    let fixed = Policy::load(&save("fixed_batch.onnx", &m), &options()).unwrap();
+    let dynamic = Policy::load(&save("dynamic.onnx", &good), &options()).unwrap();
+    let s = &contract.network;
+    let n = 3;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+    let f: Vec<f32> = (0..n * s.field_len()).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let v: Vec<f32> = (0..n * s.vehicle_len()).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let (mut a, mut b) = (vec![0.0; n * s.num_actions], vec![0.0; n * s.num_actions]);
+    fixed.run(n, &f, &v, &mut a).unwrap();
+    dynamic.run(n, &f, &v, &mut b).unwrap();
+    assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-6));
+    // Wrong input sizes and non-finite inputs are argument errors, not crashes.
+    assert!(matches!(dynamic.run(n, &f[1..], &v, &mut b), Err(Error::InvalidArgument(_))));
+    let mut nan = f.clone();
+    nan[5] = f32::NAN;
+    assert!(matches!(dynamic.run(n, &nan, &v, &mut b), Err(Error::InvalidArgument(_))));
+}
