@@ -30,6 +30,7 @@ fn summary(name: &str, mut us: Vec<f64>) -> f64 {
 fn main() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let shipped = root.join("models/policy.onnx");
+    let mut scratch = None;
     let path = if shipped.exists() {
         shipped
     } else {
@@ -39,6 +40,7 @@ fn main() {
         let weights = PolicyWeights::random(&contract.network, 1).expect("weights");
         let path = dir.join("random_policy.onnx");
         write_onnx(&path, &weights, &contract).expect("export");
+        scratch = Some(dir);
         path
     };
     let policy = Arc::new(Policy::load(&path, &RuntimeOptions::default()).unwrap_or_else(|e| panic!("{e}")));
@@ -80,4 +82,7 @@ fn main() {
     summary("inference", inf_us);
     let a = summary("act", act_us);
     println!("observation / act (medians) = {:.2}", o / a);
+    if let Some(dir) = scratch {
+        let _ = std::fs::remove_dir_all(dir);
+    }
 }

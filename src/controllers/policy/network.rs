@@ -565,14 +565,11 @@ mod tests {
 
     #[test]
     fn invalid_specs_are_refused() {
-        let mut s = NetworkSpec::default();
-        s.patch_size = 44;
+        let s = NetworkSpec { patch_size: 44, ..NetworkSpec::default() };
         assert!(matches!(s.validate(), Err(Error::ModelContract(m)) if m.contains("multiple of 8")));
-        let mut s = NetworkSpec::default();
-        s.kernel_size = 4;
+        let s = NetworkSpec { kernel_size: 4, ..NetworkSpec::default() };
         assert!(s.validate().is_err());
-        let mut s = NetworkSpec::default();
-        s.num_actions = 1;
+        let s = NetworkSpec { num_actions: 1, ..NetworkSpec::default() };
         assert!(s.validate().is_err());
     }
 
