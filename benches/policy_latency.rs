@@ -11,7 +11,9 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
-use ocean_nav::controllers::policy::{write_onnx, Agent, AgentOptions, Decision, Policy, PolicyContract, PolicyWeights, RuntimeOptions};
+use ocean_nav::controllers::policy::{
+    write_onnx, Agent, AgentOptions, Backend, Decision, Policy, PolicyContract, PolicyWeights, RuntimeOptions,
+};
 use ocean_nav::fields::{AnalyticField, AnalyticOptions, Obstacles, PatternKind};
 use ocean_nav::vehicle::{Glider, GliderState};
 
@@ -45,11 +47,11 @@ fn main() {
     };
     let policy = Arc::new(Policy::load(&path, &RuntimeOptions::default()).unwrap_or_else(|e| panic!("{e}")));
     println!(
-        "model {} (P = {}, K = {}), ONNX Runtime {}",
+        "model {} (P = {}, K = {}), {}",
         path.display(),
         policy.contract().patch_size,
         policy.contract().num_actions(),
-        policy.runtime().1
+        policy.engine_description()
     );
     let field = AnalyticField::new(AnalyticOptions::new(PatternKind::Vortex), Obstacles::none()).expect("field");
     let mut agent = Agent::new(policy, AgentOptions::default()).expect("agent");
@@ -79,9 +81,28 @@ fn main() {
     }
     println!("{iterations} acts on one thread:");
     let o = summary("observation", obs_us);
-    summary("inference", inf_us);
+    let i = summary("inference", inf_us);
     let a = summary("act", act_us);
     println!("observation / act (medians) = {:.2}", o / a);
+
+    // The built-in plain-Rust engine (no ONNX Runtime), for comparison.
+    let builtin = Arc::new(
+        Policy::load(&path, &RuntimeOptions { backend: Backend::Builtin, ..RuntimeOptions::default() }).unwrap_or_else(|e| panic!("{e}")),
+    );
+    let mut agent = Agent::new(builtin, AgentOptions::default()).expect("agent");
+    let state = GliderState::new(800.0, 900.0, 0.5);
+    let mut us = Vec::new();
+    for k in 0..120 {
+        agent.observe(&field, &[state], &[goal], 20.0 * k as f64).expect("observe");
+        let t0 = Instant::now();
+        agent.infer(&mut decision).expect("infer");
+        if k >= 20 {
+            us.push(t0.elapsed().as_secs_f64() * 1e6);
+        }
+    }
+    println!("100 inferences with the built-in engine:");
+    let b = summary("inference", us);
+    println!("built-in / ONNX Runtime inference (medians) = {:.1}", b / i);
     if let Some(dir) = scratch {
         let _ = std::fs::remove_dir_all(dir);
     }

@@ -209,6 +209,32 @@ typedef int32_t OceanNavActionSelection;
 #endif // __cplusplus
 
 /**
+ * The engine that runs a policy (`OceanNavPolicyOptions.backend`).
+ */
+enum OceanNavPolicyBackend
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * ONNX Runtime, loaded at run time (any model that meets the contract).
+   */
+  OCEAN_NAV_POLICY_BACKEND_ONNX_RUNTIME = 0,
+  /**
+   * The library's own plain-Rust forward pass: no ONNX Runtime needed, models written by
+   * ocean-nav's exporter only, a few milliseconds per decision.
+   */
+  OCEAN_NAV_POLICY_BACKEND_BUILTIN = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum OceanNavPolicyBackend OceanNavPolicyBackend;
+#else
+typedef int32_t OceanNavPolicyBackend;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * Which analytic pattern (stable numbering, shared with the C API).
  */
 enum OceanNavPatternKind
@@ -608,9 +634,9 @@ typedef struct {
    */
   int32_t intra_op_threads;
   /**
-   * Unused; set to 0.
+   * One of `OceanNavPolicyBackend` (ONNX Runtime by default).
    */
-  int32_t reserved;
+  int32_t backend;
 } OceanNavPolicyOptions;
 
 /**
@@ -795,8 +821,8 @@ OceanNavStatus ocean_nav_rollout(const OceanNavField *field,
                                  OceanNavRolloutSummary *summary);
 
 /**
- * Fills `out` with the default policy options: ONNX Runtime from `ORT_DYLIB_PATH` or the system
- * search path, one intra-op thread.
+ * Fills `out` with the default policy options: the ONNX Runtime backend, the library from
+ * `ORT_DYLIB_PATH` or the system search path, one intra-op thread.
  */
 OceanNavStatus ocean_nav_policy_options_default(OceanNavPolicyOptions *out);
 
@@ -810,7 +836,8 @@ OceanNavStatus ocean_nav_policy_options_default(OceanNavPolicyOptions *out);
  * e.g. `pip install onnxruntime`, and pass its libonnxruntime path in the options or in
  * `ORT_DYLIB_PATH`), `OCEAN_NAV_STATUS_MALFORMED_FILE` when the file is not an ONNX model, and
  * `OCEAN_NAV_STATUS_MODEL_CONTRACT` when its inputs, outputs or `ocean_nav.policy` metadata do
- * not match the contract. `ocean_nav_last_error` says what to do.
+ * not match the contract (with the built-in backend: also when the model is not one written by
+ * ocean-nav's exporter). `ocean_nav_last_error` says what to do.
  */
 OceanNavStatus ocean_nav_policy_load(const char *path,
                                      const OceanNavPolicyOptions *options,

@@ -31,9 +31,9 @@ impl Runtime {
         Runtime(CString::new(ort_dylib().to_str().unwrap()).unwrap())
     }
     fn options(&self) -> OceanNavPolicyOptions {
-        let mut o = OceanNavPolicyOptions { runtime_library_path: null(), intra_op_threads: 0, reserved: 0 };
+        let mut o = OceanNavPolicyOptions { runtime_library_path: null(), intra_op_threads: 0, backend: 9 };
         assert_eq!(ocean_nav_policy_options_default(&mut o), OceanNavStatus::Ok);
-        assert_eq!(o.intra_op_threads, 1);
+        assert_eq!((o.intra_op_threads, o.backend), (1, 0));
         o.runtime_library_path = self.0.as_ptr();
         o
     }
@@ -257,6 +257,30 @@ fn c_api_load_errors_say_what_to_do() {
     o.intra_op_threads = 0;
     assert_eq!(ocean_nav_policy_load(c_path.as_ptr(), &o, &mut policy), OceanNavStatus::InvalidArgument);
     assert!(policy.is_null());
+    let mut o = rt.options();
+    o.backend = 7;
+    assert_eq!(ocean_nav_policy_load(c_path.as_ptr(), &o, &mut policy), OceanNavStatus::InvalidArgument);
+    assert!(last_error().contains("backend"), "{}", last_error());
+    // The built-in backend needs no ONNX Runtime and answers as ONNX Runtime does.
+    let mut o = rt.options();
+    o.runtime_library_path = null();
+    o.backend = OceanNavPolicyBackend::Builtin as i32;
+    assert_eq!(ocean_nav_policy_load(c_path.as_ptr(), &o, &mut policy), OceanNavStatus::Ok);
+    let ort = rt.load(&path).unwrap();
+    let field = vortex_field();
+    let (a, b) = (agent(policy, 1), agent(ort, 1));
+    let s0 = OceanNavState { x_m: 900.0, y_m: 1000.0, heading_rad: 1.0 };
+    let (mut ta, mut tb, mut pa, mut pb) = (0.0, 0.0, [0.0; 7], [0.0; 7]);
+    assert_eq!(ocean_nav_agent_act(a, field, &s0, 4000.0, 4000.0, 0.0, &mut ta, pa.as_mut_ptr(), 7), OceanNavStatus::Ok);
+    assert_eq!(ocean_nav_agent_act(b, field, &s0, 4000.0, 4000.0, 0.0, &mut tb, pb.as_mut_ptr(), 7), OceanNavStatus::Ok);
+    assert_eq!(ta, tb);
+    assert!(pa.iter().zip(&pb).all(|(x, y)| (x - y).abs() < 1e-5));
+    for h in [a, b] {
+        ocean_nav_agent_free(h);
+    }
+    ocean_nav_policy_free(policy);
+    ocean_nav_policy_free(ort);
+    ocean_nav_field_free(field);
     // Good load, bad agent options.
     let policy = rt.load(&path).unwrap();
     let mut a = null_mut();

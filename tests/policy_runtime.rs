@@ -18,7 +18,7 @@ use policy_common::*;
 use rand::{Rng, SeedableRng};
 
 fn options() -> RuntimeOptions {
-    RuntimeOptions { library_path: Some(ort_dylib()), intra_op_threads: 1 }
+    RuntimeOptions { library_path: Some(ort_dylib()), ..RuntimeOptions::default() }
 }
 
 fn vortex() -> AnalyticField {
@@ -81,7 +81,7 @@ fn onnx_runtime_matches_the_reference_forward_pass() {
     policy.run(steps, &f, &v, &mut probs).unwrap();
     let d = max_diff(&probs, &reference_probs(&weights, steps, &f, &v));
     assert!(d < 1e-5, "recorded inputs: max |ORT - reference| = {d:e}");
-    eprintln!("runtime {:?}", policy.runtime());
+    eprintln!("{}", policy.engine_description());
 }
 
 /// A few missions through different patterns, flown by `agent` for `steps` steps each with the
@@ -264,4 +264,35 @@ fn models_that_break_the_contract_are_refused_and_fixed_batches_work() {
     let mut nan = f.clone();
     nan[5] = f32::NAN;
     assert!(matches!(dynamic.run(n, &nan, &v, &mut b), Err(Error::InvalidArgument(_))));
+}
+
+#[test]
+fn the_builtin_backend_matches_onnx_runtime_and_refuses_foreign_graphs() {
+    use ocean_nav::controllers::policy::onnx_export::build_model;
+    use ocean_nav::controllers::policy::Backend;
+    use ocean_nav::Error;
+    use prost::Message;
+    let dir = scratch("builtin");
+    let contract = default_contract();
+    let (path, _) = export_random(&dir, "policy.onnx", &contract, 12);
+    let builtin_options = RuntimeOptions { backend: Backend::Builtin, ..RuntimeOptions::default() };
+    let builtin = Arc::new(Policy::load(&path, &builtin_options).unwrap());
+    assert_eq!(builtin.backend(), Backend::Builtin);
+    assert!(builtin.runtime().is_none());
+    let ort = Arc::new(Policy::load(&path, &options()).unwrap());
+    let steps = 4;
+    let a = fly(&mut Agent::new(Arc::clone(&builtin), AgentOptions::default()).unwrap(), steps);
+    let b = fly(&mut Agent::new(Arc::clone(&ort), AgentOptions::default()).unwrap(), steps);
+    let d = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+    assert!(d < 1e-5, "built-in vs ONNX Runtime: {d:e}");
+    // Only graphs exactly as exported: a model missing a node is refused.
+    let weights = PolicyWeights::random(&contract.network, 12).unwrap();
+    let mut m = build_model(&weights, &contract).unwrap();
+    m.graph.as_mut().unwrap().node.pop();
+    let edited = dir.join("edited.onnx");
+    std::fs::write(&edited, m.encode_to_vec()).unwrap();
+    assert!(matches!(Policy::load(&edited, &builtin_options), Err(Error::ModelContract(msg)) if msg.contains("edited.onnx")));
+    let text = dir.join("text.onnx");
+    std::fs::write(&text, "not a model").unwrap();
+    assert!(matches!(Policy::load(&text, &builtin_options), Err(Error::Format { path, .. }) if path == text));
 }

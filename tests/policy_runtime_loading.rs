@@ -28,7 +28,7 @@ fn unavailable(result: ocean_nav::Result<Policy>) -> String {
 }
 
 fn with(path: &Path) -> RuntimeOptions {
-    RuntimeOptions { library_path: Some(path.to_path_buf()), intra_op_threads: 1 }
+    RuntimeOptions { library_path: Some(path.to_path_buf()), ..RuntimeOptions::default() }
 }
 
 #[test]
@@ -70,7 +70,7 @@ fn runtime_is_found_in_order_and_failures_say_what_to_do() {
 
     // The real runtime loads, and stays: later loads reuse it ...
     let policy = Policy::load(&model, &with(&real)).unwrap();
-    assert!(policy.runtime().1.starts_with("1."), "{:?}", policy.runtime());
+    assert!(policy.runtime().unwrap().1.starts_with("1."), "{:?}", policy.runtime());
     Policy::load(&model, &RuntimeOptions::default()).unwrap();
     Policy::load(&model, &with(&real)).unwrap();
     // ... and a different library cannot replace it.

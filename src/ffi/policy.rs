@@ -8,7 +8,7 @@ use super::field::OceanNavField;
 use super::glider::OceanNavState;
 use super::status::{guard, OceanNavStatus};
 use super::{borrow, borrow_slice, fill_buffer, require_out, write_out};
-use crate::controllers::policy::{ActionSelection, Agent, AgentOptions, Decision, Policy, RuntimeOptions};
+use crate::controllers::policy::{ActionSelection, Agent, AgentOptions, Backend, Decision, Policy, RuntimeOptions};
 use crate::error::{ensure_finite, Error, Result};
 use crate::vehicle::GliderState;
 
@@ -42,8 +42,19 @@ pub struct OceanNavPolicyOptions {
     pub runtime_library_path: *const c_char,
     /// Threads ONNX Runtime may use inside one inference (default 1; 1..=256).
     pub intra_op_threads: i32,
-    /// Unused; set to 0.
-    pub reserved: i32,
+    /// One of `OceanNavPolicyBackend` (ONNX Runtime by default).
+    pub backend: i32,
+}
+
+/// The engine that runs a policy (`OceanNavPolicyOptions.backend`).
+#[repr(i32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OceanNavPolicyBackend {
+    /// ONNX Runtime, loaded at run time (any model that meets the contract).
+    OnnxRuntime = 0,
+    /// The library's own plain-Rust forward pass: no ONNX Runtime needed, models written by
+    /// ocean-nav's exporter only, a few milliseconds per decision.
+    Builtin = 1,
 }
 
 /// What a loaded policy expects and does.
@@ -106,13 +117,17 @@ impl OceanNavAgentOptions {
     }
 }
 
-/// Fills `out` with the default policy options: ONNX Runtime from `ORT_DYLIB_PATH` or the system
-/// search path, one intra-op thread.
+/// Fills `out` with the default policy options: the ONNX Runtime backend, the library from
+/// `ORT_DYLIB_PATH` or the system search path, one intra-op thread.
 #[no_mangle]
 pub extern "C" fn ocean_nav_policy_options_default(out: *mut OceanNavPolicyOptions) -> OceanNavStatus {
     guard("ocean_nav_policy_options_default", || {
         require_out(out, "out")?;
-        let o = OceanNavPolicyOptions { runtime_library_path: std::ptr::null(), intra_op_threads: 1, reserved: 0 };
+        let o = OceanNavPolicyOptions {
+            runtime_library_path: std::ptr::null(),
+            intra_op_threads: 1,
+            backend: OceanNavPolicyBackend::OnnxRuntime as i32,
+        };
         // SAFETY: `out` is non-NULL and points to caller storage.
         unsafe { write_out(out, o) };
         Ok(())
@@ -144,7 +159,8 @@ unsafe fn c_path(ptr: *const c_char, name: &'static str) -> Result<PathBuf> {
 /// e.g. `pip install onnxruntime`, and pass its libonnxruntime path in the options or in
 /// `ORT_DYLIB_PATH`), `OCEAN_NAV_STATUS_MALFORMED_FILE` when the file is not an ONNX model, and
 /// `OCEAN_NAV_STATUS_MODEL_CONTRACT` when its inputs, outputs or `ocean_nav.policy` metadata do
-/// not match the contract. `ocean_nav_last_error` says what to do.
+/// not match the contract (with the built-in backend: also when the model is not one written by
+/// ocean-nav's exporter). `ocean_nav_last_error` says what to do.
 #[no_mangle]
 pub extern "C" fn ocean_nav_policy_load(
     path: *const c_char,
@@ -166,6 +182,11 @@ pub extern "C" fn ocean_nav_policy_load(
                 return Err(Error::invalid(format!("options->intra_op_threads must be in 1..=256, got {}", o.intra_op_threads)));
             }
             runtime.intra_op_threads = o.intra_op_threads as usize;
+            runtime.backend = match o.backend {
+                0 => Backend::OnnxRuntime,
+                1 => Backend::Builtin,
+                other => return Err(Error::invalid(format!("unknown policy backend {other} (0 = ONNX Runtime, 1 = built-in)"))),
+            };
         }
         let policy = Policy::load(&path, &runtime)?;
         // SAFETY: `out` is non-NULL.

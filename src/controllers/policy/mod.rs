@@ -22,4 +22,4 @@ pub use contract::{ActionSet, CellSizeSource, FieldChannel, MapEncoding, Normali
 pub use network::{ForwardOutput, NetworkSpec, ParamInfo, ParamRole, ParamTensor, PolicyWeights};
 pub use observation::{Observation, ObservationBuilder, ObservationHistory};
 pub use onnx_export::{export_onnx, read_onnx, write_onnx};
-pub use runtime::{Policy, RuntimeOptions};
+pub use runtime::{Backend, Policy, RuntimeOptions};

@@ -4,6 +4,9 @@
 //! environment variable, then the system's search path (`libonnxruntime.so`). One process holds
 //! one ONNX Runtime: the first successful load wins, and later loads reuse it.
 //!
+//! [`Backend::Builtin`] runs models written by ocean-nav's exporter without ONNX Runtime, through
+//! the library's own forward pass.
+//!
 //! A [`Policy`] is a loaded model checked against the `ocean_nav.policy` contract. It is `Send +
 //! Sync`: threads may share one policy (an `Arc<Policy>`) and run it at the same time; each
 //! concurrent call takes its own ONNX Runtime session from a small pool (a session is not
@@ -20,8 +23,12 @@ use ort::value::{TensorElementType, TensorRef, ValueType};
 
 use crate::error::{Error, Result};
 
+use ndarray::{ArrayView3, ArrayView5};
+
 use super::contract::{PolicyContract, CONTRACT_KEY, INPUT_FIELD, INPUT_VEHICLE, OUTPUT_PROBS};
+use super::network::{NetworkSpec, PolicyWeights};
 use super::observation::ObservationBuilder;
+use super::onnx_export::read_onnx;
 
 /// Oldest ONNX Runtime this build works with (the `ort` crate's `api-NN` feature).
 pub const MIN_RUNTIME_MINOR: u32 = ort::MINOR_VERSION;
@@ -35,11 +42,13 @@ pub struct RuntimeOptions {
     /// Threads ONNX Runtime may use inside one inference (1 by default: a decision is small,
     /// and callers parallelise over vehicles or missions).
     pub intra_op_threads: usize,
+    /// The engine (ONNX Runtime by default).
+    pub backend: Backend,
 }
 
 impl Default for RuntimeOptions {
     fn default() -> Self {
-        RuntimeOptions { library_path: None, intra_op_threads: 1 }
+        RuntimeOptions { library_path: None, intra_op_threads: 1, backend: Backend::OnnxRuntime }
     }
 }
 
@@ -112,16 +121,37 @@ fn ort_version_string(path: &Path) -> String {
     ort::util::probe(path).map_or_else(|| "1.?".to_string(), |minor| format!("1.{minor}"))
 }
 
-/// A loaded policy model: its contract, its observation builder and its ONNX Runtime sessions.
+/// Which engine runs the model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Backend {
+    /// ONNX Runtime, loaded at run time (the default): runs any model that meets the contract.
+    #[default]
+    OnnxRuntime,
+    /// The library's own plain-Rust forward pass ([`PolicyWeights::forward`]), for deployments
+    /// without ONNX Runtime. Runs only models written by ocean-nav's exporter (their graph is
+    /// checked to be exactly the exported network); slower (milliseconds per decision).
+    Builtin,
+}
+
+/// A loaded policy model: its contract, its observation builder and the engine that runs it.
 pub struct Policy {
     contract: PolicyContract,
     builder: ObservationBuilder,
+    engine: Engine,
+    source: PathBuf,
+}
+
+enum Engine {
+    Ort(OrtEngine),
+    Builtin(Box<PolicyWeights>),
+}
+
+struct OrtEngine {
     model_bytes: Vec<u8>,
     environment: Environment,
     intra_op_threads: usize,
     /// Sessions not in use right now.
     idle: Mutex<Vec<Session>>,
-    source: PathBuf,
     runtime_path: PathBuf,
     runtime_version: String,
     /// `Some(b)` when the model's batch dimension is fixed at `b` (inference then runs in chunks).
@@ -132,8 +162,7 @@ impl std::fmt::Debug for Policy {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Policy")
             .field("source", &self.source)
-            .field("runtime", &self.runtime_path)
-            .field("runtime_version", &self.runtime_version)
+            .field("engine", &self.engine_description())
             .field("patch_size", &self.contract.patch_size)
             .field("num_actions", &self.contract.num_actions())
             .finish()
@@ -144,9 +173,8 @@ impl Policy {
     /// Loads the ONNX model at `path` and checks it against the contract.
     ///
     /// Errors: [`Error::FileNotFound`] (no such file), [`Error::RuntimeUnavailable`] (ONNX
-    /// Runtime missing or too old), [`Error::Format`] (not an ONNX model ONNX Runtime can read),
-    /// [`Error::ModelContract`] (inputs, outputs or `ocean_nav.policy` metadata not as the
-    /// contract says).
+    /// Runtime missing or too old), [`Error::Format`] (not an ONNX model), [`Error::ModelContract`]
+    /// (inputs, outputs or `ocean_nav.policy` metadata not as the contract says).
     pub fn load(path: &Path, options: &RuntimeOptions) -> Result<Policy> {
         let bytes = std::fs::read(path).map_err(|e| Error::FileNotFound { path: path.to_path_buf(), message: e.to_string() })?;
         Self::from_bytes(bytes, path, options)
@@ -156,6 +184,16 @@ impl Policy {
     pub fn from_bytes(model_bytes: Vec<u8>, source: &Path, options: &RuntimeOptions) -> Result<Policy> {
         if options.intra_op_threads == 0 || options.intra_op_threads > 256 {
             return Err(Error::invalid(format!("intra_op_threads must be in 1..=256, got {}", options.intra_op_threads)));
+        }
+        let named = |e: Error| match e {
+            Error::ModelContract(m) => Error::ModelContract(format!("{}: {m}", source.display())),
+            Error::Format { message, .. } => Error::Format { path: source.to_path_buf(), message },
+            other => other,
+        };
+        if options.backend == Backend::Builtin {
+            let (contract, weights) = read_onnx(&model_bytes).map_err(named)?;
+            let builder = ObservationBuilder::new(&contract)?;
+            return Ok(Policy { contract, builder, engine: Engine::Builtin(Box::new(weights)), source: source.to_path_buf() });
         }
         let (environment, runtime_path, runtime_version) = runtime(options)?;
         let session = new_session(&environment, options.intra_op_threads, &model_bytes).map_err(|e| {
@@ -175,24 +213,19 @@ impl Policy {
                     source.display()
                 ))
             })?;
-        let contract = PolicyContract::from_json(&json).map_err(|e| match e {
-            Error::ModelContract(m) => Error::ModelContract(format!("{}: {m}", source.display())),
-            other => other,
-        })?;
+        let contract = PolicyContract::from_json(&json).map_err(named)?;
         let fixed_batch = check_signature(&session, &contract).map_err(|m| Error::ModelContract(format!("{}: {m}", source.display())))?;
         let builder = ObservationBuilder::new(&contract)?;
-        Ok(Policy {
-            contract,
-            builder,
+        let engine = Engine::Ort(OrtEngine {
             model_bytes,
             environment,
             intra_op_threads: options.intra_op_threads,
             idle: Mutex::new(vec![session]),
-            source: source.to_path_buf(),
             runtime_path,
             runtime_version,
             fixed_batch,
-        })
+        });
+        Ok(Policy { contract, builder, engine, source: source.to_path_buf() })
     }
 
     /// The model's contract.
@@ -210,9 +243,28 @@ impl Policy {
         &self.source
     }
 
-    /// The ONNX Runtime library in use and its version.
-    pub fn runtime(&self) -> (&Path, &str) {
-        (&self.runtime_path, &self.runtime_version)
+    /// The engine that runs the model.
+    pub fn backend(&self) -> Backend {
+        match self.engine {
+            Engine::Ort(_) => Backend::OnnxRuntime,
+            Engine::Builtin(_) => Backend::Builtin,
+        }
+    }
+
+    /// The ONNX Runtime library in use and its version (`None` for the built-in engine).
+    pub fn runtime(&self) -> Option<(&Path, &str)> {
+        match &self.engine {
+            Engine::Ort(e) => Some((&e.runtime_path, &e.runtime_version)),
+            Engine::Builtin(_) => None,
+        }
+    }
+
+    /// "ONNX Runtime 1.32 (path)" or "built-in forward pass".
+    pub fn engine_description(&self) -> String {
+        match self.runtime() {
+            Some((path, version)) => format!("ONNX Runtime {version} ({})", path.display()),
+            None => "built-in forward pass".into(),
+        }
     }
 
     /// Runs the model on `n` samples: `field` holds `n · T·3·P·P` values (`[N, T, 3, P, P]`),
@@ -237,6 +289,25 @@ impl Policy {
         if n == 0 {
             return Ok(());
         }
+        match &self.engine {
+            Engine::Ort(e) => e.run(n, field, vehicle, probs, s)?,
+            Engine::Builtin(weights) => {
+                let f = ArrayView5::from_shape(s.field_shape(n), field).map_err(|e| Error::Internal(e.to_string()))?;
+                let v = ArrayView3::from_shape(s.vehicle_shape(n), vehicle).map_err(|e| Error::Internal(e.to_string()))?;
+                let out = weights.forward(f, v)?;
+                probs.iter_mut().zip(out.probs.iter()).for_each(|(p, &q)| *p = q as f32);
+            }
+        }
+        if let Some(i) = probs.iter().position(|p| !p.is_finite()) {
+            return Err(Error::Inference(format!("the model produced a non-finite probability at index {i}")));
+        }
+        Ok(())
+    }
+}
+
+impl OrtEngine {
+    fn run(&self, n: usize, field: &[f32], vehicle: &[f32], probs: &mut [f32], s: &NetworkSpec) -> Result<()> {
+        let (fl, vl, k) = (s.field_len(), s.vehicle_len(), s.num_actions);
         let mut session = self.take_session()?;
         let result = match self.fixed_batch {
             None => run_session(&mut session, n, field, vehicle, probs, s),
@@ -259,11 +330,7 @@ impl Policy {
             }
         };
         self.return_session(session);
-        result?;
-        if let Some(i) = probs.iter().position(|p| !p.is_finite()) {
-            return Err(Error::Inference(format!("the model produced a non-finite probability at index {i}")));
-        }
-        Ok(())
+        result
     }
 
     fn take_session(&self) -> Result<Session> {
@@ -293,7 +360,7 @@ fn new_session(environment: &Environment, threads: usize, bytes: &[u8]) -> ort::
         .commit_from_memory(bytes)
 }
 
-fn run_session(session: &mut Session, n: usize, field: &[f32], vehicle: &[f32], probs: &mut [f32], s: &super::NetworkSpec) -> Result<()> {
+fn run_session(session: &mut Session, n: usize, field: &[f32], vehicle: &[f32], probs: &mut [f32], s: &NetworkSpec) -> Result<()> {
     let inference = |e: ort::Error| Error::Inference(e.to_string());
     let f = TensorRef::from_array_view((s.field_shape(n), field)).map_err(inference)?;
     let v = TensorRef::from_array_view((s.vehicle_shape(n), vehicle)).map_err(inference)?;
