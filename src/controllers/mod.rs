@@ -6,6 +6,7 @@
 pub mod baseline;
 pub mod ilqr;
 pub mod mpc;
+pub mod policy;
 
 pub use baseline::{CurrentCompensating, StraightToGoal};
 pub use ilqr::{CostWeights, Ilqr, IlqrOptions, IlqrSolution, Plan, PlanStatus, Problem, RunningCost, SolveReport, StopReason};

@@ -10,6 +10,7 @@ pub mod glider;
 pub mod mission;
 pub mod planner;
 pub mod netcdf;
+pub mod policy;
 pub mod status;
 
 use std::ffi::c_char;
@@ -19,6 +20,7 @@ pub use glider::*;
 pub use mission::*;
 pub use planner::*;
 pub use netcdf::*;
+pub use policy::*;
 pub use status::OceanNavStatus;
 
 use crate::error::{Error, Result};
