@@ -26,7 +26,7 @@ OCEAN_NAV_CFLAGS := $(shell $(PKG_CONFIG) --cflags ocean_nav)
 OCEAN_NAV_LIBS := $(shell $(PKG_CONFIG) --libs ocean_nav)
 OCEAN_NAV_LIBDIR := $(shell $(PKG_CONFIG) --variable=libdir ocean_nav)
 # Static linking: the archive first, then what it needs (Libs.private), never the shared library.
-OCEAN_NAV_STATIC_LIBS := $(OCEAN_NAV_LIBDIR)/libocean_nav.a $(filter-out -L% -locean_nav,$(shell $(PKG_CONFIG) --static --libs ocean_nav))
+OCEAN_NAV_STATIC_LIBS := $(OCEAN_NAV_LIBDIR)/libocean_nav.a $(filter-out -L$(OCEAN_NAV_LIBDIR) -locean_nav,$(shell $(PKG_CONFIG) --static --libs ocean_nav))
 endif
 
 WARNINGS := -Wall -Wextra -Wpedantic -Werror

@@ -60,9 +60,14 @@ if [ "$recorded" != "$soname" ]; then
   exit 1
 fi
 
-# Native libraries a program linking the static library also needs (rustc --print
-# native-static-libs on x86_64-linux-gnu); tests/packaging.rs links statically with them.
-native_static_libs="-lgcc_s -lutil -lrt -lpthread -lm -ldl -lc"
+# Native libraries a program linking the static library also needs, as rustc reports them
+# (`cargo rustc --release --lib -- --print native-static-libs`; rerun it when a dependency that
+# links a system library is added): libnetcdf and libhdf5 for the NetCDF loader, then the Rust
+# standard library's. tests/packaging.rs links every C example statically with this list.
+native_static_libs="-ldl -lnetcdf -lhdf5 -lgcc_s -lutil -lrt -lpthread -lm -ldl -lc"
+# Where the system keeps those of them that are off the linker's default path (Debian puts
+# libhdf5.so under hdf5/serial), as the system's own pkg-config files say.
+native_static_dirs=$(pkg-config --libs-only-L netcdf hdf5 2>/dev/null || true)
 
 dest="${DESTDIR:-}$prefix"
 install -d "$dest/include" "$dest/$libdir/pkgconfig" "$dest/$libdir/cmake/ocean_nav"
@@ -82,7 +87,7 @@ Name: ocean_nav
 Description: Navigation of underwater gliders and slow surface vehicles through ocean currents
 Version: $version
 Libs: -L\${libdir} -locean_nav
-Libs.private: $native_static_libs
+Libs.private: ${native_static_dirs:+$native_static_dirs }$native_static_libs
 Cflags: -I\${includedir}
 EOF
 
@@ -92,6 +97,8 @@ IFS=/ read -r -a parts <<< "$libdir/cmake/ocean_nav"
 for _ in "${parts[@]}"; do up="$up/.."; done
 cmake_libs=$(for l in $native_static_libs; do printf '%s;' "${l#-l}"; done)
 cmake_libs="${cmake_libs%;}"
+cmake_dirs=$(for d in $native_static_dirs; do printf '%s;' "${d#-L}"; done)
+cmake_dirs="${cmake_dirs%;}"
 
 cat > "$dest/$libdir/cmake/ocean_nav/ocean_navConfig.cmake" <<EOF
 # CMake package of ocean-nav $version, written by scripts/install.sh.
@@ -116,6 +123,7 @@ if(NOT TARGET ocean_nav::ocean_nav_static)
     IMPORTED_LOCATION "\${_ocean_nav_prefix}/$libdir/libocean_nav.a"
     IMPORTED_LINK_INTERFACE_LANGUAGES "C"
     INTERFACE_INCLUDE_DIRECTORIES "\${_ocean_nav_prefix}/include"
+    INTERFACE_LINK_DIRECTORIES "$cmake_dirs"
     INTERFACE_LINK_LIBRARIES "$cmake_libs")
 endif()
 unset(_ocean_nav_prefix)

@@ -19,7 +19,7 @@ fn prefix() -> &'static Path {
         shared_library();
         let prefix = scratch("packaging").join("prefix");
         let _ = std::fs::remove_dir_all(&prefix);
-        run_ok(Command::new("bash").arg(root().join("scripts/install.sh")).arg("--prefix").arg(&prefix).arg("--from").arg(profile_dir()));
+        run_ok(Command::new("bash").arg(root().join("scripts/install.sh")).arg("--prefix").arg(&prefix).arg("--from").arg(library_dir()));
         prefix
     })
 }
@@ -52,15 +52,47 @@ fn example_names() -> (Vec<String>, Vec<String>) {
     (c, cpp)
 }
 
-/// Runs every program from the project root; checks the one with known output.
+/// A file of the shared ocean data: `<root>/../shared/data/ocean` (CI), else /work/shared/data/ocean.
+fn ocean_data(name: &str) -> PathBuf {
+    let beside = root().join("..").join("shared/data/ocean").join(name);
+    if beside.exists() {
+        beside
+    } else {
+        PathBuf::from("/work/shared/data/ocean").join(name)
+    }
+}
+
+/// ONNX Runtime for the policy example: `ORT_DYLIB_PATH`, else `.venv/onnxruntime-path`.
+fn ort_dylib() -> String {
+    std::env::var("ORT_DYLIB_PATH")
+        .ok()
+        .filter(|p| !p.is_empty())
+        .or_else(|| std::fs::read_to_string(root().join(".venv/onnxruntime-path")).ok().map(|s| s.trim().to_owned()))
+        .unwrap_or_default()
+}
+
+/// The arguments an example needs when its default input is not where the test runs it.
+fn example_args(name: &str) -> Vec<PathBuf> {
+    match name.trim_end_matches("-static") {
+        "load_roms" => vec![ocean_data("WCOFS_subset.nc")],
+        "policy_mission" => {
+            let shipped = root().join("models/policy.onnx");
+            vec![if shipped.exists() { shipped } else { root().join("tests/data/policy_fixture/policy_p16.onnx") }]
+        }
+        _ => vec![],
+    }
+}
+
+/// Runs every program from the project root; checks the ones with known output.
 fn run_programs(dir: &Path, names: &[String]) {
     for name in names {
-        let out = run_example(&dir.join(name));
+        let out = run_ok(Command::new(dir.join(name)).args(example_args(name)).env("ORT_DYLIB_PATH", ort_dylib()).current_dir(root()));
+        let out = String::from_utf8_lossy(&out.stdout);
         if name.starts_with("mission_vortex") {
             assert!(out.contains("reached") && out.contains("start on the island -> on land"), "{name}: {out}");
         }
         if name == "mission_raii" {
-            assert!(out.contains("from C++") && out.contains("status 12"), "{name}: {out}");
+            assert!(out.contains("from C++") && out.contains("ilqr-mpc     reached") && out.contains("status 12"), "{name}: {out}");
         }
     }
 }

@@ -20,12 +20,20 @@ pub fn profile_dir() -> PathBuf {
 /// The shared library's soname (set by build.rs): programs linked against it look for this name.
 pub const SONAME: &str = concat!("libocean_nav.so.", env!("CARGO_PKG_VERSION_MAJOR"));
 
-/// Path of the cdylib cargo built beside this test. Also makes sure `libocean_nav.so.MAJOR`
-/// (its soname) links to it, so programs linked here find it at run time.
+/// The directory holding the shared and static libraries that this test build made:
+/// `target/<profile>/deps`. (`cargo test` builds the library with all its crate types there
+/// but copies them up to `target/<profile>` only for `cargo build`, so the copy there may be
+/// missing or stale.)
+pub fn library_dir() -> PathBuf {
+    profile_dir().join("deps")
+}
+
+/// Path of the cdylib cargo built for this test run. Also makes sure `libocean_nav.so.MAJOR`
+/// (its soname) links to it, so programs linked against it find it at run time.
 pub fn shared_library() -> PathBuf {
-    let lib = profile_dir().join("libocean_nav.so");
+    let lib = library_dir().join("libocean_nav.so");
     assert!(lib.exists(), "{} missing: cargo builds the cdylib with the tests", lib.display());
-    let link = profile_dir().join(SONAME);
+    let link = library_dir().join(SONAME);
     if std::fs::symlink_metadata(&link).is_err() {
         // Another test may create it at the same moment; either way the link then exists.
         let _ = std::os::unix::fs::symlink("libocean_nav.so", &link);
@@ -61,7 +69,7 @@ pub fn build_c(name: &str, sources: &[PathBuf]) -> PathBuf {
     let dir = scratch(name);
     let exe = dir.join(name);
     shared_library();
-    let lib_dir = profile_dir();
+    let lib_dir = library_dir();
     let mut cmd = Command::new(std::env::var("CC").unwrap_or_else(|_| "cc".into()));
     cmd.args(C_FLAGS).arg("-I").arg(root().join("include")).args(sources).arg("-o").arg(&exe);
     cmd.arg("-L").arg(&lib_dir).arg("-locean_nav").arg(format!("-Wl,-rpath,{}", lib_dir.display())).arg("-lm");
