@@ -42,3 +42,33 @@ catch err
 end
 
 clear field   % releases the field (ocean_nav_field_free)
+
+% The learned policy, closed loop (models/policy.onnx once trained; here the test fixture works
+% too). ONNX Runtime comes from ORT_DYLIB_PATH, or use 'backend', 'builtin'.
+model = fullfile(fileparts(mfilename('fullpath')), '..', '..', 'models', 'policy.onnx');
+if isfile(model)
+    policy = ocean_nav.Policy(model);
+    agent = ocean_nav.Agent(policy);
+    field = ocean_nav.Field.analytic('vortex');
+    state = [800 900 0];
+    t = 0;
+    while hypot(state(1) - 4200, state(2) - 4000) > 100 && t < 6000
+        u = agent.act(field, state, [4200 4000], t);
+        state = ocean_nav.glider_step(field, state, u, t, policy.Info.dt_s);
+        t = t + policy.Info.dt_s;
+    end
+    fprintf('policy: at (%.0f, %.0f) after %.0f s\n', state(1), state(2), t);
+    clear agent policy field
+end
+
+% Real ocean data: NOAA's WCOFS ROMS output off Oregon (lat/lon <-> plane metres).
+data = fullfile(fileparts(mfilename('fullpath')), '..', '..', '..', 'shared', 'data', 'ocean', 'WCOFS_subset.nc');
+if isfile(data)
+    field = ocean_nav.Field.load_netcdf(data);
+    info = field.info();
+    [x, y] = field.lonlat_to_xy(-124.5, 44.5);
+    s = field.sample(x, y, 3600);
+    fprintf('WCOFS: %d x %d cells of %.0f m, %d steps; at 44.5 N 124.5 W: u = %.3f, v = %.3f m/s\n', ...
+        info.nx, info.ny, info.cell_size_m, info.time_steps, s.u_mps, s.v_mps);
+    clear field
+end

@@ -1,7 +1,8 @@
 """A stand-in for MATLAB's loadlibrary, which is not available here: include/ocean_nav.h is
 parsed by a strict C parser (pycparser after `cc -E`) and must avoid everything loadlibrary
 cannot take: unions, bit fields, callbacks (function pointers), structs returned by value,
-structs nested in structs or pointers inside structs, variadic functions, inline bodies. The
+structs nested in structs or pointers inside structs other than C strings, variadic functions,
+inline bodies. The
 MATLAB wrappers' calllib calls are then checked against the header."""
 
 from __future__ import annotations
@@ -55,7 +56,10 @@ def matlab_problems(header: c_header.Header) -> list[str]:
         for name, t in s.fields:
             where = f"{s.name}.{name}"
             if t.kind == "pointer":
-                problems.append(f"{where}: pointer inside a struct")
+                # A C string (a cstring field in MATLAB) is fine; pointers to structs (nested
+                # struct pointers) or to other data are not.
+                if not (t.target.kind == "scalar" and t.target.name == "char"):
+                    problems.append(f"{where}: pointer inside a struct")
             elif t.kind == "struct":
                 problems.append(f"{where}: struct nested in a struct")
             elif t.kind == "array" and t.target.kind != "scalar":
@@ -87,6 +91,7 @@ def test_header_stays_within_what_loadlibrary_accepts(header):
         ("int32_t ocean_nav_cb(void (*callback)(int32_t));", "callback"),
         ("typedef struct { double x; } OceanNavV; OceanNavV ocean_nav_v(void);", "by value"),
         ("typedef struct { double x; } OceanNavV; typedef struct { OceanNavV *v; } OceanNavN; int32_t ocean_nav_n(OceanNavN *n);", "pointer inside a struct"),
+        ("typedef struct { double *values; } OceanNavN; int32_t ocean_nav_n(OceanNavN *n);", "pointer inside a struct"),
         ("typedef struct { double x; } OceanNavV; typedef struct { OceanNavV v; } OceanNavN; int32_t ocean_nav_n(OceanNavN *n);", "nested"),
         ("int32_t ocean_nav_printf(const char *format, ...);", "variadic"),
         ("static inline int32_t ocean_nav_i(void) { return 0; }", "function body"),

@@ -12,26 +12,43 @@ project's ``target/release`` (see :func:`ocean_nav._native.candidate_paths`).
 """
 
 from ._native import (
+    ActionSelection,
     ControllerKind,
     Integrator,
     LibraryNotFound,
     Medium,
+    NetcdfConvention,
     ObstacleShape,
     Outcome,
     PatternKind,
     PlanStatus,
+    PolicyBackend,
     RunningCost,
     Status,
     StopReason,
+    TimeOutside,
+    Vertical,
     lib,
 )
 from .errors import OceanNavError, check, last_error, status_str
 from .errors import *  # noqa: F401,F403 - one exception class per status
 from .errors import ERRORS as _ERRORS
-from .field import AnalyticOptions, CurrentSample, Field, Obstacle, analytic_options, circle, rectangle
+from .field import (
+    AnalyticOptions,
+    CurrentSample,
+    Field,
+    FieldInfo,
+    NetcdfOptions,
+    Obstacle,
+    analytic_options,
+    circle,
+    netcdf_options,
+    rectangle,
+)
 from .glider import GliderParams, Step, glider_params, step
 from .mission import TRAJECTORY_DTYPE, MissionOptions, Rollout, RolloutSummary, mission_options, rollout
 from .planner import WAYPOINT_DTYPE, MpcStats, Plan, PlanOptions, Planner, PlanSummary, plan, plan_options
+from .policy import Agent, AgentOptions, Policy, PolicyInfo, PolicyOptions, onnxruntime_library
 
 
 def version() -> str:
@@ -43,6 +60,20 @@ __version__ = "0.1.0"
 library_path = lib.path
 
 __all__ = [
+    "ActionSelection",
+    "Agent",
+    "AgentOptions",
+    "FieldInfo",
+    "NetcdfConvention",
+    "NetcdfOptions",
+    "Policy",
+    "PolicyBackend",
+    "PolicyInfo",
+    "PolicyOptions",
+    "TimeOutside",
+    "Vertical",
+    "netcdf_options",
+    "onnxruntime_library",
     "AnalyticOptions",
     "ControllerKind",
     "CurrentSample",

@@ -115,6 +115,43 @@ class StopReason(enum.IntEnum):
     REGULARISATION_EXHAUSTED = 3
 
 
+class NetcdfConvention(enum.IntEnum):
+    """``OceanNavNetcdfConvention``: which kind of NetCDF file to expect."""
+
+    AUTO = 0
+    ROMS = 1
+    CF_REGULAR = 2
+
+
+class Vertical(enum.IntEnum):
+    """``OceanNavVertical``: which vertical level to load."""
+
+    SURFACE = 0
+    LEVEL = 1
+    DEPTH_AVERAGE = 2
+
+
+class TimeOutside(enum.IntEnum):
+    """``OceanNavTimeOutside``: what a loaded field answers outside its time span."""
+
+    STRICT = 0
+    HOLD_ENDS = 1
+
+
+class ActionSelection(enum.IntEnum):
+    """``OceanNavActionSelection``: how an agent picks its action."""
+
+    GREEDY = 0
+    SAMPLE = 1
+
+
+class PolicyBackend(enum.IntEnum):
+    """``OceanNavPolicyBackend``: what runs a loaded policy."""
+
+    ONNX_RUNTIME = 0
+    BUILTIN = 1
+
+
 class PlanStatus(enum.IntEnum):
     """``OceanNavPlanStatus``: how a plan ended."""
 
@@ -135,6 +172,11 @@ ENUMS = {
     "OceanNavRunningCost": (RunningCost, "OCEAN_NAV_RUNNING_COST_"),
     "OceanNavStopReason": (StopReason, "OCEAN_NAV_STOP_REASON_"),
     "OceanNavPlanStatus": (PlanStatus, "OCEAN_NAV_PLAN_STATUS_"),
+    "OceanNavNetcdfConvention": (NetcdfConvention, "OCEAN_NAV_NETCDF_CONVENTION_"),
+    "OceanNavVertical": (Vertical, "OCEAN_NAV_VERTICAL_"),
+    "OceanNavTimeOutside": (TimeOutside, "OCEAN_NAV_TIME_OUTSIDE_"),
+    "OceanNavActionSelection": (ActionSelection, "OCEAN_NAV_ACTION_SELECTION_"),
+    "OceanNavPolicyBackend": (PolicyBackend, "OCEAN_NAV_POLICY_BACKEND_"),
 }
 
 # ---------------------------------------------------------------------------------------------
@@ -328,6 +370,77 @@ class OceanNavMpcStats(_Struct):
     ]
 
 
+NETCDF_NAME_LEN = 64  # OCEAN_NAV_NETCDF_NAME_LEN
+
+
+class OceanNavNetcdfOptions(_Struct):
+    _fields_ = [
+        ("convention", c_int32),
+        ("vertical", c_int32),
+        ("level", c_int32),
+        ("time_outside", c_int32),
+        ("t_start_unix_s", c_double),
+        ("t_end_unix_s", c_double),
+        ("south_deg", c_double),
+        ("north_deg", c_double),
+        ("west_deg", c_double),
+        ("east_deg", c_double),
+        ("cell_size_m", c_double),
+        ("reference_lat_deg", c_double),
+        ("reference_lon_deg", c_double),
+        ("u_variable", c_char * NETCDF_NAME_LEN),
+        ("v_variable", c_char * NETCDF_NAME_LEN),
+        ("time_variable", c_char * NETCDF_NAME_LEN),
+        ("lon_variable", c_char * NETCDF_NAME_LEN),
+        ("lat_variable", c_char * NETCDF_NAME_LEN),
+    ]
+
+
+class OceanNavFieldInfo(_Struct):
+    _fields_ = [
+        ("x_min_m", c_double),
+        ("x_max_m", c_double),
+        ("y_min_m", c_double),
+        ("y_max_m", c_double),
+        ("cell_size_m", c_double),
+        ("t_min_s", c_double),
+        ("t_max_s", c_double),
+        ("start_unix_s", c_double),
+        ("time_steps", c_uint64),
+        ("nx", c_uint64),
+        ("ny", c_uint64),
+        ("is_geographic", c_int32),
+        ("reserved", c_int32),
+        ("reference_lat_deg", c_double),
+        ("reference_lon_deg", c_double),
+        ("lat_min_deg", c_double),
+        ("lat_max_deg", c_double),
+        ("lon_min_deg", c_double),
+        ("lon_max_deg", c_double),
+    ]
+
+
+class OceanNavPolicyOptions(_Struct):
+    _fields_ = [("runtime_library_path", c_char_p), ("intra_op_threads", c_int32), ("backend", c_int32)]
+
+
+class OceanNavPolicyInfo(_Struct):
+    _fields_ = [
+        ("patch_size", c_uint32),
+        ("num_actions", c_uint32),
+        ("history_length", c_uint32),
+        ("vehicle_features", c_uint32),
+        ("dt_s", c_double),
+        ("speed_mps", c_double),
+        ("max_turn_rate_radps", c_double),
+        ("cell_size_m", c_double),
+    ]
+
+
+class OceanNavAgentOptions(_Struct):
+    _fields_ = [("selection", c_int32), ("vehicle_count", c_uint32), ("seed", c_uint64), ("speed_mps", c_double)]
+
+
 STRUCTS = {
     cls.__name__: cls
     for cls in (
@@ -343,6 +456,11 @@ STRUCTS = {
         OceanNavWaypoint,
         OceanNavPlanSummary,
         OceanNavMpcStats,
+        OceanNavNetcdfOptions,
+        OceanNavFieldInfo,
+        OceanNavPolicyOptions,
+        OceanNavPolicyInfo,
+        OceanNavAgentOptions,
     )
 }
 
@@ -356,7 +474,15 @@ class OceanNavPlanner(ctypes.Structure):
     pass
 
 
-OPAQUE = {cls.__name__: cls for cls in (OceanNavField, OceanNavPlanner)}
+class OceanNavPolicy(ctypes.Structure):
+    pass
+
+
+class OceanNavAgent(ctypes.Structure):
+    pass
+
+
+OPAQUE = {cls.__name__: cls for cls in (OceanNavField, OceanNavPlanner, OceanNavPolicy, OceanNavAgent)}
 
 # ---------------------------------------------------------------------------------------------
 # Functions: name -> (return type, [(parameter name, type), ...]); None is void.
@@ -461,6 +587,71 @@ FUNCTIONS: dict[str, tuple[object, list[tuple[str, object]]]] = {
     "ocean_nav_planner_mpc_stats": (status_t, [("planner", P(OceanNavPlanner)), ("out", P(OceanNavMpcStats))]),
     "ocean_nav_planner_reset": (status_t, [("planner", P(OceanNavPlanner))]),
     "ocean_nav_planner_free": (None, [("planner", P(OceanNavPlanner))]),
+    "ocean_nav_netcdf_options_default": (status_t, [("out", P(OceanNavNetcdfOptions))]),
+    "ocean_nav_field_load_netcdf": (
+        status_t,
+        [("path", c_char_p), ("options", P(OceanNavNetcdfOptions)), ("out", P(P(OceanNavField)))],
+    ),
+    "ocean_nav_field_info": (status_t, [("field", P(OceanNavField)), ("out", P(OceanNavFieldInfo))]),
+    "ocean_nav_field_lonlat_to_xy": (
+        status_t,
+        [("field", P(OceanNavField)), ("lon_deg", c_double), ("lat_deg", c_double), ("x_m", P(c_double)), ("y_m", P(c_double))],
+    ),
+    "ocean_nav_field_xy_to_lonlat": (
+        status_t,
+        [("field", P(OceanNavField)), ("x_m", c_double), ("y_m", c_double), ("lon_deg", P(c_double)), ("lat_deg", P(c_double))],
+    ),
+    "ocean_nav_policy_options_default": (status_t, [("out", P(OceanNavPolicyOptions))]),
+    "ocean_nav_policy_load": (
+        status_t,
+        [("path", c_char_p), ("options", P(OceanNavPolicyOptions)), ("out", P(P(OceanNavPolicy)))],
+    ),
+    "ocean_nav_policy_info": (
+        status_t,
+        [
+            ("policy", P(OceanNavPolicy)),
+            ("info", P(OceanNavPolicyInfo)),
+            ("turn_rates_radps", P(c_double)),
+            ("capacity", c_size_t),
+            ("needed", P(c_size_t)),
+        ],
+    ),
+    "ocean_nav_policy_free": (None, [("policy", P(OceanNavPolicy))]),
+    "ocean_nav_agent_options_default": (status_t, [("out", P(OceanNavAgentOptions))]),
+    "ocean_nav_agent_new": (
+        status_t,
+        [("policy", P(OceanNavPolicy)), ("options", P(OceanNavAgentOptions)), ("out", P(P(OceanNavAgent)))],
+    ),
+    "ocean_nav_agent_reset": (status_t, [("agent", P(OceanNavAgent))]),
+    "ocean_nav_agent_act": (
+        status_t,
+        [
+            ("agent", P(OceanNavAgent)),
+            ("field", P(OceanNavField)),
+            ("state", P(OceanNavState)),
+            ("goal_x_m", c_double),
+            ("goal_y_m", c_double),
+            ("t_s", c_double),
+            ("turn_rate_radps", P(c_double)),
+            ("probabilities", P(c_double)),
+            ("capacity", c_size_t),
+        ],
+    ),
+    "ocean_nav_agent_act_batch": (
+        status_t,
+        [
+            ("agent", P(OceanNavAgent)),
+            ("field", P(OceanNavField)),
+            ("states", P(OceanNavState)),
+            ("goals_xy", P(c_double)),
+            ("count", c_size_t),
+            ("t_s", c_double),
+            ("turn_rates_radps", P(c_double)),
+            ("probabilities", P(c_double)),
+            ("capacity", c_size_t),
+        ],
+    ),
+    "ocean_nav_agent_free": (None, [("agent", P(OceanNavAgent))]),
 }
 
 # ---------------------------------------------------------------------------------------------

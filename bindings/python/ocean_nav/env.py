@@ -85,7 +85,7 @@ class OceanNavEnv(gymnasium.Env):
         pattern: str = "vortex",
         field_options: dict | None = None,
         obstacles: Sequence = (),
-        bounds_m: tuple[float, float, float, float] | None = None,
+        bounds_m: tuple[float, float, float, float] | None = None,  # default: the field's extent
         mission: MissionOptions | None = None,
         actions: Sequence[float] | None = None,
         min_start_goal_distance_m: float = 2000.0,
@@ -97,10 +97,8 @@ class OceanNavEnv(gymnasium.Env):
         self._owns_field = field is None
         self.field = Field.analytic(pattern, obstacles, **(field_options or {})) if field is None else field
         if bounds_m is None:
-            options = getattr(self.field, "options", None)
-            if options is None:
-                raise ValueError("bounds_m=(min_x_m, max_x_m, min_y_m, max_y_m) is needed for this field")
-            bounds_m = (0.0, options.width_m, 0.0, options.height_m)
+            info = self.field.info()
+            bounds_m = (info.x_min_m, info.x_max_m, info.y_min_m, info.y_max_m)
         self.bounds_m = tuple(float(b) for b in bounds_m)
         self.mission_template = mission_options() if mission is None else MissionOptions.from_buffer_copy(bytes(mission))
         m = self.mission_template
@@ -125,6 +123,17 @@ class OceanNavEnv(gymnasium.Env):
         self.state = np.zeros(3)
         self.t_s = 0.0
         self.goal = np.zeros(2)
+
+    @classmethod
+    def for_policy(cls, policy, field: Field | None = None, **kwargs) -> "OceanNavEnv":
+        """An environment with the action set, step and vehicle a policy was trained with
+        (``policy`` is an :class:`ocean_nav.Policy`), so other algorithms can be compared with
+        it on the same missions; ``kwargs`` as for the constructor."""
+        info = policy.info
+        given = kwargs.pop("mission", None)
+        template = mission_options() if given is None else MissionOptions.from_buffer_copy(bytes(given))
+        template.dt_s, template.speed_mps, template.max_turn_rate_radps = info.dt_s, info.speed_mps, info.max_turn_rate_radps
+        return cls(field, mission=template, actions=list(policy.turn_rates_radps), **kwargs)
 
     # -- episode ------------------------------------------------------------------------------
 

@@ -1,8 +1,9 @@
-"""Current fields: analytic patterns (and, as the C API grows, fields loaded from files)."""
+"""Current fields: analytic patterns and ocean-model currents loaded from NetCDF files."""
 
 from __future__ import annotations
 
 import ctypes
+import os
 from dataclasses import dataclass
 from typing import Iterable
 
@@ -16,6 +17,8 @@ from .errors import check
 
 AnalyticOptions = N.OceanNavAnalyticOptions
 Obstacle = N.OceanNavObstacle
+NetcdfOptions = N.OceanNavNetcdfOptions
+FieldInfo = N.OceanNavFieldInfo
 
 
 def analytic_options(kind="vortex", **overrides) -> AnalyticOptions:
@@ -24,6 +27,26 @@ def analytic_options(kind="vortex", **overrides) -> AnalyticOptions:
     out = AnalyticOptions()
     check(lib.ocean_nav_analytic_options_default(enum_code(PatternKind, kind), ctypes.byref(out)), "ocean_nav_analytic_options_default")
     return struct_with(AnalyticOptions, out, overrides)
+
+
+def netcdf_options(base: NetcdfOptions | None = None, **overrides) -> NetcdfOptions:
+    """The library's default NetCDF options (auto-detected convention and variables, the
+    surface, the whole file, native resolution, strict time span), or a copy of ``base``, with
+    ``overrides``; the variable-name fields (``u_variable``, ...) take str."""
+    out = NetcdfOptions()
+    if base is None:
+        check(lib.ocean_nav_netcdf_options_default(ctypes.byref(out)), "ocean_nav_netcdf_options_default")
+    else:
+        out = NetcdfOptions.from_buffer_copy(bytes(base))
+    names = {k for k, t in NetcdfOptions._fields_ if isinstance(t, type) and issubclass(t, ctypes.Array)}
+    converted = {}
+    for key, value in overrides.items():
+        if key in names and isinstance(value, str):
+            value = value.encode("utf-8")
+            if len(value) >= N.NETCDF_NAME_LEN:
+                raise ValueError(f"{key} {value!r} is longer than {N.NETCDF_NAME_LEN - 1} bytes")
+        converted[key] = value
+    return struct_with(NetcdfOptions, out, converted)
 
 
 def circle(center_x_m: float, center_y_m: float, radius_m: float) -> Obstacle:
@@ -81,6 +104,47 @@ class Field(Handle):
         field.options = opts
         field.obstacles = tuple(obstacle_list)
         return field
+
+    @classmethod
+    def load_netcdf(cls, path, options: NetcdfOptions | None = None, **overrides) -> "Field":
+        """Loads the ocean current of a NetCDF file (ROMS/CROCO C-grid output or a regular CF
+        lat/lon product) into a field on a local east-north plane (``ocean_nav_field_load_netcdf``).
+        ``options`` (from :func:`netcdf_options`) or ``overrides`` choose the level, time window,
+        box, resolution and variables. Errors name the file: ``OceanNavFileNotFoundError``,
+        ``MalformedFileError``, ``MissingVariableError``, ``EmptySelectionError``, ..."""
+        opts = netcdf_options(options, **overrides)
+        out = ctypes.POINTER(N.OceanNavField)()
+        check(lib.ocean_nav_field_load_netcdf(os.fsencode(path), ctypes.byref(opts), ctypes.byref(out)), "ocean_nav_field_load_netcdf")
+        field = cls(out)
+        field.path = os.fspath(path)
+        return field
+
+    def info(self) -> FieldInfo:
+        """Extent (m, and degrees when geographic), resolution, time span, time steps, start
+        time and reference point (``ocean_nav_field_info``)."""
+        out = FieldInfo()
+        check(lib.ocean_nav_field_info(self.pointer, ctypes.byref(out)), "ocean_nav_field_info")
+        return out
+
+    def lonlat_to_xy(self, lon_deg, lat_deg) -> tuple[np.ndarray, np.ndarray]:
+        """Longitude/latitude (degrees; broadcasting arrays) to the field's plane (m)."""
+        return self._convert(lib.ocean_nav_field_lonlat_to_xy, "ocean_nav_field_lonlat_to_xy", lon_deg, lat_deg)
+
+    def xy_to_lonlat(self, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
+        """The field's plane (m; broadcasting arrays) to longitude/latitude (degrees)."""
+        return self._convert(lib.ocean_nav_field_xy_to_lonlat, "ocean_nav_field_xy_to_lonlat", x_m, y_m)
+
+    def _convert(self, function, name, a, b):
+        a, b = np.broadcast_arrays(np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64))
+        out_a, out_b = np.empty(a.shape), np.empty(a.shape)
+        ra, rb = ctypes.c_double(), ctypes.c_double()
+        pointer = self.pointer
+        for index in np.ndindex(a.shape):
+            status = function(pointer, float(a[index]), float(b[index]), ctypes.byref(ra), ctypes.byref(rb))
+            if status:
+                check(status, name)
+            out_a[index], out_b[index] = ra.value, rb.value
+        return out_a, out_b
 
     def sample(self, x_m, y_m, t_s) -> CurrentSample:
         """Samples the current at points ``(x_m, y_m)`` (m) and times ``t_s`` (s), which

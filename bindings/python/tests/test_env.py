@@ -92,15 +92,10 @@ def test_replaying_a_rollouts_commands_reproduces_it():
 
 
 def test_bad_configuration():
-    with pytest.raises(ValueError, match="bounds_m"):
-        OceanNavEnv(_field_without_options())
+    with pytest.raises(ValueError, match="margin"):
+        OceanNavEnv(bounds_m=(0.0, 400.0, 0.0, 400.0)).reset(seed=0)
     with pytest.raises(ValueError, match="actions"):
         OceanNavEnv(actions=[])
     with pytest.raises(ValueError, match="render"):
         OceanNavEnv(render_mode="human")
 
-
-def _field_without_options():
-    field = on.Field.analytic("vortex")
-    del field.options
-    return field
