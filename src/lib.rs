@@ -11,6 +11,7 @@
 //! frame; headings are counter-clockwise from east.
 
 pub mod error;
+pub mod geo;
 pub mod fields;
 pub mod vehicle;
 pub mod controllers;

@@ -17,9 +17,15 @@ pub fn profile_dir() -> PathBuf {
     exe.parent().and_then(Path::parent).expect("target/<profile>").to_path_buf()
 }
 
+/// Directory of the cdylib that `cargo test` builds for this very run. (`target/<profile>/` holds a
+/// copy only after `cargo build`, which may be stale or missing: never link against that one.)
+pub fn library_dir() -> PathBuf {
+    profile_dir().join("deps")
+}
+
 /// Path of the cdylib cargo built beside this test.
 pub fn shared_library() -> PathBuf {
-    let lib = profile_dir().join("libocean_nav.so");
+    let lib = library_dir().join("libocean_nav.so");
     assert!(lib.exists(), "{} missing: cargo builds the cdylib with the tests", lib.display());
     lib
 }
@@ -51,7 +57,7 @@ pub const C_FLAGS: &[&str] = &["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-W
 pub fn build_c(name: &str, sources: &[PathBuf]) -> PathBuf {
     let dir = scratch(name);
     let exe = dir.join(name);
-    let lib_dir = profile_dir();
+    let lib_dir = library_dir();
     let mut cmd = Command::new(std::env::var("CC").unwrap_or_else(|_| "cc".into()));
     cmd.args(C_FLAGS).arg("-I").arg(root().join("include")).args(sources).arg("-o").arg(&exe);
     cmd.arg("-L").arg(&lib_dir).arg("-locean_nav").arg(format!("-Wl,-rpath,{}", lib_dir.display())).arg("-lm");
