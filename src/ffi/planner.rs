@@ -428,7 +428,8 @@ fn checked_context<'a>(
 ///
 /// Returns `OCEAN_NAV_STATUS_OK`, `OCEAN_NAV_STATUS_NOT_CONVERGED` or
 /// `OCEAN_NAV_STATUS_UNREACHABLE` exactly as `ocean_nav_plan` does, with `summary` filled in all
-/// three cases; on any other status nothing is written and the planner holds no plan.
+/// three cases; on any other status nothing is written and the planner's last plan is dropped
+/// (`ocean_nav_planner_waypoints` fails until the next successful solve).
 /// One thread at a time per planner.
 #[no_mangle]
 pub extern "C" fn ocean_nav_planner_solve(
@@ -442,10 +443,10 @@ pub extern "C" fn ocean_nav_planner_solve(
     guard("ocean_nav_planner_solve", || {
         // SAFETY: valid handle or NULL; the caller uses it from one thread at a time.
         let planner = unsafe { planner.as_mut() }.ok_or(Error::NullPointer("planner"))?;
+        planner.last = None;
         // SAFETY: valid pointer or NULL.
         let (start, goal) = unsafe { read_request(start, start_time_s, goal_x_m, goal_y_m) }?;
         require_out(summary, "summary")?;
-        planner.last = None;
         let field = Arc::clone(&planner.field);
         let settings = planner.settings;
         let ctx = checked_context(field.as_ref(), &settings, start, start_time_s, goal)?;
