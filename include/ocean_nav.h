@@ -1052,7 +1052,8 @@ OceanNavStatus ocean_nav_planner_new(const OceanNavField *field,
  *
  * Returns `OCEAN_NAV_STATUS_OK`, `OCEAN_NAV_STATUS_NOT_CONVERGED` or
  * `OCEAN_NAV_STATUS_UNREACHABLE` exactly as `ocean_nav_plan` does, with `summary` filled in all
- * three cases; on any other status nothing is written and the planner holds no plan.
+ * three cases; on any other status nothing is written and the planner's last plan is dropped
+ * (`ocean_nav_planner_waypoints` fails until the next successful solve).
  * One thread at a time per planner.
  */
 OceanNavStatus ocean_nav_planner_solve(OceanNavPlanner *planner,
