@@ -155,7 +155,8 @@ impl Default for Regularisation {
     }
 }
 
-/// Backtracking line search over `α = 1, β, β², …` down to `min_step`.
+/// Backtracking line search over `α = α₀, α₀β, α₀β², …` down to `min_step`, where `α₀` is twice
+/// the previous iteration's accepted step, at most 1.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LineSearch {
     /// `β ∈ (0, 1)`.
@@ -202,7 +203,8 @@ pub struct IlqrOptions {
     pub cost: CostWeights,
     /// Most iterations (backward passes) per solve.
     pub max_iterations: usize,
-    /// Converged when an accepted step lowers the cost by less than this fraction of it.
+    /// Converged when an accepted step lowers the cost by less than this fraction of it (and
+    /// the step was the full one, or the model predicts no more than that either).
     pub relative_cost_tolerance: f64,
     /// Converged when the largest control change (accepted, or the full Newton step) is below
     /// this fraction of the turn-rate limit.
@@ -322,7 +324,8 @@ impl Problem<'_> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[repr(i32)]
 pub enum StopReason {
-    /// An accepted step lowered the cost by less than the relative tolerance (converged).
+    /// An accepted step lowered the cost by less than the relative tolerance, and it was the
+    /// full Newton step or the model predicted no larger decrease (converged).
     CostConverged = 0,
     /// The control step (accepted, or the full Newton step) fell below the step tolerance
     /// (converged).
@@ -364,6 +367,8 @@ pub struct IterationRecord {
     pub predicted_decrease: f64,
     /// Regularisation `μ` used in this iteration's backward pass.
     pub regularisation: f64,
+    /// Forward passes (line-search trials) this iteration ran.
+    pub forward_passes: usize,
 }
 
 /// Summary of one solve.
@@ -578,9 +583,16 @@ impl Kinematics {
     #[inline]
     fn q_terms(&self, heading_rad: f64, u: f64, vx: [f64; 2], full: bool) -> [f64; 3] {
         let h = self.dt_s;
+        // Stage headings θ + c h u for c ∈ {0, ½, 1}, by rotating (cos θ, sin θ) by ½ h u: two
+        // sin_cos evaluations instead of one per stage.
+        let (s0, c0) = heading_rad.sin_cos();
+        let (sh, ch) = (0.5 * h * u).sin_cos();
+        let (s1, c1) = (s0 * ch + c0 * sh, c0 * ch - s0 * sh);
+        let (s2, c2) = (s1 * ch + c1 * sh, c1 * ch - s1 * sh);
+        let trig = [(s0, c0), (s1, c1), (s2, c2)];
         let mut out = [0.0; 3];
         for &(b, c) in self.stages {
-            let (s, co) = (heading_rad + c * h * u).sin_cos();
+            let (s, co) = trig[(2.0 * c) as usize];
             let sigma = -h * self.speed_mps * b * (vx[0] * co + vx[1] * s);
             let sigma = if full { sigma } else { sigma.max(0.0) };
             let ch = c * h;
@@ -605,6 +617,9 @@ pub struct Ilqr {
     k_fb: Vec<RowVector3<f64>>,
     history: Vec<IterationRecord>,
     report: Option<SolveReport>,
+    /// Set when the gains in `k_fb` do not belong to the current plan: what is needed to
+    /// compute them on first use (cost, kinematics, regularisation, turn-rate limit).
+    stale_gains: Option<(CostModel, Kinematics, f64, f64)>,
 }
 
 /// Outcome of one forward pass.
@@ -635,6 +650,7 @@ impl Ilqr {
             k_fb: Vec::new(),
             history: Vec::with_capacity(options.max_iterations + 1),
             report: None,
+            stale_gains: None,
         }
     }
 
@@ -658,6 +674,7 @@ impl Ilqr {
         self.history.clear();
         self.history.reserve(self.options.max_iterations + 1);
         self.report = None;
+        self.stale_gains = None;
     }
 
     /// Fills `controls` (length `N`) with the default initial guess: the current-compensating
@@ -726,6 +743,7 @@ impl Ilqr {
             step: 0.0,
             predicted_decrease: 0.0,
             regularisation: o.regularisation.initial,
+            forward_passes: 1,
         });
         let kin = Kinematics::new(problem, o.curvature);
         let convex = Kinematics { full: false, ..kin };
@@ -733,6 +751,7 @@ impl Ilqr {
         let mut delta = 1.0;
         let mut stop = StopReason::MaxIterations;
         let mut iterations = 0;
+        let mut last_alpha: f64 = 1.0;
         while iterations < o.max_iterations {
             iterations += 1;
             let mut record = IterationRecord {
@@ -742,9 +761,12 @@ impl Ilqr {
                 step: 0.0,
                 predicted_decrease: 0.0,
                 regularisation: mu,
+                forward_passes: 0,
             };
             let mut accepted = false;
-            let mut alpha = 1.0;
+            // The line search starts at twice the last accepted step (at most 1): after a short
+            // step the full one rarely passes, and each trial costs a forward pass.
+            let mut alpha = (2.0 * last_alpha).min(1.0);
             let mut pass = backward(&cost, &kin, &self.current, mu, umax, &mut self.k_ff, &mut self.k_fb);
             if pass.is_none() && kin.full {
                 pass = backward(&cost, &convex, &self.current, mu, umax, &mut self.k_ff, &mut self.k_fb);
@@ -759,6 +781,7 @@ impl Ilqr {
                 // Backtracking line search.
                 while alpha >= o.line_search.min_step * (1.0 - 1e-12) {
                     self.candidate.xs[0] = self.current.xs[0];
+                    record.forward_passes += 1;
                     let reference = Reference { nominal: &self.current, k_ff: &self.k_ff, k_fb: &self.k_fb, alpha, umax };
                     if let Forward::Done = rollout(problem, &cost, &mut self.candidate, Some(reference)) {
                         let (cur, cand) = (&self.current, &self.candidate);
@@ -791,8 +814,12 @@ impl Ilqr {
                 record.infeasible_states = self.current.infeasible;
                 record.accepted = true;
                 record.step = alpha;
+                last_alpha = alpha;
                 self.history.push(record);
-                if same_feasibility && decrease < o.relative_cost_tolerance * scale {
+                // A small decrease means convergence only when the full step was taken or the
+                // model itself predicts no more: a short backtracked step proves nothing.
+                let small = |d: f64| d < o.relative_cost_tolerance * scale;
+                if same_feasibility && small(decrease) && (alpha == 1.0 || small(record.predicted_decrease)) {
                     stop = StopReason::CostConverged;
                     break;
                 }
@@ -811,20 +838,9 @@ impl Ilqr {
                 }
             }
         }
-        // Gains consistent with the returned plan (for feedback between re-plans): the smallest
-        // regularisation of the schedule that gives a valid backward pass, else no feedback.
-        let mut mu_gains = mu;
-        loop {
-            if backward(&cost, &convex, &self.current, mu_gains, umax, &mut self.k_ff, &mut self.k_fb).is_some() {
-                break;
-            }
-            if mu_gains > o.regularisation.max {
-                self.k_ff.iter_mut().for_each(|k| *k = 0.0);
-                self.k_fb.iter_mut().for_each(|k| *k = RowVector3::zeros());
-                break;
-            }
-            mu_gains = (mu_gains * 10.0).max(o.regularisation.min);
-        }
+        // The feedback gains of the returned plan are computed when first asked for (the MPC
+        // rarely needs them: right after a re-plan the measured state is the plan's first).
+        self.stale_gains = Some((cost, convex, mu, umax));
         let report = SolveReport {
             iterations,
             stop_reason: stop,
@@ -868,17 +884,40 @@ impl Ilqr {
         &self.history
     }
 
+    /// Computes the feedback gains of the current plan if they are not up to date: a backward
+    /// pass at the smallest regularisation of the schedule that succeeds (none: no feedback).
+    fn ensure_gains(&mut self) {
+        let Some((cost, kin, mu, umax)) = self.stale_gains.take() else {
+            return;
+        };
+        let r = self.options.regularisation;
+        let mut mu = mu;
+        while backward(&cost, &kin, &self.current, mu, umax, &mut self.k_ff, &mut self.k_fb).is_none() {
+            if mu > r.max {
+                self.k_ff.iter_mut().for_each(|k| *k = 0.0);
+                self.k_fb.iter_mut().for_each(|k| *k = RowVector3::zeros());
+                return;
+            }
+            mu = (mu * 10.0).max(r.min);
+        }
+    }
+
     /// Feedback gain `K_k` of the last plan.
-    pub fn feedback_gain(&self, k: usize) -> [f64; 3] {
+    pub fn feedback_gain(&mut self, k: usize) -> [f64; 3] {
+        self.ensure_gains();
         let g = self.k_fb[k];
         [g[0], g[1], g[2]]
     }
 
     /// The plan's local feedback law at step `k`: `clamp(ū_k + K_k (s − s̄_k))`, the heading
     /// difference wrapped. `k` must be below the horizon.
-    pub fn feedback_control(&self, k: usize, state: &GliderState, max_turn_rate_radps: f64) -> f64 {
+    pub fn feedback_control(&mut self, k: usize, state: &GliderState, max_turn_rate_radps: f64) -> f64 {
         let nominal = &self.current.xs[k];
         let dx = Vector3::new(state.x_m - nominal[0], state.y_m - nominal[1], wrap_angle(state.heading_rad - nominal[2]));
+        if dx == Vector3::zeros() {
+            return self.current.us[k];
+        }
+        self.ensure_gains();
         let u = self.current.us[k] + (self.k_fb[k] * dx)[0];
         if u.is_finite() {
             u.clamp(-max_turn_rate_radps, max_turn_rate_radps)
@@ -888,7 +927,7 @@ impl Ilqr {
     }
 
     /// Copies the last plan out (allocates).
-    pub fn solution(&self) -> Result<IlqrSolution> {
+    pub fn solution(&mut self) -> Result<IlqrSolution> {
         let report = self.report.ok_or_else(|| Error::invalid("no solve has been run yet"))?;
         let n = self.horizon;
         Ok(IlqrSolution {
