@@ -337,7 +337,8 @@ enum OceanNavStopReason
 #endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
  {
   /**
-   * An accepted step lowered the cost by less than the relative tolerance (converged).
+   * An accepted step lowered the cost by less than the relative tolerance, and it was the
+   * full Newton step or the model predicted no larger decrease (converged).
    */
   OCEAN_NAV_STOP_REASON_COST_CONVERGED = 0,
   /**
@@ -702,6 +703,14 @@ typedef struct {
    */
   double domain_weight_relative;
   /**
+   * Plans keep this far from land (m); closer is penalised (0 = no land penalty).
+   */
+  double land_clearance_m;
+  /**
+   * Weight of the land penalty, relative to the largest position weight.
+   */
+  double land_weight_relative;
+  /**
    * Converged when an accepted step lowers the cost by less than this fraction.
    */
   double relative_cost_tolerance;
@@ -988,8 +997,8 @@ OceanNavStatus ocean_nav_rollout(const OceanNavField *field,
  * Fills `out` with the default plan options: the default vehicle (1 m/s, 0.02 rad/s, RK4),
  * 20 s steps over 300 steps (6000 s), a 100 m goal radius; the goal-relative cost with
  * `W_p = diag(1e-6, 1e-6, 0)`, `W_f = diag(1e-5, 1e-5, 0)`, `ρ = 1`; a 50 m domain margin
- * (relative weight 1000); up to 100 iterations, relative cost tolerance 1e-6, step tolerance
- * 1e-4; for "next control", re-plan every step with at most 10 warm iterations and feedback on.
+ * (relative weight 1000), a 100 m land clearance (relative weight 100); up to 100 iterations,
+ * relative cost tolerance 1e-5, step tolerance 1e-4; for "next control", re-plan every step with at most 10 warm iterations and feedback on.
  */
 OceanNavStatus ocean_nav_plan_options_default(OceanNavPlanOptions *out);
 

@@ -152,3 +152,20 @@ fn cost_gradient_is_exact_for_the_paper_cost_and_the_domain_penalty() {
     assert!(with_penalty > 10.0 * without, "penalty {with_penalty} vs {without}");
     check_gradient(&mut solver, &p, &us, "domain penalty");
 }
+
+#[test]
+fn cost_gradient_is_exact_with_the_land_penalty() {
+    // A plan skirting an island inside the land clearance (and partly over it).
+    let mut o = AnalyticOptions::new(PatternKind::Spin);
+    o.peak_speed_mps = 0.3;
+    let island = ocean_nav::fields::Obstacle::Circle { center_x_m: 2500.0, center_y_m: 2600.0, radius_m: 350.0 };
+    let field = AnalyticField::new(o, Obstacles::new(vec![island], None).unwrap()).unwrap();
+    let p = problem(&field, Integrator::Rk4, GliderState::new(1500.0, 2200.0, 0.2), 100);
+    let us = controls(100, 0.004);
+    let mut with = Ilqr::new(IlqrOptions::default()).unwrap();
+    let mut without = Ilqr::new(IlqrOptions { land_weight_relative: 0.0, ..IlqrOptions::default() }).unwrap();
+    let mut grad = vec![0.0; 100];
+    let (j_with, j_without) = (with.cost_and_gradient(&p, &us, &mut grad).unwrap(), without.cost_and_gradient(&p, &us, &mut grad).unwrap());
+    assert!(j_with > j_without + 1.0, "the plan must come close to the island: {j_with} vs {j_without}");
+    check_gradient(&mut with, &p, &us, "land penalty");
+}

@@ -268,45 +268,66 @@ proptest! {
     }
 }
 
-fn island_field() -> AnalyticField {
-    let mut o = AnalyticOptions::new(PatternKind::Uniform);
-    o.peak_speed_mps = 0.0;
-    let island = Obstacle::Circle { center_x_m: 2500.0, center_y_m: 2500.0, radius_m: 400.0 };
+fn island_field(center_y_m: f64, peak_speed_mps: f64) -> AnalyticField {
+    let mut o = AnalyticOptions::new(PatternKind::Vortex);
+    o.peak_speed_mps = peak_speed_mps;
+    let island = Obstacle::Circle { center_x_m: 2500.0, center_y_m: center_y_m, radius_m: 400.0 };
     AnalyticField::new(o, Obstacles::new(vec![island], None).unwrap()).unwrap()
 }
 
 #[test]
 fn a_plan_that_crosses_land_is_reported_and_never_nan() {
-    let field = island_field();
-    // The straight line from start to goal crosses the island.
+    // An island exactly across the straight initial path, in still water: by symmetry the
+    // land penalty cannot bend the plan either way, so it stays infeasible, and says so.
+    let field = island_field(2500.0, 0.0);
     let p = problem(&field, GliderState::new(800.0, 2500.0, 0.0), [4200.0, 2500.0], 200);
-    let mut solver = Ilqr::new(IlqrOptions::default()).unwrap();
-    let report = solver.solve(&p, None).unwrap();
-    assert!(report.cost.is_finite());
-    for k in 0..=200 {
+    for options in [IlqrOptions::default(), IlqrOptions { land_weight_relative: 0.0, ..IlqrOptions::default() }] {
+        let mut solver = Ilqr::new(options).unwrap();
+        let report = solver.solve(&p, None).unwrap();
+        assert!(report.cost.is_finite());
+        for k in 0..=200 {
+            let s = solver.state(k);
+            assert!(s.x_m.is_finite() && s.y_m.is_finite() && s.heading_rad.is_finite());
+        }
+        // Infeasible steps are never accepted in exchange for cost: the count never grows.
+        for w in solver.history().windows(2) {
+            assert!(w[1].infeasible_states <= w[0].infeasible_states);
+        }
+        assert!(report.infeasible_states > 0, "{report:?}");
+        let (k, medium) = report.first_infeasible.unwrap();
+        assert_eq!(medium, Medium::Land);
         let s = solver.state(k);
-        assert!(s.x_m.is_finite() && s.y_m.is_finite() && s.heading_rad.is_finite());
+        assert_eq!(field.medium(s.x_m, s.y_m, solver.time_of(k)), Medium::Land);
+        let result = plan(&p, 100.0, &options, None).unwrap();
+        assert_ne!(result.status, PlanStatus::Reached);
+        assert_eq!(result.waypoints.len(), 201);
+        assert!(result.waypoints.iter().any(|w| w.medium == Medium::Land));
     }
-    // Infeasible steps are never accepted in exchange for cost: the count never grows.
-    for w in solver.history().windows(2) {
-        assert!(w[1].infeasible_states <= w[0].infeasible_states);
+}
+
+#[test]
+fn the_land_penalty_steers_plans_around_islands() {
+    // Islands off the straight path's centre line, with and without a current: the penalty
+    // bends the plan round them; in still water, without it, the plan runs aground.
+    for (center_y_m, peak) in [(2550.0, 0.0), (2650.0, 0.0), (2800.0, 0.5)] {
+        let field = island_field(center_y_m, peak);
+        let p = problem(&field, GliderState::new(800.0, 2500.0, 0.0), [4200.0, 2500.0], 250);
+        let options = IlqrOptions { max_iterations: 300, ..IlqrOptions::default() };
+        let result = plan(&p, 100.0, &options, None).unwrap();
+        assert_eq!(result.status, PlanStatus::Reached, "island at y = {center_y_m}, current {peak}: {:?}", result.report);
+        let clearance =
+            result.waypoints.iter().map(|w| (w.state.x_m - 2500.0).hypot(w.state.y_m - center_y_m) - 400.0).fold(f64::INFINITY, f64::min);
+        assert!(clearance > 0.0 && result.waypoints.iter().all(|w| w.medium == Medium::Water), "closest approach {clearance} m");
+        if peak == 0.0 {
+            let off = IlqrOptions { land_weight_relative: 0.0, ..options };
+            assert_ne!(plan(&p, 100.0, &off, None).unwrap().status, PlanStatus::Reached, "island at y = {center_y_m}");
+        }
     }
-    // The initial guess heads straight through the island; land has no gradient, so the plan
-    // stays infeasible, and says so.
-    assert!(report.infeasible_states > 0, "{report:?}");
-    let (k, medium) = report.first_infeasible.unwrap();
-    assert_eq!(medium, Medium::Land);
-    let s = solver.state(k);
-    assert_eq!(field.medium(s.x_m, s.y_m, solver.time_of(k)), Medium::Land);
-    let result = plan(&p, 100.0, &IlqrOptions::default(), None).unwrap();
-    assert_eq!(result.status, PlanStatus::Unreachable);
-    assert_eq!(result.waypoints.len(), 201);
-    assert!(result.waypoints.iter().any(|w| w.medium == Medium::Land));
 }
 
 #[test]
 fn a_feasible_plan_is_never_traded_for_a_cheaper_one_through_land() {
-    let field = island_field();
+    let field = island_field(2500.0, 0.0);
     let p = problem(&field, GliderState::new(800.0, 2500.0, 0.0), [4200.0, 2500.0], 200);
     // A warm start that swings north around the island (pure pursuit of three via points):
     // feasible, but longer than the straight line through the island.
@@ -321,12 +342,14 @@ fn a_feasible_plan_is_never_traded_for_a_cheaper_one_through_land() {
         *u = glider.saturate(ocean_nav::vehicle::wrap_angle(desired - s.heading_rad) / 20.0);
         s = glider.step(&field, &s, *u, p.time_of(k), 20.0).unwrap().next;
     }
-    let mut solver = Ilqr::new(IlqrOptions::default()).unwrap();
+    // Without the land penalty only the line search's feasibility rule keeps the plan off land.
+    let options = IlqrOptions { land_weight_relative: 0.0, ..IlqrOptions::default() };
+    let mut solver = Ilqr::new(options).unwrap();
     let report = solver.solve(&p, Some(&warm)).unwrap();
     assert!(solver.history().iter().all(|h| h.infeasible_states == 0), "the warm start must be feasible for this test");
     assert_eq!(report.infeasible_states, 0);
     assert!(report.cost < report.initial_cost);
-    let result = plan(&p, 100.0, &IlqrOptions::default(), Some(&warm)).unwrap();
+    let result = plan(&p, 100.0, &options, Some(&warm)).unwrap();
     assert_eq!(result.status, PlanStatus::Reached, "{:?}", result.report);
     assert!(result.waypoints.iter().all(|w| w.medium == Medium::Water));
 }
@@ -415,7 +438,7 @@ fn the_horizon_is_clipped_to_the_fields_data() {
 
 #[test]
 fn bad_input_is_an_error_not_a_crash() {
-    let field = island_field();
+    let field = island_field(2500.0, 0.0);
     let mut solver = Ilqr::new(IlqrOptions::default()).unwrap();
     let ok = problem(&field, GliderState::new(800.0, 2500.0, 0.0), [4200.0, 2500.0], 50);
     let on_land = Problem { start: GliderState::new(2500.0, 2500.0, 0.0), ..ok };

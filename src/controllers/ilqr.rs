@@ -32,11 +32,16 @@
 //!
 //! **Domain and land.** Leaving the field's rectangle is penalised smoothly: `½ w_d d²` for the
 //! distance `d` a state lies beyond the domain shrunk by a margin (`w_d` relative to the
-//! position weights). Land, obstacles and times outside the field's data have no gradient, so
-//! they are handled by the line search, lexicographically: a candidate with more states outside
-//! water than the current plan is never accepted, one with fewer always is, and between equals
-//! the usual decrease test decides. Every plan reports how many of its states are not in water
-//! and the first of them; nothing there is ever NaN (the field answers explicitly there).
+//! position weights). Coming closer to land than a clearance `c` is penalised by `½ w_l (c − d)²`
+//! for the signed distance `d` to land, taken from a distance map the solver samples once from
+//! the field's land mask (`LandMap`), so plans are pushed off coasts and around islands.
+//! Feasibility itself is enforced by the line search, lexicographically: a candidate with more
+//! states outside water (land, outside the domain or the field's time span) than the current
+//! plan is never accepted, one with fewer always is, and between equals the usual decrease test
+//! decides. Every plan reports how many of its states are not in water and the first of them;
+//! nothing there is ever NaN (the field answers explicitly there). A local method cannot always
+//! find a way round: a plan through land that the penalty cannot bend (say, an island exactly
+//! across a straight initial path) stays infeasible and is reported so.
 //!
 //! **Algorithm.** A backward pass with Gauss–Newton terms for the current plus the exact
 //! second-order terms of the vehicle's kinematics (see [`CurvatureModel`]: without them the
@@ -218,6 +223,11 @@ pub struct IlqrOptions {
     pub domain_weight_relative: f64,
     /// Which second-order terms of the dynamics the backward pass uses.
     pub curvature: CurvatureModel,
+    /// Plans are kept this far from land (m): closer, or on land, the squared shortfall of the
+    /// signed distance to land is penalised (see `LandMap`). 0 turns the penalty off.
+    pub land_clearance_m: f64,
+    /// Weight of that penalty, relative to the largest position weight of `W_p` and `W_f`.
+    pub land_weight_relative: f64,
 }
 
 impl Default for IlqrOptions {
@@ -232,6 +242,8 @@ impl Default for IlqrOptions {
             domain_margin_m: 50.0,
             domain_weight_relative: 1e3,
             curvature: CurvatureModel::default(),
+            land_clearance_m: 100.0,
+            land_weight_relative: 1e2,
         }
     }
 }
@@ -267,6 +279,8 @@ impl IlqrOptions {
         }
         ensure_non_negative("domain_margin_m", self.domain_margin_m)?;
         ensure_non_negative("domain_weight_relative", self.domain_weight_relative)?;
+        ensure_non_negative("land_clearance_m", self.land_clearance_m)?;
+        ensure_non_negative("land_weight_relative", self.land_weight_relative)?;
         Ok(())
     }
 }
@@ -443,6 +457,9 @@ struct CostModel {
     /// `[x_lo, x_hi, y_lo, y_hi]` of the unpenalised box, and the penalty weight (0 = none).
     box_xy: [f64; 4],
     w_domain: f64,
+    /// Land clearance (m) and the weight of its penalty (0 = none).
+    clearance_m: f64,
+    w_land: f64,
 }
 
 /// Value, gradient and (diagonal) Hessian of a state cost.
@@ -450,6 +467,8 @@ struct StateTerms {
     value: f64,
     grad: Vector3<f64>,
     hess_diag: Vector3<f64>,
+    /// The `(x, y)` off-diagonal entry of the (symmetric) Hessian.
+    hess_xy: f64,
 }
 
 impl CostModel {
@@ -468,7 +487,32 @@ impl CostModel {
             rho: c.control_weight,
             box_xy: [e.x_min_m + margin_x, e.x_max_m - margin_x, e.y_min_m + margin_y, e.y_max_m - margin_y],
             w_domain: if bounded { options.domain_weight_relative * pos_weight } else { 0.0 },
+            clearance_m: options.land_clearance_m,
+            w_land: if options.land_clearance_m > 0.0 { options.land_weight_relative * pos_weight } else { 0.0 },
         }
+    }
+
+    /// Adds the land-clearance penalty `½ w (c − d)²` for a signed distance to land `d < c`,
+    /// with its Gauss–Newton Hessian `w ∇d ∇dᵀ`.
+    #[inline]
+    fn add_land(&self, x: &Vector3<f64>, land: Option<&LandMap>, terms: &mut StateTerms) {
+        let Some(map) = land else {
+            return;
+        };
+        if self.w_land == 0.0 {
+            return;
+        }
+        let (d, [gx, gy]) = map.signed_distance(x[0], x[1]);
+        let short = self.clearance_m - d;
+        if short <= 0.0 {
+            return;
+        }
+        terms.value += 0.5 * self.w_land * short * short;
+        terms.grad[0] -= self.w_land * short * gx;
+        terms.grad[1] -= self.w_land * short * gy;
+        terms.hess_diag[0] += self.w_land * gx * gx;
+        terms.hess_diag[1] += self.w_land * gy * gy;
+        terms.hess_xy += self.w_land * gx * gy;
     }
 
     /// `e = s − s_f` with the heading difference wrapped.
@@ -480,7 +524,7 @@ impl CostModel {
     #[inline]
     fn quadratic(w: &Vector3<f64>, e: &Vector3<f64>) -> StateTerms {
         let grad = w.component_mul(e);
-        StateTerms { value: 0.5 * grad.dot(e), grad, hess_diag: *w }
+        StateTerms { value: 0.5 * grad.dot(e), grad, hess_diag: *w, hess_xy: 0.0 }
     }
 
     /// Adds the domain penalty to `terms`.
@@ -506,18 +550,161 @@ impl CostModel {
 
     /// State part of the running cost at `s_k` (the control part is `½ ρ u²`).
     #[inline]
-    fn running(&self, x: &Vector3<f64>) -> StateTerms {
+    fn running(&self, x: &Vector3<f64>, land: Option<&LandMap>) -> StateTerms {
         let e = if self.absolute { *x } else { self.goal_error(x) };
         let mut t = Self::quadratic(&self.wp, &e);
         self.add_domain(x, &mut t);
+        self.add_land(x, land, &mut t);
         t
     }
 
     #[inline]
-    fn terminal(&self, x: &Vector3<f64>) -> StateTerms {
+    fn terminal(&self, x: &Vector3<f64>, land: Option<&LandMap>) -> StateTerms {
         let mut t = Self::quadratic(&self.wf, &self.goal_error(x));
         self.add_domain(x, &mut t);
+        self.add_land(x, land, &mut t);
         t
+    }
+}
+
+/// Signed distance to land on a regular grid over the field's domain, for the land-clearance
+/// penalty: positive in water (metres to the nearest land cell), negative on land (minus the
+/// metres to the nearest water cell), bilinear between cell centres so that it has a gradient.
+///
+/// Sampled once from [`CurrentField::medium`] at the cell centres (the field's own cell size,
+/// coarsened to at most `LandMap::MAX_CELLS` per side) at the solve's start time; distances by
+/// an 8-neighbour chamfer transform (within a few per cent of Euclidean). Only land and
+/// obstacles count: the domain's edge has its own penalty.
+#[derive(Debug, Clone)]
+struct LandMap {
+    x0_m: f64,
+    y0_m: f64,
+    cell_m: f64,
+    nx: usize,
+    ny: usize,
+    /// `sd[j * nx + i]` at the centre of cell `(i, j)`.
+    sd: Vec<f64>,
+}
+
+impl LandMap {
+    const MAX_CELLS: usize = 400;
+
+    /// The map of `field` at time `t_s`, or `None` when the grid holds no land at all (or the
+    /// field is unbounded).
+    fn build(field: &dyn CurrentField, t_s: f64) -> Option<LandMap> {
+        let e = field.extent();
+        if !(e.width_m().is_finite() && e.height_m().is_finite() && e.width_m() > 0.0 && e.height_m() > 0.0) {
+            return None;
+        }
+        let cell = e.cell_size_m.max(e.width_m() / Self::MAX_CELLS as f64).max(e.height_m() / Self::MAX_CELLS as f64);
+        let nx = ((e.width_m() / cell).ceil() as usize).clamp(1, Self::MAX_CELLS);
+        let ny = ((e.height_m() / cell).ceil() as usize).clamp(1, Self::MAX_CELLS);
+        let (x0, y0) = (e.x_min_m + 0.5 * cell, e.y_min_m + 0.5 * cell);
+        let mut land = vec![false; nx * ny];
+        for j in 0..ny {
+            for i in 0..nx {
+                let (x, y) = ((x0 + i as f64 * cell).min(e.x_max_m), (y0 + j as f64 * cell).min(e.y_max_m));
+                land[j * nx + i] = field.medium(x, y, t_s) == Medium::Land;
+            }
+        }
+        if !land.iter().any(|&l| l) {
+            return None;
+        }
+        // Cells with no water anywhere (an all-land grid) get a finite, large distance.
+        let far = (nx + ny) as f64;
+        let to_land = chamfer(nx, ny, |k| land[k]);
+        let to_water: Vec<f64> = chamfer(nx, ny, |k| !land[k]).into_iter().map(|d| d.min(far)).collect();
+        let sd = (0..nx * ny).map(|k| if land[k] { -(to_water[k] - 0.5) * cell } else { (to_land[k] - 0.5) * cell }).collect();
+        Some(LandMap { x0_m: x0, y0_m: y0, cell_m: cell, nx, ny, sd })
+    }
+
+    /// Signed distance (m) at `(x, y)` and its gradient.
+    #[inline]
+    fn signed_distance(&self, x_m: f64, y_m: f64) -> (f64, [f64; 2]) {
+        let fx = ((x_m - self.x0_m) / self.cell_m).clamp(0.0, (self.nx - 1) as f64);
+        let fy = ((y_m - self.y0_m) / self.cell_m).clamp(0.0, (self.ny - 1) as f64);
+        let (i, j) = ((fx as usize).min(self.nx.saturating_sub(2)), (fy as usize).min(self.ny.saturating_sub(2)));
+        let (i1, j1) = ((i + 1).min(self.nx - 1), (j + 1).min(self.ny - 1));
+        let (ax, ay) = (fx - i as f64, fy - j as f64);
+        let at = |i: usize, j: usize| self.sd[j * self.nx + i];
+        let (f00, f10, f01, f11) = (at(i, j), at(i1, j), at(i, j1), at(i1, j1));
+        let value = (1.0 - ay) * ((1.0 - ax) * f00 + ax * f10) + ay * ((1.0 - ax) * f01 + ax * f11);
+        // The gradient vanishes across a direction where the point lies beyond the outer centres.
+        let inside_x = x_m > self.x0_m && x_m < self.x0_m + (self.nx - 1) as f64 * self.cell_m;
+        let inside_y = y_m > self.y0_m && y_m < self.y0_m + (self.ny - 1) as f64 * self.cell_m;
+        let gx = if inside_x { ((1.0 - ay) * (f10 - f00) + ay * (f11 - f01)) / self.cell_m } else { 0.0 };
+        let gy = if inside_y { ((1.0 - ax) * (f01 - f00) + ax * (f11 - f10)) / self.cell_m } else { 0.0 };
+        (value, [gx, gy])
+    }
+}
+
+/// Distance (in cells) from every cell to the nearest cell where `feature` holds, by the
+/// two-pass 8-neighbour chamfer transform (weights 1 and √2); `f64::INFINITY` when none.
+fn chamfer(nx: usize, ny: usize, feature: impl Fn(usize) -> bool) -> Vec<f64> {
+    const D: f64 = std::f64::consts::SQRT_2;
+    let mut d: Vec<f64> = (0..nx * ny).map(|k| if feature(k) { 0.0 } else { f64::INFINITY }).collect();
+    let idx = |i: usize, j: usize| j * nx + i;
+    for j in 0..ny {
+        for i in 0..nx {
+            let mut v = d[idx(i, j)];
+            if i > 0 {
+                v = v.min(d[idx(i - 1, j)] + 1.0);
+            }
+            if j > 0 {
+                v = v.min(d[idx(i, j - 1)] + 1.0);
+                if i > 0 {
+                    v = v.min(d[idx(i - 1, j - 1)] + D);
+                }
+                if i + 1 < nx {
+                    v = v.min(d[idx(i + 1, j - 1)] + D);
+                }
+            }
+            d[idx(i, j)] = v;
+        }
+    }
+    for j in (0..ny).rev() {
+        for i in (0..nx).rev() {
+            let mut v = d[idx(i, j)];
+            if i + 1 < nx {
+                v = v.min(d[idx(i + 1, j)] + 1.0);
+            }
+            if j + 1 < ny {
+                v = v.min(d[idx(i, j + 1)] + 1.0);
+                if i + 1 < nx {
+                    v = v.min(d[idx(i + 1, j + 1)] + D);
+                }
+                if i > 0 {
+                    v = v.min(d[idx(i - 1, j + 1)] + D);
+                }
+            }
+            d[idx(i, j)] = v;
+        }
+    }
+    d
+}
+
+/// The land map to use with `options`, from a solver's cache.
+fn land_of<'a>(cache: &'a Option<(LandKey, Option<LandMap>)>, options: &IlqrOptions) -> Option<&'a LandMap> {
+    if options.land_clearance_m == 0.0 || options.land_weight_relative == 0.0 {
+        return None;
+    }
+    cache.as_ref().and_then(|(_, m)| m.as_ref())
+}
+
+/// Which field a cached [`LandMap`] was built from: its address and extent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LandKey {
+    address: usize,
+    extent: [u64; 5],
+}
+
+impl LandKey {
+    fn of(field: &dyn CurrentField) -> Self {
+        let e = field.extent();
+        LandKey {
+            address: field as *const dyn CurrentField as *const () as usize,
+            extent: [e.x_min_m.to_bits(), e.x_max_m.to_bits(), e.y_min_m.to_bits(), e.y_max_m.to_bits(), e.cell_size_m.to_bits()],
+        }
     }
 }
 
@@ -620,6 +807,8 @@ pub struct Ilqr {
     /// Set when the gains in `k_fb` do not belong to the current plan: what is needed to
     /// compute them on first use (cost, kinematics, regularisation, turn-rate limit).
     stale_gains: Option<(CostModel, Kinematics, f64, f64)>,
+    /// The land map of the last field planned through (`None` inside: that field has no land).
+    land: Option<(LandKey, Option<LandMap>)>,
 }
 
 /// Outcome of one forward pass.
@@ -651,6 +840,7 @@ impl Ilqr {
             history: Vec::with_capacity(options.max_iterations + 1),
             report: None,
             stale_gains: None,
+            land: None,
         }
     }
 
@@ -675,6 +865,28 @@ impl Ilqr {
         self.history.reserve(self.options.max_iterations + 1);
         self.report = None;
         self.stale_gains = None;
+    }
+
+    /// Builds (or reuses) the land map of `problem.field` when the land penalty is on.
+    ///
+    /// The map is cached by the field's address and extent, so an MPC flying one field samples it
+    /// once; [`Ilqr::forget_land_map`] drops it (do so before planning through a different field
+    /// that might live at the same address).
+    fn prepare_land(&mut self, problem: &Problem<'_>) {
+        if self.options.land_clearance_m == 0.0 || self.options.land_weight_relative == 0.0 {
+            return;
+        }
+        let key = LandKey::of(problem.field);
+        if self.land.as_ref().is_some_and(|(k, _)| *k == key) {
+            return;
+        }
+        self.land = Some((key, LandMap::build(problem.field, problem.start_time_s)));
+    }
+
+    /// Drops the cached land map (see the land-clearance penalty); the next solve samples the
+    /// field's land again.
+    pub fn forget_land_map(&mut self) {
+        self.land = None;
     }
 
     /// Fills `controls` (length `N`) with the default initial guess: the current-compensating
@@ -719,6 +931,7 @@ impl Ilqr {
             }
         }
         self.prepare(n);
+        self.prepare_land(problem);
         self.t0 = problem.start_time_s;
         self.dt = problem.dt_s;
         match warm_start {
@@ -730,8 +943,9 @@ impl Ilqr {
             None => Self::initial_guess(problem, &mut self.current.us)?,
         }
         let cost = CostModel::new(&self.options, problem);
+        let land = land_of(&self.land, &self.options);
         self.current.xs[0] = problem.start.to_vector();
-        if let Forward::Failed = rollout(problem, &cost, &mut self.current, None) {
+        if let Forward::Failed = rollout(problem, &cost, land, &mut self.current, None) {
             return Err(Error::Internal(format!("the initial trajectory from {:?} is not finite", problem.start)));
         }
         let o = self.options;
@@ -767,9 +981,9 @@ impl Ilqr {
             // The line search starts at twice the last accepted step (at most 1): after a short
             // step the full one rarely passes, and each trial costs a forward pass.
             let mut alpha = (2.0 * last_alpha).min(1.0);
-            let mut pass = backward(&cost, &kin, &self.current, mu, umax, &mut self.k_ff, &mut self.k_fb);
+            let mut pass = backward(&cost, land, &kin, &self.current, mu, umax, &mut self.k_ff, &mut self.k_fb);
             if pass.is_none() && kin.full {
-                pass = backward(&cost, &convex, &self.current, mu, umax, &mut self.k_ff, &mut self.k_fb);
+                pass = backward(&cost, land, &convex, &self.current, mu, umax, &mut self.k_ff, &mut self.k_fb);
             }
             if let Some(pass) = pass {
                 record.predicted_decrease = -(pass.dv1 + pass.dv2);
@@ -783,7 +997,7 @@ impl Ilqr {
                     self.candidate.xs[0] = self.current.xs[0];
                     record.forward_passes += 1;
                     let reference = Reference { nominal: &self.current, k_ff: &self.k_ff, k_fb: &self.k_fb, alpha, umax };
-                    if let Forward::Done = rollout(problem, &cost, &mut self.candidate, Some(reference)) {
+                    if let Forward::Done = rollout(problem, &cost, land, &mut self.candidate, Some(reference)) {
                         let (cur, cand) = (&self.current, &self.candidate);
                         let expected = alpha * pass.dv1 + alpha * alpha * pass.dv2;
                         accepted = if cand.infeasible != cur.infeasible {
@@ -892,7 +1106,8 @@ impl Ilqr {
         };
         let r = self.options.regularisation;
         let mut mu = mu;
-        while backward(&cost, &kin, &self.current, mu, umax, &mut self.k_ff, &mut self.k_fb).is_none() {
+        let land = land_of(&self.land, &self.options);
+        while backward(&cost, land, &kin, &self.current, mu, umax, &mut self.k_ff, &mut self.k_fb).is_none() {
             if mu > r.max {
                 self.k_ff.iter_mut().for_each(|k| *k = 0.0);
                 self.k_fb.iter_mut().for_each(|k| *k = RowVector3::zeros());
@@ -961,16 +1176,18 @@ impl Ilqr {
             ensure_finite("control", c)?;
             *u = c.clamp(-umax, umax);
         }
+        self.prepare_land(problem);
         let cost = CostModel::new(&self.options, problem);
+        let land = land_of(&self.land, &self.options);
         self.current.xs[0] = problem.start.to_vector();
-        if let Forward::Failed = rollout(problem, &cost, &mut self.current, None) {
+        if let Forward::Failed = rollout(problem, &cost, land, &mut self.current, None) {
             return Err(Error::Internal("trajectory is not finite".into()));
         }
         let t = &self.current;
-        let mut lambda = cost.terminal(&t.xs[n]).grad;
+        let mut lambda = cost.terminal(&t.xs[n], land).grad;
         for k in (0..n).rev() {
             gradient[k] = cost.rho * t.us[k] + t.b[k].dot(&lambda);
-            lambda = cost.running(&t.xs[k]).grad + t.a[k].transpose() * lambda;
+            lambda = cost.running(&t.xs[k], land).grad + t.a[k].transpose() * lambda;
         }
         Ok(t.cost)
     }
@@ -988,7 +1205,13 @@ struct Reference<'a> {
 /// Rolls `out` forward from `out.xs[0]`: with `reference`, its controls are computed from the
 /// reference's feedback law; without, `out.us` is taken as given. Fills the Jacobians, the cost
 /// and the feasibility count.
-fn rollout(problem: &Problem<'_>, cost: &CostModel, out: &mut Trajectory, reference: Option<Reference<'_>>) -> Forward {
+fn rollout(
+    problem: &Problem<'_>,
+    cost: &CostModel,
+    land: Option<&LandMap>,
+    out: &mut Trajectory,
+    reference: Option<Reference<'_>>,
+) -> Forward {
     let n = problem.horizon_steps;
     let mut total = 0.0;
     let mut infeasible = 0;
@@ -1009,7 +1232,7 @@ fn rollout(problem: &Problem<'_>, cost: &CostModel, out: &mut Trajectory, refere
             Ok(lin) => lin,
             Err(_) => return Forward::Failed,
         };
-        total += cost.running(&x).value + 0.5 * cost.rho * u * u;
+        total += cost.running(&x, land).value + 0.5 * cost.rho * u * u;
         out.xs[k + 1] = lin.step.next.to_vector();
         out.a[k] = lin.a;
         out.b[k] = lin.b;
@@ -1018,7 +1241,7 @@ fn rollout(problem: &Problem<'_>, cost: &CostModel, out: &mut Trajectory, refere
             first.get_or_insert((k + 1, lin.step.medium));
         }
     }
-    total += cost.terminal(&out.xs[n]).value;
+    total += cost.terminal(&out.xs[n], land).value;
     if !total.is_finite() {
         return Forward::Failed;
     }
@@ -1041,8 +1264,10 @@ struct BackwardPass {
 ///
 /// Returns `None` when some `Q_uu` stays non-positive at this `μ` (possible with the
 /// second-order terms): the caller raises `μ` and tries again.
+#[allow(clippy::too_many_arguments)]
 fn backward(
     cost: &CostModel,
+    land: Option<&LandMap>,
     kin: &Kinematics,
     t: &Trajectory,
     mu: f64,
@@ -1051,13 +1276,15 @@ fn backward(
     k_fb: &mut [RowVector3<f64>],
 ) -> Option<BackwardPass> {
     let n = t.us.len();
-    let term = cost.terminal(&t.xs[n]);
+    let term = cost.terminal(&t.xs[n], land);
     let mut vx = term.grad;
     let mut vxx = Matrix3::from_diagonal(&term.hess_diag);
+    vxx[(0, 1)] = term.hess_xy;
+    vxx[(1, 0)] = term.hess_xy;
     let (mut dv1, mut dv2, mut newton_step_max) = (0.0, 0.0, 0.0f64);
     for k in (0..n).rev() {
         let (a, b, u) = (&t.a[k], &t.b[k], t.us[k]);
-        let l = cost.running(&t.xs[k]);
+        let l = cost.running(&t.xs[k], land);
         let vxx_a = vxx * a;
         let vxx_b = vxx * b;
         let qx = l.grad + a.tr_mul(&vx);
@@ -1066,6 +1293,8 @@ fn backward(
         for i in 0..3 {
             qxx[(i, i)] += l.hess_diag[i];
         }
+        qxx[(0, 1)] += l.hess_xy;
+        qxx[(1, 0)] += l.hess_xy;
         let mut quu = cost.rho + b.dot(&vxx_b);
         let mut qux: RowVector3<f64> = vxx_b.tr_mul(a);
         if kin.enabled {
@@ -1279,6 +1508,27 @@ mod tests {
                 assert!(convex[1] * convex[1] <= convex[0] * convex[2] + 1e-9, "convex block must stay PSD");
             }
         }
+    }
+
+    #[test]
+    fn land_map_is_the_signed_distance_to_an_island() {
+        let mut o = AnalyticOptions::new(PatternKind::Uniform);
+        o.peak_speed_mps = 0.0;
+        let island = crate::fields::Obstacle::Circle { center_x_m: 2000.0, center_y_m: 3000.0, radius_m: 600.0 };
+        let field = AnalyticField::new(o, Obstacles::new(vec![island], None).unwrap()).unwrap();
+        let map = LandMap::build(&field, 0.0).unwrap();
+        assert_eq!((map.nx, map.ny, map.cell_m), (50, 50, 100.0));
+        for &(x, y) in &[(2000.0, 3900.0), (3100.0, 3000.0), (1200.0, 2200.0), (2000.0, 3200.0), (4500.0, 500.0)] {
+            let exact = ((x - 2000.0f64).powi(2) + (y - 3000.0f64).powi(2)).sqrt() - 600.0;
+            let (d, g) = map.signed_distance(x, y);
+            // Cell-centre sampling and the chamfer metric: within a cell plus 8 %.
+            assert!((d - exact).abs() <= 100.0 + 0.08 * exact.abs(), "({x}, {y}): {d} vs {exact}");
+            // The gradient points away from the island's centre.
+            let away = [x - 2000.0, y - 3000.0];
+            assert!(g[0] * away[0] + g[1] * away[1] > 0.0, "({x}, {y}): gradient {g:?}");
+        }
+        // No land, no map.
+        assert!(LandMap::build(&still_water(), 0.0).is_none());
     }
 
     #[test]

@@ -131,9 +131,11 @@ impl IlqrMpc {
         &self.solver
     }
 
-    /// Forgets the current plan (the next call solves cold) and clears the counters.
+    /// Forgets the current plan (the next call solves cold), the solver's cached land map, and
+    /// the counters.
     pub fn clear(&mut self) {
         self.plan = None;
+        self.solver.forget_land_map();
         self.stats = MpcStats::default();
     }
 

@@ -47,6 +47,10 @@ pub struct OceanNavPlanOptions {
     pub domain_margin_m: f64,
     /// Weight of the squared distance beyond that margin, relative to the largest position weight.
     pub domain_weight_relative: f64,
+    /// Plans keep this far from land (m); closer is penalised (0 = no land penalty).
+    pub land_clearance_m: f64,
+    /// Weight of the land penalty, relative to the largest position weight.
+    pub land_weight_relative: f64,
     /// Converged when an accepted step lowers the cost by less than this fraction.
     pub relative_cost_tolerance: f64,
     /// Converged when the turn-rate step falls below this fraction of the limit.
@@ -98,6 +102,8 @@ impl OceanNavPlanOptions {
             goal_heading_rad: c.goal_heading_rad,
             domain_margin_m: ilqr.domain_margin_m,
             domain_weight_relative: ilqr.domain_weight_relative,
+            land_clearance_m: ilqr.land_clearance_m,
+            land_weight_relative: ilqr.land_weight_relative,
             relative_cost_tolerance: ilqr.relative_cost_tolerance,
             step_tolerance: ilqr.step_tolerance,
             horizon_steps: mpc.horizon_steps as u32,
@@ -138,6 +144,8 @@ impl OceanNavPlanOptions {
             line_search: LineSearch::default(),
             domain_margin_m: self.domain_margin_m,
             domain_weight_relative: self.domain_weight_relative,
+            land_clearance_m: self.land_clearance_m,
+            land_weight_relative: self.land_weight_relative,
             ..IlqrOptions::default()
         };
         ilqr.validate()?;
@@ -284,8 +292,8 @@ unsafe fn read_request(start: *const OceanNavState, start_time_s: f64, goal_x_m:
 /// Fills `out` with the default plan options: the default vehicle (1 m/s, 0.02 rad/s, RK4),
 /// 20 s steps over 300 steps (6000 s), a 100 m goal radius; the goal-relative cost with
 /// `W_p = diag(1e-6, 1e-6, 0)`, `W_f = diag(1e-5, 1e-5, 0)`, `ρ = 1`; a 50 m domain margin
-/// (relative weight 1000); up to 100 iterations, relative cost tolerance 1e-6, step tolerance
-/// 1e-4; for "next control", re-plan every step with at most 10 warm iterations and feedback on.
+/// (relative weight 1000), a 100 m land clearance (relative weight 100); up to 100 iterations,
+/// relative cost tolerance 1e-5, step tolerance 1e-4; for "next control", re-plan every step with at most 10 warm iterations and feedback on.
 #[no_mangle]
 pub extern "C" fn ocean_nav_plan_options_default(out: *mut OceanNavPlanOptions) -> OceanNavStatus {
     guard("ocean_nav_plan_options_default", || {
