@@ -41,7 +41,40 @@ static OceanNavField *analytic(int32_t kind, const OceanNavObstacle *obstacles, 
 
 static int same_bytes(const void *a, const void *b, size_t n) { return memcmp(a, b, n) == 0; }
 
-int main(void) {
+/* ocean_nav_plan on a field loaded from a real ROMS file: waypoints carry lat/lon and Unix times. */
+static void loaded_field_plan(const char *path) {
+  OceanNavNetcdfOptions load;
+  OceanNavField *field = NULL;
+  EXPECT_STATUS(ocean_nav_netcdf_options_default(&load), OCEAN_NAV_STATUS_OK);
+  EXPECT_STATUS(ocean_nav_field_load_netcdf(path, &load, &field), OCEAN_NAV_STATUS_OK);
+  if (field == NULL) return;
+  OceanNavFieldInfo info;
+  EXPECT_STATUS(ocean_nav_field_info(field, &info), OCEAN_NAV_STATUS_OK);
+  OceanNavPlanOptions options;
+  EXPECT_STATUS(ocean_nav_plan_options_default(&options), OCEAN_NAV_STATUS_OK);
+  const OceanNavState start = {-20000.0, 1234.5, 0.3};
+  OceanNavWaypoint *wp = malloc(((size_t)options.horizon_steps + 1) * sizeof *wp);
+  size_t needed = 0;
+  OceanNavPlanSummary summary;
+  EXPECT_STATUS(ocean_nav_plan(field, &start, 500.0, -14000.0, 3000.0, &options, wp, (size_t)options.horizon_steps + 1, &needed,
+                               &summary),
+                OCEAN_NAV_STATUS_OK);
+  for (size_t i = 0; i < needed; ++i) {
+    EXPECT(!isnan(wp[i].lat_deg) && wp[i].lat_deg > 43.5 && wp[i].lat_deg < 46.2);
+    EXPECT(!isnan(wp[i].lon_deg) && wp[i].lon_deg > -125.8 && wp[i].lon_deg < -123.1);
+    EXPECT(wp[i].unix_time_s == info.start_unix_s + wp[i].t_s);
+    double x = 0.0, y = 0.0;
+    EXPECT_STATUS(ocean_nav_field_lonlat_to_xy(field, wp[i].lon_deg, wp[i].lat_deg, &x, &y), OCEAN_NAV_STATUS_OK);
+    EXPECT(fabs(x - wp[i].x_m) < 1e-3 && fabs(y - wp[i].y_m) < 1e-3);
+  }
+  printf("loaded field: %zu waypoints, first at (%.5f N, %.5f E), arrival %.0f s\n", needed, wp[0].lat_deg, wp[0].lon_deg,
+         summary.arrival_time_s);
+  free(wp);
+  ocean_nav_field_free(field);
+}
+
+int main(int argc, char **argv) {
+  if (argc > 1) loaded_field_plan(argv[1]);
   OceanNavField *vortex = analytic(OCEAN_NAV_PATTERN_KIND_VORTEX, NULL, 0);
   OceanNavObstacle island;
   memset(&island, 0, sizeof island);

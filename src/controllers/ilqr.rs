@@ -573,8 +573,9 @@ impl CostModel {
 ///
 /// Sampled once from [`CurrentField::medium`] at the cell centres (the field's own cell size,
 /// coarsened to at most `LandMap::MAX_CELLS` per side) at the solve's start time; distances by
-/// an 8-neighbour chamfer transform (within a few per cent of Euclidean). Only land and
-/// obstacles count: the domain's edge has its own penalty.
+/// an 8-neighbour chamfer transform (within a few per cent of Euclidean). Land, obstacles and
+/// gaps outside the domain inside its rectangle (the ragged edge of a curvilinear model grid)
+/// count; the rectangle's own edge has its own penalty.
 #[derive(Debug, Clone)]
 struct LandMap {
     x0_m: f64,
@@ -604,7 +605,9 @@ impl LandMap {
         for j in 0..ny {
             for i in 0..nx {
                 let (x, y) = ((x0 + i as f64 * cell).min(e.x_max_m), (y0 + j as f64 * cell).min(e.y_max_m));
-                land[j * nx + i] = field.medium(x, y, t_s) == Medium::Land;
+                // Outside the domain within the rectangle (a curvilinear grid's ragged edge)
+                // is as impassable as land.
+                land[j * nx + i] = matches!(field.medium(x, y, t_s), Medium::Land | Medium::OutsideDomain);
             }
         }
         if !land.iter().any(|&l| l) {
