@@ -3,7 +3,8 @@
 //! latter is what one core costs, even on a busy machine).
 //!
 //! Goals: <= 50 µs per iteration at N = 100, linear growth with N, a warm MPC step < 0.5 ms.
-//! Run: `cargo bench --bench ilqr`.
+//! Run: `cargo bench --bench ilqr`. (Under `cargo test --all-targets` it runs a one-round smoke
+//! version, so that CI keeps it working without paying for the measurement.)
 
 use std::time::Instant;
 
@@ -36,13 +37,17 @@ const MISSIONS: [((f64, f64, f64), [f64; 2]); 4] = [
 ];
 
 fn main() {
+    // `cargo bench` passes `--bench`; `cargo test --all-targets` does not.
+    let full = std::env::args().any(|a| a == "--bench");
+    let rounds = if full { 5 } else { 1 };
+    let missions = if full { MISSIONS.len() } else { 1 };
     let fields: Vec<AnalyticField> = PatternKind::PAPER.into_iter().map(|k| AnalyticField::with_defaults(k).unwrap()).collect();
     let glider = Glider::default();
     let problems = |n: usize| -> Vec<Problem<'_>> {
         fields
             .iter()
             .flat_map(|f| {
-                MISSIONS.iter().map(move |&((x, y, th), goal)| Problem {
+                MISSIONS[..missions].iter().map(move |&((x, y, th), goal)| Problem {
                     field: f,
                     glider,
                     start: GliderState::new(x, y, th),
@@ -56,7 +61,7 @@ fn main() {
     };
 
     println!("One iteration = one backward pass + one forward pass (line search limited to the full step), 10 iterations");
-    println!("from the baseline's controls on 16 problems (4 paper patterns x 4 missions), 5 rounds");
+    println!("from the baseline's controls on {} problems (4 paper patterns x {missions} missions), {rounds} rounds", 4 * missions);
     println!("{:>5} {:>16} {:>16} {:>16}", "N", "wall/iter [us]", "cpu/iter [us]", "cpu/iter/N [ns]");
     let mut per_step = Vec::new();
     for n in [100, 200, 300] {
@@ -74,7 +79,7 @@ fn main() {
             .collect();
         solver.solve(&ps[0], Some(&guesses[0])).unwrap();
         let (mut wall, mut cpu, mut iterations) = (0.0, 0.0, 0);
-        for _ in 0..5 {
+        for _ in 0..rounds {
             for (p, g) in ps.iter().zip(&guesses) {
                 let mut it = 0;
                 let (w, c) = timed(|| it = solver.solve(p, Some(g)).unwrap().iterations);
@@ -99,7 +104,7 @@ fn main() {
         let mut solver = Ilqr::new(IlqrOptions::default()).unwrap();
         let ps = problems(n);
         let (mut wall, mut cpu, mut iterations, mut passes) = (0.0, 0.0, 0, 0);
-        for _ in 0..3 {
+        for _ in 0..rounds.min(3) {
             for p in &ps {
                 let mut it = 0;
                 let (w, c) = timed(|| it = solver.solve(p, None).unwrap().iterations);
@@ -109,7 +114,7 @@ fn main() {
                 passes += solver.history().iter().skip(1).map(|h| h.forward_passes).sum::<usize>();
             }
         }
-        let solves = 3.0 * ps.len() as f64;
+        let solves = (rounds.min(3) * ps.len()) as f64;
         let per_iter = cpu / iterations as f64;
         println!(
             "{n:>5} {:>11.1} {:>15.2} {:>16.3} {:>15.3} {:>14.1} {:>18.1}",
@@ -123,11 +128,11 @@ fn main() {
     }
 
     println!();
-    println!("Warm MPC step (IlqrMpc, N = 100, re-plan every step, <= 10 warm iterations), 16 missions flown to the goal");
+    println!("Warm MPC step (IlqrMpc, N = 100, re-plan every step, <= 10 warm iterations), {} missions flown to the goal", 4 * missions);
     let mut step_cpu = Vec::new();
     let mut step_wall = Vec::new();
     for field in &fields {
-        for &((x, y, th), goal) in &MISSIONS {
+        for &((x, y, th), goal) in &MISSIONS[..missions] {
             let mut mpc = IlqrMpc::default();
             let mut state = GliderState::new(x, y, th);
             for k in 0..300 {

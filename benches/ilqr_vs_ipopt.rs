@@ -4,7 +4,8 @@
 //! IPOPT's time is the median of 5 solves inside the Python process (building the CasADi graph
 //! excluded); iLQR's the median of 50 solves. Goal: at least 50× faster.
 //!
-//! Run: `cargo bench --bench ilqr_vs_ipopt` (needs `.venv` from scripts/setup.sh).
+//! Run: `cargo bench --bench ilqr_vs_ipopt` (needs `.venv` from scripts/setup.sh). Under `cargo
+//! test --all-targets` it runs one case once, as a smoke test.
 
 #[path = "../tests/ilqr_peer/mod.rs"]
 mod ilqr_peer;
@@ -20,16 +21,19 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() {
+    // `cargo bench` passes `--bench`; `cargo test --all-targets` does not.
+    let full = std::env::args().any(|a| a == "--bench");
+    let (cases_run, ilqr_repeats, ipopt_repeats) = if full { (usize::MAX, 50, 5) } else { (1, 1, 1) };
     let options = IlqrOptions::default();
     println!("{:12} {:>14} {:>14} {:>12} {:>12} {:>8}", "pattern", "iLQR cost", "IPOPT cost", "iLQR [ms]", "IPOPT [ms]", "ratio");
     let mut ratios = Vec::new();
-    for case in cases(100) {
+    for case in cases(100).into_iter().take(cases_run) {
         let problem = case.problem();
         let mut guess = vec![0.0; case.horizon_steps];
         Ilqr::initial_guess(&problem, &mut guess).unwrap();
         let mut solver = Ilqr::new(options).unwrap();
         let report = solver.solve(&problem, Some(&guess)).unwrap();
-        let times: Vec<f64> = (0..50)
+        let times: Vec<f64> = (0..ilqr_repeats)
             .map(|_| {
                 let start = Instant::now();
                 std::hint::black_box(solver.solve(&problem, Some(&guess)).unwrap());
@@ -37,7 +41,7 @@ fn main() {
             })
             .collect();
         let ilqr_s = median(times);
-        let peer = solve_with_ipopt(&case, &options, &guess, 5);
+        let peer = solve_with_ipopt(&case, &options, &guess, ipopt_repeats);
         let ratio = peer.solve_time_s / ilqr_s;
         ratios.push(ratio);
         println!(

@@ -5,7 +5,7 @@
 //! `|u_k| ≤ u_max` that minimise
 //!
 //! ```text
-//! J = Σ_{k<N} ½ (e_kᵀ W_p e_k + ρ u_k²) + ½ (s_f − s_N)ᵀ W_f (s_f − s_N) + domain penalty,
+//! J = Σ_{k<N} ½ (e_kᵀ W_p e_k + ρ u_k²) + ½ (s_f − s_N)ᵀ W_f (s_f − s_N) + domain and land penalties,
 //! s_{k+1} = Glider::step(s_k, u_k, t_k = t_0 + k Δt, Δt)
 //! ```
 //!
@@ -54,8 +54,12 @@
 //! size of the control step, on the iteration cap, or when the regularisation exceeds its
 //! maximum. Non-convergence is reported in [`SolveReport::stop_reason`], never hidden.
 //!
+//! Without a warm start, a solve starts from the current-compensating baseline flown through the
+//! field ([`Ilqr::initial_guess`]).
+//!
 //! **Workspace.** [`Ilqr`] keeps every buffer between solves; after the first solve of a given
-//! horizon, a solve allocates nothing on the heap (checked by `tests/ilqr_alloc.rs`).
+//! horizon through a given field (which also samples the field's land map once), a solve
+//! allocates nothing on the heap (checked by `tests/ilqr_alloc.rs`).
 
 use std::mem;
 
@@ -460,6 +464,8 @@ struct CostModel {
     /// Land clearance (m) and the weight of its penalty (0 = none).
     clearance_m: f64,
     w_land: f64,
+    /// Whether `W_p` or `W_f` weighs the heading.
+    heading_weighted: bool,
 }
 
 /// Value, gradient and (diagonal) Hessian of a state cost.
@@ -489,6 +495,7 @@ impl CostModel {
             w_domain: if bounded { options.domain_weight_relative * pos_weight } else { 0.0 },
             clearance_m: options.land_clearance_m,
             w_land: if options.land_clearance_m > 0.0 { options.land_weight_relative * pos_weight } else { 0.0 },
+            heading_weighted: c.running_state_weight[2] != 0.0 || c.final_state_weight[2] != 0.0,
         }
     }
 
@@ -515,10 +522,12 @@ impl CostModel {
         terms.hess_xy += self.w_land * gx * gy;
     }
 
-    /// `e = s − s_f` with the heading difference wrapped.
+    /// `e = s − s_f` with the heading difference wrapped (left at 0 when no heading weight
+    /// would use it).
     #[inline]
     fn goal_error(&self, x: &Vector3<f64>) -> Vector3<f64> {
-        Vector3::new(x[0] - self.goal[0], x[1] - self.goal[1], wrap_angle(x[2] - self.goal[2]))
+        let heading = if self.heading_weighted { wrap_angle(x[2] - self.goal[2]) } else { 0.0 };
+        Vector3::new(x[0] - self.goal[0], x[1] - self.goal[1], heading)
     }
 
     #[inline]
@@ -1421,7 +1430,7 @@ pub fn available_horizon(field: &dyn CurrentField, start_time_s: f64, dt_s: f64,
         return Ok(horizon_steps);
     }
     let fit = ((t_max - start_time_s) / dt_s + 1e-9).floor();
-    if !(fit >= 1.0) {
+    if fit.is_nan() || fit < 1.0 {
         return Err(Error::OutsideDomain(format!(
             "the field's data ends at {t_max} s, less than one step of {dt_s} s after the start time {start_time_s} s"
         )));
