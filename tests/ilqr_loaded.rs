@@ -138,3 +138,15 @@ fn mpc_reaches_the_goal_through_the_loaded_field() {
     let flown = rollout(&field, &mission, &mut IlqrMpc::default()).unwrap();
     assert_eq!(flown.outcome, Outcome::Reached, "{:?}", flown.metrics);
 }
+
+#[test]
+fn mpc_flies_until_the_files_data_ends() {
+    // From t = 9000 s the file has 30 minutes left, too little for the 6.7 km: the mission ends
+    // when the field's time runs out, and the controller commands every step until then.
+    let field = wcofs();
+    let mut mission = Mission::new(GliderState::new(START.0, START.1, START.2), GOAL);
+    mission.start_time_s = 9000.0;
+    let flown = rollout(&field, &mission, &mut IlqrMpc::default()).unwrap();
+    assert_eq!(flown.outcome, Outcome::FieldTimeExhausted, "{:?}", flown.metrics);
+    assert_eq!(flown.metrics.steps, 91);
+}

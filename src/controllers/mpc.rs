@@ -139,6 +139,13 @@ impl IlqrMpc {
         self.stats = MpcStats::default();
     }
 
+    /// The horizon that fits in the field's data from `ctx.t_s`; at least one step, so that the
+    /// last step before the data ends still gets a command (the mission then sees the field's
+    /// time run out). A start time outside the data fails in the solve itself.
+    fn horizon_at(&self, ctx: &ControlContext<'_>) -> usize {
+        available_horizon(ctx.field, ctx.t_s, ctx.dt_s, self.options.horizon_steps).unwrap_or(1)
+    }
+
     /// Index of time `t` in the current plan, when the plan was made for these conditions and
     /// `t` falls on its time grid.
     fn plan_index(&self, key: &PlanKey, t_s: f64) -> Option<(usize, bool)> {
@@ -157,7 +164,7 @@ impl IlqrMpc {
     /// The turn rate for `state` at `t_s` (the [`Controller`] entry point, also used by the C
     /// API's "next control").
     pub fn command(&mut self, ctx: &ControlContext<'_>) -> Result<f64> {
-        let horizon = available_horizon(ctx.field, ctx.t_s, ctx.dt_s, self.options.horizon_steps)?;
+        let horizon = self.horizon_at(ctx);
         let key = PlanKey { t0: ctx.t_s, dt: ctx.dt_s, goal: ctx.goal_in_world, glider: *ctx.glider, horizon };
         let index = self.plan_index(&key, ctx.t_s);
         let j = match index {
@@ -175,7 +182,7 @@ impl IlqrMpc {
     /// options, warm-started from the current plan when it was made for the same goal, vehicle
     /// and step and `ctx.t_s` lies within it. Following [`IlqrMpc::command`] calls fly this plan.
     pub fn replan_now(&mut self, ctx: &ControlContext<'_>) -> Result<SolveReport> {
-        let horizon = available_horizon(ctx.field, ctx.t_s, ctx.dt_s, self.options.horizon_steps)?;
+        let horizon = self.horizon_at(ctx);
         let key = PlanKey { t0: ctx.t_s, dt: ctx.dt_s, goal: ctx.goal_in_world, glider: *ctx.glider, horizon };
         let shift = self.plan_index(&key, ctx.t_s).map(|(j, _)| j);
         self.replan(ctx, key, shift, self.ilqr.max_iterations)

@@ -500,8 +500,10 @@ pub extern "C" fn ocean_nav_planner_waypoints(
 /// step of `options->dt_s`. A re-plan that stops before converging still yields the best plan
 /// found (the status stays OK; see `ocean_nav_planner_mpc_stats`).
 ///
-/// Returns `OCEAN_NAV_STATUS_ON_LAND` / `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` when the measured
-/// state is not in water, `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for NaN. `*turn_rate_radps` is
+/// Near the end of the field's data the plans shrink to what the data covers (at least one
+/// step). Returns `OCEAN_NAV_STATUS_ON_LAND` / `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` when the
+/// measured state is not in water (or `t_s` lies outside the field's time span),
+/// `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for NaN. `*turn_rate_radps` is
 /// written only on success. One thread at a time per planner.
 #[no_mangle]
 pub extern "C" fn ocean_nav_planner_next_control(
