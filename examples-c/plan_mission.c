@@ -17,7 +17,10 @@ static int check(OceanNavStatus status, const char *what) {
 }
 
 /* The currents to plan through: the paper's vortex pattern (5 km square, 0.5 m/s peak). Swap in
- * a field loaded from an ocean-model file here (and pick a start and goal inside it). */
+ * a field loaded from an ocean-model file here (ocean_nav_field_load_netcdf) and pick a start and
+ * goal inside it: on ../shared/data/ocean/WCOFS_subset.nc, start (-20000, 1234.5) m at
+ * t = 500 s to the goal (-14000, 3000) m is a tested crossing of the Oregon shelf
+ * (tests/ilqr_loaded.rs), and the waypoints then carry lat/lon. */
 static OceanNavField *make_field(void) {
   OceanNavAnalyticOptions options;
   OceanNavField *field = NULL;
