@@ -293,7 +293,8 @@ unsafe fn read_request(start: *const OceanNavState, start_time_s: f64, goal_x_m:
 /// 20 s steps over 300 steps (6000 s), a 100 m goal radius; the goal-relative cost with
 /// `W_p = diag(1e-6, 1e-6, 0)`, `W_f = diag(1e-5, 1e-5, 0)`, `ρ = 1`; a 50 m domain margin
 /// (relative weight 1000), a 100 m land clearance (relative weight 100); up to 100 iterations,
-/// relative cost tolerance 1e-5, step tolerance 1e-4; for "next control", re-plan every step with at most 10 warm iterations and feedback on.
+/// relative cost tolerance 1e-5, step tolerance 1e-4; for "next control", re-plan every step
+/// with at most 10 warm iterations, feedback on.
 #[no_mangle]
 pub extern "C" fn ocean_nav_plan_options_default(out: *mut OceanNavPlanOptions) -> OceanNavStatus {
     guard("ocean_nav_plan_options_default", || {
@@ -320,12 +321,12 @@ pub extern "C" fn ocean_nav_plan_options_default(out: *mut OceanNavPlanOptions) 
 ///   `summary` is filled (`plan_status = OCEAN_NAV_PLAN_STATUS_REACHED`; `stop_reason` may
 ///   still say the iteration cap was hit: the plan is valid either way).
 /// - `OCEAN_NAV_STATUS_NOT_CONVERGED`: the solver stopped before converging and its best plan
-///   does not reach the goal. `waypoints` holds that whole plan (horizon + 1 waypoints) and
-///   `summary` is filled.
+///   does not reach the goal. `waypoints` holds that whole plan (`summary->horizon_steps + 1`
+///   waypoints) and `summary` is filled.
 /// - `OCEAN_NAV_STATUS_UNREACHABLE`: the solver converged but the plan does not reach the goal
 ///   within the horizon, or runs onto land / out of the domain on the way (see each waypoint's
 ///   `medium` and `summary->first_infeasible_index`). `waypoints` holds the whole plan
-///   (horizon + 1 waypoints) and `summary` is filled.
+///   (`summary->horizon_steps + 1` waypoints) and `summary` is filled.
 /// - `OCEAN_NAV_STATUS_BUFFER_TOO_SMALL`: the plan does not fit; only `*needed` is written.
 /// - `OCEAN_NAV_STATUS_NULL_POINTER`, `OCEAN_NAV_STATUS_INVALID_ARGUMENT` (NaN, bad options),
 ///   `OCEAN_NAV_STATUS_ON_LAND` (start or goal on land), `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN`
