@@ -9,6 +9,7 @@ pub mod field;
 pub mod glider;
 pub mod mission;
 pub mod netcdf;
+pub mod planner;
 pub mod status;
 
 use std::ffi::c_char;
@@ -17,6 +18,7 @@ pub use field::*;
 pub use glider::*;
 pub use mission::*;
 pub use netcdf::*;
+pub use planner::*;
 pub use status::OceanNavStatus;
 
 use crate::error::{Error, Result};
