@@ -1,10 +1,13 @@
 //! Controllers: what turn rate to command now. Missions drive any [`Controller`].
 //!
-//! [`baseline`] holds the two simple controllers every other method is compared with.
+//! [`baseline`] holds the two simple controllers every other method is compared with;
+//! [`time_optimal`] the minimum travel time (the physical limit) and its reference controller.
 
 pub mod baseline;
+pub mod time_optimal;
 
 pub use baseline::{CurrentCompensating, StraightToGoal};
+pub use time_optimal::{min_travel_time, MinTimeOptions, MinTimeSolution, TimeOptimal};
 
 use crate::error::Result;
 use crate::fields::CurrentField;

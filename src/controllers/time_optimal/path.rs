@@ -1,0 +1,196 @@
+//! The time-optimal path: backtracking from the goal along the arrival-time gradient.
+//!
+//! On the reachable front the optimal vehicle heads along the front's outward normal `n`, which
+//! is the direction of the gradient of the first-arrival time `T(x)`. The optimal path is
+//! therefore the solution of `ẋ = V n(x) + ω(x, t)`, `n = ∇T / |∇T|`, integrated backward in
+//! time from the point where the front first touched the goal circle, at the arrival time, to
+//! the start time (classical RK4 on the bilinearly interpolated gradient and the exact current).
+
+use super::level_set::ArrivalTimeMap;
+use crate::fields::CurrentField;
+use crate::vehicle::wrap_angle;
+
+/// One point of the time-optimal path: where the vehicle is at `t_s` (s from the field's start)
+/// and the heading (rad, counter-clockwise from east) it holds there.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PathPoint {
+    pub t_s: f64,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub heading_rad: f64,
+}
+
+impl PathPoint {
+    pub fn position(&self) -> [f64; 2] {
+        [self.x_m, self.y_m]
+    }
+}
+
+/// The current at `p`, `t`, zero where the field has none to give.
+fn current(field: &dyn CurrentField, p: [f64; 2], t: f64) -> [f64; 2] {
+    let w = field.sample(p[0], p[1], t).velocity_mps;
+    if w[0].is_finite() && w[1].is_finite() {
+        w
+    } else {
+        [0.0, 0.0]
+    }
+}
+
+/// The optimal heading direction at `p`: the unit arrival-time gradient, or (where the
+/// gradient vanishes) the direction away from the start.
+fn normal(map: &ArrivalTimeMap, p: [f64; 2], start: [f64; 2]) -> [f64; 2] {
+    let g = map.gradient_at(p);
+    let n = g[0].hypot(g[1]);
+    if n > 0.0 && n.is_finite() {
+        return [g[0] / n, g[1] / n];
+    }
+    let d = [p[0] - start[0], p[1] - start[1]];
+    let n = d[0].hypot(d[1]);
+    if n > 0.0 {
+        [d[0] / n, d[1] / n]
+    } else {
+        [1.0, 0.0]
+    }
+}
+
+/// Backtracks the optimal path from `contact` at `arrival_s` to `t_init`, the time the level
+/// set's initial disk stands for, then joins it to `start` at `start_time_s` by the straight,
+/// constant-heading run that the initial disk models (current frozen at the start).
+///
+/// Returns the path from the start to the contact point, sampled every `interval_s` (shorter
+/// intervals at the joint and the end), and the closure error: the distance between where the
+/// backtracking ended and where the straight run from the start gets in the same time. The
+/// backtracked part is corrected by a shift that decays linearly from that error at `t_init` to
+/// zero at the contact point, so the path is continuous.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn backtrack(
+    field: &dyn CurrentField,
+    map: &ArrivalTimeMap,
+    speed: f64,
+    start: [f64; 2],
+    start_time_s: f64,
+    t_init: f64,
+    contact: [f64; 2],
+    arrival_s: f64,
+    interval_s: f64,
+) -> (Vec<PathPoint>, f64) {
+    let heading_at = |p: [f64; 2]| {
+        let n = normal(map, p, start);
+        n[1].atan2(n[0])
+    };
+    let t_join = t_init.clamp(start_time_s, arrival_s);
+    // Backtracked part, from the contact point back to t_join.
+    let g = &map.grid;
+    let max_substep = 0.25 * g.hx.min(g.hy) / speed;
+    let velocity = |p: [f64; 2], t: f64| {
+        let n = normal(map, p, start);
+        let w = current(field, p, t);
+        [speed * n[0] + w[0], speed * n[1] + w[1]]
+    };
+    let span_total = arrival_s - t_join;
+    let intervals = if span_total > 0.0 { (span_total / interval_s).ceil().max(1.0) as usize } else { 0 };
+    let mut back = Vec::with_capacity(intervals + 1);
+    let (mut p, mut t) = (contact, arrival_s);
+    back.push(PathPoint { t_s: t, x_m: p[0], y_m: p[1], heading_rad: heading_at(p) });
+    for k in 1..=intervals {
+        let t_next = if k == intervals { t_join } else { arrival_s - k as f64 * interval_s };
+        let span = t - t_next;
+        let substeps = (span / max_substep).ceil().max(1.0) as usize;
+        let d = span / substeps as f64;
+        for _ in 0..substeps {
+            let k1 = velocity(p, t);
+            let k2 = velocity([p[0] - 0.5 * d * k1[0], p[1] - 0.5 * d * k1[1]], t - 0.5 * d);
+            let k3 = velocity([p[0] - 0.5 * d * k2[0], p[1] - 0.5 * d * k2[1]], t - 0.5 * d);
+            let k4 = velocity([p[0] - d * k3[0], p[1] - d * k3[1]], t - d);
+            p = [
+                p[0] - d / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+                p[1] - d / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+            ];
+            t -= d;
+        }
+        t = t_next;
+        back.push(PathPoint { t_s: t, x_m: p[0], y_m: p[1], heading_rad: heading_at(p) });
+    }
+    back.reverse();
+    // The straight run from the start to where backtracking ended.
+    let joint = back[0].position();
+    let tau = t_join - start_time_s;
+    let (heading, end) = if tau > 0.0 {
+        let w = current(field, start, start_time_s + 0.5 * tau);
+        let through = [(joint[0] - start[0]) / tau - w[0], (joint[1] - start[1]) / tau - w[1]];
+        let heading = if through[0].hypot(through[1]) > 0.0 { through[1].atan2(through[0]) } else { back[0].heading_rad };
+        let v = [speed * heading.cos() + w[0], speed * heading.sin() + w[1]];
+        (heading, [start[0] + v[0] * tau, start[1] + v[1] * tau])
+    } else {
+        (back[0].heading_rad, start)
+    };
+    let error = [end[0] - joint[0], end[1] - joint[1]];
+    let closure = error[0].hypot(error[1]);
+    let duration = arrival_s - t_join;
+    for q in &mut back {
+        let s = if duration > 0.0 { (arrival_s - q.t_s) / duration } else { 1.0 };
+        q.x_m += s * error[0];
+        q.y_m += s * error[1];
+    }
+    let runs = if tau > 0.0 { (tau / interval_s).ceil().max(1.0) as usize } else { 0 };
+    let mut points: Vec<PathPoint> = (0..runs)
+        .map(|k| {
+            let s = k as f64 / runs as f64;
+            PathPoint {
+                t_s: start_time_s + s * tau,
+                x_m: start[0] + s * (end[0] - start[0]),
+                y_m: start[1] + s * (end[1] - start[1]),
+                heading_rad: heading,
+            }
+        })
+        .collect();
+    if points.is_empty() {
+        back[0].x_m = start[0];
+        back[0].y_m = start[1];
+    }
+    points.extend(back);
+    (points, closure)
+}
+
+/// A path as a function of time: linear interpolation of position and heading.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Reference<'a> {
+    pub points: &'a [PathPoint],
+}
+
+impl Reference<'_> {
+    /// Position and heading at `t` (held at the ends).
+    pub fn at(&self, t_s: f64) -> ([f64; 2], f64) {
+        let pts = self.points;
+        let first = pts[0];
+        let last = pts[pts.len() - 1];
+        if t_s <= first.t_s {
+            return (first.position(), first.heading_rad);
+        }
+        if t_s >= last.t_s {
+            return (last.position(), last.heading_rad);
+        }
+        let k = pts.partition_point(|p| p.t_s <= t_s).clamp(1, pts.len() - 1);
+        let (a, b) = (pts[k - 1], pts[k]);
+        let s = if b.t_s > a.t_s { (t_s - a.t_s) / (b.t_s - a.t_s) } else { 0.0 };
+        let pos = [a.x_m + s * (b.x_m - a.x_m), a.y_m + s * (b.y_m - a.y_m)];
+        (pos, wrap_angle(a.heading_rad + s * wrap_angle(b.heading_rad - a.heading_rad)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reference_interpolates_position_and_heading_across_the_wrap() {
+        let pts =
+            [PathPoint { t_s: 0.0, x_m: 0.0, y_m: 0.0, heading_rad: 3.0 }, PathPoint { t_s: 10.0, x_m: 10.0, y_m: 0.0, heading_rad: -3.0 }];
+        let r = Reference { points: &pts };
+        let (p, h) = r.at(5.0);
+        assert_eq!(p, [5.0, 0.0]);
+        assert!((h.abs() - std::f64::consts::PI).abs() < 1e-9, "{h}");
+        assert_eq!(r.at(-1.0).0, [0.0, 0.0]);
+        assert_eq!(r.at(11.0).0, [10.0, 0.0]);
+    }
+}
