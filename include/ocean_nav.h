@@ -24,6 +24,11 @@
 #include <stdint.h>
 
 /**
+ * Largest grid the solver accepts (nodes), about 0.5 GB of working arrays.
+ */
+#define MAX_NODES 4000000
+
+/**
  * Major version of the library (matches `ocean_nav_version()`).
  */
 #define OCEAN_NAV_VERSION_MAJOR 0
@@ -172,6 +177,12 @@ enum OceanNavControllerKind
    * Cancel the cross-current so the ground track points at the goal.
    */
   OCEAN_NAV_CONTROLLER_KIND_COMPENSATING = 1,
+  /**
+   * Fly the time-optimal path: the mission's minimum travel time is solved first (default
+   * `ocean_nav_min_travel_time` options, the mission's goal radius and speed), so the rollout
+   * fails with `OCEAN_NAV_STATUS_UNREACHABLE` when no path reaches the goal within a day.
+   */
+  OCEAN_NAV_CONTROLLER_KIND_TIME_OPTIMAL = 3,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -547,6 +558,101 @@ typedef struct {
   double min_distance_m;
 } OceanNavRolloutSummary;
 
+/**
+ * How `ocean_nav_min_travel_time` solves. Initialise with
+ * `ocean_nav_min_travel_time_options_default`, then change what you need.
+ */
+typedef struct {
+  /**
+   * Grid node spacing (m); 0 chooses it: the field's cell size, refined so that the shorter
+   * side of the domain has at least 100 cells.
+   */
+  double cell_size_m;
+  /**
+   * Longest travel time searched (s); the field's time span also ends the search.
+   */
+  double horizon_s;
+  /**
+   * The goal counts as reached this close (m); 0 = the goal point itself.
+   */
+  double goal_radius_m;
+  /**
+   * Courant number of the time step, in (0, 1].
+   */
+  double cfl;
+  /**
+   * The current is sampled on the grid every this many seconds and interpolated linearly in
+   * between; 0 samples it exactly at every Runge-Kutta stage (slower).
+   */
+  double field_sample_interval_s;
+  /**
+   * Spacing in time of the returned path's points (s).
+   */
+  double path_interval_s;
+  /**
+   * 1: solve on the rectangle `bounds_*` (leaving it counts as leaving the domain);
+   * 0: on the field's extent.
+   */
+  int32_t use_bounds;
+  /**
+   * Order of the TVD Runge-Kutta time integration: 2 or 3.
+   */
+  int32_t time_order;
+  double bounds_x_min_m;
+  double bounds_x_max_m;
+  double bounds_y_min_m;
+  double bounds_y_max_m;
+} OceanNavMinTravelTimeOptions;
+
+/**
+ * One point of the time-optimal path: where the vehicle is at `t_s` (seconds from the field's
+ * start) and the heading it holds there (rad, counter-clockwise from east).
+ */
+typedef struct {
+  double t_s;
+  double x_m;
+  double y_m;
+  double heading_rad;
+} OceanNavPathPoint;
+
+/**
+ * Details of a minimum-travel-time solve.
+ */
+typedef struct {
+  /**
+   * Arrival time at the goal circle (seconds from the field's start): start time + T*.
+   */
+  double arrival_time_s;
+  /**
+   * Where the time-optimal path first touches the goal circle (the goal for radius 0).
+   */
+  double contact_x_m;
+  double contact_y_m;
+  /**
+   * Mismatch (m) where the path backtracked from the goal meets the run from the start;
+   * the path is corrected to be continuous. About the grid spacing or less.
+   */
+  double closure_error_m;
+  /**
+   * Grid node spacing used (m), east-west and south-north.
+   */
+  double cell_size_x_m;
+  double cell_size_y_m;
+  /**
+   * Grid nodes used, east-west and south-north.
+   */
+  uint64_t grid_nx;
+  uint64_t grid_ny;
+  /**
+   * Time steps of the level-set solver.
+   */
+  uint64_t steps;
+  /**
+   * Re-initialisations of the level-set function.
+   */
+  uint64_t reinitialisations;
+} OceanNavMinTravelTimeInfo;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -665,6 +771,59 @@ OceanNavStatus ocean_nav_rollout(const OceanNavField *field,
                                  size_t capacity,
                                  size_t *needed,
                                  OceanNavRolloutSummary *summary);
+
+/**
+ * Fills `out` with the default options: automatic grid over the field's extent, a one-day
+ * horizon, point goal (radius 0), CFL 0.5, TVD-RK2, current slices every 60 s, path points
+ * every 10 s.
+ */
+OceanNavStatus ocean_nav_min_travel_time_options_default(OceanNavMinTravelTimeOptions *out);
+
+/**
+ * The minimum travel time T* (s) from the start `(start_x_m, start_y_m)`, leaving at
+ * `start_time_s` (seconds from the field's start), to the goal `(goal_x_m, goal_y_m)` (or
+ * its circle of `options->goal_radius_m`) for a vehicle of through-water speed `speed_mps`
+ * with free heading, through `field`; and the time-optimal path with its heading history.
+ *
+ * Free heading makes T* a lower bound for any turn-rate-limited vehicle of that speed. It is
+ * computed by a forward-reachability level set on a grid (second-order ENO upwind differences,
+ * TVD Runge-Kutta, re-initialisation); the path by backtracking along the arrival-time
+ * gradient. Land, obstacles and the outside of the domain are never entered.
+ *
+ * The path (start first, points `options->path_interval_s` apart, the last one where the
+ * goal circle is first touched, at the arrival time) goes into `path`, `capacity` points.
+ * A buffer of `horizon_s / path_interval_s + 3` points always suffices.
+ *
+ * What is written:
+ * - `OCEAN_NAV_STATUS_OK`: `*t_star_s`, `*needed` (the number of path points), the path into
+ *   `path[0 .. *needed]`, and `*info` when `info` is not NULL. With `path = NULL` and
+ *   `capacity = 0` only T* is wanted: the path is not written (`*needed` still tells its size).
+ * - `OCEAN_NAV_STATUS_BUFFER_TOO_SMALL` (`0 < capacity < *needed`): only `*needed`.
+ * - `OCEAN_NAV_STATUS_UNREACHABLE` (the front does not reach the goal within the horizon or
+ *   the field's time span, or the goal is cut off from the start by land at the grid's
+ *   resolution), `OCEAN_NAV_STATUS_ON_LAND` (start or goal on land or in an obstacle),
+ *   `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` (start or goal outside the field's domain or the
+ *   bounds, or the start time outside the field's time span),
+ *   `OCEAN_NAV_STATUS_INVALID_ARGUMENT` (a NaN or infinite coordinate, speed <= 0, an option
+ *   out of range, a grid of more than 4 million nodes), `OCEAN_NAV_STATUS_NULL_POINTER`
+ *   (`field`, `options`, `t_star_s` or `needed` NULL, or `path` NULL with `capacity > 0`):
+ *   nothing; `ocean_nav_last_error` says why.
+ *
+ * The field may be shared with other threads meanwhile.
+ */
+OceanNavStatus ocean_nav_min_travel_time(const OceanNavField *field,
+                                         double start_x_m,
+                                         double start_y_m,
+                                         double start_time_s,
+                                         double goal_x_m,
+                                         double goal_y_m,
+                                         double speed_mps,
+                                         const OceanNavMinTravelTimeOptions *options,
+                                         double *t_star_s,
+                                         OceanNavPathPoint *path,
+                                         size_t capacity,
+                                         size_t *needed,
+                                         OceanNavMinTravelTimeInfo *info);
 
 #ifdef __cplusplus
 }  // extern "C"

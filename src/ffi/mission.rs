@@ -3,7 +3,7 @@
 use super::field::OceanNavField;
 use super::status::{guard, OceanNavStatus};
 use super::{borrow, fill_buffer, require_out, write_out};
-use crate::controllers::{Controller, CurrentCompensating, StraightToGoal};
+use crate::controllers::{Controller, CurrentCompensating, MinTimeOptions, StraightToGoal, TimeOptimal};
 use crate::error::{Error, Result};
 use crate::missions::{rollout, Mission};
 use crate::vehicle::{Glider, GliderState, Integrator};
@@ -16,6 +16,10 @@ pub enum OceanNavControllerKind {
     Straight = 0,
     /// Cancel the cross-current so the ground track points at the goal.
     Compensating = 1,
+    /// Fly the time-optimal path: the mission's minimum travel time is solved first (default
+    /// `ocean_nav_min_travel_time` options, the mission's goal radius and speed), so the rollout
+    /// fails with `OCEAN_NAV_STATUS_UNREACHABLE` when no path reaches the goal within a day.
+    TimeOptimal = 3,
 }
 
 /// One mission. Initialise with `ocean_nav_mission_options_default`, then set start and goal.
@@ -164,7 +168,8 @@ pub extern "C" fn ocean_nav_rollout(
         let mut chosen: Box<dyn Controller> = match controller {
             0 => Box::new(StraightToGoal),
             1 => Box::new(CurrentCompensating),
-            other => return Err(Error::invalid(format!("unknown controller {other} (0 = straight, 1 = compensating)"))),
+            3 => Box::new(TimeOptimal::new(MinTimeOptions::default())),
+            other => return Err(Error::invalid(format!("unknown controller {other} (0 = straight, 1 = compensating, 3 = time-optimal)"))),
         };
         let result = rollout(field.inner.as_ref(), &mission, chosen.as_mut())?;
         let track: Vec<OceanNavTrajectoryPoint> = result

@@ -8,6 +8,7 @@
 pub mod field;
 pub mod glider;
 pub mod mission;
+pub mod reachability;
 pub mod status;
 
 use std::ffi::c_char;
@@ -15,6 +16,7 @@ use std::ffi::c_char;
 pub use field::*;
 pub use glider::*;
 pub use mission::*;
+pub use reachability::*;
 pub use status::OceanNavStatus;
 
 use crate::error::{Error, Result};

@@ -31,6 +31,7 @@
 use std::collections::VecDeque;
 
 use super::interface::{closest_front, level_set_segments, ClosestFront, Segment};
+use super::start::InitialFront;
 use super::{MinTimeOptions, TimeIntegration};
 use crate::error::{Error, Result};
 use crate::fields::{CurrentField, Medium};
@@ -681,8 +682,10 @@ impl ArrivalTimeMap {
 
 /// Where and when the front reached the goal.
 pub(crate) struct FrontArrival {
-    /// The time the initial disk stood for.
+    /// The time the initial front stood for.
     pub t_init: f64,
+    /// The extremals the initial front came from, when it did.
+    pub initial: Option<InitialFront>,
     /// Absolute arrival time (s from the field's start).
     pub arrival_s: f64,
     /// The point where the front first touched the goal circle.
@@ -774,19 +777,81 @@ impl<'a> FrontSolver<'a> {
         Ok(())
     }
 
-    /// Starts the front as the set a vehicle leaving `start` at `t0` can reach in
-    /// `τ₀ = r₀ / V`, `r₀` = `INITIAL_RADIUS_CELLS` cells: a disk of radius `r₀` carried and
-    /// sheared by the current at the start. Returns the time `t0 + τ₀` it stands for.
-    pub fn initialise(&mut self, field: &dyn CurrentField, start: [f64; 2], t0: f64) -> f64 {
+    /// Starts the front as the set a vehicle leaving `start` at `t0` can reach in a short time
+    /// `τ₀`: from Pontryagin's extremals ([`InitialFront`]) for a front of radius about
+    /// `radius_m` (at least `INITIAL_RADIUS_CELLS` cells), halving it while extremals run into
+    /// land; failing that, a disk of `INITIAL_RADIUS_CELLS` cells carried and sheared by the
+    /// current at the start. Returns the time `t0 + τ₀` the front stands for, and the
+    /// extremals when they were used.
+    pub fn initialise(&mut self, field: &dyn CurrentField, start: [f64; 2], t0: f64, radius_m: f64) -> (f64, Option<InitialFront>) {
         let g = self.grid;
-        let r0 = INITIAL_RADIUS_CELLS * g.h_max();
-        let tau0 = r0 / self.speed;
+        let h = g.h_max();
+        let v = self.speed;
+        for buffer in [&mut self.phi, &mut self.stage, &mut self.next] {
+            buffer.iter_mut().for_each(|x| *x = FORBIDDEN_VALUE);
+        }
+        let mut r0 = radius_m.max(INITIAL_RADIUS_CELLS * h);
+        let mut front = None;
+        while r0 >= INITIAL_RADIUS_CELLS * h * (1.0 - 1e-9) {
+            let count = ((std::f64::consts::TAU * r0 / (0.5 * h)).ceil() as usize).clamp(64, 4096);
+            if let Some(f) = InitialFront::shoot(field, start, t0, v, r0 / v, count, 0.25 * h / v) {
+                front = Some(f);
+                break;
+            }
+            r0 *= 0.5;
+        }
+        let tau0 = match &front {
+            Some(f) => {
+                let b = f.bounds();
+                let w = self.band_m;
+                for j in 0..g.ny {
+                    for i in 0..g.nx {
+                        let k = g.index(i, j);
+                        if self.land.forbidden[k] {
+                            continue;
+                        }
+                        let p = g.node(i, j);
+                        let near = p[0] > b[0] - w && p[0] < b[1] + w && p[1] > b[2] - w && p[1] < b[3] + w;
+                        self.phi[k] = if near { f.signed_distance(p) } else { w };
+                    }
+                }
+                f.tau_s
+            }
+            None => {
+                let r0 = INITIAL_RADIUS_CELLS * h;
+                let tau0 = r0 / v;
+                self.initial_ellipse(field, start, t0, tau0);
+                tau0
+            }
+        };
+        // The initial set holds only the water connected to the start within it.
+        let seeds: Vec<usize> = cell_corners(&g, start).into_iter().filter(|&k| !self.land.forbidden[k]).collect();
+        let phi = &self.phi;
+        let connected = flood(&g, &seeds, |k| !self.land.forbidden[k] && phi[k] < 0.0);
+        for j in 0..g.ny {
+            for i in 0..g.nx {
+                let k = g.index(i, j);
+                if self.phi[k] < 0.0 && !connected[k] {
+                    self.phi[k] = 0.5 * h;
+                } else if self.phi[k] < 0.0 {
+                    // Inside the initial set: reached about |φ| / V before its edge.
+                    self.arrival[k] = (t0 + tau0 + self.phi[k] / v).max(t0);
+                }
+            }
+        }
+        self.reinitialise(true);
+        (t0 + tau0, front)
+    }
+
+    /// The disk of radius `V τ₀` a vehicle reaches in `τ₀`, to second order in `τ₀`: the ellipse
+    /// `c + A · B(V τ₀)`, with the drift `c = x₀ + w τ₀ + ½ J w τ₀²` and `A = I + J τ₀ / 2`
+    /// (`w`, `J` the current and its Jacobian at the start).
+    fn initial_ellipse(&mut self, field: &dyn CurrentField, start: [f64; 2], t0: f64, tau0: f64) {
+        let g = self.grid;
+        let r0 = self.speed * tau0;
         let sample = field.sample(start[0], start[1], t0 + 0.5 * tau0);
         let finite = sample.velocity_mps.iter().chain(sample.jacobian_per_s.iter().flatten()).all(|v| v.is_finite());
         let (w, jac) = if finite { (sample.velocity_mps, sample.jacobian_per_s) } else { ([0.0; 2], [[0.0; 2]; 2]) };
-        // To second order in τ₀ the vehicles leaving the start fill the ellipse
-        // c + A · B(V τ₀), with the drift c = x₀ + w τ₀ + ½ J w τ₀² and A = I + J τ₀ / 2
-        // (J the current's Jacobian at the start).
         let c = [
             start[0] + w[0] * tau0 + 0.5 * (jac[0][0] * w[0] + jac[0][1] * w[1]) * tau0 * tau0,
             start[1] + w[1] * tau0 + 0.5 * (jac[1][0] * w[0] + jac[1][1] * w[1]) * tau0 * tau0,
@@ -795,9 +860,6 @@ impl<'a> FrontSolver<'a> {
         let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
         let inv =
             if det.abs() > 0.5 { [[a[1][1] / det, -a[0][1] / det], [-a[1][0] / det, a[0][0] / det]] } else { [[1.0, 0.0], [0.0, 1.0]] };
-        for buffer in [&mut self.phi, &mut self.stage, &mut self.next] {
-            buffer.iter_mut().for_each(|v| *v = FORBIDDEN_VALUE);
-        }
         for j in 0..g.ny {
             for i in 0..g.nx {
                 let k = g.index(i, j);
@@ -809,23 +871,6 @@ impl<'a> FrontSolver<'a> {
                 }
             }
         }
-        // The disk holds only the water connected to the start within it (not across a wall).
-        let seeds: Vec<usize> = cell_corners(&g, start).into_iter().filter(|&k| !self.land.forbidden[k]).collect();
-        let phi = &self.phi;
-        let connected = flood(&g, &seeds, |k| !self.land.forbidden[k] && phi[k] < 0.0);
-        for j in 0..g.ny {
-            for i in 0..g.nx {
-                let k = g.index(i, j);
-                if self.phi[k] < 0.0 && !connected[k] {
-                    self.phi[k] = 0.5 * g.h_max();
-                } else if self.phi[k] < 0.0 {
-                    // Inside the initial disk: reached about |p − c| / V after the start.
-                    self.arrival[k] = t0 + tau0 + self.phi[k] / self.speed;
-                }
-            }
-        }
-        self.reinitialise(true);
-        t0 + tau0
     }
 
     /// The CFL-limited time step at `t`, from the current over the band.
@@ -1078,7 +1123,13 @@ impl<'a> FrontSolver<'a> {
 
     /// Evolves the front from `t_init` until it comes within `goal_radius_m` of `goal`, or until
     /// `t_end`. Fails with [`Error::Unreachable`] when the goal is not reached.
-    pub fn run(mut self, goal: [f64; 2], goal_radius_m: f64, t_init: f64, t_end: f64) -> Result<FrontArrival> {
+    pub fn run(
+        mut self,
+        goal: [f64; 2],
+        goal_radius_m: f64,
+        (t_init, initial): (f64, Option<InitialFront>),
+        t_end: f64,
+    ) -> Result<FrontArrival> {
         let g = self.grid;
         let h = g.h_max();
         let watch = goal_radius_m + 3.0 * h;
@@ -1145,7 +1196,7 @@ impl<'a> FrontSolver<'a> {
                 times.push(self.arrival[g.index(i, j)]);
             }
         }
-        Ok(FrontArrival { t_init, arrival_s, contact, map: ArrivalTimeMap { grid: g, times_s: times }, stats: self.stats })
+        Ok(FrontArrival { t_init, initial, arrival_s, contact, map: ArrivalTimeMap { grid: g, times_s: times }, stats: self.stats })
     }
 }
 

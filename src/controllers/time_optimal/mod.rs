@@ -13,6 +13,7 @@ mod controller;
 mod interface;
 pub mod level_set;
 pub mod path;
+mod start;
 
 pub use controller::TimeOptimal;
 pub use level_set::{ArrivalTimeMap, Grid, SolveStats, MAX_NODES};
@@ -290,17 +291,18 @@ pub fn min_travel_time(
 
     let mut solver = FrontSolver::new(field, grid, speed_mps, start, start_time_s, options)?;
     solver.check_goal(goal)?;
-    let t_init = solver.initialise(field, start, start_time_s);
-    let front = solver.run(goal, radius, t_init, t_end)?;
+    // Start from the exact front of a tenth of the way (a front of a few cells would carry an
+    // error of order h² / r₀ from its strong curvature), keeping the goal well outside it.
+    let initial_radius = (0.1 * (distance - radius)).min(distance - radius - 2.0 * h);
+    let initial = solver.initialise(field, start, start_time_s, initial_radius);
+    let front = solver.run(goal, radius, initial, t_end)?;
     let (path, closure) = path::backtrack(
         field,
         &front.map,
         speed_mps,
-        start,
-        start_time_s,
-        front.t_init,
-        front.contact,
-        front.arrival_s,
+        (start, start_time_s),
+        (front.t_init, front.initial.as_ref()),
+        (front.contact, front.arrival_s),
         options.path_interval_s,
     );
     let mut solution = base(front.arrival_s - start_time_s, front.contact, path, Some(front.map), front.stats);

@@ -7,6 +7,7 @@
 //! the start time (classical RK4 on the bilinearly interpolated gradient and the exact current).
 
 use super::level_set::ArrivalTimeMap;
+use super::start::InitialFront;
 use crate::fields::CurrentField;
 use crate::vehicle::wrap_angle;
 
@@ -54,24 +55,22 @@ fn normal(map: &ArrivalTimeMap, p: [f64; 2], start: [f64; 2]) -> [f64; 2] {
 }
 
 /// Backtracks the optimal path from `contact` at `arrival_s` to `t_init`, the time the level
-/// set's initial disk stands for, then joins it to `start` at `start_time_s` by the straight,
-/// constant-heading run that the initial disk models (current frozen at the start).
+/// set's initial front stands for, then joins it to `start` at `start_time_s` along the
+/// extremal that ends there (when the initial front came from extremals) or by the straight,
+/// constant-heading run that the initial disk models.
 ///
 /// Returns the path from the start to the contact point, sampled every `interval_s` (shorter
 /// intervals at the joint and the end), and the closure error: the distance between where the
-/// backtracking ended and where the straight run from the start gets in the same time. The
-/// backtracked part is corrected by a shift that decays linearly from that error at `t_init` to
-/// zero at the contact point, so the path is continuous.
-#[allow(clippy::too_many_arguments)]
+/// backtracking ended and where the run from the start gets in the same time. The backtracked
+/// part is corrected by a shift that decays linearly from that error at `t_init` to zero at the
+/// contact point, so the path is continuous.
 pub(crate) fn backtrack(
     field: &dyn CurrentField,
     map: &ArrivalTimeMap,
     speed: f64,
-    start: [f64; 2],
-    start_time_s: f64,
-    t_init: f64,
-    contact: [f64; 2],
-    arrival_s: f64,
+    (start, start_time_s): ([f64; 2], f64),
+    (t_init, initial): (f64, Option<&InitialFront>),
+    (contact, arrival_s): ([f64; 2], f64),
     interval_s: f64,
 ) -> (Vec<PathPoint>, f64) {
     let heading_at = |p: [f64; 2]| {
@@ -112,18 +111,50 @@ pub(crate) fn backtrack(
         back.push(PathPoint { t_s: t, x_m: p[0], y_m: p[1], heading_rad: heading_at(p) });
     }
     back.reverse();
-    // The straight run from the start to where backtracking ended.
+    // The run from the start to where backtracking ended.
     let joint = back[0].position();
     let tau = t_join - start_time_s;
-    let (heading, end) = if tau > 0.0 {
+    let runs = if tau > 0.0 { (tau / interval_s).ceil().max(1.0) as usize } else { 0 };
+    let sample_times: Vec<f64> = (0..runs).map(|k| start_time_s + tau * k as f64 / runs as f64).collect();
+    let mut points: Vec<PathPoint> = Vec::with_capacity(runs + back.len());
+    let mut end = start;
+    let mut from_extremal = false;
+    if let Some(front) = initial.filter(|f| tau > 0.0 && (f.t0_s + f.tau_s - t_join).abs() < 1e-9) {
+        let alpha = front.angle_toward(joint);
+        let mut track: Vec<(f64, [f64; 2], f64)> = Vec::new();
+        if let Some(e) = front.follow(field, alpha, |t, x, heading| track.push((t, x, heading))) {
+            end = e;
+            from_extremal = true;
+            for &t in &sample_times {
+                let k = track.partition_point(|q| q.0 <= t).clamp(1, track.len() - 1);
+                let (a, b) = (track[k - 1], track[k]);
+                let s = if b.0 > a.0 { (t - a.0) / (b.0 - a.0) } else { 0.0 };
+                let heading = wrap_angle(a.2 + s * wrap_angle(b.2 - a.2));
+                points.push(PathPoint {
+                    t_s: t,
+                    x_m: a.1[0] + s * (b.1[0] - a.1[0]),
+                    y_m: a.1[1] + s * (b.1[1] - a.1[1]),
+                    heading_rad: heading,
+                });
+            }
+        }
+    }
+    if !from_extremal && tau > 0.0 {
         let w = current(field, start, start_time_s + 0.5 * tau);
         let through = [(joint[0] - start[0]) / tau - w[0], (joint[1] - start[1]) / tau - w[1]];
         let heading = if through[0].hypot(through[1]) > 0.0 { through[1].atan2(through[0]) } else { back[0].heading_rad };
         let v = [speed * heading.cos() + w[0], speed * heading.sin() + w[1]];
-        (heading, [start[0] + v[0] * tau, start[1] + v[1] * tau])
-    } else {
-        (back[0].heading_rad, start)
-    };
+        end = [start[0] + v[0] * tau, start[1] + v[1] * tau];
+        for &t in &sample_times {
+            let s = (t - start_time_s) / tau;
+            points.push(PathPoint {
+                t_s: t,
+                x_m: start[0] + s * (end[0] - start[0]),
+                y_m: start[1] + s * (end[1] - start[1]),
+                heading_rad: heading,
+            });
+        }
+    }
     let error = [end[0] - joint[0], end[1] - joint[1]];
     let closure = error[0].hypot(error[1]);
     let duration = arrival_s - t_join;
@@ -132,18 +163,6 @@ pub(crate) fn backtrack(
         q.x_m += s * error[0];
         q.y_m += s * error[1];
     }
-    let runs = if tau > 0.0 { (tau / interval_s).ceil().max(1.0) as usize } else { 0 };
-    let mut points: Vec<PathPoint> = (0..runs)
-        .map(|k| {
-            let s = k as f64 / runs as f64;
-            PathPoint {
-                t_s: start_time_s + s * tau,
-                x_m: start[0] + s * (end[0] - start[0]),
-                y_m: start[1] + s * (end[1] - start[1]),
-                heading_rad: heading,
-            }
-        })
-        .collect();
     if points.is_empty() {
         back[0].x_m = start[0];
         back[0].y_m = start[1];
