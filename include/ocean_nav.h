@@ -24,11 +24,6 @@
 #include <stdint.h>
 
 /**
- * Largest grid the solver accepts (nodes), about 0.5 GB of working arrays.
- */
-#define MAX_NODES 4000000
-
-/**
  * Major version of the library (matches `ocean_nav_version()`).
  */
 #define OCEAN_NAV_VERSION_MAJOR 0

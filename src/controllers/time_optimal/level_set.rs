@@ -40,6 +40,8 @@ use crate::fields::{CurrentField, Medium};
 const PAD: usize = 2;
 
 /// Largest grid the solver accepts (nodes), about 0.5 GB of working arrays.
+///
+/// cbindgen:ignore
 pub const MAX_NODES: usize = 4_000_000;
 
 /// A regular grid of nodes `(x0 + i·hx, y0 + j·hy)`, `i < nx`, `j < ny`, covering a rectangle
