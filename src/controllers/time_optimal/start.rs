@@ -41,6 +41,7 @@ fn rhs(field: &dyn CurrentField, speed: f64, x: [f64; 2], lam: [f64; 2], t: f64)
 /// Integrates the extremal of initial costate angle `alpha` for `tau` seconds in `substeps`
 /// RK4 steps, calling `visit(t, x, heading)` at the start and after every step. `None` when
 /// it leaves the water.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn extremal(
     field: &dyn CurrentField,
     start: [f64; 2],
