@@ -13,19 +13,23 @@
 //! Discretisation: nodes on a regular grid over the domain; second-order ENO differences; the
 //! normal-speed term by the Osher–Sethian (Godunov) upwind rule, the advection term upwinded by the
 //! sign of each current component (the sum is a monotone, consistent numerical Hamiltonian);
-//! TVD Runge–Kutta of order 2 or 3 in time with CFL-limited steps. Land, obstacles and places
-//! outside the field's domain are never inside the reachable set: those nodes are not updated,
-//! and water nodes next to them take their derivatives from the water side only (linear
-//! extrapolation over the forbidden nodes), so the front slides along a coast without the kink
-//! an obstacle constraint `φ ≥ −l` would put there, and nothing leaks through land. The grid's
-//! outer edge is open (linear extrapolation into ghost nodes): paths leave the grid only
-//! outward. Whenever the gradient of `φ` near the front drifts from 1 by more than a tolerance
-//! (checked every few steps), `φ` is re-initialised to the signed distance from its zero level
-//! set (reconstructed by marching squares), so the front neither stalls nor steepens; driven by
-//! the flow rather than by the step count, re-initialisation stays rare and its small bias does
-//! not accumulate as the grid is refined.
+//! TVD Runge–Kutta of order 2 or 3 in time with CFL-limited steps.
 //!
-//! The current is sampled on the grid at regular time slices and interpolated linearly between
+//! Land, obstacles, places outside the field's domain, water cut off from the start, and
+//! everything beyond the grid are never inside the reachable set: those nodes are not updated,
+//! and a water node next to them takes no derivative from their side (no information comes out
+//! of land), so the front slides along a coast without the kink an obstacle constraint
+//! `φ ≥ −l` would put there, and nothing leaks through a wall.
+//!
+//! Only a narrow band of strips around the front is updated. Each time the front may have moved
+//! three cells, `φ` is re-initialised to the signed distance from its zero level set within
+//! seven cells (the front reconstructed by marching squares with third-order crossings and a
+//! curvature correction, distances propagated through water only) and to ± seven cells beyond,
+//! and the band is rebuilt: the front neither stalls nor steepens, and the re-initialisation's
+//! bias stays far below the scheme's error. The run starts from the exact front a short time
+//! after departure ([`super::start`]), which keeps the whole solve second order.
+//!
+//! The current is sampled on the band at regular time slices and interpolated linearly between
 //! them (or sampled exactly at every stage when the slice interval is 0).
 
 use std::collections::VecDeque;
@@ -581,9 +585,9 @@ pub struct SolveStats {
     /// Smallest and largest time step (s).
     pub min_dt_s: f64,
     pub max_dt_s: f64,
-    /// At the end of the solve, the largest `| |∇φ| − 1 |` over the open-water nodes within two
-    /// cells of the front: how far the level-set function has drifted from a signed distance
-    /// (re-initialisation keeps it small).
+    /// The mean `| |∇φ| − 1 |` over the open-water nodes from four cells inside to two cells
+    /// outside the front, at its worst (measured just before each re-initialisation and at the
+    /// end): how far the level-set function drifts from a signed distance in between.
     pub front_gradient_deviation: f64,
 }
 
@@ -1097,15 +1101,16 @@ impl<'a> FrontSolver<'a> {
         true
     }
 
-    /// Largest `| |∇φ| − 1 |` (central differences) over the open-water interior nodes from
+    /// Mean of `| |∇φ| − 1 |` (central differences) over the open-water interior nodes from
     /// four cells inside the front to two cells outside: where the front's motion is computed,
     /// and the inside margin in which the flat interior (the reachable set is eroded at its
-    /// deepest value) smears toward the front.
+    /// deepest value) smears toward the front. (A mean, since `φ` rightly has kinks where
+    /// fronts meet.)
     pub fn front_gradient_deviation(&self) -> f64 {
         let g = self.grid;
         let s = g.stride();
         let (deep, near) = (-4.0 * g.h_max(), 2.0 * g.h_max());
-        let mut worst: f64 = 0.0;
+        let (mut sum, mut count) = (0.0, 0usize);
         for &id in &self.band.list {
             let (j, i0, i1) = self.band.span(&g, id);
             let special = &self.land.special[j];
@@ -1117,10 +1122,15 @@ impl<'a> FrontSolver<'a> {
                 }
                 let gx = (self.phi[k + 1] - self.phi[k - 1]) / (2.0 * g.hx);
                 let gy = (self.phi[k + s] - self.phi[k - s]) / (2.0 * g.hy);
-                worst = worst.max((gx.hypot(gy) - 1.0).abs());
+                sum += (gx.hypot(gy) - 1.0).abs();
+                count += 1;
             }
         }
-        worst
+        if count > 0 {
+            sum / count as f64
+        } else {
+            0.0
+        }
     }
 
     /// Evolves the front from `t_init` until it comes within `goal_radius_m` of `goal`, or until
@@ -1166,6 +1176,8 @@ impl<'a> FrontSolver<'a> {
             let (mu, mv) = self.currents.max_abs();
             self.moved_m += dt * (self.speed + mu.hypot(mv));
             if self.moved_m >= REINIT_AFTER_CELLS * h {
+                let drift = self.front_gradient_deviation();
+                self.stats.front_gradient_deviation = self.stats.front_gradient_deviation.max(drift);
                 self.reinitialise(false);
             }
             if found.is_none() {
@@ -1191,7 +1203,7 @@ impl<'a> FrontSolver<'a> {
         }
         let (arrival_s, contact) = found.ok_or_else(|| Error::Internal("front loop ended without arrival".into()))?;
         self.stats.current_samples = self.currents.samples;
-        self.stats.front_gradient_deviation = self.front_gradient_deviation();
+        self.stats.front_gradient_deviation = self.stats.front_gradient_deviation.max(self.front_gradient_deviation());
         let mut times = Vec::with_capacity(g.nx * g.ny);
         for j in 0..g.ny {
             for i in 0..g.nx {

@@ -355,6 +355,22 @@ mod tests {
     }
 
     #[test]
+    fn re_initialisation_keeps_the_front_a_signed_distance() {
+        // Straining, converging and shearing flows steepen or flatten φ near the front; the
+        // narrow band's re-initialisation must keep |∇φ| near 1 there to the end.
+        for kind in PatternKind::PAPER {
+            let f = AnalyticField::with_defaults(kind).unwrap();
+            let s = min_travel_time(&f, [500.0, 500.0], 0.0, [4500.0, 4500.0], 1.0, &options(50.0)).unwrap();
+            println!(
+                "{kind:?}: {} steps, {} re-initialisations, mean | |∇φ| − 1 | up to {:.3}",
+                s.stats.steps, s.stats.reinitialisations, s.stats.front_gradient_deviation
+            );
+            assert!(s.stats.reinitialisations > 10);
+            assert!(s.stats.front_gradient_deviation < 0.1, "{kind:?}: deviation {}", s.stats.front_gradient_deviation);
+        }
+    }
+
+    #[test]
     fn uniform_current_root_is_the_quadratic() {
         // Against the current: d = 1000, w = −0.5, V = 1 → T = 1000 / 0.5.
         let t = uniform_current_time([1000.0, 0.0], [-0.5, 0.0], 1.0, 0.0).unwrap();
