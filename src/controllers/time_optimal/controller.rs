@@ -98,3 +98,41 @@ impl Controller for TimeOptimal {
         Ok(turn_toward(ctx, desired[1].atan2(desired[0])))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fields::{AnalyticField, PatternKind};
+    use crate::missions::{rollout, Outcome};
+    use crate::vehicle::GliderState;
+
+    #[test]
+    fn a_precomputed_solution_flies_only_its_own_mission() {
+        let field = AnalyticField::with_defaults(PatternKind::Meander).unwrap();
+        let options = MinTimeOptions { cell_size_m: 100.0, goal_radius_m: 100.0, ..MinTimeOptions::default() };
+        let solution = min_travel_time(&field, [500.0, 1000.0], 0.0, [4500.0, 4000.0], 1.0, &options).unwrap();
+        let t_star = solution.travel_time_s;
+        let mut mission = Mission::new(GliderState::new(500.0, 1000.0, solution.path[0].heading_rad), [4500.0, 4000.0]);
+        mission.time_limit_s = 2.0 * t_star;
+        let mut controller = TimeOptimal::from_solution(solution).with_feedback_time(60.0).unwrap();
+        let r = rollout(&field, &mission, &mut controller).unwrap();
+        assert_eq!(r.outcome, Outcome::Reached);
+        assert!(r.metrics.time_cost_s < 1.03 * t_star, "{} vs {t_star}", r.metrics.time_cost_s);
+        mission.goal_in_world = [4000.0, 4500.0];
+        assert!(matches!(rollout(&field, &mission, &mut controller), Err(Error::InvalidArgument(_))));
+        assert!(TimeOptimal::new(options).with_feedback_time(0.0).is_err());
+        // Without a reset there is nothing to fly.
+        let mut fresh = TimeOptimal::new(options);
+        let ctx = ControlContext {
+            field: &field,
+            glider: &mission.glider,
+            state: mission.start,
+            t_s: 0.0,
+            goal_in_world: mission.goal_in_world,
+            goal_radius_m: 100.0,
+            dt_s: 20.0,
+            step_index: 0,
+        };
+        assert!(fresh.turn_rate(&ctx).is_err());
+    }
+}
