@@ -3,7 +3,7 @@
 use super::field::OceanNavField;
 use super::status::{guard, OceanNavStatus};
 use super::{borrow, fill_buffer, require_out, write_out};
-use crate::controllers::{Controller, CurrentCompensating, IlqrMpc, StraightToGoal};
+use crate::controllers::{Controller, CurrentCompensating, IlqrMpc, MinTimeOptions, StraightToGoal, TimeOptimal};
 use crate::error::{Error, Result};
 use crate::missions::{rollout, Mission};
 use crate::vehicle::{Glider, GliderState, Integrator};
@@ -18,6 +18,10 @@ pub enum OceanNavControllerKind {
     Compensating = 1,
     /// Receding-horizon iLQR with default options (100-step horizon, re-plan every step).
     IlqrMpc = 2,
+    /// Fly the time-optimal path: the mission's minimum travel time is solved first (default
+    /// `ocean_nav_min_travel_time` options, the mission's goal radius and speed), so the rollout
+    /// fails with `OCEAN_NAV_STATUS_UNREACHABLE` when no path reaches the goal within a day.
+    TimeOptimal = 3,
 }
 
 /// One mission. Initialise with `ocean_nav_mission_options_default`, then set start and goal.
@@ -167,7 +171,12 @@ pub extern "C" fn ocean_nav_rollout(
             0 => Box::new(StraightToGoal),
             1 => Box::new(CurrentCompensating),
             2 => Box::new(IlqrMpc::default()),
-            other => return Err(Error::invalid(format!("unknown controller {other} (0 = straight, 1 = compensating, 2 = iLQR MPC)"))),
+            3 => Box::new(TimeOptimal::new(MinTimeOptions::default())),
+            other => {
+                return Err(Error::invalid(format!(
+                    "unknown controller {other} (0 = straight, 1 = compensating, 2 = iLQR MPC, 3 = time-optimal)"
+                )))
+            }
         };
         let result = rollout(field.inner.as_ref(), &mission, chosen.as_mut())?;
         let track: Vec<OceanNavTrajectoryPoint> = result

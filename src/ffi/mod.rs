@@ -10,6 +10,7 @@ pub mod glider;
 pub mod mission;
 pub mod netcdf;
 pub mod planner;
+pub mod reachability;
 pub mod status;
 
 use std::ffi::c_char;
@@ -19,6 +20,7 @@ pub use glider::*;
 pub use mission::*;
 pub use netcdf::*;
 pub use planner::*;
+pub use reachability::*;
 pub use status::OceanNavStatus;
 
 use crate::error::{Error, Result};
