@@ -115,10 +115,33 @@ fn main() {
     }
 
     let g = field.grid();
-    println!("netcdf_load: WCOFS_subset.nc -> {} x {} nodes of {:.0} m, {} steps; {POINTS} samples (best of {REPEATS})", g.nx, g.ny, g.cell_size_m, field.time_steps());
-    println!("  load + regrid   Rust {:9.3} ms   Python (xarray/scipy) {:9.3} ms   ratio {:6.1}x", load_s * 1e3, py_load_s * 1e3, py_load_s / load_s);
-    println!("  sample 1e6 pts  Rust {:9.3} ms   Python (scipy RGI)    {:9.3} ms   ratio {:6.1}x", sample_s * 1e3, py_sample_s * 1e3, py_sample_s / sample_s);
+    println!(
+        "netcdf_load: WCOFS_subset.nc -> {} x {} nodes of {:.0} m, {} steps; {POINTS} samples (best of {REPEATS})",
+        g.nx,
+        g.ny,
+        g.cell_size_m,
+        field.time_steps()
+    );
+    println!(
+        "  load + regrid   Rust {:9.3} ms   Python (xarray/scipy) {:9.3} ms   ratio {:6.1}x",
+        load_s * 1e3,
+        py_load_s * 1e3,
+        py_load_s / load_s
+    );
+    println!(
+        "  sample 1e6 pts  Rust {:9.3} ms   Python (scipy RGI)    {:9.3} ms   ratio {:6.1}x",
+        sample_s * 1e3,
+        py_sample_s * 1e3,
+        py_sample_s / sample_s
+    );
     let (rust_total, py_total) = (load_s + sample_s, py_load_s + py_sample_s);
-    println!("  total           Rust {:9.3} ms   Python                {:9.3} ms   ratio {:6.1}x (goal >= 10x)", rust_total * 1e3, py_total * 1e3, py_total / rust_total);
-    println!("  values: {water} water points, largest difference {worst:.2e} m/s (goal <= 1e-6), medium differs at {medium_differs} points");
+    println!(
+        "  total           Rust {:9.3} ms   Python                {:9.3} ms   ratio {:6.1}x (goal >= 10x)",
+        rust_total * 1e3,
+        py_total * 1e3,
+        py_total / rust_total
+    );
+    println!(
+        "  values: {water} water points, largest difference {worst:.2e} m/s (goal <= 1e-6), medium differs at {medium_differs} points"
+    );
 }

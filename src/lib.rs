@@ -11,8 +11,8 @@
 //! frame; headings are counter-clockwise from east.
 
 pub mod error;
-pub mod fields;
 pub mod geo;
+pub mod fields;
 pub mod vehicle;
 pub mod controllers;
 pub mod missions;

@@ -5,7 +5,7 @@
 //! `|u_k| ≤ u_max` that minimise
 //!
 //! ```text
-//! J = Σ_{k<N} ½ (e_kᵀ W_p e_k + ρ u_k²) + ½ (s_f − s_N)ᵀ W_f (s_f − s_N) + domain penalty,
+//! J = Σ_{k<N} ½ (e_kᵀ W_p e_k + ρ u_k²) + ½ (s_f − s_N)ᵀ W_f (s_f − s_N) + domain and land penalties,
 //! s_{k+1} = Glider::step(s_k, u_k, t_k = t_0 + k Δt, Δt)
 //! ```
 //!
@@ -32,11 +32,16 @@
 //!
 //! **Domain and land.** Leaving the field's rectangle is penalised smoothly: `½ w_d d²` for the
 //! distance `d` a state lies beyond the domain shrunk by a margin (`w_d` relative to the
-//! position weights). Land, obstacles and times outside the field's data have no gradient, so
-//! they are handled by the line search, lexicographically: a candidate with more states outside
-//! water than the current plan is never accepted, one with fewer always is, and between equals
-//! the usual decrease test decides. Every plan reports how many of its states are not in water
-//! and the first of them; nothing there is ever NaN (the field answers explicitly there).
+//! position weights). Coming closer to land than a clearance `c` is penalised by `½ w_l (c − d)²`
+//! for the signed distance `d` to land, taken from a distance map the solver samples once from
+//! the field's land mask (`LandMap`), so plans are pushed off coasts and around islands.
+//! Feasibility itself is enforced by the line search, lexicographically: a candidate with more
+//! states outside water (land, outside the domain or the field's time span) than the current
+//! plan is never accepted, one with fewer always is, and between equals the usual decrease test
+//! decides. Every plan reports how many of its states are not in water and the first of them;
+//! nothing there is ever NaN (the field answers explicitly there). A local method cannot always
+//! find a way round: a plan through land that the penalty cannot bend (say, an island exactly
+//! across a straight initial path) stays infeasible and is reported so.
 //!
 //! **Algorithm.** A backward pass with Gauss–Newton terms for the current plus the exact
 //! second-order terms of the vehicle's kinematics (see [`CurvatureModel`]: without them the
@@ -49,8 +54,12 @@
 //! size of the control step, on the iteration cap, or when the regularisation exceeds its
 //! maximum. Non-convergence is reported in [`SolveReport::stop_reason`], never hidden.
 //!
+//! Without a warm start, a solve starts from the current-compensating baseline flown through the
+//! field ([`Ilqr::initial_guess`]).
+//!
 //! **Workspace.** [`Ilqr`] keeps every buffer between solves; after the first solve of a given
-//! horizon, a solve allocates nothing on the heap (checked by `tests/ilqr_alloc.rs`).
+//! horizon through a given field (which also samples the field's land map once), a solve
+//! allocates nothing on the heap (checked by `tests/ilqr_alloc.rs`).
 
 use std::mem;
 
@@ -155,7 +164,8 @@ impl Default for Regularisation {
     }
 }
 
-/// Backtracking line search over `α = 1, β, β², …` down to `min_step`.
+/// Backtracking line search over `α = α₀, α₀β, α₀β², …` down to `min_step`, where `α₀` is twice
+/// the previous iteration's accepted step, at most 1.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LineSearch {
     /// `β ∈ (0, 1)`.
@@ -202,7 +212,8 @@ pub struct IlqrOptions {
     pub cost: CostWeights,
     /// Most iterations (backward passes) per solve.
     pub max_iterations: usize,
-    /// Converged when an accepted step lowers the cost by less than this fraction of it.
+    /// Converged when an accepted step lowers the cost by less than this fraction of it (and
+    /// the step was the full one, or the model predicts no more than that either).
     pub relative_cost_tolerance: f64,
     /// Converged when the largest control change (accepted, or the full Newton step) is below
     /// this fraction of the turn-rate limit.
@@ -216,6 +227,11 @@ pub struct IlqrOptions {
     pub domain_weight_relative: f64,
     /// Which second-order terms of the dynamics the backward pass uses.
     pub curvature: CurvatureModel,
+    /// Plans are kept this far from land (m): closer, or on land, the squared shortfall of the
+    /// signed distance to land is penalised (see `LandMap`). 0 turns the penalty off.
+    pub land_clearance_m: f64,
+    /// Weight of that penalty, relative to the largest position weight of `W_p` and `W_f`.
+    pub land_weight_relative: f64,
 }
 
 impl Default for IlqrOptions {
@@ -230,6 +246,8 @@ impl Default for IlqrOptions {
             domain_margin_m: 50.0,
             domain_weight_relative: 1e3,
             curvature: CurvatureModel::default(),
+            land_clearance_m: 100.0,
+            land_weight_relative: 1e2,
         }
     }
 }
@@ -265,6 +283,8 @@ impl IlqrOptions {
         }
         ensure_non_negative("domain_margin_m", self.domain_margin_m)?;
         ensure_non_negative("domain_weight_relative", self.domain_weight_relative)?;
+        ensure_non_negative("land_clearance_m", self.land_clearance_m)?;
+        ensure_non_negative("land_weight_relative", self.land_weight_relative)?;
         Ok(())
     }
 }
@@ -322,7 +342,8 @@ impl Problem<'_> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[repr(i32)]
 pub enum StopReason {
-    /// An accepted step lowered the cost by less than the relative tolerance (converged).
+    /// An accepted step lowered the cost by less than the relative tolerance, and it was the
+    /// full Newton step or the model predicted no larger decrease (converged).
     CostConverged = 0,
     /// The control step (accepted, or the full Newton step) fell below the step tolerance
     /// (converged).
@@ -364,6 +385,8 @@ pub struct IterationRecord {
     pub predicted_decrease: f64,
     /// Regularisation `μ` used in this iteration's backward pass.
     pub regularisation: f64,
+    /// Forward passes (line-search trials) this iteration ran.
+    pub forward_passes: usize,
 }
 
 /// Summary of one solve.
@@ -438,6 +461,11 @@ struct CostModel {
     /// `[x_lo, x_hi, y_lo, y_hi]` of the unpenalised box, and the penalty weight (0 = none).
     box_xy: [f64; 4],
     w_domain: f64,
+    /// Land clearance (m) and the weight of its penalty (0 = none).
+    clearance_m: f64,
+    w_land: f64,
+    /// Whether `W_p` or `W_f` weighs the heading.
+    heading_weighted: bool,
 }
 
 /// Value, gradient and (diagonal) Hessian of a state cost.
@@ -445,6 +473,8 @@ struct StateTerms {
     value: f64,
     grad: Vector3<f64>,
     hess_diag: Vector3<f64>,
+    /// The `(x, y)` off-diagonal entry of the (symmetric) Hessian.
+    hess_xy: f64,
 }
 
 impl CostModel {
@@ -463,19 +493,47 @@ impl CostModel {
             rho: c.control_weight,
             box_xy: [e.x_min_m + margin_x, e.x_max_m - margin_x, e.y_min_m + margin_y, e.y_max_m - margin_y],
             w_domain: if bounded { options.domain_weight_relative * pos_weight } else { 0.0 },
+            clearance_m: options.land_clearance_m,
+            w_land: if options.land_clearance_m > 0.0 { options.land_weight_relative * pos_weight } else { 0.0 },
+            heading_weighted: c.running_state_weight[2] != 0.0 || c.final_state_weight[2] != 0.0,
         }
     }
 
-    /// `e = s − s_f` with the heading difference wrapped.
+    /// Adds the land-clearance penalty `½ w (c − d)²` for a signed distance to land `d < c`,
+    /// with its Gauss–Newton Hessian `w ∇d ∇dᵀ`.
+    #[inline]
+    fn add_land(&self, x: &Vector3<f64>, land: Option<&LandMap>, terms: &mut StateTerms) {
+        let Some(map) = land else {
+            return;
+        };
+        if self.w_land == 0.0 {
+            return;
+        }
+        let (d, [gx, gy]) = map.signed_distance(x[0], x[1]);
+        let short = self.clearance_m - d;
+        if short <= 0.0 {
+            return;
+        }
+        terms.value += 0.5 * self.w_land * short * short;
+        terms.grad[0] -= self.w_land * short * gx;
+        terms.grad[1] -= self.w_land * short * gy;
+        terms.hess_diag[0] += self.w_land * gx * gx;
+        terms.hess_diag[1] += self.w_land * gy * gy;
+        terms.hess_xy += self.w_land * gx * gy;
+    }
+
+    /// `e = s − s_f` with the heading difference wrapped (left at 0 when no heading weight
+    /// would use it).
     #[inline]
     fn goal_error(&self, x: &Vector3<f64>) -> Vector3<f64> {
-        Vector3::new(x[0] - self.goal[0], x[1] - self.goal[1], wrap_angle(x[2] - self.goal[2]))
+        let heading = if self.heading_weighted { wrap_angle(x[2] - self.goal[2]) } else { 0.0 };
+        Vector3::new(x[0] - self.goal[0], x[1] - self.goal[1], heading)
     }
 
     #[inline]
     fn quadratic(w: &Vector3<f64>, e: &Vector3<f64>) -> StateTerms {
         let grad = w.component_mul(e);
-        StateTerms { value: 0.5 * grad.dot(e), grad, hess_diag: *w }
+        StateTerms { value: 0.5 * grad.dot(e), grad, hess_diag: *w, hess_xy: 0.0 }
     }
 
     /// Adds the domain penalty to `terms`.
@@ -501,18 +559,164 @@ impl CostModel {
 
     /// State part of the running cost at `s_k` (the control part is `½ ρ u²`).
     #[inline]
-    fn running(&self, x: &Vector3<f64>) -> StateTerms {
+    fn running(&self, x: &Vector3<f64>, land: Option<&LandMap>) -> StateTerms {
         let e = if self.absolute { *x } else { self.goal_error(x) };
         let mut t = Self::quadratic(&self.wp, &e);
         self.add_domain(x, &mut t);
+        self.add_land(x, land, &mut t);
         t
     }
 
     #[inline]
-    fn terminal(&self, x: &Vector3<f64>) -> StateTerms {
+    fn terminal(&self, x: &Vector3<f64>, land: Option<&LandMap>) -> StateTerms {
         let mut t = Self::quadratic(&self.wf, &self.goal_error(x));
         self.add_domain(x, &mut t);
+        self.add_land(x, land, &mut t);
         t
+    }
+}
+
+/// Signed distance to land on a regular grid over the field's domain, for the land-clearance
+/// penalty: positive in water (metres to the nearest land cell), negative on land (minus the
+/// metres to the nearest water cell), bilinear between cell centres so that it has a gradient.
+///
+/// Sampled once from [`CurrentField::medium`] at the cell centres (the field's own cell size,
+/// coarsened to at most `LandMap::MAX_CELLS` per side) at the solve's start time; distances by
+/// an 8-neighbour chamfer transform (within a few per cent of Euclidean). Land, obstacles and
+/// gaps outside the domain inside its rectangle (the ragged edge of a curvilinear model grid)
+/// count; the rectangle's own edge has its own penalty.
+#[derive(Debug, Clone)]
+struct LandMap {
+    x0_m: f64,
+    y0_m: f64,
+    cell_m: f64,
+    nx: usize,
+    ny: usize,
+    /// `sd[j * nx + i]` at the centre of cell `(i, j)`.
+    sd: Vec<f64>,
+}
+
+impl LandMap {
+    const MAX_CELLS: usize = 400;
+
+    /// The map of `field` at time `t_s`, or `None` when the grid holds no land at all (or the
+    /// field is unbounded).
+    fn build(field: &dyn CurrentField, t_s: f64) -> Option<LandMap> {
+        let e = field.extent();
+        if !(e.width_m().is_finite() && e.height_m().is_finite() && e.width_m() > 0.0 && e.height_m() > 0.0) {
+            return None;
+        }
+        let cell = e.cell_size_m.max(e.width_m() / Self::MAX_CELLS as f64).max(e.height_m() / Self::MAX_CELLS as f64);
+        let nx = ((e.width_m() / cell).ceil() as usize).clamp(1, Self::MAX_CELLS);
+        let ny = ((e.height_m() / cell).ceil() as usize).clamp(1, Self::MAX_CELLS);
+        let (x0, y0) = (e.x_min_m + 0.5 * cell, e.y_min_m + 0.5 * cell);
+        let mut land = vec![false; nx * ny];
+        for j in 0..ny {
+            for i in 0..nx {
+                let (x, y) = ((x0 + i as f64 * cell).min(e.x_max_m), (y0 + j as f64 * cell).min(e.y_max_m));
+                // Outside the domain within the rectangle (a curvilinear grid's ragged edge)
+                // is as impassable as land.
+                land[j * nx + i] = matches!(field.medium(x, y, t_s), Medium::Land | Medium::OutsideDomain);
+            }
+        }
+        if !land.iter().any(|&l| l) {
+            return None;
+        }
+        // Cells with no water anywhere (an all-land grid) get a finite, large distance.
+        let far = (nx + ny) as f64;
+        let to_land = chamfer(nx, ny, |k| land[k]);
+        let to_water: Vec<f64> = chamfer(nx, ny, |k| !land[k]).into_iter().map(|d| d.min(far)).collect();
+        let sd = (0..nx * ny).map(|k| if land[k] { -(to_water[k] - 0.5) * cell } else { (to_land[k] - 0.5) * cell }).collect();
+        Some(LandMap { x0_m: x0, y0_m: y0, cell_m: cell, nx, ny, sd })
+    }
+
+    /// Signed distance (m) at `(x, y)` and its gradient.
+    #[inline]
+    fn signed_distance(&self, x_m: f64, y_m: f64) -> (f64, [f64; 2]) {
+        let fx = ((x_m - self.x0_m) / self.cell_m).clamp(0.0, (self.nx - 1) as f64);
+        let fy = ((y_m - self.y0_m) / self.cell_m).clamp(0.0, (self.ny - 1) as f64);
+        let (i, j) = ((fx as usize).min(self.nx.saturating_sub(2)), (fy as usize).min(self.ny.saturating_sub(2)));
+        let (i1, j1) = ((i + 1).min(self.nx - 1), (j + 1).min(self.ny - 1));
+        let (ax, ay) = (fx - i as f64, fy - j as f64);
+        let at = |i: usize, j: usize| self.sd[j * self.nx + i];
+        let (f00, f10, f01, f11) = (at(i, j), at(i1, j), at(i, j1), at(i1, j1));
+        let value = (1.0 - ay) * ((1.0 - ax) * f00 + ax * f10) + ay * ((1.0 - ax) * f01 + ax * f11);
+        // The gradient vanishes across a direction where the point lies beyond the outer centres.
+        let inside_x = x_m > self.x0_m && x_m < self.x0_m + (self.nx - 1) as f64 * self.cell_m;
+        let inside_y = y_m > self.y0_m && y_m < self.y0_m + (self.ny - 1) as f64 * self.cell_m;
+        let gx = if inside_x { ((1.0 - ay) * (f10 - f00) + ay * (f11 - f01)) / self.cell_m } else { 0.0 };
+        let gy = if inside_y { ((1.0 - ax) * (f01 - f00) + ax * (f11 - f10)) / self.cell_m } else { 0.0 };
+        (value, [gx, gy])
+    }
+}
+
+/// Distance (in cells) from every cell to the nearest cell where `feature` holds, by the
+/// two-pass 8-neighbour chamfer transform (weights 1 and √2); `f64::INFINITY` when none.
+fn chamfer(nx: usize, ny: usize, feature: impl Fn(usize) -> bool) -> Vec<f64> {
+    const D: f64 = std::f64::consts::SQRT_2;
+    let mut d: Vec<f64> = (0..nx * ny).map(|k| if feature(k) { 0.0 } else { f64::INFINITY }).collect();
+    let idx = |i: usize, j: usize| j * nx + i;
+    for j in 0..ny {
+        for i in 0..nx {
+            let mut v = d[idx(i, j)];
+            if i > 0 {
+                v = v.min(d[idx(i - 1, j)] + 1.0);
+            }
+            if j > 0 {
+                v = v.min(d[idx(i, j - 1)] + 1.0);
+                if i > 0 {
+                    v = v.min(d[idx(i - 1, j - 1)] + D);
+                }
+                if i + 1 < nx {
+                    v = v.min(d[idx(i + 1, j - 1)] + D);
+                }
+            }
+            d[idx(i, j)] = v;
+        }
+    }
+    for j in (0..ny).rev() {
+        for i in (0..nx).rev() {
+            let mut v = d[idx(i, j)];
+            if i + 1 < nx {
+                v = v.min(d[idx(i + 1, j)] + 1.0);
+            }
+            if j + 1 < ny {
+                v = v.min(d[idx(i, j + 1)] + 1.0);
+                if i + 1 < nx {
+                    v = v.min(d[idx(i + 1, j + 1)] + D);
+                }
+                if i > 0 {
+                    v = v.min(d[idx(i - 1, j + 1)] + D);
+                }
+            }
+            d[idx(i, j)] = v;
+        }
+    }
+    d
+}
+
+/// The land map to use with `options`, from a solver's cache.
+fn land_of<'a>(cache: &'a Option<(LandKey, Option<LandMap>)>, options: &IlqrOptions) -> Option<&'a LandMap> {
+    if options.land_clearance_m == 0.0 || options.land_weight_relative == 0.0 {
+        return None;
+    }
+    cache.as_ref().and_then(|(_, m)| m.as_ref())
+}
+
+/// Which field a cached [`LandMap`] was built from: its address and extent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LandKey {
+    address: usize,
+    extent: [u64; 5],
+}
+
+impl LandKey {
+    fn of(field: &dyn CurrentField) -> Self {
+        let e = field.extent();
+        LandKey {
+            address: field as *const dyn CurrentField as *const () as usize,
+            extent: [e.x_min_m.to_bits(), e.x_max_m.to_bits(), e.y_min_m.to_bits(), e.y_max_m.to_bits(), e.cell_size_m.to_bits()],
+        }
     }
 }
 
@@ -578,9 +782,16 @@ impl Kinematics {
     #[inline]
     fn q_terms(&self, heading_rad: f64, u: f64, vx: [f64; 2], full: bool) -> [f64; 3] {
         let h = self.dt_s;
+        // Stage headings θ + c h u for c ∈ {0, ½, 1}, by rotating (cos θ, sin θ) by ½ h u: two
+        // sin_cos evaluations instead of one per stage.
+        let (s0, c0) = heading_rad.sin_cos();
+        let (sh, ch) = (0.5 * h * u).sin_cos();
+        let (s1, c1) = (s0 * ch + c0 * sh, c0 * ch - s0 * sh);
+        let (s2, c2) = (s1 * ch + c1 * sh, c1 * ch - s1 * sh);
+        let trig = [(s0, c0), (s1, c1), (s2, c2)];
         let mut out = [0.0; 3];
         for &(b, c) in self.stages {
-            let (s, co) = (heading_rad + c * h * u).sin_cos();
+            let (s, co) = trig[(2.0 * c) as usize];
             let sigma = -h * self.speed_mps * b * (vx[0] * co + vx[1] * s);
             let sigma = if full { sigma } else { sigma.max(0.0) };
             let ch = c * h;
@@ -605,6 +816,11 @@ pub struct Ilqr {
     k_fb: Vec<RowVector3<f64>>,
     history: Vec<IterationRecord>,
     report: Option<SolveReport>,
+    /// Set when the gains in `k_fb` do not belong to the current plan: what is needed to
+    /// compute them on first use (cost, kinematics, regularisation, turn-rate limit).
+    stale_gains: Option<(CostModel, Kinematics, f64, f64)>,
+    /// The land map of the last field planned through (`None` inside: that field has no land).
+    land: Option<(LandKey, Option<LandMap>)>,
 }
 
 /// Outcome of one forward pass.
@@ -635,6 +851,8 @@ impl Ilqr {
             k_fb: Vec::new(),
             history: Vec::with_capacity(options.max_iterations + 1),
             report: None,
+            stale_gains: None,
+            land: None,
         }
     }
 
@@ -658,6 +876,29 @@ impl Ilqr {
         self.history.clear();
         self.history.reserve(self.options.max_iterations + 1);
         self.report = None;
+        self.stale_gains = None;
+    }
+
+    /// Builds (or reuses) the land map of `problem.field` when the land penalty is on.
+    ///
+    /// The map is cached by the field's address and extent, so an MPC flying one field samples it
+    /// once; [`Ilqr::forget_land_map`] drops it (do so before planning through a different field
+    /// that might live at the same address).
+    fn prepare_land(&mut self, problem: &Problem<'_>) {
+        if self.options.land_clearance_m == 0.0 || self.options.land_weight_relative == 0.0 {
+            return;
+        }
+        let key = LandKey::of(problem.field);
+        if self.land.as_ref().is_some_and(|(k, _)| *k == key) {
+            return;
+        }
+        self.land = Some((key, LandMap::build(problem.field, problem.start_time_s)));
+    }
+
+    /// Drops the cached land map (see the land-clearance penalty); the next solve samples the
+    /// field's land again.
+    pub fn forget_land_map(&mut self) {
+        self.land = None;
     }
 
     /// Fills `controls` (length `N`) with the default initial guess: the current-compensating
@@ -702,6 +943,7 @@ impl Ilqr {
             }
         }
         self.prepare(n);
+        self.prepare_land(problem);
         self.t0 = problem.start_time_s;
         self.dt = problem.dt_s;
         match warm_start {
@@ -713,8 +955,9 @@ impl Ilqr {
             None => Self::initial_guess(problem, &mut self.current.us)?,
         }
         let cost = CostModel::new(&self.options, problem);
+        let land = land_of(&self.land, &self.options);
         self.current.xs[0] = problem.start.to_vector();
-        if let Forward::Failed = rollout(problem, &cost, &mut self.current, None) {
+        if let Forward::Failed = rollout(problem, &cost, land, &mut self.current, None) {
             return Err(Error::Internal(format!("the initial trajectory from {:?} is not finite", problem.start)));
         }
         let o = self.options;
@@ -726,6 +969,7 @@ impl Ilqr {
             step: 0.0,
             predicted_decrease: 0.0,
             regularisation: o.regularisation.initial,
+            forward_passes: 1,
         });
         let kin = Kinematics::new(problem, o.curvature);
         let convex = Kinematics { full: false, ..kin };
@@ -733,6 +977,7 @@ impl Ilqr {
         let mut delta = 1.0;
         let mut stop = StopReason::MaxIterations;
         let mut iterations = 0;
+        let mut last_alpha: f64 = 1.0;
         while iterations < o.max_iterations {
             iterations += 1;
             let mut record = IterationRecord {
@@ -742,12 +987,15 @@ impl Ilqr {
                 step: 0.0,
                 predicted_decrease: 0.0,
                 regularisation: mu,
+                forward_passes: 0,
             };
             let mut accepted = false;
-            let mut alpha = 1.0;
-            let mut pass = backward(&cost, &kin, &self.current, mu, umax, &mut self.k_ff, &mut self.k_fb);
+            // The line search starts at twice the last accepted step (at most 1): after a short
+            // step the full one rarely passes, and each trial costs a forward pass.
+            let mut alpha = (2.0 * last_alpha).min(1.0);
+            let mut pass = backward(&cost, land, &kin, &self.current, mu, umax, &mut self.k_ff, &mut self.k_fb);
             if pass.is_none() && kin.full {
-                pass = backward(&cost, &convex, &self.current, mu, umax, &mut self.k_ff, &mut self.k_fb);
+                pass = backward(&cost, land, &convex, &self.current, mu, umax, &mut self.k_ff, &mut self.k_fb);
             }
             if let Some(pass) = pass {
                 record.predicted_decrease = -(pass.dv1 + pass.dv2);
@@ -759,8 +1007,9 @@ impl Ilqr {
                 // Backtracking line search.
                 while alpha >= o.line_search.min_step * (1.0 - 1e-12) {
                     self.candidate.xs[0] = self.current.xs[0];
+                    record.forward_passes += 1;
                     let reference = Reference { nominal: &self.current, k_ff: &self.k_ff, k_fb: &self.k_fb, alpha, umax };
-                    if let Forward::Done = rollout(problem, &cost, &mut self.candidate, Some(reference)) {
+                    if let Forward::Done = rollout(problem, &cost, land, &mut self.candidate, Some(reference)) {
                         let (cur, cand) = (&self.current, &self.candidate);
                         let expected = alpha * pass.dv1 + alpha * alpha * pass.dv2;
                         accepted = if cand.infeasible != cur.infeasible {
@@ -791,8 +1040,12 @@ impl Ilqr {
                 record.infeasible_states = self.current.infeasible;
                 record.accepted = true;
                 record.step = alpha;
+                last_alpha = alpha;
                 self.history.push(record);
-                if same_feasibility && decrease < o.relative_cost_tolerance * scale {
+                // A small decrease means convergence only when the full step was taken or the
+                // model itself predicts no more: a short backtracked step proves nothing.
+                let small = |d: f64| d < o.relative_cost_tolerance * scale;
+                if same_feasibility && small(decrease) && (alpha == 1.0 || small(record.predicted_decrease)) {
                     stop = StopReason::CostConverged;
                     break;
                 }
@@ -811,20 +1064,9 @@ impl Ilqr {
                 }
             }
         }
-        // Gains consistent with the returned plan (for feedback between re-plans): the smallest
-        // regularisation of the schedule that gives a valid backward pass, else no feedback.
-        let mut mu_gains = mu;
-        loop {
-            if backward(&cost, &convex, &self.current, mu_gains, umax, &mut self.k_ff, &mut self.k_fb).is_some() {
-                break;
-            }
-            if mu_gains > o.regularisation.max {
-                self.k_ff.iter_mut().for_each(|k| *k = 0.0);
-                self.k_fb.iter_mut().for_each(|k| *k = RowVector3::zeros());
-                break;
-            }
-            mu_gains = (mu_gains * 10.0).max(o.regularisation.min);
-        }
+        // The feedback gains of the returned plan are computed when first asked for (the MPC
+        // rarely needs them: right after a re-plan the measured state is the plan's first).
+        self.stale_gains = Some((cost, convex, mu, umax));
         let report = SolveReport {
             iterations,
             stop_reason: stop,
@@ -868,17 +1110,41 @@ impl Ilqr {
         &self.history
     }
 
+    /// Computes the feedback gains of the current plan if they are not up to date: a backward
+    /// pass at the smallest regularisation of the schedule that succeeds (none: no feedback).
+    fn ensure_gains(&mut self) {
+        let Some((cost, kin, mu, umax)) = self.stale_gains.take() else {
+            return;
+        };
+        let r = self.options.regularisation;
+        let mut mu = mu;
+        let land = land_of(&self.land, &self.options);
+        while backward(&cost, land, &kin, &self.current, mu, umax, &mut self.k_ff, &mut self.k_fb).is_none() {
+            if mu > r.max {
+                self.k_ff.iter_mut().for_each(|k| *k = 0.0);
+                self.k_fb.iter_mut().for_each(|k| *k = RowVector3::zeros());
+                return;
+            }
+            mu = (mu * 10.0).max(r.min);
+        }
+    }
+
     /// Feedback gain `K_k` of the last plan.
-    pub fn feedback_gain(&self, k: usize) -> [f64; 3] {
+    pub fn feedback_gain(&mut self, k: usize) -> [f64; 3] {
+        self.ensure_gains();
         let g = self.k_fb[k];
         [g[0], g[1], g[2]]
     }
 
     /// The plan's local feedback law at step `k`: `clamp(ū_k + K_k (s − s̄_k))`, the heading
     /// difference wrapped. `k` must be below the horizon.
-    pub fn feedback_control(&self, k: usize, state: &GliderState, max_turn_rate_radps: f64) -> f64 {
+    pub fn feedback_control(&mut self, k: usize, state: &GliderState, max_turn_rate_radps: f64) -> f64 {
         let nominal = &self.current.xs[k];
         let dx = Vector3::new(state.x_m - nominal[0], state.y_m - nominal[1], wrap_angle(state.heading_rad - nominal[2]));
+        if dx == Vector3::zeros() {
+            return self.current.us[k];
+        }
+        self.ensure_gains();
         let u = self.current.us[k] + (self.k_fb[k] * dx)[0];
         if u.is_finite() {
             u.clamp(-max_turn_rate_radps, max_turn_rate_radps)
@@ -888,7 +1154,7 @@ impl Ilqr {
     }
 
     /// Copies the last plan out (allocates).
-    pub fn solution(&self) -> Result<IlqrSolution> {
+    pub fn solution(&mut self) -> Result<IlqrSolution> {
         let report = self.report.ok_or_else(|| Error::invalid("no solve has been run yet"))?;
         let n = self.horizon;
         Ok(IlqrSolution {
@@ -922,16 +1188,18 @@ impl Ilqr {
             ensure_finite("control", c)?;
             *u = c.clamp(-umax, umax);
         }
+        self.prepare_land(problem);
         let cost = CostModel::new(&self.options, problem);
+        let land = land_of(&self.land, &self.options);
         self.current.xs[0] = problem.start.to_vector();
-        if let Forward::Failed = rollout(problem, &cost, &mut self.current, None) {
+        if let Forward::Failed = rollout(problem, &cost, land, &mut self.current, None) {
             return Err(Error::Internal("trajectory is not finite".into()));
         }
         let t = &self.current;
-        let mut lambda = cost.terminal(&t.xs[n]).grad;
+        let mut lambda = cost.terminal(&t.xs[n], land).grad;
         for k in (0..n).rev() {
             gradient[k] = cost.rho * t.us[k] + t.b[k].dot(&lambda);
-            lambda = cost.running(&t.xs[k]).grad + t.a[k].transpose() * lambda;
+            lambda = cost.running(&t.xs[k], land).grad + t.a[k].transpose() * lambda;
         }
         Ok(t.cost)
     }
@@ -949,7 +1217,13 @@ struct Reference<'a> {
 /// Rolls `out` forward from `out.xs[0]`: with `reference`, its controls are computed from the
 /// reference's feedback law; without, `out.us` is taken as given. Fills the Jacobians, the cost
 /// and the feasibility count.
-fn rollout(problem: &Problem<'_>, cost: &CostModel, out: &mut Trajectory, reference: Option<Reference<'_>>) -> Forward {
+fn rollout(
+    problem: &Problem<'_>,
+    cost: &CostModel,
+    land: Option<&LandMap>,
+    out: &mut Trajectory,
+    reference: Option<Reference<'_>>,
+) -> Forward {
     let n = problem.horizon_steps;
     let mut total = 0.0;
     let mut infeasible = 0;
@@ -970,7 +1244,7 @@ fn rollout(problem: &Problem<'_>, cost: &CostModel, out: &mut Trajectory, refere
             Ok(lin) => lin,
             Err(_) => return Forward::Failed,
         };
-        total += cost.running(&x).value + 0.5 * cost.rho * u * u;
+        total += cost.running(&x, land).value + 0.5 * cost.rho * u * u;
         out.xs[k + 1] = lin.step.next.to_vector();
         out.a[k] = lin.a;
         out.b[k] = lin.b;
@@ -979,7 +1253,7 @@ fn rollout(problem: &Problem<'_>, cost: &CostModel, out: &mut Trajectory, refere
             first.get_or_insert((k + 1, lin.step.medium));
         }
     }
-    total += cost.terminal(&out.xs[n]).value;
+    total += cost.terminal(&out.xs[n], land).value;
     if !total.is_finite() {
         return Forward::Failed;
     }
@@ -1002,8 +1276,10 @@ struct BackwardPass {
 ///
 /// Returns `None` when some `Q_uu` stays non-positive at this `μ` (possible with the
 /// second-order terms): the caller raises `μ` and tries again.
+#[allow(clippy::too_many_arguments)]
 fn backward(
     cost: &CostModel,
+    land: Option<&LandMap>,
     kin: &Kinematics,
     t: &Trajectory,
     mu: f64,
@@ -1012,13 +1288,15 @@ fn backward(
     k_fb: &mut [RowVector3<f64>],
 ) -> Option<BackwardPass> {
     let n = t.us.len();
-    let term = cost.terminal(&t.xs[n]);
+    let term = cost.terminal(&t.xs[n], land);
     let mut vx = term.grad;
     let mut vxx = Matrix3::from_diagonal(&term.hess_diag);
+    vxx[(0, 1)] = term.hess_xy;
+    vxx[(1, 0)] = term.hess_xy;
     let (mut dv1, mut dv2, mut newton_step_max) = (0.0, 0.0, 0.0f64);
     for k in (0..n).rev() {
         let (a, b, u) = (&t.a[k], &t.b[k], t.us[k]);
-        let l = cost.running(&t.xs[k]);
+        let l = cost.running(&t.xs[k], land);
         let vxx_a = vxx * a;
         let vxx_b = vxx * b;
         let qx = l.grad + a.tr_mul(&vx);
@@ -1027,6 +1305,8 @@ fn backward(
         for i in 0..3 {
             qxx[(i, i)] += l.hess_diag[i];
         }
+        qxx[(0, 1)] += l.hess_xy;
+        qxx[(1, 0)] += l.hess_xy;
         let mut quu = cost.rho + b.dot(&vxx_b);
         let mut qux: RowVector3<f64> = vxx_b.tr_mul(a);
         if kin.enabled {
@@ -1150,7 +1430,7 @@ pub fn available_horizon(field: &dyn CurrentField, start_time_s: f64, dt_s: f64,
         return Ok(horizon_steps);
     }
     let fit = ((t_max - start_time_s) / dt_s + 1e-9).floor();
-    if !(fit >= 1.0) {
+    if fit.is_nan() || fit < 1.0 {
         return Err(Error::OutsideDomain(format!(
             "the field's data ends at {t_max} s, less than one step of {dt_s} s after the start time {start_time_s} s"
         )));
@@ -1240,6 +1520,27 @@ mod tests {
                 assert!(convex[1] * convex[1] <= convex[0] * convex[2] + 1e-9, "convex block must stay PSD");
             }
         }
+    }
+
+    #[test]
+    fn land_map_is_the_signed_distance_to_an_island() {
+        let mut o = AnalyticOptions::new(PatternKind::Uniform);
+        o.peak_speed_mps = 0.0;
+        let island = crate::fields::Obstacle::Circle { center_x_m: 2000.0, center_y_m: 3000.0, radius_m: 600.0 };
+        let field = AnalyticField::new(o, Obstacles::new(vec![island], None).unwrap()).unwrap();
+        let map = LandMap::build(&field, 0.0).unwrap();
+        assert_eq!((map.nx, map.ny, map.cell_m), (50, 50, 100.0));
+        for &(x, y) in &[(2000.0, 3900.0), (3100.0, 3000.0), (1200.0, 2200.0), (2000.0, 3200.0), (4500.0, 500.0)] {
+            let exact = ((x - 2000.0f64).powi(2) + (y - 3000.0f64).powi(2)).sqrt() - 600.0;
+            let (d, g) = map.signed_distance(x, y);
+            // Cell-centre sampling and the chamfer metric: within a cell plus 8 %.
+            assert!((d - exact).abs() <= 100.0 + 0.08 * exact.abs(), "({x}, {y}): {d} vs {exact}");
+            // The gradient points away from the island's centre.
+            let away = [x - 2000.0, y - 3000.0];
+            assert!(g[0] * away[0] + g[1] * away[1] > 0.0, "({x}, {y}): gradient {g:?}");
+        }
+        // No land, no map.
+        assert!(LandMap::build(&still_water(), 0.0).is_none());
     }
 
     #[test]

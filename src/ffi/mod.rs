@@ -11,6 +11,7 @@ pub mod mission;
 pub mod planner;
 pub mod netcdf;
 pub mod policy;
+pub mod reachability;
 pub mod status;
 
 use std::ffi::c_char;
@@ -21,6 +22,7 @@ pub use mission::*;
 pub use planner::*;
 pub use netcdf::*;
 pub use policy::*;
+pub use reachability::*;
 pub use status::OceanNavStatus;
 
 use crate::error::{Error, Result};

@@ -47,6 +47,10 @@ pub struct OceanNavPlanOptions {
     pub domain_margin_m: f64,
     /// Weight of the squared distance beyond that margin, relative to the largest position weight.
     pub domain_weight_relative: f64,
+    /// Plans keep this far from land (m); closer is penalised (0 = no land penalty).
+    pub land_clearance_m: f64,
+    /// Weight of the land penalty, relative to the largest position weight.
+    pub land_weight_relative: f64,
     /// Converged when an accepted step lowers the cost by less than this fraction.
     pub relative_cost_tolerance: f64,
     /// Converged when the turn-rate step falls below this fraction of the limit.
@@ -98,6 +102,8 @@ impl OceanNavPlanOptions {
             goal_heading_rad: c.goal_heading_rad,
             domain_margin_m: ilqr.domain_margin_m,
             domain_weight_relative: ilqr.domain_weight_relative,
+            land_clearance_m: ilqr.land_clearance_m,
+            land_weight_relative: ilqr.land_weight_relative,
             relative_cost_tolerance: ilqr.relative_cost_tolerance,
             step_tolerance: ilqr.step_tolerance,
             horizon_steps: mpc.horizon_steps as u32,
@@ -138,6 +144,8 @@ impl OceanNavPlanOptions {
             line_search: LineSearch::default(),
             domain_margin_m: self.domain_margin_m,
             domain_weight_relative: self.domain_weight_relative,
+            land_clearance_m: self.land_clearance_m,
+            land_weight_relative: self.land_weight_relative,
             ..IlqrOptions::default()
         };
         ilqr.validate()?;
@@ -284,8 +292,9 @@ unsafe fn read_request(start: *const OceanNavState, start_time_s: f64, goal_x_m:
 /// Fills `out` with the default plan options: the default vehicle (1 m/s, 0.02 rad/s, RK4),
 /// 20 s steps over 300 steps (6000 s), a 100 m goal radius; the goal-relative cost with
 /// `W_p = diag(1e-6, 1e-6, 0)`, `W_f = diag(1e-5, 1e-5, 0)`, `ρ = 1`; a 50 m domain margin
-/// (relative weight 1000); up to 100 iterations, relative cost tolerance 1e-6, step tolerance
-/// 1e-4; for "next control", re-plan every step with at most 10 warm iterations and feedback on.
+/// (relative weight 1000), a 100 m land clearance (relative weight 100); up to 100 iterations,
+/// relative cost tolerance 1e-5, step tolerance 1e-4; for "next control", re-plan every step
+/// with at most 10 warm iterations, feedback on.
 #[no_mangle]
 pub extern "C" fn ocean_nav_plan_options_default(out: *mut OceanNavPlanOptions) -> OceanNavStatus {
     guard("ocean_nav_plan_options_default", || {
@@ -312,12 +321,12 @@ pub extern "C" fn ocean_nav_plan_options_default(out: *mut OceanNavPlanOptions) 
 ///   `summary` is filled (`plan_status = OCEAN_NAV_PLAN_STATUS_REACHED`; `stop_reason` may
 ///   still say the iteration cap was hit: the plan is valid either way).
 /// - `OCEAN_NAV_STATUS_NOT_CONVERGED`: the solver stopped before converging and its best plan
-///   does not reach the goal. `waypoints` holds that whole plan (horizon + 1 waypoints) and
-///   `summary` is filled.
+///   does not reach the goal. `waypoints` holds that whole plan (`summary->horizon_steps + 1`
+///   waypoints) and `summary` is filled.
 /// - `OCEAN_NAV_STATUS_UNREACHABLE`: the solver converged but the plan does not reach the goal
 ///   within the horizon, or runs onto land / out of the domain on the way (see each waypoint's
 ///   `medium` and `summary->first_infeasible_index`). `waypoints` holds the whole plan
-///   (horizon + 1 waypoints) and `summary` is filled.
+///   (`summary->horizon_steps + 1` waypoints) and `summary` is filled.
 /// - `OCEAN_NAV_STATUS_BUFFER_TOO_SMALL`: the plan does not fit; only `*needed` is written.
 /// - `OCEAN_NAV_STATUS_NULL_POINTER`, `OCEAN_NAV_STATUS_INVALID_ARGUMENT` (NaN, bad options),
 ///   `OCEAN_NAV_STATUS_ON_LAND` (start or goal on land), `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN`
@@ -428,7 +437,8 @@ fn checked_context<'a>(
 ///
 /// Returns `OCEAN_NAV_STATUS_OK`, `OCEAN_NAV_STATUS_NOT_CONVERGED` or
 /// `OCEAN_NAV_STATUS_UNREACHABLE` exactly as `ocean_nav_plan` does, with `summary` filled in all
-/// three cases; on any other status nothing is written and the planner holds no plan.
+/// three cases; on any other status nothing is written and the planner's last plan is dropped
+/// (`ocean_nav_planner_waypoints` fails until the next successful solve).
 /// One thread at a time per planner.
 #[no_mangle]
 pub extern "C" fn ocean_nav_planner_solve(
@@ -442,10 +452,10 @@ pub extern "C" fn ocean_nav_planner_solve(
     guard("ocean_nav_planner_solve", || {
         // SAFETY: valid handle or NULL; the caller uses it from one thread at a time.
         let planner = unsafe { planner.as_mut() }.ok_or(Error::NullPointer("planner"))?;
+        planner.last = None;
         // SAFETY: valid pointer or NULL.
         let (start, goal) = unsafe { read_request(start, start_time_s, goal_x_m, goal_y_m) }?;
         require_out(summary, "summary")?;
-        planner.last = None;
         let field = Arc::clone(&planner.field);
         let settings = planner.settings;
         let ctx = checked_context(field.as_ref(), &settings, start, start_time_s, goal)?;
@@ -491,8 +501,10 @@ pub extern "C" fn ocean_nav_planner_waypoints(
 /// step of `options->dt_s`. A re-plan that stops before converging still yields the best plan
 /// found (the status stays OK; see `ocean_nav_planner_mpc_stats`).
 ///
-/// Returns `OCEAN_NAV_STATUS_ON_LAND` / `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` when the measured
-/// state is not in water, `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for NaN. `*turn_rate_radps` is
+/// Near the end of the field's data the plans shrink to what the data covers (at least one
+/// step). Returns `OCEAN_NAV_STATUS_ON_LAND` / `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` when the
+/// measured state is not in water (or `t_s` lies outside the field's time span),
+/// `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for NaN. `*turn_rate_radps` is
 /// written only on success. One thread at a time per planner.
 #[no_mangle]
 pub extern "C" fn ocean_nav_planner_next_control(

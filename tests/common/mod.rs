@@ -20,10 +20,8 @@ pub fn profile_dir() -> PathBuf {
 /// The shared library's soname (set by build.rs): programs linked against it look for this name.
 pub const SONAME: &str = concat!("libocean_nav.so.", env!("CARGO_PKG_VERSION_MAJOR"));
 
-/// The directory holding the shared and static libraries that this test build made:
-/// `target/<profile>/deps`. (`cargo test` builds the library with all its crate types there
-/// but copies them up to `target/<profile>` only for `cargo build`, so the copy there may be
-/// missing or stale.)
+/// Directory of the cdylib that `cargo test` builds for this very run. (`target/<profile>/` holds a
+/// copy only after `cargo build`, which may be stale or missing: never link against that one.)
 pub fn library_dir() -> PathBuf {
     profile_dir().join("deps")
 }
