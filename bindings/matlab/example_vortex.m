@@ -19,6 +19,11 @@ for controller = {'straight', 'compensating'}
         summary.time_cost_s, summary.steps, track.x_m(end), track.y_m(end));
 end
 
+% The physical limit: no controller arrives sooner than the minimum travel time.
+t_star = ocean_nav.min_travel_time(field, [500 500], [4500 4200], mission.speed_mps, 0, ...
+    ocean_nav.min_travel_time_options('goal_radius_m', mission.goal_radius_m));
+fprintf('minimum travel time %.0f s\n', t_star);
+
 % Plan with iLQR, then fly the plan receding-horizon, re-planning from each measured state.
 [waypoints, summary] = ocean_nav.plan(field, [500 500 0], [4500 4200]);
 fprintf('iLQR plan: %d waypoints, arrives at %.0f s after %d iterations\n', numel(waypoints.t_s), ...

@@ -1,7 +1,7 @@
 function [track, summary] = rollout(field, mission, controller)
 %OCEAN_NAV.ROLLOUT Flies a built-in controller on MISSION through FIELD (ocean_nav_rollout).
 %   [track, summary] = ocean_nav.rollout(field, mission, 'compensating')
-%   CONTROLLER is 'straight' (0), 'compensating' (1) or 'ilqr_mpc' (2). TRACK is a table-like struct of column
+%   CONTROLLER is 'straight' (0), 'compensating' (1), 'ilqr_mpc' (2) or 'time_optimal' (3). TRACK is a table-like struct of column
 %   vectors t_s, x_m, y_m, heading_rad, turn_rate_radps, current_u_mps, current_v_mps;
 %   SUMMARY has outcome (OceanNavOutcome code), time_cost_s, step_cost, steps, path_length_m, ...
 %   A start or goal on land raises 'ocean_nav:ON_LAND'.
@@ -9,9 +9,9 @@ if nargin < 3
     controller = 'compensating';
 end
 if ischar(controller) || isstring(controller)
-    code = find(strcmpi(char(controller), {'straight', 'compensating', 'ilqr_mpc'})) - 1;
+    code = find(strcmpi(char(controller), {'straight', 'compensating', 'ilqr_mpc', 'time_optimal'})) - 1;
     if isempty(code)
-        error('ocean_nav:INVALID_ARGUMENT', 'controller is ''straight'', ''compensating'' or ''ilqr_mpc''');
+        error('ocean_nav:INVALID_ARGUMENT', 'controller is ''straight'', ''compensating'', ''ilqr_mpc'' or ''time_optimal''');
     end
 else
     code = controller;

@@ -49,6 +49,7 @@ from .glider import GliderParams, Step, glider_params, step
 from .mission import TRAJECTORY_DTYPE, MissionOptions, Rollout, RolloutSummary, mission_options, rollout
 from .planner import WAYPOINT_DTYPE, MpcStats, Plan, PlanOptions, Planner, PlanSummary, plan, plan_options
 from .policy import Agent, AgentOptions, Policy, PolicyInfo, PolicyOptions, onnxruntime_library
+from .reach import PATH_DTYPE, MinTravelTimeInfo, MinTravelTimeOptions, TimeOptimal, min_travel_time, min_travel_time_options
 
 
 def version() -> str:
@@ -60,6 +61,12 @@ __version__ = "0.1.0"
 library_path = lib.path
 
 __all__ = [
+    "PATH_DTYPE",
+    "MinTravelTimeInfo",
+    "MinTravelTimeOptions",
+    "TimeOptimal",
+    "min_travel_time",
+    "min_travel_time_options",
     "ActionSelection",
     "Agent",
     "AgentOptions",

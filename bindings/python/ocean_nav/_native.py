@@ -97,6 +97,7 @@ class ControllerKind(enum.IntEnum):
     STRAIGHT = 0
     COMPENSATING = 1
     ILQR_MPC = 2
+    TIME_OPTIMAL = 3
 
 
 class RunningCost(enum.IntEnum):
@@ -314,6 +315,8 @@ class OceanNavPlanOptions(_Struct):
         ("goal_heading_rad", c_double),
         ("domain_margin_m", c_double),
         ("domain_weight_relative", c_double),
+        ("land_clearance_m", c_double),
+        ("land_weight_relative", c_double),
         ("relative_cost_tolerance", c_double),
         ("step_tolerance", c_double),
         ("horizon_steps", c_uint32),
@@ -441,6 +444,42 @@ class OceanNavAgentOptions(_Struct):
     _fields_ = [("selection", c_int32), ("vehicle_count", c_uint32), ("seed", c_uint64), ("speed_mps", c_double)]
 
 
+class OceanNavMinTravelTimeOptions(_Struct):
+    _fields_ = [
+        ("cell_size_m", c_double),
+        ("horizon_s", c_double),
+        ("goal_radius_m", c_double),
+        ("cfl", c_double),
+        ("field_sample_interval_s", c_double),
+        ("path_interval_s", c_double),
+        ("use_bounds", c_int32),
+        ("time_order", c_int32),
+        ("bounds_x_min_m", c_double),
+        ("bounds_x_max_m", c_double),
+        ("bounds_y_min_m", c_double),
+        ("bounds_y_max_m", c_double),
+    ]
+
+
+class OceanNavPathPoint(_Struct):
+    _fields_ = [("t_s", c_double), ("x_m", c_double), ("y_m", c_double), ("heading_rad", c_double)]
+
+
+class OceanNavMinTravelTimeInfo(_Struct):
+    _fields_ = [
+        ("arrival_time_s", c_double),
+        ("contact_x_m", c_double),
+        ("contact_y_m", c_double),
+        ("closure_error_m", c_double),
+        ("cell_size_x_m", c_double),
+        ("cell_size_y_m", c_double),
+        ("grid_nx", c_uint64),
+        ("grid_ny", c_uint64),
+        ("steps", c_uint64),
+        ("reinitialisations", c_uint64),
+    ]
+
+
 STRUCTS = {
     cls.__name__: cls
     for cls in (
@@ -461,6 +500,9 @@ STRUCTS = {
         OceanNavPolicyOptions,
         OceanNavPolicyInfo,
         OceanNavAgentOptions,
+        OceanNavMinTravelTimeOptions,
+        OceanNavPathPoint,
+        OceanNavMinTravelTimeInfo,
     )
 }
 
@@ -652,6 +694,25 @@ FUNCTIONS: dict[str, tuple[object, list[tuple[str, object]]]] = {
         ],
     ),
     "ocean_nav_agent_free": (None, [("agent", P(OceanNavAgent))]),
+    "ocean_nav_min_travel_time_options_default": (status_t, [("out", P(OceanNavMinTravelTimeOptions))]),
+    "ocean_nav_min_travel_time": (
+        status_t,
+        [
+            ("field", P(OceanNavField)),
+            ("start_x_m", c_double),
+            ("start_y_m", c_double),
+            ("start_time_s", c_double),
+            ("goal_x_m", c_double),
+            ("goal_y_m", c_double),
+            ("speed_mps", c_double),
+            ("options", P(OceanNavMinTravelTimeOptions)),
+            ("t_star_s", P(c_double)),
+            ("path", P(OceanNavPathPoint)),
+            ("capacity", c_size_t),
+            ("needed", P(c_size_t)),
+            ("info", P(OceanNavMinTravelTimeInfo)),
+        ],
+    ),
 }
 
 # ---------------------------------------------------------------------------------------------
