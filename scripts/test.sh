@@ -13,10 +13,9 @@ cargo test --release --all-features --doc
 
 if compgen -G "bindings/*/tests/test_*.py" > /dev/null || compgen -G "tests/python/test_*.py" > /dev/null; then
   echo "== pytest"
-  # The Python bindings load the library the cargo run above built (cargo test leaves it in
-  # target/release/deps; this build, with the same features, only copies it up).
-  cargo build --release --all-features --lib --quiet
-  export OCEAN_NAV_LIB="${CARGO_TARGET_DIR:-$PWD/target}/release/libocean_nav.so"
+  # The Python bindings load the library the cargo run above built and tested (cargo test
+  # leaves it in target/release/deps; the copy in target/release is cargo build's, maybe stale).
+  export OCEAN_NAV_LIB="${CARGO_TARGET_DIR:-$PWD/target}/release/deps/libocean_nav.so"
   set +e
   .venv/bin/python -m pytest -q $(ls -d bindings/python/tests bindings/matlab/tests tests/python 2>/dev/null)
   rc=$?
