@@ -8,17 +8,20 @@
 #   PREFIX/LIBDIR/cmake/ocean_nav/ocean_navConfig.cmake   (find_package(ocean_nav) -> ocean_nav::ocean_nav,
 #   PREFIX/LIBDIR/cmake/ocean_nav/ocean_navConfigVersion.cmake                      ocean_nav::ocean_nav_static)
 #
-# Usage: scripts/install.sh --prefix DIR [--libdir lib] [--from DIR]
+# Usage: scripts/install.sh --prefix DIR [--libdir lib] [--from DIR] [--extra-static-libs FLAGS]
 #   --prefix DIR  where to install (required)
 #   --libdir DIR  library directory relative to the prefix (default: lib; e.g. lib/x86_64-linux-gnu)
 #   --from DIR    take the already built libocean_nav.so and libocean_nav.a from DIR instead of
 #                 running `cargo build --release` (the tests use this; cargo must not run inside cargo test)
+#   --extra-static-libs FLAGS  more `-L DIR`/`-lNAME` flags that programs linking the static library
+#                 need: for a library built with non-default features (eval's plotting needs
+#                 -lfreetype -lfontconfig); the built-in list is that of the default features
 # DESTDIR, when set, is prepended to every path written (staged installs); the files' contents
 # refer to PREFIX.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 
-prefix="" libdir="lib" from=""
+prefix="" libdir="lib" from="" extra_static=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --prefix) prefix="${2:?--prefix needs a directory}"; shift 2 ;;
@@ -27,7 +30,9 @@ while [ $# -gt 0 ]; do
     --libdir=*) libdir="${1#*=}"; shift ;;
     --from) from="${2:?--from needs a directory}"; shift 2 ;;
     --from=*) from="${1#*=}"; shift ;;
-    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    --extra-static-libs) extra_static="${2?--extra-static-libs needs flags}"; shift 2 ;;
+    --extra-static-libs=*) extra_static="${1#*=}"; shift ;;
+    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
     *) echo "install.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -68,6 +73,14 @@ native_static_libs="-ldl -lnetcdf -lhdf5 -lgcc_s -lutil -lrt -lpthread -lm -ldl 
 # Where the system keeps those of them that are off the linker's default path (Debian puts
 # libhdf5.so under hdf5/serial), as the system's own pkg-config files say.
 native_static_dirs=$(pkg-config --libs-only-L netcdf hdf5 2>/dev/null || true)
+for flag in $extra_static; do
+  case "$flag" in
+    -L*) native_static_dirs="$native_static_dirs $flag" ;;
+    -l*) native_static_libs="$flag $native_static_libs" ;;
+    *) echo "install.sh: --extra-static-libs takes -LDIR and -lNAME flags, not '$flag'" >&2; exit 2 ;;
+  esac
+done
+native_static_dirs=$(echo $native_static_dirs)  # one space between flags
 
 dest="${DESTDIR:-}$prefix"
 install -d "$dest/include" "$dest/$libdir/pkgconfig" "$dest/$libdir/cmake/ocean_nav"

@@ -19,9 +19,51 @@ fn prefix() -> &'static Path {
         shared_library();
         let prefix = scratch("packaging").join("prefix");
         let _ = std::fs::remove_dir_all(&prefix);
-        run_ok(Command::new("bash").arg(root().join("scripts/install.sh")).arg("--prefix").arg(&prefix).arg("--from").arg(library_dir()));
+        run_ok(
+            Command::new("bash")
+                .arg(root().join("scripts/install.sh"))
+                .arg("--prefix")
+                .arg(&prefix)
+                .arg("--from")
+                .arg(library_dir())
+                .arg("--extra-static-libs")
+                .arg(extra_static_libs()),
+        );
         prefix
     })
+}
+
+/// The native libraries that the optional features compiled into this test build's static
+/// library need beyond install.sh's list (which is that of the default features): what the
+/// build scripts asked to link (`rustc-link-lib`, `rustc-link-search`), read from
+/// `target/<profile>/build/*/output`. Empty for a default-feature build, so there the test
+/// checks install.sh's own list.
+fn extra_static_libs() -> String {
+    if !(cfg!(feature = "eval") || cfg!(feature = "train")) {
+        return String::new();
+    }
+    let mut flags: Vec<String> = Vec::new();
+    for entry in std::fs::read_dir(profile_dir().join("build")).into_iter().flatten().flatten() {
+        let Ok(text) = std::fs::read_to_string(entry.path().join("output")) else { continue };
+        for line in text.lines() {
+            let directive = line.trim_start_matches("cargo::").trim_start_matches("cargo:");
+            let flag = if let Some(lib) = directive.strip_prefix("rustc-link-lib=") {
+                // Static libraries are inside the archive already; `dylib=` and bare names are not.
+                if lib.starts_with("static=") {
+                    continue;
+                }
+                format!("-l{}", lib.trim_start_matches("dylib="))
+            } else if let Some(dir) = directive.strip_prefix("rustc-link-search=") {
+                format!("-L{}", dir.trim_start_matches("native="))
+            } else {
+                continue;
+            };
+            if !flags.contains(&flag) {
+                flags.push(flag);
+            }
+        }
+    }
+    flags.join(" ")
 }
 
 fn pkg_config(args: &[&str]) -> String {
