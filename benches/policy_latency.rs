@@ -39,6 +39,7 @@ fn python_onnxruntime_median_us(
     field: &[f32],
     vehicle: &[f32],
     contract: &PolicyContract,
+    quick: bool,
 ) -> Option<f64> {
     let python = root.join(".venv/bin/python");
     if !python.exists() {
@@ -56,12 +57,21 @@ fn python_onnxruntime_median_us(
         o = ort.SessionOptions(); o.intra_op_num_threads = 1; o.inter_op_num_threads = 1\n\
         s = ort.InferenceSession(model, o, providers=['CPUExecutionProvider'])\n\
         feed = {'field': f, 'vehicle': x}\n\
-        for _ in range(200): s.run(['probs'], feed)\n\
+        warm, runs = (5, 40) if sys.argv[6] == 'quick' else (200, 3000)\n\
+        for _ in range(warm): s.run(['probs'], feed)\n\
         us = []\n\
-        for _ in range(3000):\n    t0 = time.perf_counter(); s.run(['probs'], feed); us.append((time.perf_counter() - t0) * 1e6)\n\
+        for _ in range(runs):\n    t0 = time.perf_counter(); s.run(['probs'], feed); us.append((time.perf_counter() - t0) * 1e6)\n\
         us.sort(); print(us[len(us) // 2], us[int(0.99 * (len(us) - 1))], us[0])\n";
     let args = [s.history_length, s.patch_size, s.vehicle_features].map(|x| x.to_string());
-    let out = Command::new(python).arg("-c").arg(script).arg(model).arg(dir).args(&args).output().ok()?;
+    let out = Command::new(python)
+        .arg("-c")
+        .arg(script)
+        .arg(model)
+        .arg(dir)
+        .args(&args)
+        .arg(if quick { "quick" } else { "full" })
+        .output()
+        .ok()?;
     if !out.status.success() {
         println!("(Python onnxruntime peer failed: {})", String::from_utf8_lossy(&out.stderr));
         return None;
@@ -73,6 +83,8 @@ fn python_onnxruntime_median_us(
 }
 
 fn main() {
+    // `cargo bench` passes --bench; under `cargo test --all-targets` run a short smoke pass.
+    let quick = !std::env::args().any(|a| a == "--bench");
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let dir = std::env::temp_dir().join(format!("ocean-nav-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
@@ -86,14 +98,19 @@ fn main() {
         write_onnx(&path, &weights, &contract).expect("export");
         path
     };
-    let policy = Arc::new(Policy::load(&path, &RuntimeOptions::default()).unwrap_or_else(|e| panic!("{e}")));
+    // ONNX Runtime: ORT_DYLIB_PATH, else the library scripts/setup.sh recorded, else the system's.
+    let mut options = RuntimeOptions::default();
+    if std::env::var_os("ORT_DYLIB_PATH").is_none() {
+        options.library_path = std::fs::read_to_string(root.join(".venv/onnxruntime-path")).ok().map(|p| PathBuf::from(p.trim()));
+    }
+    let policy = Arc::new(Policy::load(&path, &options).unwrap_or_else(|e| panic!("{e}")));
     let contract = policy.contract().clone();
     println!("model {} (P = {}, K = {}), {}", path.display(), contract.patch_size, contract.num_actions(), policy.engine_description());
     let field = AnalyticField::new(AnalyticOptions::new(PatternKind::Vortex), Obstacles::none()).expect("field");
     let mut agent = Agent::new(Arc::clone(&policy), AgentOptions::default()).expect("agent");
     let goal = [4200.0, 4000.0];
     let glider = Glider::default();
-    let (warmup, iterations) = (200, 3000);
+    let (warmup, iterations) = if quick { (5, 40) } else { (200, 3000) };
     let (mut obs_us, mut inf_us, mut act_us) = (Vec::new(), Vec::new(), Vec::new());
     let start = GliderState::new(800.0, 900.0, 0.5);
     let mut state = start;
@@ -130,7 +147,7 @@ fn main() {
     let (mut f, mut v) = (vec![0.0f32; s.field_len()], vec![0.0f32; s.vehicle_len()]);
     history.write_inputs(&mut f, &mut v).expect("inputs");
 
-    if let Some(py) = python_onnxruntime_median_us(&root, &path, &dir, &f, &v, &contract) {
+    if let Some(py) = python_onnxruntime_median_us(&root, &path, &dir, &f, &v, &contract, quick) {
         println!("Rust (ort) / Python onnxruntime inference (medians) = {:.2}", i / py);
     }
 
@@ -139,14 +156,15 @@ fn main() {
         Policy::load(&path, &RuntimeOptions { backend: Backend::Builtin, ..RuntimeOptions::default() }).unwrap_or_else(|e| panic!("{e}"));
     let mut probs = vec![0.0f32; s.num_actions];
     let mut us = Vec::new();
-    for k in 0..120 {
+    let (warm, runs) = if quick { (1, 3) } else { (20, 100) };
+    for k in 0..warm + runs {
         let t0 = Instant::now();
         builtin.run(1, &f, &v, &mut probs).expect("run");
-        if k >= 20 {
+        if k >= warm {
             us.push(t0.elapsed().as_secs_f64() * 1e6);
         }
     }
-    println!("100 inferences with the built-in engine:");
+    println!("{runs} inferences with the built-in engine:");
     let b = summary("inference", us);
     println!("built-in / ONNX Runtime inference (medians) = {:.1}", b / i);
     let _ = std::fs::remove_dir_all(dir);
