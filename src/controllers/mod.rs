@@ -2,12 +2,14 @@
 //!
 //! [`baseline`] holds the two simple controllers every other method is compared with;
 //! [`ilqr`] the control-limited iLQR planner and [`mpc`] its receding-horizon controller;
-//! [`time_optimal`] the minimum travel time (the physical limit) and its reference controller.
+//! [`time_optimal`] the minimum travel time (the physical limit) and its reference controller;
+//! [`policy`] the learned recurrent-convolutional policy (observation builder, ONNX model, agent).
 
 pub mod baseline;
 pub mod ilqr;
 pub mod mpc;
 pub mod time_optimal;
+pub mod policy;
 
 pub use baseline::{CurrentCompensating, StraightToGoal};
 pub use ilqr::{CostWeights, Ilqr, IlqrOptions, IlqrSolution, Plan, PlanStatus, Problem, RunningCost, SolveReport, StopReason};

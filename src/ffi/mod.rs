@@ -11,6 +11,7 @@ pub mod mission;
 pub mod netcdf;
 pub mod planner;
 pub mod reachability;
+pub mod policy;
 pub mod status;
 
 use std::ffi::c_char;
@@ -20,6 +21,7 @@ pub use glider::*;
 pub use mission::*;
 pub use netcdf::*;
 pub use planner::*;
+pub use policy::*;
 pub use reachability::*;
 pub use status::OceanNavStatus;
 
