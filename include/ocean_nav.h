@@ -1167,6 +1167,90 @@ typedef struct {
 } OceanNavMpcStats;
 
 /**
+ * How to find and run ONNX Runtime. Initialise with `ocean_nav_policy_options_default`.
+ */
+typedef struct {
+  /**
+   * Path of the ONNX Runtime shared library (NUL-terminated, UTF-8), or NULL: then the
+   * `ORT_DYLIB_PATH` environment variable, then the system's library search path
+   * (`libonnxruntime.so`). One process loads one ONNX Runtime: the first successful load
+   * wins; a later load naming a different library fails with
+   * `OCEAN_NAV_STATUS_RUNTIME_UNAVAILABLE`.
+   */
+  const char *runtime_library_path;
+  /**
+   * Threads ONNX Runtime may use inside one inference (default 1; 1..=256).
+   */
+  int32_t intra_op_threads;
+  /**
+   * One of `OceanNavPolicyBackend` (ONNX Runtime by default).
+   */
+  int32_t backend;
+} OceanNavPolicyOptions;
+
+/**
+ * What a loaded policy expects and does.
+ */
+typedef struct {
+  /**
+   * Side of the observation patch (cells).
+   */
+  uint32_t patch_size;
+  /**
+   * Number of actions K (turn rates).
+   */
+  uint32_t num_actions;
+  /**
+   * Observations per decision (the current and the prior ones).
+   */
+  uint32_t history_length;
+  /**
+   * Entries of one vehicle vector.
+   */
+  uint32_t vehicle_features;
+  /**
+   * Control interval the policy was trained at (s): call `ocean_nav_agent_act` once per step
+   * of this length.
+   */
+  double dt_s;
+  /**
+   * Vehicle speed through the water in training (m/s).
+   */
+  double speed_mps;
+  /**
+   * Turn-rate limit in training (rad/s).
+   */
+  double max_turn_rate_radps;
+  /**
+   * Patch cell size (m) in training.
+   */
+  double cell_size_m;
+} OceanNavPolicyInfo;
+
+/**
+ * How an agent behaves. Initialise with `ocean_nav_agent_options_default`.
+ */
+typedef struct {
+  /**
+   * One of `OceanNavActionSelection` (greedy by default).
+   */
+  int32_t selection;
+  /**
+   * Number of vehicles the agent steers: 1 (default) for `ocean_nav_agent_act`, more for
+   * `ocean_nav_agent_act_batch`.
+   */
+  uint32_t vehicle_count;
+  /**
+   * Seed of the sampler (used when `selection` is `OCEAN_NAV_ACTION_SELECTION_SAMPLE`).
+   */
+  uint64_t seed;
+  /**
+   * Through-water speed (m/s) the observations assume; 0 means the policy's training speed.
+   */
+  double speed_mps;
+} OceanNavAgentOptions;
+
+/**
  * How `ocean_nav_min_travel_time` solves. Initialise with
  * `ocean_nav_min_travel_time_options_default`, then change what you need.
  */
@@ -1260,90 +1344,6 @@ typedef struct {
    */
   uint64_t reinitialisations;
 } OceanNavMinTravelTimeInfo;
-
-/**
- * How to find and run ONNX Runtime. Initialise with `ocean_nav_policy_options_default`.
- */
-typedef struct {
-  /**
-   * Path of the ONNX Runtime shared library (NUL-terminated, UTF-8), or NULL: then the
-   * `ORT_DYLIB_PATH` environment variable, then the system's library search path
-   * (`libonnxruntime.so`). One process loads one ONNX Runtime: the first successful load
-   * wins; a later load naming a different library fails with
-   * `OCEAN_NAV_STATUS_RUNTIME_UNAVAILABLE`.
-   */
-  const char *runtime_library_path;
-  /**
-   * Threads ONNX Runtime may use inside one inference (default 1; 1..=256).
-   */
-  int32_t intra_op_threads;
-  /**
-   * One of `OceanNavPolicyBackend` (ONNX Runtime by default).
-   */
-  int32_t backend;
-} OceanNavPolicyOptions;
-
-/**
- * What a loaded policy expects and does.
- */
-typedef struct {
-  /**
-   * Side of the observation patch (cells).
-   */
-  uint32_t patch_size;
-  /**
-   * Number of actions K (turn rates).
-   */
-  uint32_t num_actions;
-  /**
-   * Observations per decision (the current and the prior ones).
-   */
-  uint32_t history_length;
-  /**
-   * Entries of one vehicle vector.
-   */
-  uint32_t vehicle_features;
-  /**
-   * Control interval the policy was trained at (s): call `ocean_nav_agent_act` once per step
-   * of this length.
-   */
-  double dt_s;
-  /**
-   * Vehicle speed through the water in training (m/s).
-   */
-  double speed_mps;
-  /**
-   * Turn-rate limit in training (rad/s).
-   */
-  double max_turn_rate_radps;
-  /**
-   * Patch cell size (m) in training.
-   */
-  double cell_size_m;
-} OceanNavPolicyInfo;
-
-/**
- * How an agent behaves. Initialise with `ocean_nav_agent_options_default`.
- */
-typedef struct {
-  /**
-   * One of `OceanNavActionSelection` (greedy by default).
-   */
-  int32_t selection;
-  /**
-   * Number of vehicles the agent steers: 1 (default) for `ocean_nav_agent_act`, more for
-   * `ocean_nav_agent_act_batch`.
-   */
-  uint32_t vehicle_count;
-  /**
-   * Seed of the sampler (used when `selection` is `OCEAN_NAV_ACTION_SELECTION_SAMPLE`).
-   */
-  uint64_t seed;
-  /**
-   * Through-water speed (m/s) the observations assume; 0 means the policy's training speed.
-   */
-  double speed_mps;
-} OceanNavAgentOptions;
 
 #ifdef __cplusplus
 extern "C" {
@@ -1656,59 +1656,6 @@ OceanNavStatus ocean_nav_planner_reset(OceanNavPlanner *planner);
 void ocean_nav_planner_free(OceanNavPlanner *planner);
 
 /**
- * Fills `out` with the default options: automatic grid over the field's extent, a one-day
- * horizon, point goal (radius 0), CFL 0.5, TVD-RK2, current slices every 60 s, path points
- * every 10 s.
- */
-OceanNavStatus ocean_nav_min_travel_time_options_default(OceanNavMinTravelTimeOptions *out);
-
-/**
- * The minimum travel time T* (s) from the start `(start_x_m, start_y_m)`, leaving at
- * `start_time_s` (seconds from the field's start), to the goal `(goal_x_m, goal_y_m)` (or
- * its circle of `options->goal_radius_m`) for a vehicle of through-water speed `speed_mps`
- * with free heading, through `field`; and the time-optimal path with its heading history.
- *
- * Free heading makes T* a lower bound for any turn-rate-limited vehicle of that speed. It is
- * computed by a forward-reachability level set on a grid (second-order ENO upwind differences,
- * TVD Runge-Kutta, re-initialisation); the path by backtracking along the arrival-time
- * gradient. Land, obstacles and the outside of the domain are never entered.
- *
- * The path (start first, points `options->path_interval_s` apart, the last one where the
- * goal circle is first touched, at the arrival time) goes into `path`, `capacity` points.
- * A buffer of `horizon_s / path_interval_s + 3` points always suffices.
- *
- * What is written:
- * - `OCEAN_NAV_STATUS_OK`: `*t_star_s`, `*needed` (the number of path points), the path into
- *   `path[0 .. *needed]`, and `*info` when `info` is not NULL. With `path = NULL` and
- *   `capacity = 0` only T* is wanted: the path is not written (`*needed` still tells its size).
- * - `OCEAN_NAV_STATUS_BUFFER_TOO_SMALL` (`0 < capacity < *needed`): only `*needed`.
- * - `OCEAN_NAV_STATUS_UNREACHABLE` (the front does not reach the goal within the horizon or
- *   the field's time span, or the goal is cut off from the start by land at the grid's
- *   resolution), `OCEAN_NAV_STATUS_ON_LAND` (start or goal on land or in an obstacle),
- *   `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` (start or goal outside the field's domain or the
- *   bounds, or the start time outside the field's time span),
- *   `OCEAN_NAV_STATUS_INVALID_ARGUMENT` (a NaN or infinite coordinate, speed <= 0, an option
- *   out of range, a grid of more than 4 million nodes), `OCEAN_NAV_STATUS_NULL_POINTER`
- *   (`field`, `options`, `t_star_s` or `needed` NULL, or `path` NULL with `capacity > 0`):
- *   nothing; `ocean_nav_last_error` says why.
- *
- * The field may be shared with other threads meanwhile.
- */
-OceanNavStatus ocean_nav_min_travel_time(const OceanNavField *field,
-                                         double start_x_m,
-                                         double start_y_m,
-                                         double start_time_s,
-                                         double goal_x_m,
-                                         double goal_y_m,
-                                         double speed_mps,
-                                         const OceanNavMinTravelTimeOptions *options,
-                                         double *t_star_s,
-                                         OceanNavPathPoint *path,
-                                         size_t capacity,
-                                         size_t *needed,
-                                         OceanNavMinTravelTimeInfo *info);
-
-/**
  * Fills `out` with the default policy options: the ONNX Runtime backend, the library from
  * `ORT_DYLIB_PATH` or the system search path, one intra-op thread.
  */
@@ -1818,6 +1765,59 @@ OceanNavStatus ocean_nav_agent_act_batch(OceanNavAgent *agent,
  * Releases an agent. NULL is accepted and ignored.
  */
 void ocean_nav_agent_free(OceanNavAgent *agent);
+
+/**
+ * Fills `out` with the default options: automatic grid over the field's extent, a one-day
+ * horizon, point goal (radius 0), CFL 0.5, TVD-RK2, current slices every 60 s, path points
+ * every 10 s.
+ */
+OceanNavStatus ocean_nav_min_travel_time_options_default(OceanNavMinTravelTimeOptions *out);
+
+/**
+ * The minimum travel time T* (s) from the start `(start_x_m, start_y_m)`, leaving at
+ * `start_time_s` (seconds from the field's start), to the goal `(goal_x_m, goal_y_m)` (or
+ * its circle of `options->goal_radius_m`) for a vehicle of through-water speed `speed_mps`
+ * with free heading, through `field`; and the time-optimal path with its heading history.
+ *
+ * Free heading makes T* a lower bound for any turn-rate-limited vehicle of that speed. It is
+ * computed by a forward-reachability level set on a grid (second-order ENO upwind differences,
+ * TVD Runge-Kutta, re-initialisation); the path by backtracking along the arrival-time
+ * gradient. Land, obstacles and the outside of the domain are never entered.
+ *
+ * The path (start first, points `options->path_interval_s` apart, the last one where the
+ * goal circle is first touched, at the arrival time) goes into `path`, `capacity` points.
+ * A buffer of `horizon_s / path_interval_s + 3` points always suffices.
+ *
+ * What is written:
+ * - `OCEAN_NAV_STATUS_OK`: `*t_star_s`, `*needed` (the number of path points), the path into
+ *   `path[0 .. *needed]`, and `*info` when `info` is not NULL. With `path = NULL` and
+ *   `capacity = 0` only T* is wanted: the path is not written (`*needed` still tells its size).
+ * - `OCEAN_NAV_STATUS_BUFFER_TOO_SMALL` (`0 < capacity < *needed`): only `*needed`.
+ * - `OCEAN_NAV_STATUS_UNREACHABLE` (the front does not reach the goal within the horizon or
+ *   the field's time span, or the goal is cut off from the start by land at the grid's
+ *   resolution), `OCEAN_NAV_STATUS_ON_LAND` (start or goal on land or in an obstacle),
+ *   `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` (start or goal outside the field's domain or the
+ *   bounds, or the start time outside the field's time span),
+ *   `OCEAN_NAV_STATUS_INVALID_ARGUMENT` (a NaN or infinite coordinate, speed <= 0, an option
+ *   out of range, a grid of more than 4 million nodes), `OCEAN_NAV_STATUS_NULL_POINTER`
+ *   (`field`, `options`, `t_star_s` or `needed` NULL, or `path` NULL with `capacity > 0`):
+ *   nothing; `ocean_nav_last_error` says why.
+ *
+ * The field may be shared with other threads meanwhile.
+ */
+OceanNavStatus ocean_nav_min_travel_time(const OceanNavField *field,
+                                         double start_x_m,
+                                         double start_y_m,
+                                         double start_time_s,
+                                         double goal_x_m,
+                                         double goal_y_m,
+                                         double speed_mps,
+                                         const OceanNavMinTravelTimeOptions *options,
+                                         double *t_star_s,
+                                         OceanNavPathPoint *path,
+                                         size_t capacity,
+                                         size_t *needed,
+                                         OceanNavMinTravelTimeInfo *info);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -10,8 +10,8 @@ pub mod glider;
 pub mod mission;
 pub mod netcdf;
 pub mod planner;
-pub mod reachability;
 pub mod policy;
+pub mod reachability;
 pub mod status;
 
 use std::ffi::c_char;
