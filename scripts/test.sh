@@ -7,7 +7,7 @@ scripts/setup.sh
 source scripts/env.sh
 
 echo "== cargo test (release profile, all features)"
-cargo test --release --all-features --all-targets
+cargo test --release --all-features --all-targets --no-fail-fast
 echo "== cargo test --doc"
 cargo test --release --all-features --doc
 

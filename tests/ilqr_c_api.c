@@ -315,7 +315,7 @@ int main(int argc, char **argv) {
                 OCEAN_NAV_STATUS_OK);
   EXPECT(rollout.outcome == OCEAN_NAV_OUTCOME_REACHED);
   EXPECT(fabs(points[needed - 1].t_s - rollout.time_cost_s) < 1e-9);
-  EXPECT_STATUS(ocean_nav_rollout(vortex, &mission, 3, NULL, 0, &needed, &rollout), OCEAN_NAV_STATUS_INVALID_ARGUMENT);
+  EXPECT_STATUS(ocean_nav_rollout(vortex, &mission, 99, NULL, 0, &needed, &rollout), OCEAN_NAV_STATUS_INVALID_ARGUMENT);
   free(points);
 
   free(wp);
