@@ -16,16 +16,14 @@ static int check(OceanNavStatus status, const char *what) {
   return 1;
 }
 
-/* The currents to plan through: the paper's vortex pattern (5 km square, 0.5 m/s peak). Swap in
- * a field loaded from an ocean-model file here (ocean_nav_field_load_netcdf) and pick a start and
- * goal inside it: on ../shared/data/ocean/WCOFS_subset.nc, start (-20000, 1234.5) m at
- * t = 500 s to the goal (-14000, 3000) m is a tested crossing of the Oregon shelf
- * (tests/ilqr_loaded.rs), and the waypoints then carry lat/lon. */
-static OceanNavField *make_field(void) {
-  OceanNavAnalyticOptions options;
+/* The currents to plan through: the surface currents of a real ocean-model forecast (NOAA's
+ * West Coast OFS, ROMS, Oregon shelf), loaded from NetCDF. Any field works the same way, e.g. an
+ * analytic pattern from ocean_nav_field_new_analytic(). */
+static OceanNavField *make_field(const char *path) {
+  OceanNavNetcdfOptions options;
   OceanNavField *field = NULL;
-  if (check(ocean_nav_analytic_options_default(OCEAN_NAV_PATTERN_KIND_VORTEX, &options), "field options")) return NULL;
-  if (check(ocean_nav_field_new_analytic(&options, NULL, 0, &field), "field")) return NULL;
+  if (check(ocean_nav_netcdf_options_default(&options), "netcdf options")) return NULL;
+  if (check(ocean_nav_field_load_netcdf(path, &options, &field), path)) return NULL;
   return field;
 }
 
@@ -37,14 +35,18 @@ static const char *plan_status_name(int32_t status) {
   }
 }
 
-int main(void) {
-  OceanNavField *field = make_field();
+int main(int argc, char **argv) {
+  const char *path = argc > 1 ? argv[1] : "../shared/data/ocean/WCOFS_subset.nc";
+  OceanNavField *field = make_field(path);
   if (field == NULL) return 1;
+  printf("currents from %s\n", path);
 
   OceanNavPlanOptions options;
   if (check(ocean_nav_plan_options_default(&options), "plan options")) return 1;
-  const OceanNavState start = {600.0, 600.0, 0.0};
-  const double goal_x_m = 4300.0, goal_y_m = 4000.0, start_time_s = 0.0;
+  /* A crossing of the Oregon shelf, in the field's local east-north frame (metres about its
+   * reference point); the waypoints carry lat/lon too. */
+  const OceanNavState start = {-20000.0, 1234.5, 0.0};
+  const double goal_x_m = -14000.0, goal_y_m = 3000.0, start_time_s = 500.0;
 
   /* horizon_steps + 1 waypoints always suffice. */
   size_t capacity = (size_t)options.horizon_steps + 1, needed = 0;

@@ -32,6 +32,7 @@ fn planner_c_api_checks_pass() {
 fn plan_mission_example_runs() {
     let exe = build_c("plan_mission", &[root().join("examples-c/plan_mission.c")]);
     let out = run_example(&exe);
+    assert!(out.contains("currents from ../shared/data/ocean/WCOFS_subset.nc"), "{out}");
     assert!(out.contains(": ok, reached"), "{out}");
     assert!(out.contains("closed loop (re-plan every step): reached"), "{out}");
 }

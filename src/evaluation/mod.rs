@@ -5,6 +5,7 @@
 //! Results do not depend on the number of threads: every trial has its own seed, every
 //! controller is made fresh for its trial, and results are gathered in a fixed order.
 
+pub mod methods;
 pub mod plots;
 pub mod report;
 pub mod trials;

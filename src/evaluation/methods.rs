@@ -1,0 +1,71 @@
+//! The methods and the reference the `ocean-nav eval` command line offers.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use super::{baseline_methods, FnMethod, Method, ReferenceTime};
+use crate::controllers::policy::{ActionSelection, Policy, PolicyController, RuntimeOptions};
+use crate::controllers::{min_travel_time, Controller, IlqrMpc, MinTimeOptions, TimeOptimal};
+use crate::error::{Error, Result};
+use crate::fields::CurrentField;
+use crate::missions::Mission;
+
+/// The minimum travel time T* from the level-set solver, with the mission's goal radius and speed
+/// and its time limit as the horizon (a goal T* cannot reach within the limit is unreachable).
+#[derive(Debug, Clone, Default)]
+pub struct MinTimeReference {
+    pub options: MinTimeOptions,
+}
+
+impl ReferenceTime for MinTimeReference {
+    fn min_travel_time_s(&self, field: &dyn CurrentField, mission: &Mission) -> Result<Option<f64>> {
+        let options = MinTimeOptions { goal_radius_m: mission.goal_radius_m, horizon_s: mission.time_limit_s, ..self.options.clone() };
+        let start = [mission.start.x_m, mission.start.y_m];
+        match min_travel_time(field, start, mission.start_time_s, mission.goal_in_world, mission.glider.speed_mps, &options) {
+            Ok(solution) => Ok(Some(solution.travel_time_s)),
+            Err(Error::Unreachable(_)) => Ok(None),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The solver is second order in open water (well under 1 % at the default grid) but first
+    /// order along coasts, where it errs long by about 2 % at 50 m cells: 3 % covers both.
+    fn tolerance(&self) -> f64 {
+        0.03
+    }
+}
+
+/// Every method by name: the baselines, receding-horizon iLQR, the time-optimal reference and,
+/// when `policy_model` is given, the learned policy (loaded once, shared by all trials).
+pub fn methods_by_name(names: &[String], policy_model: Option<&Path>) -> Result<Vec<Arc<dyn Method>>> {
+    let mut available = baseline_methods();
+    available.push(Arc::new(FnMethod::new("ilqr-mpc", |_, _| Ok(Box::new(IlqrMpc::default()) as Box<dyn Controller>))));
+    available.push(Arc::new(FnMethod::new("time-optimal", |_, _| {
+        Ok(Box::new(TimeOptimal::new(MinTimeOptions::default())) as Box<dyn Controller>)
+    })));
+    let mut policy: Option<Arc<Policy>> = None;
+    names
+        .iter()
+        .map(|name| {
+            if name == "policy" {
+                let path = policy_model.ok_or_else(|| Error::invalid("method `policy` needs a model (--model PATH)"))?;
+                let loaded = match &policy {
+                    Some(p) => p.clone(),
+                    None => {
+                        let p = Arc::new(Policy::load(path, &RuntimeOptions::default())?);
+                        policy = Some(p.clone());
+                        p
+                    }
+                };
+                return Ok(Arc::new(FnMethod::new("policy", move |_, _| {
+                    Ok(Box::new(PolicyController::new(loaded.clone(), ActionSelection::Greedy)?) as Box<dyn Controller>)
+                })) as Arc<dyn Method>);
+            }
+            available.iter().find(|m| m.name() == *name).cloned().ok_or_else(|| {
+                let mut known: Vec<String> = available.iter().map(|m| m.name()).collect();
+                known.push("policy".into());
+                Error::invalid(format!("unknown method `{name}` (available: {})", known.join(", ")))
+            })
+        })
+        .collect()
+}
