@@ -1,8 +1,12 @@
 //! Pictures: the current field (speed colour and arrows, land grey) with the trajectories of
 //! every method on one trial, and per-trial time and step costs by method (the paper's Figs. 8–9).
 //! Each picture is written as PNG and SVG.
+//!
+//! Text is rasterised in pure Rust (plotters' `ab_glyph`), so the library links no system font
+//! stack; the font is DejaVu Sans, read once from `OCEAN_NAV_FONT` or Debian's fonts-dejavu-core.
 
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -24,6 +28,28 @@ const PALETTE: [RGBColor; 7] = [
 
 fn plot_err<E: std::fmt::Debug>(what: &str) -> impl Fn(E) -> Error + '_ {
     move |e| Error::Internal(format!("drawing {what}: {e:?}"))
+}
+
+/// Where DejaVu Sans is looked for, after `OCEAN_NAV_FONT`.
+const FONT_PATHS: [&str; 2] = ["/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "/usr/share/fonts/TTF/DejaVuSans.ttf"];
+
+/// Registers the font the pictures use as "sans-serif", once per process.
+fn ensure_font() -> Result<()> {
+    static REGISTERED: OnceLock<std::result::Result<(), String>> = OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            let candidates: Vec<PathBuf> =
+                std::env::var_os("OCEAN_NAV_FONT").map(PathBuf::from).into_iter().chain(FONT_PATHS.iter().map(PathBuf::from)).collect();
+            let (path, bytes) = candidates.iter().find_map(|p| std::fs::read(p).ok().map(|b| (p.clone(), b))).ok_or_else(|| {
+                format!("no font for the pictures: install Debian's fonts-dejavu-core or set OCEAN_NAV_FONT (looked at {candidates:?})")
+            })?;
+            // plotters keeps the font for the whole process.
+            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+            plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
+                .map_err(|_| format!("{} is not a font plotters can read", path.display()))
+        })
+        .clone()
+        .map_err(Error::Unsupported)
 }
 
 fn speed_colour(fraction: f64) -> RGBColor {
@@ -141,6 +167,7 @@ where
 /// The field of `suite` at the trial's start time with every method's trajectory on `trial`.
 /// Writes `<dir>/<suite>_trial<k>.png` and `.svg`.
 pub fn trajectories(eval: &Evaluation, field: &dyn CurrentField, suite: &str, trial: usize, dir: &Path) -> Result<Vec<PathBuf>> {
+    ensure_font()?;
     let tracks: Vec<(String, &TrialResult)> = eval
         .results
         .iter()
@@ -200,6 +227,7 @@ where
 
 /// Per-trial time and step costs by method for one suite: `<dir>/<suite>_costs.png` and `.svg`.
 pub fn costs(eval: &Evaluation, suite: &str, dir: &Path) -> Result<Vec<PathBuf>> {
+    ensure_font()?;
     std::fs::create_dir_all(dir).map_err(|e| Error::FileNotFound { path: dir.to_path_buf(), message: e.to_string() })?;
     let stem = dir.join(format!("{suite}_costs"));
     let png = stem.with_extension("png");
