@@ -215,57 +215,6 @@ typedef int32_t OceanNavControllerKind;
 #endif // __cplusplus
 
 /**
- * How an agent picks its action (`OceanNavAgentOptions.selection`).
- */
-enum OceanNavActionSelection
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
-  /**
-   * The most probable action.
-   */
-  OCEAN_NAV_ACTION_SELECTION_GREEDY = 0,
-  /**
-   * A draw from the probabilities, seeded by `seed` (re-seeded by `ocean_nav_agent_reset`).
-   */
-  OCEAN_NAV_ACTION_SELECTION_SAMPLE = 1,
-};
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavActionSelection OceanNavActionSelection;
-#else
-typedef int32_t OceanNavActionSelection;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
-
-/**
- * The engine that runs a policy (`OceanNavPolicyOptions.backend`).
- */
-enum OceanNavPolicyBackend
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
-  /**
-   * ONNX Runtime, loaded at run time (any model that meets the contract).
-   */
-  OCEAN_NAV_POLICY_BACKEND_ONNX_RUNTIME = 0,
-  /**
-   * The library's own plain-Rust forward pass: no ONNX Runtime needed, models written by
-   * ocean-nav's exporter only, a few milliseconds per decision.
-   */
-  OCEAN_NAV_POLICY_BACKEND_BUILTIN = 1,
-};
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavPolicyBackend OceanNavPolicyBackend;
-#else
-typedef int32_t OceanNavPolicyBackend;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
-
-/**
  * Which analytic pattern (stable numbering, shared with the C API).
  */
 enum OceanNavPatternKind
@@ -557,6 +506,57 @@ typedef int32_t OceanNavTimeOutside;
 #endif // __cplusplus
 
 /**
+ * How an agent picks its action (`OceanNavAgentOptions.selection`).
+ */
+enum OceanNavActionSelection
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * The most probable action.
+   */
+  OCEAN_NAV_ACTION_SELECTION_GREEDY = 0,
+  /**
+   * A draw from the probabilities, seeded by `seed` (re-seeded by `ocean_nav_agent_reset`).
+   */
+  OCEAN_NAV_ACTION_SELECTION_SAMPLE = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum OceanNavActionSelection OceanNavActionSelection;
+#else
+typedef int32_t OceanNavActionSelection;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * The engine that runs a policy (`OceanNavPolicyOptions.backend`).
+ */
+enum OceanNavPolicyBackend
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * ONNX Runtime, loaded at run time (any model that meets the contract).
+   */
+  OCEAN_NAV_POLICY_BACKEND_ONNX_RUNTIME = 0,
+  /**
+   * The library's own plain-Rust forward pass: no ONNX Runtime needed, models written by
+   * ocean-nav's exporter only, a few milliseconds per decision.
+   */
+  OCEAN_NAV_POLICY_BACKEND_BUILTIN = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum OceanNavPolicyBackend OceanNavPolicyBackend;
+#else
+typedef int32_t OceanNavPolicyBackend;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * One agent: the observation history of the vehicle(s) it steers, and its action choice.
  *
  * Mutable: use an agent from one thread at a time (different agents may run on different
@@ -829,6 +829,118 @@ typedef struct {
 } OceanNavRolloutSummary;
 
 /**
+ * What to load from a NetCDF file. Initialise with `ocean_nav_netcdf_options_default`, then
+ * change what you need. NaN means "not set" for the floating-point fields.
+ */
+typedef struct {
+  /**
+   * One of `OceanNavNetcdfConvention` (default AUTO).
+   */
+  int32_t convention;
+  /**
+   * One of `OceanNavVertical` (default SURFACE).
+   */
+  int32_t vertical;
+  /**
+   * Level index for `OCEAN_NAV_VERTICAL_LEVEL`.
+   */
+  int32_t level;
+  /**
+   * One of `OceanNavTimeOutside` (default STRICT).
+   */
+  int32_t time_outside;
+  /**
+   * Time window, Unix seconds; the steps covering it are kept. NaN: open at that end.
+   */
+  double t_start_unix_s;
+  double t_end_unix_s;
+  /**
+   * Bounding box in degrees; all four NaN (the default) for the whole file. A box that
+   * crosses the antimeridian is written with `east_deg > 180`.
+   */
+  double south_deg;
+  double north_deg;
+  double west_deg;
+  double east_deg;
+  /**
+   * Grid cell of the loaded field (m); 0 (the default) for the file's native resolution.
+   */
+  double cell_size_m;
+  /**
+   * Origin of the field's plane; NaN (the default) for the centre of the box or data.
+   */
+  double reference_lat_deg;
+  double reference_lon_deg;
+  /**
+   * Variable names that replace auto-detection: NUL-terminated, empty (the default) to
+   * detect. `u`/`v` are the eastward/northward (CF) or ξ/η (ROMS) velocities; `lon`/`lat`
+   * the 1-D (CF) or rho-point (ROMS) coordinates.
+   */
+  char u_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  char v_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  char time_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  char lon_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  char lat_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+} OceanNavNetcdfOptions;
+
+/**
+ * Everything `ocean_nav_field_info` tells about a field.
+ */
+typedef struct {
+  /**
+   * Extent in the field's plane (m).
+   */
+  double x_min_m;
+  double x_max_m;
+  double y_min_m;
+  double y_max_m;
+  /**
+   * Grid cell (m): the resolution of a loaded field, the nominal cell of an analytic one.
+   */
+  double cell_size_m;
+  /**
+   * Time span with data, seconds from the field's start (`t_max_s` is infinite for
+   * analytic fields and for loaded ones that hold their ends).
+   */
+  double t_min_s;
+  double t_max_s;
+  /**
+   * The field's `t = 0` as Unix time (s); 0 for analytic fields.
+   */
+  double start_unix_s;
+  /**
+   * Number of time steps of a loaded field; 0 for analytic fields.
+   */
+  uint64_t time_steps;
+  /**
+   * Grid nodes east-west and south-north of a loaded field; 0 for analytic fields.
+   */
+  uint64_t nx;
+  uint64_t ny;
+  /**
+   * 1 when the field came from latitude/longitude (the fields below are then set), else 0.
+   */
+  int32_t is_geographic;
+  /**
+   * Unused; 0.
+   */
+  int32_t reserved;
+  /**
+   * The point the plane's origin stands for (degrees); NaN when not geographic.
+   */
+  double reference_lat_deg;
+  double reference_lon_deg;
+  /**
+   * The latitude/longitude box that holds the plane extent; NaN when not geographic.
+   * Longitudes are continuous about the reference (`lon_max_deg` may exceed 180).
+   */
+  double lat_min_deg;
+  double lat_max_deg;
+  double lon_min_deg;
+  double lon_max_deg;
+} OceanNavFieldInfo;
+
+/**
  * Options of `ocean_nav_plan` and of a planner. Initialise with
  * `ocean_nav_plan_options_default`, then change what you need.
  *
@@ -1053,118 +1165,6 @@ typedef struct {
    */
   int32_t reserved;
 } OceanNavMpcStats;
-
-/**
- * What to load from a NetCDF file. Initialise with `ocean_nav_netcdf_options_default`, then
- * change what you need. NaN means "not set" for the floating-point fields.
- */
-typedef struct {
-  /**
-   * One of `OceanNavNetcdfConvention` (default AUTO).
-   */
-  int32_t convention;
-  /**
-   * One of `OceanNavVertical` (default SURFACE).
-   */
-  int32_t vertical;
-  /**
-   * Level index for `OCEAN_NAV_VERTICAL_LEVEL`.
-   */
-  int32_t level;
-  /**
-   * One of `OceanNavTimeOutside` (default STRICT).
-   */
-  int32_t time_outside;
-  /**
-   * Time window, Unix seconds; the steps covering it are kept. NaN: open at that end.
-   */
-  double t_start_unix_s;
-  double t_end_unix_s;
-  /**
-   * Bounding box in degrees; all four NaN (the default) for the whole file. A box that
-   * crosses the antimeridian is written with `east_deg > 180`.
-   */
-  double south_deg;
-  double north_deg;
-  double west_deg;
-  double east_deg;
-  /**
-   * Grid cell of the loaded field (m); 0 (the default) for the file's native resolution.
-   */
-  double cell_size_m;
-  /**
-   * Origin of the field's plane; NaN (the default) for the centre of the box or data.
-   */
-  double reference_lat_deg;
-  double reference_lon_deg;
-  /**
-   * Variable names that replace auto-detection: NUL-terminated, empty (the default) to
-   * detect. `u`/`v` are the eastward/northward (CF) or ξ/η (ROMS) velocities; `lon`/`lat`
-   * the 1-D (CF) or rho-point (ROMS) coordinates.
-   */
-  char u_variable[OCEAN_NAV_NETCDF_NAME_LEN];
-  char v_variable[OCEAN_NAV_NETCDF_NAME_LEN];
-  char time_variable[OCEAN_NAV_NETCDF_NAME_LEN];
-  char lon_variable[OCEAN_NAV_NETCDF_NAME_LEN];
-  char lat_variable[OCEAN_NAV_NETCDF_NAME_LEN];
-} OceanNavNetcdfOptions;
-
-/**
- * Everything `ocean_nav_field_info` tells about a field.
- */
-typedef struct {
-  /**
-   * Extent in the field's plane (m).
-   */
-  double x_min_m;
-  double x_max_m;
-  double y_min_m;
-  double y_max_m;
-  /**
-   * Grid cell (m): the resolution of a loaded field, the nominal cell of an analytic one.
-   */
-  double cell_size_m;
-  /**
-   * Time span with data, seconds from the field's start (`t_max_s` is infinite for
-   * analytic fields and for loaded ones that hold their ends).
-   */
-  double t_min_s;
-  double t_max_s;
-  /**
-   * The field's `t = 0` as Unix time (s); 0 for analytic fields.
-   */
-  double start_unix_s;
-  /**
-   * Number of time steps of a loaded field; 0 for analytic fields.
-   */
-  uint64_t time_steps;
-  /**
-   * Grid nodes east-west and south-north of a loaded field; 0 for analytic fields.
-   */
-  uint64_t nx;
-  uint64_t ny;
-  /**
-   * 1 when the field came from latitude/longitude (the fields below are then set), else 0.
-   */
-  int32_t is_geographic;
-  /**
-   * Unused; 0.
-   */
-  int32_t reserved;
-  /**
-   * The point the plane's origin stands for (degrees); NaN when not geographic.
-   */
-  double reference_lat_deg;
-  double reference_lon_deg;
-  /**
-   * The latitude/longitude box that holds the plane extent; NaN when not geographic.
-   * Longitudes are continuous about the reference (`lon_max_deg` may exceed 180).
-   */
-  double lat_min_deg;
-  double lat_max_deg;
-  double lon_min_deg;
-  double lon_max_deg;
-} OceanNavFieldInfo;
 
 /**
  * How to find and run ONNX Runtime. Initialise with `ocean_nav_policy_options_default`.
@@ -1465,6 +1465,69 @@ OceanNavStatus ocean_nav_rollout(const OceanNavField *field,
                                  OceanNavRolloutSummary *summary);
 
 /**
+ * Fills `out` with the default NetCDF options: auto-detected convention and variables, the
+ * surface, the whole file, every time step, native resolution, strict time span.
+ */
+OceanNavStatus ocean_nav_netcdf_options_default(OceanNavNetcdfOptions *out);
+
+/**
+ * Loads the ocean current of a NetCDF file into a new field.
+ *
+ * Reads native ROMS/CROCO output (curvilinear C-grid: `u`/`v` averaged to rho-points and
+ * rotated by `angle`; surface `u_sur`/`v_sur`, a level of 3-D `u`/`v`, or `ubar`/`vbar`) and
+ * regular CF latitude/longitude products (Copernicus `uo`/`vo`, HYCOM `water_u`/`water_v`, or
+ * `standard_name` eastward/northward_sea_water_velocity). Masks, fill values and NaN become
+ * land; packed values are unpacked; times follow the CF `units` (standard, gregorian or
+ * proleptic_gregorian calendar). The data are regridded onto a regular grid in a local
+ * east-north plane (metres, transverse Mercator about the reference point; see
+ * `ocean_nav_field_info`), bilinear in space and linear in time. Only the selected slice is
+ * read.
+ *
+ * `path` is a NUL-terminated file name; `options` may be NULL for the defaults. On success
+ * `*out` receives a new field, to release with `ocean_nav_field_free`. A loaded field is
+ * immutable: it may be shared between threads and sampled from all of them at once.
+ *
+ * Errors (the message from `ocean_nav_last_error` names the file and the problem):
+ * `FILE_NOT_FOUND`, `MALFORMED_FILE` (not NetCDF, truncated, degenerate coordinates, bad
+ * dates), `MISSING_VARIABLE`, `GRID_MISMATCH` (u/v shapes that do not fit the rho grid),
+ * `UNSUPPORTED` (calendar, time unit, area too large for one plane), `EMPTY_SELECTION` (a
+ * window or box that selects nothing, all values fill), `INVALID_ARGUMENT` (bad options).
+ */
+OceanNavStatus ocean_nav_field_load_netcdf(const char *path,
+                                           const OceanNavNetcdfOptions *options,
+                                           OceanNavField **out);
+
+/**
+ * Describes a field: its extent in metres (and, when geographic, in degrees), resolution,
+ * time span, number of time steps, start time and reference point.
+ */
+OceanNavStatus ocean_nav_field_info(const OceanNavField *field, OceanNavFieldInfo *out);
+
+/**
+ * Converts longitude/latitude (degrees) to the field's plane coordinates (m).
+ *
+ * Returns `INVALID_ARGUMENT` for a field without a geographic reference or non-finite input,
+ * `OUTSIDE_DOMAIN` for a point the plane cannot represent (90° of longitude or more from the
+ * reference, or beyond the poles).
+ */
+OceanNavStatus ocean_nav_field_lonlat_to_xy(const OceanNavField *field,
+                                            double lon_deg,
+                                            double lat_deg,
+                                            double *x_m,
+                                            double *y_m);
+
+/**
+ * Converts the field's plane coordinates (m) to longitude/latitude (degrees, longitude in
+ * [-180, 180)). Returns `INVALID_ARGUMENT` for a field without a geographic reference or
+ * non-finite input.
+ */
+OceanNavStatus ocean_nav_field_xy_to_lonlat(const OceanNavField *field,
+                                            double x_m,
+                                            double y_m,
+                                            double *lon_deg,
+                                            double *lat_deg);
+
+/**
  * Fills `out` with the default plan options: the default vehicle (1 m/s, 0.02 rad/s, RK4),
  * 20 s steps over 300 steps (6000 s), a 100 m goal radius; the goal-relative cost with
  * `W_p = diag(1e-6, 1e-6, 0)`, `W_f = diag(1e-5, 1e-5, 0)`, `ρ = 1`; a 50 m domain margin
@@ -1591,69 +1654,6 @@ OceanNavStatus ocean_nav_planner_reset(OceanNavPlanner *planner);
  * Releases a planner. NULL is accepted and ignored.
  */
 void ocean_nav_planner_free(OceanNavPlanner *planner);
-
-/**
- * Fills `out` with the default NetCDF options: auto-detected convention and variables, the
- * surface, the whole file, every time step, native resolution, strict time span.
- */
-OceanNavStatus ocean_nav_netcdf_options_default(OceanNavNetcdfOptions *out);
-
-/**
- * Loads the ocean current of a NetCDF file into a new field.
- *
- * Reads native ROMS/CROCO output (curvilinear C-grid: `u`/`v` averaged to rho-points and
- * rotated by `angle`; surface `u_sur`/`v_sur`, a level of 3-D `u`/`v`, or `ubar`/`vbar`) and
- * regular CF latitude/longitude products (Copernicus `uo`/`vo`, HYCOM `water_u`/`water_v`, or
- * `standard_name` eastward/northward_sea_water_velocity). Masks, fill values and NaN become
- * land; packed values are unpacked; times follow the CF `units` (standard, gregorian or
- * proleptic_gregorian calendar). The data are regridded onto a regular grid in a local
- * east-north plane (metres, transverse Mercator about the reference point; see
- * `ocean_nav_field_info`), bilinear in space and linear in time. Only the selected slice is
- * read.
- *
- * `path` is a NUL-terminated file name; `options` may be NULL for the defaults. On success
- * `*out` receives a new field, to release with `ocean_nav_field_free`. A loaded field is
- * immutable: it may be shared between threads and sampled from all of them at once.
- *
- * Errors (the message from `ocean_nav_last_error` names the file and the problem):
- * `FILE_NOT_FOUND`, `MALFORMED_FILE` (not NetCDF, truncated, degenerate coordinates, bad
- * dates), `MISSING_VARIABLE`, `GRID_MISMATCH` (u/v shapes that do not fit the rho grid),
- * `UNSUPPORTED` (calendar, time unit, area too large for one plane), `EMPTY_SELECTION` (a
- * window or box that selects nothing, all values fill), `INVALID_ARGUMENT` (bad options).
- */
-OceanNavStatus ocean_nav_field_load_netcdf(const char *path,
-                                           const OceanNavNetcdfOptions *options,
-                                           OceanNavField **out);
-
-/**
- * Describes a field: its extent in metres (and, when geographic, in degrees), resolution,
- * time span, number of time steps, start time and reference point.
- */
-OceanNavStatus ocean_nav_field_info(const OceanNavField *field, OceanNavFieldInfo *out);
-
-/**
- * Converts longitude/latitude (degrees) to the field's plane coordinates (m).
- *
- * Returns `INVALID_ARGUMENT` for a field without a geographic reference or non-finite input,
- * `OUTSIDE_DOMAIN` for a point the plane cannot represent (90° of longitude or more from the
- * reference, or beyond the poles).
- */
-OceanNavStatus ocean_nav_field_lonlat_to_xy(const OceanNavField *field,
-                                            double lon_deg,
-                                            double lat_deg,
-                                            double *x_m,
-                                            double *y_m);
-
-/**
- * Converts the field's plane coordinates (m) to longitude/latitude (degrees, longitude in
- * [-180, 180)). Returns `INVALID_ARGUMENT` for a field without a geographic reference or
- * non-finite input.
- */
-OceanNavStatus ocean_nav_field_xy_to_lonlat(const OceanNavField *field,
-                                            double x_m,
-                                            double y_m,
-                                            double *lon_deg,
-                                            double *lat_deg);
 
 /**
  * Fills `out` with the default policy options: the ONNX Runtime backend, the library from
