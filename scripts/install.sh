@@ -13,9 +13,9 @@
 #   --libdir DIR  library directory relative to the prefix (default: lib; e.g. lib/x86_64-linux-gnu)
 #   --from DIR    take the already built libocean_nav.so and libocean_nav.a from DIR instead of
 #                 running `cargo build --release` (the tests use this; cargo must not run inside cargo test)
-#   --extra-static-libs FLAGS  more `-L DIR`/`-lNAME` flags that programs linking the static library
-#                 need: for a library built with non-default features (eval's plotting needs
-#                 -lfreetype -lfontconfig); the built-in list is that of the default features
+#   --extra-static-libs FLAGS  more `-LDIR`/`-lNAME` flags that programs linking the static library
+#                 need: for a library built with non-default features whose dependencies link
+#                 system libraries; the built-in list is that of the default features
 # DESTDIR, when set, is prepended to every path written (staged installs); the files' contents
 # refer to PREFIX.
 set -euo pipefail
