@@ -113,16 +113,23 @@ fn ort_dylib() -> String {
         .unwrap_or_default()
 }
 
-/// The arguments an example needs when its default input is not where the test runs it.
+/// The argument an example needs when its default input (its `argv[1]` default, written in its
+/// source) is not where this checkout has it: the shared ocean data beside the project (CI) or
+/// in /work/shared, and the policy fixture until models/policy.onnx is trained.
 fn example_args(name: &str) -> Vec<PathBuf> {
-    match name.trim_end_matches("-static") {
-        "load_roms" => vec![ocean_data("WCOFS_subset.nc")],
-        "policy_mission" => {
-            let shipped = root().join("models/policy.onnx");
-            vec![if shipped.exists() { shipped } else { root().join("tests/data/policy_fixture/policy_p16.onnx") }]
-        }
-        _ => vec![],
+    let base = name.trim_end_matches("-static");
+    let source = ["c", "cpp"]
+        .iter()
+        .find_map(|ext| std::fs::read_to_string(root().join("examples-c").join(format!("{base}.{ext}"))).ok())
+        .unwrap_or_default();
+    if let Some((_, rest)) = source.split_once("\"../shared/data/ocean/") {
+        let file = rest.split('"').next().unwrap_or_default();
+        return vec![ocean_data(file)];
     }
+    if source.contains("\"models/policy.onnx\"") && !root().join("models/policy.onnx").exists() {
+        return vec![root().join("tests/data/policy_fixture/policy_p16.onnx")];
+    }
+    vec![]
 }
 
 /// Runs every program from the project root; checks the ones with known output.
