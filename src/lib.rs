@@ -14,6 +14,8 @@ pub mod error;
 pub mod ffi;
 pub mod fields;
 pub mod missions;
+#[cfg(feature = "train")]
+pub mod training;
 pub mod vehicle;
 
 pub use error::{Error, Result};

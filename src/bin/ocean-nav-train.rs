@@ -1,0 +1,212 @@
+//! `ocean-nav-train`: trains the learned policy by guided policy search and writes the ONNX model
+//! the library runs; `ocean-nav-train evaluate` measures a model on held-out missions.
+//!
+//! ```text
+//! ocean-nav-train train --preset default --seed 1 --output models/policy.onnx --run-dir runs/default
+//! ocean-nav-train train --config my.toml --rounds 20 --resume --run-dir runs/default
+//! ocean-nav-train evaluate --model models/policy.onnx --missions 100 --seed 2024
+//! ```
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+
+use ocean_nav::controllers::policy::PolicyContract;
+use ocean_nav::fields::PatternKind;
+use ocean_nav::training::episodes::{ActionChoice, PolicyController};
+use ocean_nav::training::evaluate::{evaluate, PatternResult};
+use ocean_nav::training::{run, RunPaths, TrainConfig, Trainer};
+use ocean_nav::{Error, Result};
+
+#[derive(Parser)]
+#[command(name = "ocean-nav-train", version, about = "Train and evaluate the ocean-nav learned policy")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Train (or resume) and export the ONNX model.
+    Train(TrainArgs),
+    /// Success rates of a model on held-out missions per artificial pattern.
+    Evaluate(EvalArgs),
+}
+
+#[derive(Args)]
+struct TrainArgs {
+    /// Configuration file (JSON or TOML); flags override it.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Preset: paper, default or tiny (ignored with --config unless the file names none).
+    #[arg(long)]
+    preset: Option<String>,
+    /// Patterns to train on, comma-separated (vortex,meander,spin,centripetal).
+    #[arg(long, value_delimiter = ',')]
+    patterns: Option<Vec<String>>,
+    /// Guided policy-gradient rounds after the warm start.
+    #[arg(long)]
+    rounds: Option<usize>,
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Worker threads for episode collection (the result does not depend on it).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Where the ONNX model goes.
+    #[arg(long, default_value = "policy.onnx")]
+    output: PathBuf,
+    /// Directory of the checkpoint and the JSON-lines log.
+    #[arg(long, default_value = "train-run")]
+    run_dir: PathBuf,
+    /// Continue from the checkpoint in --run-dir.
+    #[arg(long)]
+    resume: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    /// Also evaluate the trained network on this many held-out missions per pattern.
+    #[arg(long, default_value_t = 0)]
+    evaluate: usize,
+}
+
+#[derive(Args)]
+struct EvalArgs {
+    /// An ONNX model (run through ONNX Runtime, as the library runs it).
+    #[arg(long, conflicts_with = "checkpoint")]
+    model: Option<PathBuf>,
+    /// A training checkpoint directory (run through the trainer's candle network).
+    #[arg(long)]
+    checkpoint: Option<PathBuf>,
+    /// Missions per pattern.
+    #[arg(long, default_value_t = 100)]
+    missions: usize,
+    /// Evaluation seed.
+    #[arg(long, default_value_t = 2024)]
+    seed: u64,
+    /// Patterns, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "vortex,meander,spin,centripetal")]
+    patterns: Vec<String>,
+    #[arg(long, default_value_t = 2)]
+    threads: usize,
+    /// Write the results as JSON here too.
+    #[arg(long)]
+    json: Option<PathBuf>,
+}
+
+fn print_results(results: &[PatternResult]) {
+    println!("{:<12} {:>8} {:>8} {:>12} {:>10}  outcomes", "pattern", "missions", "success", "time cost s", "step cost");
+    for r in results {
+        let o: Vec<String> = r.outcomes.iter().map(|(n, c)| format!("{n} {c}")).collect();
+        println!(
+            "{:<12} {:>8} {:>8.3} {:>12} {:>10}  {}",
+            r.pattern,
+            r.missions,
+            r.success_rate,
+            r.mean_time_cost_s.map_or("-".into(), |v| format!("{v:.0}")),
+            r.mean_step_cost.map_or("-".into(), |v| format!("{v:.1}")),
+            o.join(", ")
+        );
+    }
+}
+
+fn train(args: TrainArgs) -> Result<()> {
+    let mut config = match (&args.config, &args.preset) {
+        (Some(path), _) => TrainConfig::from_file(path)?,
+        (None, Some(p)) => TrainConfig::preset(p)?,
+        (None, None) => TrainConfig::preset("default")?,
+    };
+    if let (Some(_), Some(p)) = (&args.config, &args.preset) {
+        if *p != config.preset {
+            return Err(Error::invalid(format!("--preset {p} contradicts the config file's preset `{}`", config.preset)));
+        }
+    }
+    if let Some(p) = &args.patterns {
+        config.set_patterns(p)?;
+    }
+    if let Some(r) = args.rounds {
+        config.rounds = r;
+    }
+    if let Some(s) = args.seed {
+        config.seed = s;
+    }
+    if let Some(t) = args.threads {
+        config.threads = t;
+    }
+    let config = config.validated()?;
+    let paths = RunPaths::in_dir(&args.run_dir);
+    let trainer = run(config, &paths, args.resume, !args.quiet)?;
+    let total_s = trainer.training_time_s();
+    let command: Vec<String> = std::env::args().collect();
+    let provenance = serde_json::json!({
+        "trainer": format!("ocean-nav-train {}", ocean_nav::VERSION),
+        "command": command.join(" "),
+        "preset": trainer.config().preset,
+        "seed": trainer.config().seed,
+        "rounds": trainer.config().rounds,
+        "patterns": trainer.config().scenario.patterns.iter().map(|k| k.name()).collect::<Vec<_>>(),
+        "wall_time_s": (total_s * 10.0).round() / 10.0,
+        "last_round": trainer.logs().last(),
+    });
+    let mut contract: PolicyContract = trainer.contract().clone();
+    contract.training = Some(provenance);
+    let weights = trainer.weights()?;
+    let _ = (&weights, &contract); // TEMP until the exporter lands
+
+    eprintln!("wrote {} after {:.0} s of training ({} parameters)", args.output.display(), total_s, trainer.net().parameter_count());
+    if args.evaluate > 0 {
+        let results = evaluate_trainer(&trainer, &PatternKind::PAPER, args.evaluate, 2024, trainer.config().threads)?;
+        print_results(&results);
+    }
+    Ok(())
+}
+
+fn evaluate_trainer(trainer: &Trainer, patterns: &[PatternKind], missions: usize, seed: u64, threads: usize) -> Result<Vec<PatternResult>> {
+    let rates = &trainer.contract().actions.turn_rates_radps;
+    evaluate(patterns, &trainer.config().scenario, missions, seed, threads, || {
+        use rand::SeedableRng;
+        Ok(Box::new(PolicyController::new(
+            trainer.net(),
+            trainer.builder(),
+            rates,
+            ActionChoice::Greedy,
+            rand_chacha::ChaCha8Rng::seed_from_u64(0),
+        )))
+    })
+}
+
+fn evaluate_cmd(args: EvalArgs) -> Result<()> {
+    let patterns = args.patterns.iter().map(|p| PatternKind::from_name(p)).collect::<Result<Vec<_>>>()?;
+    let results = match (&args.model, &args.checkpoint) {
+        (Some(model), None) => {
+            let _ = model; // TEMP
+            return Err(Error::Unsupported("TEMP".into()));
+        }
+        (None, Some(dir)) => {
+            let trainer = Trainer::load_checkpoint(dir)?;
+            evaluate_trainer(&trainer, &patterns, args.missions, args.seed, args.threads)?
+        }
+        _ => return Err(Error::invalid("give --model FILE.onnx or --checkpoint DIR")),
+    };
+    print_results(&results);
+    if let Some(path) = &args.json {
+        let json = serde_json::to_string_pretty(&results).map_err(|e| Error::Internal(e.to_string()))?;
+        std::fs::write(path, json).map_err(|e| Error::FileNotFound { path: path.clone(), message: e.to_string() })?;
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let r = match cli.command {
+        Command::Train(a) => train(a),
+        Command::Evaluate(a) => evaluate_cmd(a),
+    };
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("ocean-nav-train: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,225 @@
+//! Training configuration: presets (`paper`, `default`, `tiny`), config files (JSON or TOML) and
+//! their validation.
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::fields::PatternKind;
+
+use super::loss::PgLossConfig;
+use super::optim::AdamConfig;
+use super::reward::RewardConfig;
+use super::scenario::{Range, ScenarioConfig};
+
+/// Guiding controller settings (iLQR-MPC).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GuideConfig {
+    /// Planning horizon of the receding-horizon iLQR (steps).
+    pub horizon_steps: usize,
+    /// Re-plan every this many steps.
+    pub replan_every_steps: usize,
+    /// Iteration cap of warm re-plans.
+    pub max_iterations_per_replan: usize,
+    /// Standard deviation of the guiding distribution over the discrete actions, in units of the
+    /// spacing between neighbouring turn rates (see `episodes::guiding_probabilities`).
+    pub sigma_actions: f64,
+}
+
+impl Default for GuideConfig {
+    fn default() -> Self {
+        GuideConfig { horizon_steps: 60, replan_every_steps: 5, max_iterations_per_replan: 5, sigma_actions: 0.5 }
+    }
+}
+
+/// Everything a training run depends on. A run is a function of this and the seed.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainConfig {
+    /// Name of the preset this configuration started from.
+    pub preset: String,
+    pub seed: u64,
+    /// Observation patch side P (cells).
+    pub patch_size: usize,
+    /// Number K of discrete turn rates spanning ±the glider's limit.
+    pub num_actions: usize,
+    /// Dropout probability between FC1 and FC2.
+    pub dropout: f64,
+    pub scenario: ScenarioConfig,
+    pub reward: RewardConfig,
+    pub guide: GuideConfig,
+    pub optimiser: AdamConfig,
+    /// Learning rate of the behaviour-cloning warm start.
+    pub warm_start_learning_rate: f64,
+    pub loss: PgLossConfig,
+    /// Replay capacity (samples).
+    pub replay_capacity: usize,
+    /// Mini-batch size (samples); every mini-batch holds the newest episode.
+    pub batch_size: usize,
+    /// Guiding (iLQR-MPC) episodes collected for the warm start.
+    pub warm_start_episodes: usize,
+    /// Passes over the guiding samples in the warm start, in mini-batches of `batch_size`.
+    pub warm_start_epochs: usize,
+    /// Guided policy-gradient rounds.
+    pub rounds: usize,
+    /// On-policy episodes per round.
+    pub policy_episodes_per_round: usize,
+    /// Guiding episodes per round.
+    pub guide_episodes_per_round: usize,
+    /// Gradient steps per round.
+    pub updates_per_round: usize,
+    /// Worker threads for collecting episodes (results do not depend on it).
+    pub threads: usize,
+    /// Write a checkpoint every this many rounds (and after the warm start and the last round).
+    pub checkpoint_every: usize,
+}
+
+impl TrainConfig {
+    /// One of the named presets:
+    /// - `paper`: the paper's hyper-parameters (learning rate 1e-6, batch 500, 48 × 48 patch,
+    ///   α = 0.9, replay 10 000, 300-step episodes) with the same warm start as `default`; its
+    ///   learning rate is too small to move a policy within this machine's budget: it is there to
+    ///   reproduce the paper's setting on bigger hardware.
+    /// - `default`: what the shipped model is trained with on a 2-core machine in tens of
+    ///   minutes: the paper's structure (48 × 48, batch 500, replay 10 000, α = 0.9, 300 steps) with
+    ///   Adam at 3e-4 after a behaviour-cloning warm start on iLQR-MPC episodes.
+    /// - `tiny`: a seconds-long smoke run (16 × 16 patch, short episodes, small batches).
+    pub fn preset(name: &str) -> Result<Self> {
+        let base = TrainConfig {
+            preset: "default".into(),
+            seed: 1,
+            patch_size: 48,
+            num_actions: 7,
+            dropout: 0.2,
+            scenario: ScenarioConfig::default(),
+            reward: RewardConfig::default(),
+            guide: GuideConfig::default(),
+            optimiser: AdamConfig { learning_rate: 1e-4, ..AdamConfig::default() },
+            warm_start_learning_rate: 1e-3,
+            loss: PgLossConfig::default(),
+            replay_capacity: 10_000,
+            batch_size: 256,
+            warm_start_episodes: 64,
+            warm_start_epochs: 5,
+            rounds: 12,
+            policy_episodes_per_round: 8,
+            guide_episodes_per_round: 2,
+            updates_per_round: 3,
+            threads: 2,
+            checkpoint_every: 2,
+        };
+        match name {
+            "default" => Ok(base),
+            "paper" => Ok(TrainConfig {
+                preset: "paper".into(),
+                optimiser: AdamConfig { learning_rate: 1e-6, ..AdamConfig::default() },
+                warm_start_learning_rate: 1e-6,
+                batch_size: 500,
+                rounds: 1000,
+                ..base
+            }),
+            "tiny" => Ok(TrainConfig {
+                preset: "tiny".into(),
+                patch_size: 16,
+                scenario: ScenarioConfig {
+                    domain_m: 2000.0,
+                    separation_m: Range::new(300.0, 600.0),
+                    edge_margin_m: 200.0,
+                    length_scale_m: Range::new(400.0, 600.0),
+                    steps: 40,
+                    ..ScenarioConfig::default()
+                },
+                guide: GuideConfig { horizon_steps: 20, replan_every_steps: 5, max_iterations_per_replan: 3, ..GuideConfig::default() },
+                replay_capacity: 400,
+                batch_size: 48,
+                warm_start_episodes: 2,
+                warm_start_epochs: 2,
+                rounds: 2,
+                policy_episodes_per_round: 2,
+                guide_episodes_per_round: 1,
+                updates_per_round: 2,
+                checkpoint_every: 1,
+                ..base
+            }),
+            other => Err(Error::invalid(format!("unknown preset `{other}` (expected paper, default, tiny)"))),
+        }
+    }
+
+    /// Reads a configuration file: JSON (`.json`) or TOML (anything else). A file may name a
+    /// `preset` and override any subset of its fields; unknown fields are errors.
+    pub fn from_file(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::FileNotFound { path: path.to_path_buf(), message: e.to_string() })?;
+        let format_err = |message: String| Error::Format { path: path.to_path_buf(), message };
+        let value: serde_json::Value = if path.extension().is_some_and(|e| e == "json") {
+            serde_json::from_str(&text).map_err(|e| format_err(e.to_string()))?
+        } else {
+            let t: toml::Value = toml::from_str(&text).map_err(|e| format_err(e.to_string()))?;
+            serde_json::to_value(t).map_err(|e| format_err(e.to_string()))?
+        };
+        let preset = value.get("preset").and_then(|p| p.as_str()).unwrap_or("default");
+        let mut base = serde_json::to_value(TrainConfig::preset(preset)?).map_err(|e| Error::Internal(e.to_string()))?;
+        merge_json(&mut base, &value);
+        let config: TrainConfig = serde_json::from_value(base).map_err(|e| format_err(e.to_string()))?;
+        config.validated()
+    }
+
+    /// Checks every setting.
+    pub fn validated(self) -> Result<Self> {
+        let scenario = self.scenario.clone().validated()?;
+        self.reward.validated()?;
+        if !(0.0..1.0).contains(&self.dropout) {
+            return Err(Error::invalid(format!("dropout {} must lie in [0, 1)", self.dropout)));
+        }
+        if self.batch_size == 0 || self.replay_capacity < self.batch_size {
+            return Err(Error::invalid(format!(
+                "batch_size {} must be > 0 and at most replay_capacity {}",
+                self.batch_size, self.replay_capacity
+            )));
+        }
+        if self.num_actions < 2 {
+            return Err(Error::invalid("num_actions must be >= 2"));
+        }
+        if self.threads == 0 || self.threads > 64 {
+            return Err(Error::invalid("threads must lie in 1..=64"));
+        }
+        if self.checkpoint_every == 0 {
+            return Err(Error::invalid("checkpoint_every must be >= 1"));
+        }
+        if self.warm_start_episodes == 0 && self.rounds == 0 {
+            return Err(Error::invalid("nothing to train: no warm-start episodes and no rounds"));
+        }
+        if !(self.guide.sigma_actions.is_finite() && self.guide.sigma_actions > 0.0) {
+            return Err(Error::invalid("guide sigma_actions must be finite and > 0"));
+        }
+        crate::error::ensure_positive("warm_start_learning_rate", self.warm_start_learning_rate)?;
+        crate::error::ensure_positive("learning_rate", self.optimiser.learning_rate)?;
+        Ok(TrainConfig { scenario, ..self })
+    }
+
+    /// Restricts the scenario mixture to `patterns` (names as `PatternKind::from_name` reads them).
+    pub fn set_patterns(&mut self, names: &[String]) -> Result<()> {
+        let kinds = names.iter().map(|n| PatternKind::from_name(n)).collect::<Result<Vec<_>>>()?;
+        if kinds.is_empty() {
+            return Err(Error::invalid("at least one pattern is needed"));
+        }
+        self.scenario.patterns = kinds;
+        Ok(())
+    }
+}
+
+/// Overwrites the entries of `base` with those of `over`, recursing into objects.
+fn merge_json(base: &mut serde_json::Value, over: &serde_json::Value) {
+    match (base, over) {
+        (serde_json::Value::Object(b), serde_json::Value::Object(o)) => {
+            for (k, v) in o {
+                match b.get_mut(k) {
+                    Some(slot) if slot.is_object() && v.is_object() => merge_json(slot, v),
+                    _ => {
+                        b.insert(k.clone(), v.clone());
+                    }
+                }
+            }
+        }
+        (b, o) => *b = o.clone(),
+    }
+}

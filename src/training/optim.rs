@@ -1,0 +1,129 @@
+//! Adam over the network's [`Var`]s, with its moments exposed so checkpoints can save and restore
+//! them exactly (candle-nn's optimisers keep their state private, which would make a resumed run
+//! differ from an uninterrupted one).
+
+use candle_core::{backprop::GradStore, Tensor, Var};
+
+use crate::error::{ensure_positive, Error, Result};
+
+/// Adam's hyper-parameters.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdamConfig {
+    pub learning_rate: f64,
+    pub beta1: f64,
+    pub beta2: f64,
+    pub epsilon: f64,
+    /// Global gradient-norm clip (`None`: no clipping).
+    pub max_grad_norm: Option<f64>,
+}
+
+impl Default for AdamConfig {
+    fn default() -> Self {
+        AdamConfig { learning_rate: 1e-3, beta1: 0.9, beta2: 0.999, epsilon: 1e-8, max_grad_norm: Some(5.0) }
+    }
+}
+
+/// Adam state: first and second moments per parameter, and the step count.
+pub struct Adam {
+    config: AdamConfig,
+    vars: Vec<(String, Var)>,
+    m: Vec<Tensor>,
+    v: Vec<Tensor>,
+    step: u64,
+}
+
+impl Adam {
+    pub fn new(vars: &[(String, Var)], config: AdamConfig) -> Result<Self> {
+        ensure_positive("learning_rate", config.learning_rate)?;
+        ensure_positive("epsilon", config.epsilon)?;
+        for (name, b) in [("beta1", config.beta1), ("beta2", config.beta2)] {
+            if !(0.0..1.0).contains(&b) {
+                return Err(Error::invalid(format!("Adam {name} = {b} must lie in [0, 1)")));
+            }
+        }
+        let m = vars.iter().map(|(_, v)| v.as_tensor().zeros_like()).collect::<candle_core::Result<Vec<_>>>()?;
+        let v = vars.iter().map(|(_, v)| v.as_tensor().zeros_like()).collect::<candle_core::Result<Vec<_>>>()?;
+        Ok(Adam { config, vars: vars.to_vec(), m, v, step: 0 })
+    }
+
+    pub fn config(&self) -> &AdamConfig {
+        &self.config
+    }
+
+    pub fn set_learning_rate(&mut self, lr: f64) {
+        self.config.learning_rate = lr;
+    }
+
+    pub fn steps_taken(&self) -> u64 {
+        self.step
+    }
+
+    /// One update from the gradients of `loss` (computes them). Returns the gradient norm before
+    /// clipping.
+    pub fn backward_step(&mut self, loss: &Tensor) -> Result<f64> {
+        let grads = loss.backward()?;
+        self.step_with(&grads)
+    }
+
+    /// One update from precomputed gradients; parameters without a gradient are left alone.
+    pub fn step_with(&mut self, grads: &GradStore) -> Result<f64> {
+        let mut sq = 0.0;
+        let gs: Vec<Option<Tensor>> = self.vars.iter().map(|(_, v)| grads.get(v.as_tensor()).cloned()).collect();
+        for g in gs.iter().flatten() {
+            sq += g.sqr()?.sum_all()?.to_dtype(candle_core::DType::F64)?.to_scalar::<f64>()?;
+        }
+        let norm = sq.sqrt();
+        if !norm.is_finite() {
+            return Err(Error::Internal(format!("non-finite gradient norm {norm} at Adam step {}", self.step + 1)));
+        }
+        let scale = match self.config.max_grad_norm {
+            Some(max) if norm > max => max / norm,
+            _ => 1.0,
+        };
+        self.step += 1;
+        let c = self.config;
+        let bc1 = 1.0 - c.beta1.powi(self.step as i32);
+        let bc2 = 1.0 - c.beta2.powi(self.step as i32);
+        for (i, g) in gs.into_iter().enumerate() {
+            let Some(g) = g else { continue };
+            let g = (g * scale)?;
+            let m = ((&self.m[i] * c.beta1)? + (&g * (1.0 - c.beta1))?)?;
+            let v = ((&self.v[i] * c.beta2)? + (g.sqr()? * (1.0 - c.beta2))?)?;
+            let m_hat = (&m / bc1)?;
+            let v_hat = (&v / bc2)?;
+            let update = (m_hat / (v_hat.sqrt()? + c.epsilon)?)?;
+            let var = &self.vars[i].1;
+            var.set(&(var.as_tensor() - (update * c.learning_rate)?)?)?;
+            self.m[i] = m;
+            self.v[i] = v;
+        }
+        Ok(norm)
+    }
+
+    /// The moments, named `adam.m.<param>` / `adam.v.<param>`, for a checkpoint.
+    pub fn state_tensors(&self) -> Vec<(String, Tensor)> {
+        let mut out = Vec::new();
+        for (i, (name, _)) in self.vars.iter().enumerate() {
+            out.push((format!("adam.m.{name}"), self.m[i].clone()));
+            out.push((format!("adam.v.{name}"), self.v[i].clone()));
+        }
+        out
+    }
+
+    /// Restores the moments saved by [`Adam::state_tensors`] and the step count.
+    pub fn restore(&mut self, tensors: &std::collections::HashMap<String, Tensor>, step: u64) -> Result<()> {
+        for (i, (name, var)) in self.vars.iter().enumerate() {
+            for (kind, slot) in [("m", &mut self.m[i]), ("v", &mut self.v[i])] {
+                let key = format!("adam.{kind}.{name}");
+                let t = tensors.get(&key).ok_or_else(|| Error::invalid(format!("checkpoint lacks `{key}`")))?;
+                if t.dims() != var.dims() {
+                    return Err(Error::invalid(format!("checkpoint `{key}` has shape {:?}, expected {:?}", t.dims(), var.dims())));
+                }
+                *slot = t.to_dtype(var.dtype())?;
+            }
+        }
+        self.step = step;
+        Ok(())
+    }
+}

@@ -1,0 +1,537 @@
+//! The training loop: a behaviour-cloning warm start on iLQR-MPC guiding episodes, then rounds of
+//! guided policy search (on-policy and guiding episodes into the replay buffer, importance-weighted
+//! policy-gradient steps on mini-batches that always hold the newest episode).
+//!
+//! Every random choice comes from a ChaCha8 generator derived from `(seed, purpose, round,
+//! index)`, and episodes are collected in parallel but stored in index order, so a seed fixes the
+//! model whatever the thread count, and a run resumed from a checkpoint continues exactly as the
+//! uninterrupted run would have.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use candle_core::{DType, Tensor};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::controllers::policy::{ObservationBuilder, ObservationHistory, PolicyContract, PolicyWeights};
+use crate::error::{Error, Result};
+
+use super::config::TrainConfig;
+use super::episodes::{
+    rebuild_frames, run_guide_episode, run_policy_episode, write_step_inputs, ActionChoice, Episode, EpisodeRecord, Source,
+};
+use super::loss::{behaviour_cloning_loss, policy_gradient_loss, LossStats};
+use super::network::{dropout_mask, PolicyNet};
+use super::optim::Adam;
+use super::replay::ReplayBuffer;
+use super::scenario::draw_scenario;
+
+/// Purposes of the derived random generators.
+#[derive(Debug, Clone, Copy)]
+#[repr(u64)]
+enum Purpose {
+    Init = 1,
+    GuideScenario = 2,
+    PolicyScenario = 3,
+    ActionSampling = 4,
+    Batches = 5,
+    Dropout = 6,
+}
+
+/// A generator for `(seed, purpose, round, index)` (SplitMix64 mixing of the four).
+fn rng_for(seed: u64, purpose: Purpose, round: u64, index: u64) -> ChaCha8Rng {
+    let mut x = seed;
+    for v in [purpose as u64, round, index] {
+        x = x.wrapping_add(0x9E37_79B9_7F4A_7C15).wrapping_add(v.wrapping_mul(0xD1B5_4A32_D192_ED03));
+        x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        x ^= x >> 31;
+    }
+    ChaCha8Rng::seed_from_u64(x)
+}
+
+/// One replay item: a step of a stored episode.
+#[derive(Debug, Clone)]
+pub struct SampleRef {
+    pub episode: Arc<Episode>,
+    pub step: usize,
+}
+
+/// What one round did (one JSON line of the log).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RoundLog {
+    /// 0 is the warm start; guided policy-gradient rounds count from 1.
+    pub round: usize,
+    pub phase: String,
+    pub policy_episodes: usize,
+    pub policy_success_rate: Option<f64>,
+    pub policy_mean_reward: Option<f64>,
+    pub guide_episodes: usize,
+    pub guide_success_rate: Option<f64>,
+    pub guide_mean_reward: Option<f64>,
+    pub updates: usize,
+    pub mean_loss: f64,
+    pub last: LossStats,
+    pub replay_len: usize,
+    pub elapsed_s: f64,
+}
+
+/// Persistent part of the training state (checkpoint `state.json`).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+struct CheckpointState {
+    config: TrainConfig,
+    /// Rounds completed (0 = warm start done, so the next is round 1); `None` before the warm start.
+    completed_round: Option<usize>,
+    adam_steps: u64,
+    elapsed_s: f64,
+}
+
+/// The trainer: network, optimiser, replay, contract.
+pub struct Trainer {
+    config: TrainConfig,
+    contract: PolicyContract,
+    builder: ObservationBuilder,
+    net: PolicyNet,
+    adam: Adam,
+    replay: ReplayBuffer<SampleRef>,
+    completed_round: Option<usize>,
+    elapsed_before_s: f64,
+    logs: Vec<RoundLog>,
+}
+
+/// The contract a configuration trains for.
+pub fn contract_for(config: &TrainConfig) -> Result<PolicyContract> {
+    let s = &config.scenario;
+    let mut contract =
+        PolicyContract::new(&s.glider, s.dt_s, s.cell_size_m).with_patch_size(config.patch_size).with_num_actions(config.num_actions);
+    contract.dropout = config.dropout;
+    contract.validate()?;
+    Ok(contract)
+}
+
+impl Trainer {
+    /// A fresh trainer (seeded initial network).
+    pub fn new(config: TrainConfig) -> Result<Self> {
+        let config = config.validated()?;
+        let contract = contract_for(&config)?;
+        let builder = ObservationBuilder::new(&contract)?;
+        let init_seed = {
+            use rand::RngCore;
+            rng_for(config.seed, Purpose::Init, 0, 0).next_u64()
+        };
+        let net = PolicyNet::random(&contract.network, init_seed, DType::F32)?;
+        let adam = Adam::new(net.params(), config.optimiser)?;
+        let replay = ReplayBuffer::new(config.replay_capacity)?;
+        Ok(Trainer { config, contract, builder, net, adam, replay, completed_round: None, elapsed_before_s: 0.0, logs: Vec::new() })
+    }
+
+    pub fn config(&self) -> &TrainConfig {
+        &self.config
+    }
+
+    pub fn contract(&self) -> &PolicyContract {
+        &self.contract
+    }
+
+    pub fn builder(&self) -> &ObservationBuilder {
+        &self.builder
+    }
+
+    pub fn net(&self) -> &PolicyNet {
+        &self.net
+    }
+
+    pub fn weights(&self) -> Result<PolicyWeights> {
+        self.net.to_weights()
+    }
+
+    pub fn logs(&self) -> &[RoundLog] {
+        &self.logs
+    }
+
+    /// Rounds completed so far (`None` before the warm start).
+    pub fn completed_round(&self) -> Option<usize> {
+        self.completed_round
+    }
+
+    /// Training wall time (s) up to the end of the last [`run`], resumed parts included.
+    pub fn training_time_s(&self) -> f64 {
+        self.elapsed_before_s
+    }
+
+    /// Total training wall time (s), resumed parts included.
+    pub fn elapsed_s(&self, since: Instant) -> f64 {
+        self.elapsed_before_s + since.elapsed().as_secs_f64()
+    }
+
+    /// Runs `count` episodes in parallel on `threads` workers; results in index order.
+    fn collect<F>(&self, count: usize, run: F) -> Result<Vec<Episode>>
+    where
+        F: Fn(usize) -> Result<Episode> + Sync,
+    {
+        let next = AtomicUsize::new(0);
+        let results: Mutex<Vec<Option<Result<Episode>>>> = Mutex::new((0..count).map(|_| None).collect());
+        std::thread::scope(|scope| {
+            for _ in 0..self.config.threads.min(count.max(1)) {
+                scope.spawn(|| loop {
+                    let i = next.fetch_add(1, Ordering::SeqCst);
+                    if i >= count {
+                        break;
+                    }
+                    let r = run(i);
+                    if let Ok(mut guard) = results.lock() {
+                        guard[i] = Some(r);
+                    }
+                });
+            }
+        });
+        let results = results.into_inner().map_err(|_| Error::Internal("episode worker panicked".into()))?;
+        results.into_iter().map(|r| r.unwrap_or_else(|| Err(Error::Internal("episode not collected".into())))).collect()
+    }
+
+    fn guide_episodes(&self, round: usize, count: usize) -> Result<Vec<Episode>> {
+        let c = &self.config;
+        let rates = &self.contract.actions.turn_rates_radps;
+        self.collect(count, |i| {
+            let scenario = draw_scenario(&c.scenario, &mut rng_for(c.seed, Purpose::GuideScenario, round as u64, i as u64))?;
+            run_guide_episode(&c.guide, &self.builder, rates, &scenario, &c.reward)
+        })
+    }
+
+    fn policy_episodes(&self, round: usize, count: usize) -> Result<Vec<Episode>> {
+        let c = &self.config;
+        let rates = &self.contract.actions.turn_rates_radps;
+        self.collect(count, |i| {
+            let scenario = draw_scenario(&c.scenario, &mut rng_for(c.seed, Purpose::PolicyScenario, round as u64, i as u64))?;
+            let rng = rng_for(c.seed, Purpose::ActionSampling, round as u64, i as u64);
+            run_policy_episode(&self.net, &self.builder, rates, &scenario, ActionChoice::Sample, rng, &c.reward)
+        })
+    }
+
+    fn push(&mut self, episode: Episode) {
+        let episode = Arc::new(episode);
+        let n = episode.record.steps.len();
+        self.replay.push_episode((0..n).map(|step| SampleRef { episode: episode.clone(), step }));
+    }
+
+    /// The network inputs and labels of the replay items at `indices`.
+    fn batch(&self, indices: &[usize]) -> Result<(Tensor, Tensor, Tensor, Vec<f64>, Vec<f64>)> {
+        let spec = self.net.spec();
+        let (fl, vl) = (spec.field_len(), spec.vehicle_len());
+        let b = indices.len();
+        let mut field = vec![0.0f32; b * fl];
+        let mut vehicle = vec![0.0f32; b * vl];
+        let mut actions = Vec::with_capacity(b);
+        let mut behaviour = Vec::with_capacity(b);
+        let mut rewards = Vec::with_capacity(b);
+        let mut history = ObservationHistory::new(&self.builder);
+        for (j, &i) in indices.iter().enumerate() {
+            let item = &self.replay.get(i).ok_or_else(|| Error::Internal(format!("replay index {i} out of range")))?.item;
+            write_step_inputs(
+                &item.episode.frames,
+                item.step,
+                &mut history,
+                &mut field[j * fl..(j + 1) * fl],
+                &mut vehicle[j * vl..(j + 1) * vl],
+            )?;
+            let s = &item.episode.record.steps[item.step];
+            actions.push(s.action);
+            behaviour.push(s.behaviour_prob);
+            rewards.push(item.episode.record.reward);
+        }
+        let dev = self.net.device();
+        Ok((
+            Tensor::from_vec(field, spec.field_shape(b).as_slice(), dev)?,
+            Tensor::from_vec(vehicle, spec.vehicle_shape(b).as_slice(), dev)?,
+            Tensor::from_vec(actions, b, dev)?,
+            behaviour,
+            rewards,
+        ))
+    }
+
+    /// One gradient step on the mini-batch at `indices`; `bc` selects the warm-start loss.
+    fn update(&mut self, indices: &[usize], bc: bool, round: usize, update: usize) -> Result<LossStats> {
+        let (field, vehicle, actions, behaviour, rewards) = self.batch(indices)?;
+        let mut rng = rng_for(self.config.seed, Purpose::Dropout, round as u64, update as u64);
+        let mask = dropout_mask(indices.len(), self.net.spec().head_hidden, self.config.dropout, &mut rng, self.net.device())?;
+        let logits = self.net.logits(&field, &vehicle, Some(&mask))?;
+        let (loss, stats) = if bc {
+            behaviour_cloning_loss(&logits, &actions)?
+        } else {
+            policy_gradient_loss(&logits, &actions, &behaviour, &rewards, &self.config.loss)?
+        };
+        self.adam.backward_step(&loss)?;
+        Ok(stats)
+    }
+
+    fn summarise(records: &[&EpisodeRecord]) -> (Option<f64>, Option<f64>) {
+        if records.is_empty() {
+            return (None, None);
+        }
+        let n = records.len() as f64;
+        (Some(records.iter().filter(|r| r.success()).count() as f64 / n), Some(records.iter().map(|r| r.reward).sum::<f64>() / n))
+    }
+
+    /// The warm start: guiding episodes, then behaviour cloning over them.
+    pub fn warm_start(&mut self, started: Instant) -> Result<RoundLog> {
+        let c = self.config.clone();
+        let episodes = self.guide_episodes(0, c.warm_start_episodes)?;
+        let records: Vec<EpisodeRecord> = episodes.iter().map(|e| e.record.clone()).collect();
+        for e in episodes {
+            self.push(e);
+        }
+        self.adam.set_learning_rate(c.warm_start_learning_rate);
+        let per_epoch = self.replay.len().div_ceil(c.batch_size).max(1);
+        let mut losses = Vec::new();
+        let mut last = LossStats::default();
+        let mut update = 0;
+        for _epoch in 0..c.warm_start_epochs {
+            for _ in 0..per_epoch {
+                let idx = self.replay.batch_indices(c.batch_size, &mut rng_for(c.seed, Purpose::Batches, 0, update as u64));
+                last = self.update(&idx, true, 0, update)?;
+                losses.push(last.loss);
+                update += 1;
+            }
+        }
+        self.adam.set_learning_rate(c.optimiser.learning_rate);
+        self.completed_round = Some(0);
+        let refs: Vec<&EpisodeRecord> = records.iter().collect();
+        let (gs, gr) = Self::summarise(&refs);
+        let log = RoundLog {
+            round: 0,
+            phase: "warm_start".into(),
+            policy_episodes: 0,
+            policy_success_rate: None,
+            policy_mean_reward: None,
+            guide_episodes: records.len(),
+            guide_success_rate: gs,
+            guide_mean_reward: gr,
+            updates: update,
+            mean_loss: if losses.is_empty() { 0.0 } else { losses.iter().sum::<f64>() / losses.len() as f64 },
+            last,
+            replay_len: self.replay.len(),
+            elapsed_s: self.elapsed_s(started),
+        };
+        self.logs.push(log.clone());
+        Ok(log)
+    }
+
+    /// One guided policy-gradient round (`round` ≥ 1).
+    pub fn round(&mut self, round: usize, started: Instant) -> Result<RoundLog> {
+        let c = self.config.clone();
+        let policy = self.policy_episodes(round, c.policy_episodes_per_round)?;
+        let guide = self.guide_episodes(round, c.guide_episodes_per_round)?;
+        let p_rec: Vec<EpisodeRecord> = policy.iter().map(|e| e.record.clone()).collect();
+        let g_rec: Vec<EpisodeRecord> = guide.iter().map(|e| e.record.clone()).collect();
+        // Guiding episodes first, so that the newest episode (in every mini-batch) is on-policy.
+        for e in guide.into_iter().chain(policy) {
+            self.push(e);
+        }
+        let mut losses = Vec::new();
+        let mut last = LossStats::default();
+        for u in 0..c.updates_per_round {
+            let idx = self.replay.batch_indices(c.batch_size, &mut rng_for(c.seed, Purpose::Batches, round as u64, u as u64));
+            last = self.update(&idx, false, round, u)?;
+            losses.push(last.loss);
+        }
+        self.completed_round = Some(round);
+        let (ps, pr) = Self::summarise(&p_rec.iter().collect::<Vec<_>>());
+        let (gs, gr) = Self::summarise(&g_rec.iter().collect::<Vec<_>>());
+        let log = RoundLog {
+            round,
+            phase: "guided_policy_gradient".into(),
+            policy_episodes: p_rec.len(),
+            policy_success_rate: ps,
+            policy_mean_reward: pr,
+            guide_episodes: g_rec.len(),
+            guide_success_rate: gs,
+            guide_mean_reward: gr,
+            updates: c.updates_per_round,
+            mean_loss: if losses.is_empty() { 0.0 } else { losses.iter().sum::<f64>() / losses.len() as f64 },
+            last,
+            replay_len: self.replay.len(),
+            elapsed_s: self.elapsed_s(started),
+        };
+        self.logs.push(log.clone());
+        Ok(log)
+    }
+
+    /// Writes a checkpoint into directory `dir`: `state.json`, `params.safetensors` (weights and
+    /// Adam moments) and `episodes.jsonl` (the episodes the replay buffer holds, oldest first,
+    /// with the first step still stored).
+    pub fn save_checkpoint(&self, dir: &Path, started: Instant) -> Result<()> {
+        let io = |e: std::io::Error, p: &Path| Error::FileNotFound { path: p.to_path_buf(), message: e.to_string() };
+        std::fs::create_dir_all(dir).map_err(|e| io(e, dir))?;
+        let state = CheckpointState {
+            config: self.config.clone(),
+            completed_round: self.completed_round,
+            adam_steps: self.adam.steps_taken(),
+            elapsed_s: self.elapsed_s(started),
+        };
+        let mut tensors: Vec<(String, Tensor)> =
+            self.net.params().iter().map(|(n, v)| (format!("param.{n}"), v.as_tensor().clone())).collect();
+        tensors.extend(self.adam.state_tensors());
+        let params_path = dir.join("params.safetensors");
+        candle_core::safetensors::save(&tensors.into_iter().collect::<std::collections::HashMap<_, _>>(), &params_path)?;
+        let episodes_path = dir.join("episodes.jsonl");
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&episodes_path).map_err(|e| io(e, &episodes_path))?);
+        let mut last: Option<*const Episode> = None;
+        for entry in self.replay.iter() {
+            let ptr = Arc::as_ptr(&entry.item.episode);
+            if last == Some(ptr) {
+                continue;
+            }
+            last = Some(ptr);
+            let line = serde_json::json!({"first_step": entry.item.step, "episode": entry.item.episode.record});
+            writeln!(f, "{line}").map_err(|e| io(e, &episodes_path))?;
+        }
+        f.flush().map_err(|e| io(e, &episodes_path))?;
+        let state_path = dir.join("state.json");
+        let json = serde_json::to_string_pretty(&state).map_err(|e| Error::Internal(e.to_string()))?;
+        std::fs::write(&state_path, json).map_err(|e| io(e, &state_path))?;
+        Ok(())
+    }
+
+    /// Restores a trainer from a checkpoint directory written by [`Trainer::save_checkpoint`]
+    /// (observations are rebuilt from the stored episodes).
+    pub fn load_checkpoint(dir: &Path) -> Result<Self> {
+        let state_path = dir.join("state.json");
+        let text =
+            std::fs::read_to_string(&state_path).map_err(|e| Error::FileNotFound { path: state_path.clone(), message: e.to_string() })?;
+        let state: CheckpointState =
+            serde_json::from_str(&text).map_err(|e| Error::Format { path: state_path.clone(), message: e.to_string() })?;
+        let mut trainer = Trainer::new(state.config)?;
+        let params_path = dir.join("params.safetensors");
+        let tensors = candle_core::safetensors::load(&params_path, &candle_core::Device::Cpu)
+            .map_err(|e| Error::Format { path: params_path.clone(), message: e.to_string() })?;
+        for (name, var) in trainer.net.params() {
+            let t = tensors
+                .get(&format!("param.{name}"))
+                .ok_or_else(|| Error::Format { path: params_path.clone(), message: format!("lacks parameter `{name}`") })?;
+            if t.dims() != var.dims() {
+                return Err(Error::Format { path: params_path.clone(), message: format!("`{name}` has shape {:?}", t.dims()) });
+            }
+            var.set(&t.to_dtype(var.dtype())?)?;
+        }
+        trainer.adam.restore(&tensors, state.adam_steps)?;
+        let episodes_path = dir.join("episodes.jsonl");
+        let text = std::fs::read_to_string(&episodes_path)
+            .map_err(|e| Error::FileNotFound { path: episodes_path.clone(), message: e.to_string() })?;
+        for (n, line) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+            let bad = |m: String| Error::Format { path: episodes_path.clone(), message: format!("line {}: {m}", n + 1) };
+            let v: serde_json::Value = serde_json::from_str(line).map_err(|e| bad(e.to_string()))?;
+            let first = v.get("first_step").and_then(|s| s.as_u64()).ok_or_else(|| bad("no first_step".into()))? as usize;
+            let record: EpisodeRecord =
+                serde_json::from_value(v.get("episode").cloned().unwrap_or_default()).map_err(|e| bad(e.to_string()))?;
+            let frames = rebuild_frames(&record, &trainer.builder)?;
+            let episode = Arc::new(Episode { record, frames: Arc::new(frames) });
+            let steps = episode.record.steps.len();
+            if first >= steps {
+                return Err(bad(format!("first_step {first} of an episode with {steps} steps")));
+            }
+            trainer.replay.push_episode((first..steps).map(|step| SampleRef { episode: episode.clone(), step }));
+        }
+        trainer.completed_round = state.completed_round;
+        trainer.elapsed_before_s = state.elapsed_s;
+        Ok(trainer)
+    }
+
+    /// Source counts in the replay buffer (policy, guide).
+    pub fn replay_composition(&self) -> (usize, usize) {
+        let g = self.replay.iter().filter(|e| e.item.episode.record.source == Source::Guide).count();
+        (self.replay.len() - g, g)
+    }
+
+    pub fn replay_len(&self) -> usize {
+        self.replay.len()
+    }
+}
+
+/// Where the run writes: `<dir>/checkpoint`, `<dir>/train_log.jsonl`.
+#[derive(Debug, Clone)]
+pub struct RunPaths {
+    pub checkpoint_dir: PathBuf,
+    pub log_path: PathBuf,
+}
+
+impl RunPaths {
+    pub fn in_dir(dir: &Path) -> Self {
+        RunPaths { checkpoint_dir: dir.join("checkpoint"), log_path: dir.join("train_log.jsonl") }
+    }
+}
+
+/// Runs (or resumes) training to completion: warm start, then the configured rounds, with a
+/// progress bar (when `progress`), one JSON line per round appended to the log and checkpoints.
+///
+/// With `resume`, training continues from `paths.checkpoint_dir` (which must hold a checkpoint);
+/// the configuration is the checkpoint's, except that `rounds` may be raised to train further.
+pub fn run(config: TrainConfig, paths: &RunPaths, resume: bool, progress: bool) -> Result<Trainer> {
+    let started = Instant::now();
+    let mut trainer = if resume {
+        let mut t = Trainer::load_checkpoint(&paths.checkpoint_dir)?;
+        if config.rounds > t.config.rounds {
+            t.config.rounds = config.rounds;
+        }
+        t
+    } else {
+        if let Some(parent) = paths.log_path.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| Error::FileNotFound { path: parent.to_path_buf(), message: e.to_string() })?;
+        }
+        // A fresh run starts a fresh log.
+        std::fs::write(&paths.log_path, "").map_err(|e| Error::FileNotFound { path: paths.log_path.clone(), message: e.to_string() })?;
+        Trainer::new(config)?
+    };
+    let total = trainer.config.rounds as u64 + 1;
+    let bar = if progress { indicatif::ProgressBar::new(total) } else { indicatif::ProgressBar::hidden() };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30}] round {pos}/{len} {msg}")
+            .map_err(|e| Error::Internal(e.to_string()))?
+            .progress_chars("=> "),
+    );
+    let mut log_file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&paths.log_path)
+        .map_err(|e| Error::FileNotFound { path: paths.log_path.clone(), message: e.to_string() })?;
+    let mut write_log = |log: &RoundLog| -> Result<()> {
+        let line = serde_json::to_string(log).map_err(|e| Error::Internal(e.to_string()))?;
+        writeln!(log_file, "{line}").map_err(|e| Error::FileNotFound { path: paths.log_path.clone(), message: e.to_string() })
+    };
+    let fmt = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.3}"));
+    if trainer.completed_round.is_none() {
+        bar.set_message("warm start: flying iLQR-MPC guiding episodes");
+        let log = trainer.warm_start(started)?;
+        write_log(&log)?;
+        trainer.save_checkpoint(&paths.checkpoint_dir, started)?;
+        bar.set_message(format!("warm start: guide success {} loss {:.3}", fmt(log.guide_success_rate), log.mean_loss));
+    }
+    bar.set_position(trainer.completed_round.map_or(0, |r| r as u64 + 1));
+    let first = trainer.completed_round.map_or(1, |r| r + 1);
+    let mut ema: Option<f64> = None;
+    for round in first..=trainer.config.rounds {
+        let log = trainer.round(round, started)?;
+        write_log(&log)?;
+        if let Some(s) = log.policy_success_rate {
+            ema = Some(ema.map_or(s, |e| 0.8 * e + 0.2 * s));
+        }
+        bar.set_message(format!(
+            "policy success {} (avg {}) reward {} | guide success {} | loss {:.3}",
+            fmt(log.policy_success_rate),
+            fmt(ema),
+            log.policy_mean_reward.map_or("-".into(), |r| format!("{r:.4}")),
+            fmt(log.guide_success_rate),
+            log.mean_loss
+        ));
+        bar.inc(1);
+        if round % trainer.config.checkpoint_every == 0 || round == trainer.config.rounds {
+            trainer.save_checkpoint(&paths.checkpoint_dir, started)?;
+        }
+    }
+    bar.finish();
+    trainer.elapsed_before_s = trainer.elapsed_s(started);
+    Ok(trainer)
+}
