@@ -8,6 +8,7 @@
 pub mod field;
 pub mod glider;
 pub mod mission;
+pub mod planner;
 pub mod policy;
 pub mod status;
 
@@ -16,6 +17,7 @@ use std::ffi::c_char;
 pub use field::*;
 pub use glider::*;
 pub use mission::*;
+pub use planner::*;
 pub use policy::*;
 pub use status::OceanNavStatus;
 
