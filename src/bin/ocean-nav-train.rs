@@ -12,11 +12,13 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 
-use ocean_nav::controllers::policy::PolicyContract;
+use ocean_nav::controllers::policy::{ActionSelection, Policy, PolicyContract, PolicyController, RuntimeOptions};
 use ocean_nav::fields::PatternKind;
-use ocean_nav::training::episodes::{ActionChoice, PolicyController};
+use ocean_nav::training::episodes::{ActionChoice, CandleController};
 use ocean_nav::training::evaluate::{evaluate, PatternResult};
+use ocean_nav::training::scenario::ScenarioConfig;
 use ocean_nav::training::{run, RunPaths, TrainConfig, Trainer};
+use ocean_nav::vehicle::Glider;
 use ocean_nav::{Error, Result};
 
 #[derive(Parser)]
@@ -151,8 +153,7 @@ fn train(args: TrainArgs) -> Result<()> {
     let mut contract: PolicyContract = trainer.contract().clone();
     contract.training = Some(provenance);
     let weights = trainer.weights()?;
-    let _ = (&weights, &contract); // TEMP until the exporter lands
-
+    ocean_nav::controllers::policy::write_onnx(&args.output, &weights, &contract)?;
     eprintln!("wrote {} after {:.0} s of training ({} parameters)", args.output.display(), total_s, trainer.net().parameter_count());
     if args.evaluate > 0 {
         let results = evaluate_trainer(&trainer, &PatternKind::PAPER, args.evaluate, 2024, trainer.config().threads)?;
@@ -165,7 +166,7 @@ fn evaluate_trainer(trainer: &Trainer, patterns: &[PatternKind], missions: usize
     let rates = &trainer.contract().actions.turn_rates_radps;
     evaluate(patterns, &trainer.config().scenario, missions, seed, threads, || {
         use rand::SeedableRng;
-        Ok(Box::new(PolicyController::new(
+        Ok(Box::new(CandleController::new(
             trainer.net(),
             trainer.builder(),
             rates,
@@ -179,8 +180,16 @@ fn evaluate_cmd(args: EvalArgs) -> Result<()> {
     let patterns = args.patterns.iter().map(|p| PatternKind::from_name(p)).collect::<Result<Vec<_>>>()?;
     let results = match (&args.model, &args.checkpoint) {
         (Some(model), None) => {
-            let _ = model; // TEMP
-            return Err(Error::Unsupported("TEMP".into()));
+            let policy = std::sync::Arc::new(Policy::load(model, &RuntimeOptions::default())?);
+            let c = policy.contract();
+            let like = ScenarioConfig {
+                glider: Glider { speed_mps: c.speed_mps, max_turn_rate_radps: c.max_turn_rate_radps, ..Glider::default() },
+                dt_s: c.dt_s,
+                ..ScenarioConfig::default()
+            };
+            evaluate(&patterns, &like, args.missions, args.seed, args.threads, || {
+                Ok(Box::new(PolicyController::new(policy.clone(), ActionSelection::Greedy)?))
+            })?
         }
         (None, Some(dir)) => {
             let trainer = Trainer::load_checkpoint(dir)?;

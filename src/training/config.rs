@@ -56,6 +56,9 @@ pub struct TrainConfig {
     pub replay_capacity: usize,
     /// Mini-batch size (samples); every mini-batch holds the newest episode.
     pub batch_size: usize,
+    /// Samples per forward/backward pass inside a mini-batch (gradients are accumulated over the
+    /// chunks, so this bounds memory without changing the result's meaning).
+    pub chunk_size: usize,
     /// Guiding (iLQR-MPC) episodes collected for the warm start.
     pub warm_start_episodes: usize,
     /// Passes over the guiding samples in the warm start, in mini-batches of `batch_size`.
@@ -77,13 +80,16 @@ pub struct TrainConfig {
 impl TrainConfig {
     /// One of the named presets:
     /// - `paper`: the paper's hyper-parameters (learning rate 1e-6, batch 500, 48 × 48 patch,
-    ///   α = 0.9, replay 10 000, 300-step episodes) with the same warm start as `default`; its
-    ///   learning rate is too small to move a policy within this machine's budget: it is there to
-    ///   reproduce the paper's setting on bigger hardware.
-    /// - `default`: what the shipped model is trained with on a 2-core machine in tens of
-    ///   minutes: the paper's structure (48 × 48, batch 500, replay 10 000, α = 0.9, 300 steps) with
-    ///   Adam at 3e-4 after a behaviour-cloning warm start on iLQR-MPC episodes.
-    /// - `tiny`: a seconds-long smoke run (16 × 16 patch, short episodes, small batches).
+    ///   α = 0.9, replay 10 000, 300-step episodes), with the `default` warm start at the same
+    ///   learning rate and 1000 rounds. At 1e-6 the policy barely moves within this machine's
+    ///   budget: the preset is there to reproduce the paper's setting on bigger hardware.
+    /// - `default`: what the shipped model is trained with on a 2-core CPU in about twenty
+    ///   minutes. The paper's structure (48 × 48, replay 10 000, α = 0.9, 300-step episodes,
+    ///   mini-batches that hold the newest episode) with what fits the budget: batches of 128
+    ///   (a forward and backward pass costs about 40 ms per sample here, so 500-sample batches
+    ///   would allow too few steps), Adam at 1e-3 for a behaviour-cloning warm start on 60
+    ///   iLQR-MPC episodes, then 20 guided policy-gradient rounds at 1e-4.
+    /// - `tiny`: a seconds-long smoke run (16 × 16 patch, 2 km domain, 40-step episodes).
     pub fn preset(name: &str) -> Result<Self> {
         let base = TrainConfig {
             preset: "default".into(),
@@ -98,13 +104,14 @@ impl TrainConfig {
             warm_start_learning_rate: 1e-3,
             loss: PgLossConfig::default(),
             replay_capacity: 10_000,
-            batch_size: 256,
-            warm_start_episodes: 64,
-            warm_start_epochs: 5,
-            rounds: 12,
-            policy_episodes_per_round: 8,
+            batch_size: 128,
+            chunk_size: 32,
+            warm_start_episodes: 60,
+            warm_start_epochs: 3,
+            rounds: 20,
+            policy_episodes_per_round: 6,
             guide_episodes_per_round: 2,
-            updates_per_round: 3,
+            updates_per_round: 2,
             threads: 2,
             checkpoint_every: 2,
         };
@@ -132,6 +139,7 @@ impl TrainConfig {
                 guide: GuideConfig { horizon_steps: 20, replan_every_steps: 5, max_iterations_per_replan: 3, ..GuideConfig::default() },
                 replay_capacity: 400,
                 batch_size: 48,
+                chunk_size: 16,
                 warm_start_episodes: 2,
                 warm_start_epochs: 2,
                 rounds: 2,
@@ -175,6 +183,9 @@ impl TrainConfig {
                 "batch_size {} must be > 0 and at most replay_capacity {}",
                 self.batch_size, self.replay_capacity
             )));
+        }
+        if self.chunk_size == 0 {
+            return Err(Error::invalid("chunk_size must be > 0"));
         }
         if self.num_actions < 2 {
             return Err(Error::invalid("num_actions must be >= 2"));

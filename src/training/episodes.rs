@@ -23,6 +23,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::controllers::ilqr::IlqrOptions;
 use crate::controllers::mpc::{IlqrMpc, MpcOptions};
+use crate::controllers::policy::agent::{argmax, sample};
 use crate::controllers::policy::{Observation, ObservationBuilder, ObservationHistory};
 use crate::controllers::{ControlContext, Controller};
 use crate::error::{Error, Result};
@@ -114,7 +115,7 @@ pub enum ActionChoice {
 }
 
 /// The candle policy as a [`Controller`], recording its observations and choices.
-pub struct PolicyController<'a> {
+pub struct CandleController<'a> {
     net: &'a PolicyNet,
     builder: &'a ObservationBuilder,
     turn_rates_radps: &'a [f64],
@@ -127,7 +128,7 @@ pub struct PolicyController<'a> {
     pub steps: Vec<StepRecord>,
 }
 
-impl<'a> PolicyController<'a> {
+impl<'a> CandleController<'a> {
     pub fn new(
         net: &'a PolicyNet,
         builder: &'a ObservationBuilder,
@@ -136,7 +137,7 @@ impl<'a> PolicyController<'a> {
         rng: ChaCha8Rng,
     ) -> Self {
         let spec = net.spec();
-        PolicyController {
+        CandleController {
             net,
             builder,
             turn_rates_radps,
@@ -151,7 +152,7 @@ impl<'a> PolicyController<'a> {
     }
 }
 
-impl Controller for PolicyController<'_> {
+impl Controller for CandleController<'_> {
     fn name(&self) -> &str {
         "policy-candle"
     }
@@ -170,24 +171,18 @@ impl Controller for PolicyController<'_> {
         let spec = self.net.spec();
         let field = Tensor::from_slice(&self.field_buf, spec.field_shape(1).as_slice(), self.net.device())?;
         let vehicle = Tensor::from_slice(&self.vehicle_buf, spec.vehicle_shape(1).as_slice(), self.net.device())?;
-        let probs: Vec<f64> = self.net.probs(&field, &vehicle)?.squeeze(0)?.to_dtype(candle_core::DType::F64)?.to_vec1()?;
+        let probs: Vec<f32> = self.net.probs(&field, &vehicle)?.squeeze(0)?.to_dtype(candle_core::DType::F32)?.to_vec1()?;
+        // The library's own action selection (the agent's argmax and inverse-CDF draw).
         let action = match self.choice {
-            ActionChoice::Greedy => probs.iter().enumerate().fold(0, |b, (i, &p)| if p > probs[b] { i } else { b }),
-            ActionChoice::Sample => {
-                let r: f64 = self.rng.random();
-                let mut acc = 0.0;
-                let mut pick = probs.len() - 1;
-                for (i, &p) in probs.iter().enumerate() {
-                    acc += p;
-                    if r < acc {
-                        pick = i;
-                        break;
-                    }
-                }
-                pick
-            }
+            ActionChoice::Greedy => argmax(&probs),
+            ActionChoice::Sample => sample(&probs, self.rng.random::<f64>()),
         };
-        self.steps.push(StepRecord { state: ctx.state, t_s: ctx.t_s, action: action as u32, behaviour_prob: probs[action].max(1e-12) });
+        self.steps.push(StepRecord {
+            state: ctx.state,
+            t_s: ctx.t_s,
+            action: action as u32,
+            behaviour_prob: (probs[action] as f64).max(1e-12),
+        });
         Ok(self.turn_rates_radps[action])
     }
 }
@@ -274,7 +269,7 @@ pub fn run_policy_episode(
     reward: &RewardConfig,
 ) -> Result<Episode> {
     let field = scenario.field()?;
-    let mut c = PolicyController::new(net, builder, turn_rates_radps, choice, rng);
+    let mut c = CandleController::new(net, builder, turn_rates_radps, choice, rng);
     let r = rollout(&field, &scenario.mission, &mut c)?;
     let record =
         finish(scenario, Source::Policy, std::mem::take(&mut c.steps), r.outcome, r.metrics.min_distance_m, r.metrics.time_cost_s, reward)?;

@@ -58,43 +58,35 @@ fn scalar(t: &Tensor) -> Result<f64> {
     Ok(t.to_dtype(DType::F64)?.to_scalar::<f64>()?)
 }
 
-/// `log π(a_i|s_i)` `[B]` and the mean entropy from logits `[B, K]` and actions `[B]` (u32).
+/// `log π(a_i|s_i)` `[B]` and the per-sample entropy `[B]` from logits `[B, K]` and actions
+/// `[B]` (u32).
 fn log_probs_of(logits: &Tensor, actions: &Tensor) -> Result<(Tensor, Tensor)> {
     let logp = candle_nn::ops::log_softmax(logits, D::Minus1)?;
     let (b, _k) = logp.dims2()?;
     let chosen = logp.gather(&actions.reshape((b, 1))?, 1)?.squeeze(1)?;
-    let entropy = (logp.exp()? * &logp)?.sum(1)?.neg()?.mean_all()?;
+    let entropy = (logp.exp()? * &logp)?.sum(1)?.neg()?;
     Ok((chosen, entropy))
 }
 
-/// Cross-entropy of the guiding actions, `−mean log π(a_i|s_i)`.
-pub fn behaviour_cloning_loss(logits: &Tensor, actions: &Tensor) -> Result<(Tensor, LossStats)> {
-    let (chosen, entropy) = log_probs_of(logits, actions)?;
-    let loss = chosen.mean_all()?.neg()?;
-    let stats = LossStats {
-        loss: scalar(&loss)?,
-        mean_log_prob: scalar(&chosen.mean_all()?)?,
-        mean_entropy: scalar(&entropy)?,
-        mean_raw_weight: 1.0,
-        clipped_fraction: 0.0,
-    };
-    Ok((loss, stats))
+/// `π(a_i|s_i)` of each sample (no gradient), for the importance weights.
+pub fn chosen_probabilities(logits: &Tensor, actions: &Tensor) -> Result<Vec<f64>> {
+    let (chosen, _) = log_probs_of(&logits.detach(), actions)?;
+    Ok(chosen.to_dtype(DType::F64)?.exp()?.to_vec1()?)
 }
 
-/// The importance-weighted policy-gradient surrogate (module documentation).
-///
-/// `behaviour_probs` and `rewards` are `[B]` in the logits' dtype; `actions` `[B]` u32.
-pub fn policy_gradient_loss(
-    logits: &Tensor,
-    actions: &Tensor,
+/// The per-sample coefficients `c_i = w̃_i A_i` of the policy-gradient surrogate (module
+/// documentation) from the current `π_θ(a_i|s_i)`, the behaviour probabilities and the rewards
+/// of a whole mini-batch, with the weight diagnostics.
+pub fn policy_gradient_coefficients(
+    pi: &[f64],
     behaviour_probs: &[f64],
     rewards: &[f64],
     config: &PgLossConfig,
-) -> Result<(Tensor, LossStats)> {
-    let (b, _k) = logits.dims2()?;
+) -> Result<(Vec<f64>, f64, f64)> {
+    let b = pi.len();
     if behaviour_probs.len() != b || rewards.len() != b || b == 0 {
         return Err(Error::invalid(format!(
-            "batch of {b} logits, {} behaviour probabilities, {} rewards",
+            "batch of {b} probabilities, {} behaviour probabilities, {} rewards",
             behaviour_probs.len(),
             rewards.len()
         )));
@@ -102,8 +94,6 @@ pub fn policy_gradient_loss(
     if !(config.max_importance_weight.is_finite() && config.max_importance_weight > 0.0) {
         return Err(Error::invalid("max_importance_weight must be finite and > 0"));
     }
-    let (chosen, entropy) = log_probs_of(logits, actions)?;
-    let pi: Vec<f64> = chosen.detach().to_dtype(DType::F64)?.exp()?.to_vec1()?;
     let mut raw_sum = 0.0;
     let mut clipped = 0usize;
     let mut w: Vec<f64> = Vec::with_capacity(b);
@@ -118,7 +108,7 @@ pub fn policy_gradient_loss(
         }
         w.push(raw.min(config.max_importance_weight));
     }
-    let w_mean = w.iter().sum::<f64>() / b as f64;
+    let w_mean = (w.iter().sum::<f64>() / b as f64).max(1e-300);
     let mut adv: Vec<f64> = rewards.to_vec();
     if config.standardise_rewards {
         let mean = adv.iter().sum::<f64>() / b as f64;
@@ -128,16 +118,67 @@ pub fn policy_gradient_loss(
             *a = (*a - mean) / sd;
         }
     }
-    let coeff: Vec<f64> = w.iter().zip(&adv).map(|(wi, ai)| wi / w_mean.max(1e-300) * ai).collect();
-    let coeff = Tensor::from_vec(coeff, b, logits.device())?.to_dtype(logits.dtype())?;
-    let pg = (coeff * &chosen)?.mean_all()?.neg()?;
-    let loss = (pg - (&entropy * config.entropy_bonus)?)?;
+    let coeff = w.iter().zip(&adv).map(|(wi, ai)| wi / w_mean * ai).collect();
+    Ok((coeff, raw_sum / b as f64, clipped as f64 / b as f64))
+}
+
+/// The part of a mini-batch loss that one chunk of it contributes:
+/// `−(1/B) Σ_{i ∈ chunk} (c_i log π(a_i|s_i) + β H_i)`, with `B` the whole batch's size, so that
+/// the chunks' gradients add up to the batch's. Behaviour cloning is `c_i = 1`, `β = 0`; the
+/// policy gradient takes the coefficients of [`policy_gradient_coefficients`].
+///
+/// Returns the loss and the chunk's sums of `log π(a_i|s_i)` and `H_i` (for diagnostics).
+pub fn chunk_loss(
+    logits: &Tensor,
+    actions: &Tensor,
+    coefficients: &[f64],
+    batch_size: usize,
+    entropy_bonus: f64,
+) -> Result<(Tensor, f64, f64)> {
+    let (b, _k) = logits.dims2()?;
+    if coefficients.len() != b || batch_size < b || batch_size == 0 {
+        return Err(Error::invalid(format!("chunk of {b} logits, {} coefficients, batch of {batch_size}", coefficients.len())));
+    }
+    let (chosen, entropy) = log_probs_of(logits, actions)?;
+    let c = Tensor::from_vec(coefficients.to_vec(), b, logits.device())?.to_dtype(logits.dtype())?;
+    let weighted = (c * &chosen)?.sum_all()?;
+    let h = entropy.sum_all()?;
+    let loss = ((weighted + (&h * entropy_bonus)?)? * (-1.0 / batch_size as f64))?;
+    Ok((loss, scalar(&chosen.sum_all()?)?, scalar(&h)?))
+}
+
+/// Cross-entropy of the guiding actions over a whole batch, `−mean log π(a_i|s_i)`.
+pub fn behaviour_cloning_loss(logits: &Tensor, actions: &Tensor) -> Result<(Tensor, LossStats)> {
+    let b = logits.dims2()?.0;
+    let (loss, sum_logp, sum_h) = chunk_loss(logits, actions, &vec![1.0; b], b, 0.0)?;
     let stats = LossStats {
         loss: scalar(&loss)?,
-        mean_log_prob: scalar(&chosen.mean_all()?)?,
-        mean_entropy: scalar(&entropy)?,
-        mean_raw_weight: raw_sum / b as f64,
-        clipped_fraction: clipped as f64 / b as f64,
+        mean_log_prob: sum_logp / b as f64,
+        mean_entropy: sum_h / b as f64,
+        mean_raw_weight: 1.0,
+        clipped_fraction: 0.0,
+    };
+    Ok((loss, stats))
+}
+
+/// The importance-weighted policy-gradient surrogate over a whole batch (module documentation).
+pub fn policy_gradient_loss(
+    logits: &Tensor,
+    actions: &Tensor,
+    behaviour_probs: &[f64],
+    rewards: &[f64],
+    config: &PgLossConfig,
+) -> Result<(Tensor, LossStats)> {
+    let b = logits.dims2()?.0;
+    let pi = chosen_probabilities(logits, actions)?;
+    let (coeff, mean_raw_weight, clipped_fraction) = policy_gradient_coefficients(&pi, behaviour_probs, rewards, config)?;
+    let (loss, sum_logp, sum_h) = chunk_loss(logits, actions, &coeff, b, config.entropy_bonus)?;
+    let stats = LossStats {
+        loss: scalar(&loss)?,
+        mean_log_prob: sum_logp / b as f64,
+        mean_entropy: sum_h / b as f64,
+        mean_raw_weight,
+        clipped_fraction,
     };
     Ok((loss, stats))
 }

@@ -66,10 +66,36 @@ impl Adam {
         self.step_with(&grads)
     }
 
-    /// One update from precomputed gradients; parameters without a gradient are left alone.
+    /// One update from a gradient store; parameters without a gradient are left alone.
     pub fn step_with(&mut self, grads: &GradStore) -> Result<f64> {
-        let mut sq = 0.0;
         let gs: Vec<Option<Tensor>> = self.vars.iter().map(|(_, v)| grads.get(v.as_tensor()).cloned()).collect();
+        self.step(gs)
+    }
+
+    /// Adds the gradients in `grads` to the per-parameter sums `acc` (gradient accumulation over
+    /// the chunks of a mini-batch).
+    pub fn accumulate(&self, acc: &mut Vec<Option<Tensor>>, grads: &GradStore) -> Result<()> {
+        if acc.is_empty() {
+            acc.resize(self.vars.len(), None);
+        }
+        for (slot, (_, v)) in acc.iter_mut().zip(&self.vars) {
+            if let Some(g) = grads.get(v.as_tensor()) {
+                *slot = Some(match slot.take() {
+                    Some(s) => (s + g)?,
+                    None => g.clone(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// One update from per-parameter gradients (in parameter order; `None`: no gradient).
+    /// Returns the gradient norm before clipping.
+    pub fn step(&mut self, gs: Vec<Option<Tensor>>) -> Result<f64> {
+        if gs.len() != self.vars.len() {
+            return Err(Error::Internal(format!("{} gradients for {} parameters", gs.len(), self.vars.len())));
+        }
+        let mut sq = 0.0;
         for g in gs.iter().flatten() {
             sq += g.sqr()?.sum_all()?.to_dtype(candle_core::DType::F64)?.to_scalar::<f64>()?;
         }

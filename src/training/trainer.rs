@@ -24,7 +24,7 @@ use super::config::TrainConfig;
 use super::episodes::{
     rebuild_frames, run_guide_episode, run_policy_episode, write_step_inputs, ActionChoice, Episode, EpisodeRecord, Source,
 };
-use super::loss::{behaviour_cloning_loss, policy_gradient_loss, LossStats};
+use super::loss::{chosen_probabilities, chunk_loss, policy_gradient_coefficients, LossStats};
 use super::network::{dropout_mask, PolicyNet};
 use super::optim::Adam;
 use super::replay::ReplayBuffer;
@@ -254,18 +254,54 @@ impl Trainer {
     }
 
     /// One gradient step on the mini-batch at `indices`; `bc` selects the warm-start loss.
+    ///
+    /// The batch is processed in chunks of `chunk_size` samples whose gradients are accumulated
+    /// (exactly the full batch's gradient, at a fraction of the memory). For the policy gradient,
+    /// a first pass without gradients gives `π_θ(a_i|s_i)` over the whole batch, from which the
+    /// batch-normalised importance weights and standardised rewards are formed.
     fn update(&mut self, indices: &[usize], bc: bool, round: usize, update: usize) -> Result<LossStats> {
-        let (field, vehicle, actions, behaviour, rewards) = self.batch(indices)?;
+        let b = indices.len();
+        let chunk = self.config.chunk_size.max(1);
         let mut rng = rng_for(self.config.seed, Purpose::Dropout, round as u64, update as u64);
-        let mask = dropout_mask(indices.len(), self.net.spec().head_hidden, self.config.dropout, &mut rng, self.net.device())?;
-        let logits = self.net.logits(&field, &vehicle, Some(&mask))?;
-        let (loss, stats) = if bc {
-            behaviour_cloning_loss(&logits, &actions)?
+        let mask = dropout_mask(b, self.net.spec().head_hidden, self.config.dropout, &mut rng, self.net.device())?;
+        let mut chunks = Vec::new();
+        for start in (0..b).step_by(chunk) {
+            let len = chunk.min(b - start);
+            let (field, vehicle, actions, behaviour, rewards) = self.batch(&indices[start..start + len])?;
+            chunks.push((start, len, field, vehicle, actions, behaviour, rewards));
+        }
+        let (coeff, mean_raw_weight, clipped_fraction, beta) = if bc {
+            (vec![1.0; b], 1.0, 0.0, 0.0)
         } else {
-            policy_gradient_loss(&logits, &actions, &behaviour, &rewards, &self.config.loss)?
+            let mut pi = Vec::with_capacity(b);
+            let (mut behaviour, mut rewards) = (Vec::with_capacity(b), Vec::with_capacity(b));
+            for (start, len, field, vehicle, actions, beh, rew) in &chunks {
+                let logits = self.net.logits(field, vehicle, Some(&mask.narrow(0, *start, *len)?))?;
+                pi.extend(chosen_probabilities(&logits, actions)?);
+                behaviour.extend_from_slice(beh);
+                rewards.extend_from_slice(rew);
+            }
+            let (c, w, f) = policy_gradient_coefficients(&pi, &behaviour, &rewards, &self.config.loss)?;
+            (c, w, f, self.config.loss.entropy_bonus)
         };
-        self.adam.backward_step(&loss)?;
-        Ok(stats)
+        let mut acc = Vec::new();
+        let (mut loss_sum, mut logp_sum, mut h_sum) = (0.0, 0.0, 0.0);
+        for (start, len, field, vehicle, actions, _, _) in &chunks {
+            let logits = self.net.logits(field, vehicle, Some(&mask.narrow(0, *start, *len)?))?;
+            let (loss, lp, h) = chunk_loss(&logits, actions, &coeff[*start..*start + *len], b, beta)?;
+            loss_sum += loss.to_dtype(DType::F64)?.to_scalar::<f64>()?;
+            logp_sum += lp;
+            h_sum += h;
+            self.adam.accumulate(&mut acc, &loss.backward()?)?;
+        }
+        self.adam.step(acc)?;
+        Ok(LossStats {
+            loss: loss_sum,
+            mean_log_prob: logp_sum / b as f64,
+            mean_entropy: h_sum / b as f64,
+            mean_raw_weight,
+            clipped_fraction,
+        })
     }
 
     fn summarise(records: &[&EpisodeRecord]) -> (Option<f64>, Option<f64>) {
