@@ -68,21 +68,26 @@ impl Adam {
 
     /// One update from a gradient store; parameters without a gradient are left alone.
     pub fn step_with(&mut self, grads: &GradStore) -> Result<f64> {
-        let gs: Vec<Option<Tensor>> = self.vars.iter().map(|(_, v)| grads.get(v.as_tensor()).cloned()).collect();
+        let gs: Vec<Option<Tensor>> = self.vars.iter().map(|(_, v)| grads.get(v.as_tensor()).map(Tensor::detach)).collect();
         self.step(gs)
     }
 
     /// Adds the gradients in `grads` to the per-parameter sums `acc` (gradient accumulation over
     /// the chunks of a mini-batch).
+    ///
+    /// Gradients are detached first: candle's gradient tensors still record the operations that
+    /// made them (products with the forward pass's activations), and a moment or sum built from
+    /// them would keep every step's whole computation graph alive.
     pub fn accumulate(&self, acc: &mut Vec<Option<Tensor>>, grads: &GradStore) -> Result<()> {
         if acc.is_empty() {
             acc.resize(self.vars.len(), None);
         }
         for (slot, (_, v)) in acc.iter_mut().zip(&self.vars) {
             if let Some(g) = grads.get(v.as_tensor()) {
+                let g = g.detach();
                 *slot = Some(match slot.take() {
-                    Some(s) => (s + g)?,
-                    None => g.clone(),
+                    Some(s) => (s + g)?.detach(),
+                    None => g,
                 });
             }
         }
@@ -113,9 +118,9 @@ impl Adam {
         let bc2 = 1.0 - c.beta2.powi(self.step as i32);
         for (i, g) in gs.into_iter().enumerate() {
             let Some(g) = g else { continue };
-            let g = (g * scale)?;
-            let m = ((&self.m[i] * c.beta1)? + (&g * (1.0 - c.beta1))?)?;
-            let v = ((&self.v[i] * c.beta2)? + (g.sqr()? * (1.0 - c.beta2))?)?;
+            let g = (g.detach() * scale)?;
+            let m = ((&self.m[i] * c.beta1)? + (&g * (1.0 - c.beta1))?)?.detach();
+            let v = ((&self.v[i] * c.beta2)? + (g.sqr()? * (1.0 - c.beta2))?)?.detach();
             let m_hat = (&m / bc1)?;
             let v_hat = (&v / bc2)?;
             let update = (m_hat / (v_hat.sqrt()? + c.epsilon)?)?;
