@@ -158,3 +158,30 @@ impl Adam {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use candle_core::{DType, Device};
+
+    #[test]
+    fn adam_minimises_a_quadratic_and_keeps_no_graph() {
+        let x = Var::from_tensor(&Tensor::new(&[3.0f64, -2.0], &Device::Cpu).unwrap()).unwrap();
+        let target = Tensor::new(&[1.0f64, 0.5], &Device::Cpu).unwrap();
+        let mut adam =
+            Adam::new(&[("x".to_string(), x.clone())], AdamConfig { learning_rate: 0.1, max_grad_norm: None, ..AdamConfig::default() })
+                .unwrap();
+        for _ in 0..500 {
+            let loss = (x.as_tensor() - &target).unwrap().sqr().unwrap().sum_all().unwrap();
+            adam.backward_step(&loss).unwrap();
+        }
+        let v: Vec<f64> = x.as_tensor().to_vec1().unwrap();
+        assert!((v[0] - 1.0).abs() < 1e-3 && (v[1] - 0.5).abs() < 1e-3, "{v:?}");
+        assert_eq!(adam.steps_taken(), 500);
+        // The moments must not record operations: a recorded moment chains every step's graph.
+        for (name, t) in adam.state_tensors() {
+            assert!(!t.track_op(), "{name} keeps a computation graph");
+            assert_eq!(t.dtype(), DType::F64);
+        }
+    }
+}
