@@ -23,6 +23,22 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/**
+ * WGS84 semi-major axis (m).
+ */
+#define WGS84_A_M 6378137.0
+
+/**
+ * WGS84 flattening.
+ */
+#define WGS84_F (1.0 / 298.257223563)
+
+/**
+ * The farthest east or west of the reference meridian (m) that loaders place data: beyond it
+ * plane distances are more than 5 % longer than true ones. Larger areas need a bounding box.
+ */
+#define MAX_HALF_WIDTH_M 2000000.0
+
 
 
 /**
@@ -39,6 +55,11 @@
  * Patch version of the library.
  */
 #define OCEAN_NAV_VERSION_PATCH 0
+
+/**
+ * Capacity of the variable-name fields of `OceanNavNetcdfOptions`, NUL included.
+ */
+#define OCEAN_NAV_NETCDF_NAME_LEN 64
 
 /**
  * Result of every fallible function. 0 is success; values are never renumbered.
@@ -178,37 +199,18 @@ enum OceanNavControllerKind
    * Receding-horizon iLQR with default options (100-step horizon, re-plan every step).
    */
   OCEAN_NAV_CONTROLLER_KIND_ILQR_MPC = 2,
+  /**
+   * Fly the time-optimal path: the mission's minimum travel time is solved first (default
+   * `ocean_nav_min_travel_time` options, the mission's goal radius and speed), so the rollout
+   * fails with `OCEAN_NAV_STATUS_UNREACHABLE` when no path reaches the goal within a day.
+   */
+  OCEAN_NAV_CONTROLLER_KIND_TIME_OPTIMAL = 3,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
 typedef enum OceanNavControllerKind OceanNavControllerKind;
 #else
 typedef int32_t OceanNavControllerKind;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
-
-/**
- * How an agent picks its action (`OceanNavAgentOptions.selection`).
- */
-enum OceanNavActionSelection
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
-  /**
-   * The most probable action.
-   */
-  OCEAN_NAV_ACTION_SELECTION_GREEDY = 0,
-  /**
-   * A draw from the probabilities, seeded by `seed` (re-seeded by `ocean_nav_agent_reset`).
-   */
-  OCEAN_NAV_ACTION_SELECTION_SAMPLE = 1,
-};
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavActionSelection OceanNavActionSelection;
-#else
-typedef int32_t OceanNavActionSelection;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
@@ -364,7 +366,8 @@ enum OceanNavStopReason
 #endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
  {
   /**
-   * An accepted step lowered the cost by less than the relative tolerance (converged).
+   * An accepted step lowered the cost by less than the relative tolerance, and it was the
+   * full Newton step or the model predicted no larger decrease (converged).
    */
   OCEAN_NAV_STOP_REASON_COST_CONVERGED = 0,
   /**
@@ -416,6 +419,140 @@ enum OceanNavPlanStatus
 typedef enum OceanNavPlanStatus OceanNavPlanStatus;
 #else
 typedef int32_t OceanNavPlanStatus;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * Which kind of NetCDF file to expect (`OceanNavNetcdfOptions.convention`).
+ */
+enum OceanNavNetcdfConvention
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * ROMS/CROCO when the file has `lon_rho`/`lat_rho`, a regular CF product otherwise.
+   */
+  OCEAN_NAV_NETCDF_CONVENTION_AUTO = 0,
+  /**
+   * ROMS or CROCO native curvilinear C-grid output.
+   */
+  OCEAN_NAV_NETCDF_CONVENTION_ROMS = 1,
+  /**
+   * A regular latitude/longitude CF product (Copernicus, HYCOM, ...).
+   */
+  OCEAN_NAV_NETCDF_CONVENTION_CF_REGULAR = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum OceanNavNetcdfConvention OceanNavNetcdfConvention;
+#else
+typedef int32_t OceanNavNetcdfConvention;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * Which vertical level to load (`OceanNavNetcdfOptions.vertical`).
+ */
+enum OceanNavVertical
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * The surface: ROMS `u_sur`/`v_sur` or the last `s_rho` level; CF: depth nearest 0.
+   */
+  OCEAN_NAV_VERTICAL_SURFACE = 0,
+  /**
+   * The level `OceanNavNetcdfOptions.level` (0-based, as in the file; ROMS: 0 = bottom).
+   */
+  OCEAN_NAV_VERTICAL_LEVEL = 1,
+  /**
+   * ROMS depth-averaged `ubar`/`vbar`.
+   */
+  OCEAN_NAV_VERTICAL_DEPTH_AVERAGE = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum OceanNavVertical OceanNavVertical;
+#else
+typedef int32_t OceanNavVertical;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * What a loaded field answers for times outside its data (`OceanNavNetcdfOptions.time_outside`).
+ */
+enum OceanNavTimeOutside
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * `OCEAN_NAV_MEDIUM_OUTSIDE_TIME` and no current.
+   */
+  OCEAN_NAV_TIME_OUTSIDE_STRICT = 0,
+  /**
+   * The first or last time step's current, held.
+   */
+  OCEAN_NAV_TIME_OUTSIDE_HOLD_ENDS = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum OceanNavTimeOutside OceanNavTimeOutside;
+#else
+typedef int32_t OceanNavTimeOutside;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * How an agent picks its action (`OceanNavAgentOptions.selection`).
+ */
+enum OceanNavActionSelection
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * The most probable action.
+   */
+  OCEAN_NAV_ACTION_SELECTION_GREEDY = 0,
+  /**
+   * A draw from the probabilities, seeded by `seed` (re-seeded by `ocean_nav_agent_reset`).
+   */
+  OCEAN_NAV_ACTION_SELECTION_SAMPLE = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum OceanNavActionSelection OceanNavActionSelection;
+#else
+typedef int32_t OceanNavActionSelection;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * The engine that runs a policy (`OceanNavPolicyOptions.backend`).
+ */
+enum OceanNavPolicyBackend
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * ONNX Runtime, loaded at run time (any model that meets the contract).
+   */
+  OCEAN_NAV_POLICY_BACKEND_ONNX_RUNTIME = 0,
+  /**
+   * The library's own plain-Rust forward pass: no ONNX Runtime needed, models written by
+   * ocean-nav's exporter only, a few milliseconds per decision.
+   */
+  OCEAN_NAV_POLICY_BACKEND_BUILTIN = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum OceanNavPolicyBackend OceanNavPolicyBackend;
+#else
+typedef int32_t OceanNavPolicyBackend;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
@@ -692,6 +829,118 @@ typedef struct {
 } OceanNavRolloutSummary;
 
 /**
+ * What to load from a NetCDF file. Initialise with `ocean_nav_netcdf_options_default`, then
+ * change what you need. NaN means "not set" for the floating-point fields.
+ */
+typedef struct {
+  /**
+   * One of `OceanNavNetcdfConvention` (default AUTO).
+   */
+  int32_t convention;
+  /**
+   * One of `OceanNavVertical` (default SURFACE).
+   */
+  int32_t vertical;
+  /**
+   * Level index for `OCEAN_NAV_VERTICAL_LEVEL`.
+   */
+  int32_t level;
+  /**
+   * One of `OceanNavTimeOutside` (default STRICT).
+   */
+  int32_t time_outside;
+  /**
+   * Time window, Unix seconds; the steps covering it are kept. NaN: open at that end.
+   */
+  double t_start_unix_s;
+  double t_end_unix_s;
+  /**
+   * Bounding box in degrees; all four NaN (the default) for the whole file. A box that
+   * crosses the antimeridian is written with `east_deg > 180`.
+   */
+  double south_deg;
+  double north_deg;
+  double west_deg;
+  double east_deg;
+  /**
+   * Grid cell of the loaded field (m); 0 (the default) for the file's native resolution.
+   */
+  double cell_size_m;
+  /**
+   * Origin of the field's plane; NaN (the default) for the centre of the box or data.
+   */
+  double reference_lat_deg;
+  double reference_lon_deg;
+  /**
+   * Variable names that replace auto-detection: NUL-terminated, empty (the default) to
+   * detect. `u`/`v` are the eastward/northward (CF) or ξ/η (ROMS) velocities; `lon`/`lat`
+   * the 1-D (CF) or rho-point (ROMS) coordinates.
+   */
+  char u_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  char v_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  char time_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  char lon_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  char lat_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+} OceanNavNetcdfOptions;
+
+/**
+ * Everything `ocean_nav_field_info` tells about a field.
+ */
+typedef struct {
+  /**
+   * Extent in the field's plane (m).
+   */
+  double x_min_m;
+  double x_max_m;
+  double y_min_m;
+  double y_max_m;
+  /**
+   * Grid cell (m): the resolution of a loaded field, the nominal cell of an analytic one.
+   */
+  double cell_size_m;
+  /**
+   * Time span with data, seconds from the field's start (`t_max_s` is infinite for
+   * analytic fields and for loaded ones that hold their ends).
+   */
+  double t_min_s;
+  double t_max_s;
+  /**
+   * The field's `t = 0` as Unix time (s); 0 for analytic fields.
+   */
+  double start_unix_s;
+  /**
+   * Number of time steps of a loaded field; 0 for analytic fields.
+   */
+  uint64_t time_steps;
+  /**
+   * Grid nodes east-west and south-north of a loaded field; 0 for analytic fields.
+   */
+  uint64_t nx;
+  uint64_t ny;
+  /**
+   * 1 when the field came from latitude/longitude (the fields below are then set), else 0.
+   */
+  int32_t is_geographic;
+  /**
+   * Unused; 0.
+   */
+  int32_t reserved;
+  /**
+   * The point the plane's origin stands for (degrees); NaN when not geographic.
+   */
+  double reference_lat_deg;
+  double reference_lon_deg;
+  /**
+   * The latitude/longitude box that holds the plane extent; NaN when not geographic.
+   * Longitudes are continuous about the reference (`lon_max_deg` may exceed 180).
+   */
+  double lat_min_deg;
+  double lat_max_deg;
+  double lon_min_deg;
+  double lon_max_deg;
+} OceanNavFieldInfo;
+
+/**
  * Options of `ocean_nav_plan` and of a planner. Initialise with
  * `ocean_nav_plan_options_default`, then change what you need.
  *
@@ -745,6 +994,14 @@ typedef struct {
    * Weight of the squared distance beyond that margin, relative to the largest position weight.
    */
   double domain_weight_relative;
+  /**
+   * Plans keep this far from land (m); closer is penalised (0 = no land penalty).
+   */
+  double land_clearance_m;
+  /**
+   * Weight of the land penalty, relative to the largest position weight.
+   */
+  double land_weight_relative;
   /**
    * Converged when an accepted step lowers the cost by less than this fraction.
    */
@@ -926,9 +1183,9 @@ typedef struct {
    */
   int32_t intra_op_threads;
   /**
-   * Unused; set to 0.
+   * One of `OceanNavPolicyBackend` (ONNX Runtime by default).
    */
-  int32_t reserved;
+  int32_t backend;
 } OceanNavPolicyOptions;
 
 /**
@@ -992,6 +1249,101 @@ typedef struct {
    */
   double speed_mps;
 } OceanNavAgentOptions;
+
+/**
+ * How `ocean_nav_min_travel_time` solves. Initialise with
+ * `ocean_nav_min_travel_time_options_default`, then change what you need.
+ */
+typedef struct {
+  /**
+   * Grid node spacing (m); 0 chooses it: the field's cell size, refined so that the shorter
+   * side of the domain has at least 100 cells.
+   */
+  double cell_size_m;
+  /**
+   * Longest travel time searched (s); the field's time span also ends the search.
+   */
+  double horizon_s;
+  /**
+   * The goal counts as reached this close (m); 0 = the goal point itself.
+   */
+  double goal_radius_m;
+  /**
+   * Courant number of the time step, in (0, 1].
+   */
+  double cfl;
+  /**
+   * The current is sampled on the grid every this many seconds and interpolated linearly in
+   * between; 0 samples it exactly at every Runge-Kutta stage (slower).
+   */
+  double field_sample_interval_s;
+  /**
+   * Spacing in time of the returned path's points (s).
+   */
+  double path_interval_s;
+  /**
+   * 1: solve on the rectangle `bounds_*` (leaving it counts as leaving the domain);
+   * 0: on the field's extent.
+   */
+  int32_t use_bounds;
+  /**
+   * Order of the TVD Runge-Kutta time integration: 2 or 3.
+   */
+  int32_t time_order;
+  double bounds_x_min_m;
+  double bounds_x_max_m;
+  double bounds_y_min_m;
+  double bounds_y_max_m;
+} OceanNavMinTravelTimeOptions;
+
+/**
+ * One point of the time-optimal path: where the vehicle is at `t_s` (seconds from the field's
+ * start) and the heading it holds there (rad, counter-clockwise from east).
+ */
+typedef struct {
+  double t_s;
+  double x_m;
+  double y_m;
+  double heading_rad;
+} OceanNavPathPoint;
+
+/**
+ * Details of a minimum-travel-time solve.
+ */
+typedef struct {
+  /**
+   * Arrival time at the goal circle (seconds from the field's start): start time + T*.
+   */
+  double arrival_time_s;
+  /**
+   * Where the time-optimal path first touches the goal circle (the goal for radius 0).
+   */
+  double contact_x_m;
+  double contact_y_m;
+  /**
+   * Mismatch (m) where the path backtracked from the goal meets the run from the start;
+   * the path is corrected to be continuous. About the grid spacing or less.
+   */
+  double closure_error_m;
+  /**
+   * Grid node spacing used (m), east-west and south-north.
+   */
+  double cell_size_x_m;
+  double cell_size_y_m;
+  /**
+   * Grid nodes used, east-west and south-north.
+   */
+  uint64_t grid_nx;
+  uint64_t grid_ny;
+  /**
+   * Time steps of the level-set solver.
+   */
+  uint64_t steps;
+  /**
+   * Re-initialisations of the level-set function.
+   */
+  uint64_t reinitialisations;
+} OceanNavMinTravelTimeInfo;
 
 #ifdef __cplusplus
 extern "C" {
@@ -1113,11 +1465,75 @@ OceanNavStatus ocean_nav_rollout(const OceanNavField *field,
                                  OceanNavRolloutSummary *summary);
 
 /**
+ * Fills `out` with the default NetCDF options: auto-detected convention and variables, the
+ * surface, the whole file, every time step, native resolution, strict time span.
+ */
+OceanNavStatus ocean_nav_netcdf_options_default(OceanNavNetcdfOptions *out);
+
+/**
+ * Loads the ocean current of a NetCDF file into a new field.
+ *
+ * Reads native ROMS/CROCO output (curvilinear C-grid: `u`/`v` averaged to rho-points and
+ * rotated by `angle`; surface `u_sur`/`v_sur`, a level of 3-D `u`/`v`, or `ubar`/`vbar`) and
+ * regular CF latitude/longitude products (Copernicus `uo`/`vo`, HYCOM `water_u`/`water_v`, or
+ * `standard_name` eastward/northward_sea_water_velocity). Masks, fill values and NaN become
+ * land; packed values are unpacked; times follow the CF `units` (standard, gregorian or
+ * proleptic_gregorian calendar). The data are regridded onto a regular grid in a local
+ * east-north plane (metres, transverse Mercator about the reference point; see
+ * `ocean_nav_field_info`), bilinear in space and linear in time. Only the selected slice is
+ * read.
+ *
+ * `path` is a NUL-terminated file name; `options` may be NULL for the defaults. On success
+ * `*out` receives a new field, to release with `ocean_nav_field_free`. A loaded field is
+ * immutable: it may be shared between threads and sampled from all of them at once.
+ *
+ * Errors (the message from `ocean_nav_last_error` names the file and the problem):
+ * `FILE_NOT_FOUND`, `MALFORMED_FILE` (not NetCDF, truncated, degenerate coordinates, bad
+ * dates), `MISSING_VARIABLE`, `GRID_MISMATCH` (u/v shapes that do not fit the rho grid),
+ * `UNSUPPORTED` (calendar, time unit, area too large for one plane), `EMPTY_SELECTION` (a
+ * window or box that selects nothing, all values fill), `INVALID_ARGUMENT` (bad options).
+ */
+OceanNavStatus ocean_nav_field_load_netcdf(const char *path,
+                                           const OceanNavNetcdfOptions *options,
+                                           OceanNavField **out);
+
+/**
+ * Describes a field: its extent in metres (and, when geographic, in degrees), resolution,
+ * time span, number of time steps, start time and reference point.
+ */
+OceanNavStatus ocean_nav_field_info(const OceanNavField *field, OceanNavFieldInfo *out);
+
+/**
+ * Converts longitude/latitude (degrees) to the field's plane coordinates (m).
+ *
+ * Returns `INVALID_ARGUMENT` for a field without a geographic reference or non-finite input,
+ * `OUTSIDE_DOMAIN` for a point the plane cannot represent (90° of longitude or more from the
+ * reference, or beyond the poles).
+ */
+OceanNavStatus ocean_nav_field_lonlat_to_xy(const OceanNavField *field,
+                                            double lon_deg,
+                                            double lat_deg,
+                                            double *x_m,
+                                            double *y_m);
+
+/**
+ * Converts the field's plane coordinates (m) to longitude/latitude (degrees, longitude in
+ * [-180, 180)). Returns `INVALID_ARGUMENT` for a field without a geographic reference or
+ * non-finite input.
+ */
+OceanNavStatus ocean_nav_field_xy_to_lonlat(const OceanNavField *field,
+                                            double x_m,
+                                            double y_m,
+                                            double *lon_deg,
+                                            double *lat_deg);
+
+/**
  * Fills `out` with the default plan options: the default vehicle (1 m/s, 0.02 rad/s, RK4),
  * 20 s steps over 300 steps (6000 s), a 100 m goal radius; the goal-relative cost with
  * `W_p = diag(1e-6, 1e-6, 0)`, `W_f = diag(1e-5, 1e-5, 0)`, `ρ = 1`; a 50 m domain margin
- * (relative weight 1000); up to 100 iterations, relative cost tolerance 1e-6, step tolerance
- * 1e-4; for "next control", re-plan every step with at most 10 warm iterations and feedback on.
+ * (relative weight 1000), a 100 m land clearance (relative weight 100); up to 100 iterations,
+ * relative cost tolerance 1e-5, step tolerance 1e-4; for "next control", re-plan every step
+ * with at most 10 warm iterations, feedback on.
  */
 OceanNavStatus ocean_nav_plan_options_default(OceanNavPlanOptions *out);
 
@@ -1136,12 +1552,12 @@ OceanNavStatus ocean_nav_plan_options_default(OceanNavPlanOptions *out);
  *   `summary` is filled (`plan_status = OCEAN_NAV_PLAN_STATUS_REACHED`; `stop_reason` may
  *   still say the iteration cap was hit: the plan is valid either way).
  * - `OCEAN_NAV_STATUS_NOT_CONVERGED`: the solver stopped before converging and its best plan
- *   does not reach the goal. `waypoints` holds that whole plan (horizon + 1 waypoints) and
- *   `summary` is filled.
+ *   does not reach the goal. `waypoints` holds that whole plan (`summary->horizon_steps + 1`
+ *   waypoints) and `summary` is filled.
  * - `OCEAN_NAV_STATUS_UNREACHABLE`: the solver converged but the plan does not reach the goal
  *   within the horizon, or runs onto land / out of the domain on the way (see each waypoint's
  *   `medium` and `summary->first_infeasible_index`). `waypoints` holds the whole plan
- *   (horizon + 1 waypoints) and `summary` is filled.
+ *   (`summary->horizon_steps + 1` waypoints) and `summary` is filled.
  * - `OCEAN_NAV_STATUS_BUFFER_TOO_SMALL`: the plan does not fit; only `*needed` is written.
  * - `OCEAN_NAV_STATUS_NULL_POINTER`, `OCEAN_NAV_STATUS_INVALID_ARGUMENT` (NaN, bad options),
  *   `OCEAN_NAV_STATUS_ON_LAND` (start or goal on land), `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN`
@@ -1211,8 +1627,10 @@ OceanNavStatus ocean_nav_planner_waypoints(const OceanNavPlanner *planner,
  * step of `options->dt_s`. A re-plan that stops before converging still yields the best plan
  * found (the status stays OK; see `ocean_nav_planner_mpc_stats`).
  *
- * Returns `OCEAN_NAV_STATUS_ON_LAND` / `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` when the measured
- * state is not in water, `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for NaN. `*turn_rate_radps` is
+ * Near the end of the field's data the plans shrink to what the data covers (at least one
+ * step). Returns `OCEAN_NAV_STATUS_ON_LAND` / `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` when the
+ * measured state is not in water (or `t_s` lies outside the field's time span),
+ * `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for NaN. `*turn_rate_radps` is
  * written only on success. One thread at a time per planner.
  */
 OceanNavStatus ocean_nav_planner_next_control(OceanNavPlanner *planner,
@@ -1238,8 +1656,8 @@ OceanNavStatus ocean_nav_planner_reset(OceanNavPlanner *planner);
 void ocean_nav_planner_free(OceanNavPlanner *planner);
 
 /**
- * Fills `out` with the default policy options: ONNX Runtime from `ORT_DYLIB_PATH` or the system
- * search path, one intra-op thread.
+ * Fills `out` with the default policy options: the ONNX Runtime backend, the library from
+ * `ORT_DYLIB_PATH` or the system search path, one intra-op thread.
  */
 OceanNavStatus ocean_nav_policy_options_default(OceanNavPolicyOptions *out);
 
@@ -1253,7 +1671,8 @@ OceanNavStatus ocean_nav_policy_options_default(OceanNavPolicyOptions *out);
  * e.g. `pip install onnxruntime`, and pass its libonnxruntime path in the options or in
  * `ORT_DYLIB_PATH`), `OCEAN_NAV_STATUS_MALFORMED_FILE` when the file is not an ONNX model, and
  * `OCEAN_NAV_STATUS_MODEL_CONTRACT` when its inputs, outputs or `ocean_nav.policy` metadata do
- * not match the contract. `ocean_nav_last_error` says what to do.
+ * not match the contract (with the built-in backend: also when the model is not one written by
+ * ocean-nav's exporter). `ocean_nav_last_error` says what to do.
  */
 OceanNavStatus ocean_nav_policy_load(const char *path,
                                      const OceanNavPolicyOptions *options,
@@ -1346,6 +1765,59 @@ OceanNavStatus ocean_nav_agent_act_batch(OceanNavAgent *agent,
  * Releases an agent. NULL is accepted and ignored.
  */
 void ocean_nav_agent_free(OceanNavAgent *agent);
+
+/**
+ * Fills `out` with the default options: automatic grid over the field's extent, a one-day
+ * horizon, point goal (radius 0), CFL 0.5, TVD-RK2, current slices every 60 s, path points
+ * every 10 s.
+ */
+OceanNavStatus ocean_nav_min_travel_time_options_default(OceanNavMinTravelTimeOptions *out);
+
+/**
+ * The minimum travel time T* (s) from the start `(start_x_m, start_y_m)`, leaving at
+ * `start_time_s` (seconds from the field's start), to the goal `(goal_x_m, goal_y_m)` (or
+ * its circle of `options->goal_radius_m`) for a vehicle of through-water speed `speed_mps`
+ * with free heading, through `field`; and the time-optimal path with its heading history.
+ *
+ * Free heading makes T* a lower bound for any turn-rate-limited vehicle of that speed. It is
+ * computed by a forward-reachability level set on a grid (second-order ENO upwind differences,
+ * TVD Runge-Kutta, re-initialisation); the path by backtracking along the arrival-time
+ * gradient. Land, obstacles and the outside of the domain are never entered.
+ *
+ * The path (start first, points `options->path_interval_s` apart, the last one where the
+ * goal circle is first touched, at the arrival time) goes into `path`, `capacity` points.
+ * A buffer of `horizon_s / path_interval_s + 3` points always suffices.
+ *
+ * What is written:
+ * - `OCEAN_NAV_STATUS_OK`: `*t_star_s`, `*needed` (the number of path points), the path into
+ *   `path[0 .. *needed]`, and `*info` when `info` is not NULL. With `path = NULL` and
+ *   `capacity = 0` only T* is wanted: the path is not written (`*needed` still tells its size).
+ * - `OCEAN_NAV_STATUS_BUFFER_TOO_SMALL` (`0 < capacity < *needed`): only `*needed`.
+ * - `OCEAN_NAV_STATUS_UNREACHABLE` (the front does not reach the goal within the horizon or
+ *   the field's time span, or the goal is cut off from the start by land at the grid's
+ *   resolution), `OCEAN_NAV_STATUS_ON_LAND` (start or goal on land or in an obstacle),
+ *   `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` (start or goal outside the field's domain or the
+ *   bounds, or the start time outside the field's time span),
+ *   `OCEAN_NAV_STATUS_INVALID_ARGUMENT` (a NaN or infinite coordinate, speed <= 0, an option
+ *   out of range, a grid of more than 4 million nodes), `OCEAN_NAV_STATUS_NULL_POINTER`
+ *   (`field`, `options`, `t_star_s` or `needed` NULL, or `path` NULL with `capacity > 0`):
+ *   nothing; `ocean_nav_last_error` says why.
+ *
+ * The field may be shared with other threads meanwhile.
+ */
+OceanNavStatus ocean_nav_min_travel_time(const OceanNavField *field,
+                                         double start_x_m,
+                                         double start_y_m,
+                                         double start_time_s,
+                                         double goal_x_m,
+                                         double goal_y_m,
+                                         double speed_mps,
+                                         const OceanNavMinTravelTimeOptions *options,
+                                         double *t_star_s,
+                                         OceanNavPathPoint *path,
+                                         size_t capacity,
+                                         size_t *needed,
+                                         OceanNavMinTravelTimeInfo *info);
 
 #ifdef __cplusplus
 }  // extern "C"

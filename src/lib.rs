@@ -4,19 +4,23 @@
 //! The modules follow the flow of data:
 //! [`fields`] (what the water does) → [`vehicle`] (how the glider moves in it) →
 //! [`controllers`] (which way to turn) → [`missions`] (fly a controller to a goal and measure it)
+//! → `evaluation` (feature `eval`: seeded suites, the paper's tables, pictures)
 //! → [`ffi`] (the C ABI, a thin skin over all of the above).
 //!
 //! Units are SI throughout (metres, seconds, m/s, radians); positions are in a local east-north
 //! frame; headings are counter-clockwise from east.
 
-pub mod controllers;
 pub mod error;
-pub mod ffi;
+pub mod geo;
 pub mod fields;
+pub mod vehicle;
+pub mod controllers;
 pub mod missions;
+#[cfg(feature = "eval")]
+pub mod evaluation;
+pub mod ffi;
 #[cfg(feature = "train")]
 pub mod training;
-pub mod vehicle;
 
 pub use error::{Error, Result};
 

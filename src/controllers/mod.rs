@@ -1,16 +1,20 @@
 //! Controllers: what turn rate to command now. Missions drive any [`Controller`].
 //!
 //! [`baseline`] holds the two simple controllers every other method is compared with;
-//! [`ilqr`] the control-limited iLQR planner and [`mpc`] its receding-horizon controller.
+//! [`ilqr`] the control-limited iLQR planner and [`mpc`] its receding-horizon controller;
+//! [`time_optimal`] the minimum travel time (the physical limit) and its reference controller;
+//! [`policy`] the learned recurrent-convolutional policy (observation builder, ONNX model, agent).
 
 pub mod baseline;
 pub mod ilqr;
 pub mod mpc;
+pub mod time_optimal;
 pub mod policy;
 
 pub use baseline::{CurrentCompensating, StraightToGoal};
 pub use ilqr::{CostWeights, Ilqr, IlqrOptions, IlqrSolution, Plan, PlanStatus, Problem, RunningCost, SolveReport, StopReason};
 pub use mpc::{IlqrMpc, MpcOptions, MpcStats};
+pub use time_optimal::{min_travel_time, MinTimeOptions, MinTimeSolution, TimeOptimal};
 
 use crate::error::Result;
 use crate::fields::CurrentField;

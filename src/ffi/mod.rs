@@ -8,8 +8,10 @@
 pub mod field;
 pub mod glider;
 pub mod mission;
+pub mod netcdf;
 pub mod planner;
 pub mod policy;
+pub mod reachability;
 pub mod status;
 
 use std::ffi::c_char;
@@ -17,8 +19,10 @@ use std::ffi::c_char;
 pub use field::*;
 pub use glider::*;
 pub use mission::*;
+pub use netcdf::*;
 pub use planner::*;
 pub use policy::*;
+pub use reachability::*;
 pub use status::OceanNavStatus;
 
 use crate::error::{Error, Result};

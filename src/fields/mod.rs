@@ -6,9 +6,13 @@
 //! obstacles that count as land in [`obstacles`].
 
 pub mod analytic;
+pub mod gridded;
+pub mod netcdf;
 pub mod obstacles;
 
+pub use self::netcdf::{load_netcdf, Convention, NetcdfOptions, VariableNames, Vertical};
 pub use analytic::{AnalyticField, AnalyticOptions, Pattern, PatternKind};
+pub use gridded::{GriddedField, GriddedSpec, NodeClass, RegularGrid, TimeOutside};
 pub use obstacles::{Obstacle, Obstacles};
 
 /// What lies at a point: the vehicle may only be in [`Medium::Water`].
@@ -108,6 +112,12 @@ pub trait CurrentField: Send + Sync {
     /// The current, its spatial Jacobian and the medium at `(x_m, y_m)` and time `t_s`.
     fn sample(&self, x_m: f64, y_m: f64, t_s: f64) -> CurrentSample;
 
+    /// The current alone, without its Jacobian: the simulator's fast path. Override when that
+    /// is cheaper than a full sample; it must equal `sample(..).velocity_mps`.
+    fn velocity(&self, x_m: f64, y_m: f64, t_s: f64) -> [f64; 2] {
+        self.sample(x_m, y_m, t_s).velocity_mps
+    }
+
     /// The space and time the field covers.
     fn extent(&self) -> FieldExtent;
 
@@ -144,6 +154,9 @@ pub trait CurrentField: Send + Sync {
 impl<F: CurrentField + ?Sized> CurrentField for std::sync::Arc<F> {
     fn sample(&self, x_m: f64, y_m: f64, t_s: f64) -> CurrentSample {
         (**self).sample(x_m, y_m, t_s)
+    }
+    fn velocity(&self, x_m: f64, y_m: f64, t_s: f64) -> [f64; 2] {
+        (**self).velocity(x_m, y_m, t_s)
     }
     fn extent(&self) -> FieldExtent {
         (**self).extent()

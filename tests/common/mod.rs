@@ -17,10 +17,25 @@ pub fn profile_dir() -> PathBuf {
     exe.parent().and_then(Path::parent).expect("target/<profile>").to_path_buf()
 }
 
-/// Path of the cdylib cargo built beside this test.
+/// The shared library's soname (set by build.rs): programs linked against it look for this name.
+pub const SONAME: &str = concat!("libocean_nav.so.", env!("CARGO_PKG_VERSION_MAJOR"));
+
+/// Directory of the cdylib that `cargo test` builds for this very run. (`target/<profile>/` holds a
+/// copy only after `cargo build`, which may be stale or missing: never link against that one.)
+pub fn library_dir() -> PathBuf {
+    profile_dir().join("deps")
+}
+
+/// Path of the cdylib cargo built for this test run. Also makes sure `libocean_nav.so.MAJOR`
+/// (its soname) links to it, so programs linked against it find it at run time.
 pub fn shared_library() -> PathBuf {
-    let lib = profile_dir().join("libocean_nav.so");
+    let lib = library_dir().join("libocean_nav.so");
     assert!(lib.exists(), "{} missing: cargo builds the cdylib with the tests", lib.display());
+    let link = library_dir().join(SONAME);
+    if std::fs::symlink_metadata(&link).is_err() {
+        // Another test may create it at the same moment; either way the link then exists.
+        let _ = std::os::unix::fs::symlink("libocean_nav.so", &link);
+    }
     lib
 }
 
@@ -51,7 +66,8 @@ pub const C_FLAGS: &[&str] = &["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-W
 pub fn build_c(name: &str, sources: &[PathBuf]) -> PathBuf {
     let dir = scratch(name);
     let exe = dir.join(name);
-    let lib_dir = profile_dir();
+    shared_library();
+    let lib_dir = library_dir();
     let mut cmd = Command::new(std::env::var("CC").unwrap_or_else(|_| "cc".into()));
     cmd.args(C_FLAGS).arg("-I").arg(root().join("include")).args(sources).arg("-o").arg(&exe);
     cmd.arg("-L").arg(&lib_dir).arg("-locean_nav").arg(format!("-Wl,-rpath,{}", lib_dir.display())).arg("-lm");
