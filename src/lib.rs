@@ -19,6 +19,8 @@ pub mod missions;
 #[cfg(feature = "eval")]
 pub mod evaluation;
 pub mod ffi;
+#[cfg(feature = "train")]
+pub mod training;
 
 pub use error::{Error, Result};
 

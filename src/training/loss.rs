@@ -1,0 +1,184 @@
+//! The two training objectives: behaviour cloning of guiding actions (the warm start) and the
+//! importance-weighted policy gradient of guided policy search.
+//!
+//! Policy gradient, as the paper writes it, `∇L = E[Q ∇ log π(a|s)]` over a mini-batch that mixes
+//! on-policy samples and iLQR guiding samples. Each sample `i` carries the probability `b_i` with
+//! which its action was chosen by the distribution that produced it: the policy at collection time
+//! for on-policy samples, the guiding distribution for iLQR samples (see
+//! `episodes::guiding_probabilities`). The surrogate loss is
+//!
+//! `L(θ) = −(1/B) Σ_i w̃_i A_i log π_θ(a_i|s_i) − β H̄(π_θ)`,
+//!
+//! with the per-sample importance weight `w_i = min(π_θ(a_i|s_i) / b_i, w_max)` (held constant in
+//! the gradient), self-normalised over the batch `w̃_i = w_i / mean(w)` so that the batch's weights
+//! average one (the normalised importance sampling of guided policy search, which keeps the step
+//! size independent of how far the policy has drifted from the guide); `A_i` is the episode
+//! reward `Q_i`, standardised over the batch (mean subtracted as a baseline, divided by the
+//! standard deviation: the paper's rewards are of order 0.01, and the baseline lowers the
+//! variance without biasing the gradient); `H̄` is the mean entropy, a small optional bonus that
+//! keeps exploration alive.
+
+use candle_core::{DType, Tensor, D};
+
+use crate::error::{Error, Result};
+
+/// Options of the policy-gradient loss.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PgLossConfig {
+    /// Upper clip `w_max` of the per-sample importance weight.
+    pub max_importance_weight: f64,
+    /// Subtract the batch-mean reward and divide by its standard deviation.
+    pub standardise_rewards: bool,
+    /// Entropy bonus `β`.
+    pub entropy_bonus: f64,
+}
+
+impl Default for PgLossConfig {
+    fn default() -> Self {
+        PgLossConfig { max_importance_weight: 5.0, standardise_rewards: true, entropy_bonus: 1e-3 }
+    }
+}
+
+/// Diagnostics of one loss evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct LossStats {
+    pub loss: f64,
+    /// Mean of `log π_θ(a_i|s_i)`.
+    pub mean_log_prob: f64,
+    /// Mean policy entropy (nats).
+    pub mean_entropy: f64,
+    /// Mean raw importance weight before clipping and normalisation.
+    pub mean_raw_weight: f64,
+    /// Fraction of the batch whose weight was clipped.
+    pub clipped_fraction: f64,
+}
+
+fn scalar(t: &Tensor) -> Result<f64> {
+    Ok(t.to_dtype(DType::F64)?.to_scalar::<f64>()?)
+}
+
+/// `log π(a_i|s_i)` `[B]` and the per-sample entropy `[B]` from logits `[B, K]` and actions
+/// `[B]` (u32).
+fn log_probs_of(logits: &Tensor, actions: &Tensor) -> Result<(Tensor, Tensor)> {
+    let logp = candle_nn::ops::log_softmax(logits, D::Minus1)?;
+    let (b, _k) = logp.dims2()?;
+    let chosen = logp.gather(&actions.reshape((b, 1))?, 1)?.squeeze(1)?;
+    let entropy = (logp.exp()? * &logp)?.sum(1)?.neg()?;
+    Ok((chosen, entropy))
+}
+
+/// `π(a_i|s_i)` of each sample (no gradient), for the importance weights.
+pub fn chosen_probabilities(logits: &Tensor, actions: &Tensor) -> Result<Vec<f64>> {
+    let (chosen, _) = log_probs_of(&logits.detach(), actions)?;
+    Ok(chosen.to_dtype(DType::F64)?.exp()?.to_vec1()?)
+}
+
+/// The per-sample coefficients `c_i = w̃_i A_i` of the policy-gradient surrogate (module
+/// documentation) from the current `π_θ(a_i|s_i)`, the behaviour probabilities and the rewards
+/// of a whole mini-batch, with the weight diagnostics.
+pub fn policy_gradient_coefficients(
+    pi: &[f64],
+    behaviour_probs: &[f64],
+    rewards: &[f64],
+    config: &PgLossConfig,
+) -> Result<(Vec<f64>, f64, f64)> {
+    let b = pi.len();
+    if behaviour_probs.len() != b || rewards.len() != b || b == 0 {
+        return Err(Error::invalid(format!(
+            "batch of {b} probabilities, {} behaviour probabilities, {} rewards",
+            behaviour_probs.len(),
+            rewards.len()
+        )));
+    }
+    if !(config.max_importance_weight.is_finite() && config.max_importance_weight > 0.0) {
+        return Err(Error::invalid("max_importance_weight must be finite and > 0"));
+    }
+    let mut raw_sum = 0.0;
+    let mut clipped = 0usize;
+    let mut w: Vec<f64> = Vec::with_capacity(b);
+    for (p, &q) in pi.iter().zip(behaviour_probs) {
+        if !(q.is_finite() && q > 0.0) {
+            return Err(Error::invalid(format!("behaviour probability {q} must be finite and > 0")));
+        }
+        let raw = p / q;
+        raw_sum += raw;
+        if raw > config.max_importance_weight {
+            clipped += 1;
+        }
+        w.push(raw.min(config.max_importance_weight));
+    }
+    let w_mean = (w.iter().sum::<f64>() / b as f64).max(1e-300);
+    let mut adv: Vec<f64> = rewards.to_vec();
+    if config.standardise_rewards {
+        let mean = adv.iter().sum::<f64>() / b as f64;
+        let var = adv.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / b as f64;
+        let sd = var.sqrt().max(1e-12);
+        for a in &mut adv {
+            *a = (*a - mean) / sd;
+        }
+    }
+    let coeff = w.iter().zip(&adv).map(|(wi, ai)| wi / w_mean * ai).collect();
+    Ok((coeff, raw_sum / b as f64, clipped as f64 / b as f64))
+}
+
+/// The part of a mini-batch loss that one chunk of it contributes:
+/// `−(1/B) Σ_{i ∈ chunk} (c_i log π(a_i|s_i) + β H_i)`, with `B` the whole batch's size, so that
+/// the chunks' gradients add up to the batch's. Behaviour cloning is `c_i = 1`, `β = 0`; the
+/// policy gradient takes the coefficients of [`policy_gradient_coefficients`].
+///
+/// Returns the loss and the chunk's sums of `log π(a_i|s_i)` and `H_i` (for diagnostics).
+pub fn chunk_loss(
+    logits: &Tensor,
+    actions: &Tensor,
+    coefficients: &[f64],
+    batch_size: usize,
+    entropy_bonus: f64,
+) -> Result<(Tensor, f64, f64)> {
+    let (b, _k) = logits.dims2()?;
+    if coefficients.len() != b || batch_size < b || batch_size == 0 {
+        return Err(Error::invalid(format!("chunk of {b} logits, {} coefficients, batch of {batch_size}", coefficients.len())));
+    }
+    let (chosen, entropy) = log_probs_of(logits, actions)?;
+    let c = Tensor::from_vec(coefficients.to_vec(), b, logits.device())?.to_dtype(logits.dtype())?;
+    let weighted = (c * &chosen)?.sum_all()?;
+    let h = entropy.sum_all()?;
+    let loss = ((weighted + (&h * entropy_bonus)?)? * (-1.0 / batch_size as f64))?;
+    Ok((loss, scalar(&chosen.sum_all()?)?, scalar(&h)?))
+}
+
+/// Cross-entropy of the guiding actions over a whole batch, `−mean log π(a_i|s_i)`.
+pub fn behaviour_cloning_loss(logits: &Tensor, actions: &Tensor) -> Result<(Tensor, LossStats)> {
+    let b = logits.dims2()?.0;
+    let (loss, sum_logp, sum_h) = chunk_loss(logits, actions, &vec![1.0; b], b, 0.0)?;
+    let stats = LossStats {
+        loss: scalar(&loss)?,
+        mean_log_prob: sum_logp / b as f64,
+        mean_entropy: sum_h / b as f64,
+        mean_raw_weight: 1.0,
+        clipped_fraction: 0.0,
+    };
+    Ok((loss, stats))
+}
+
+/// The importance-weighted policy-gradient surrogate over a whole batch (module documentation).
+pub fn policy_gradient_loss(
+    logits: &Tensor,
+    actions: &Tensor,
+    behaviour_probs: &[f64],
+    rewards: &[f64],
+    config: &PgLossConfig,
+) -> Result<(Tensor, LossStats)> {
+    let b = logits.dims2()?.0;
+    let pi = chosen_probabilities(logits, actions)?;
+    let (coeff, mean_raw_weight, clipped_fraction) = policy_gradient_coefficients(&pi, behaviour_probs, rewards, config)?;
+    let (loss, sum_logp, sum_h) = chunk_loss(logits, actions, &coeff, b, config.entropy_bonus)?;
+    let stats = LossStats {
+        loss: scalar(&loss)?,
+        mean_log_prob: sum_logp / b as f64,
+        mean_entropy: sum_h / b as f64,
+        mean_raw_weight,
+        clipped_fraction,
+    };
+    Ok((loss, stats))
+}
