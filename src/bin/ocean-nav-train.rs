@@ -12,7 +12,10 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 
+use ocean_nav::controllers::ilqr::IlqrOptions;
+use ocean_nav::controllers::mpc::{IlqrMpc, MpcOptions};
 use ocean_nav::controllers::policy::{ActionSelection, Policy, PolicyContract, PolicyController, RuntimeOptions};
+use ocean_nav::controllers::{CurrentCompensating, StraightToGoal};
 use ocean_nav::fields::PatternKind;
 use ocean_nav::training::episodes::{ActionChoice, CandleController};
 use ocean_nav::training::evaluate::{evaluate, PatternResult};
@@ -80,6 +83,10 @@ struct EvalArgs {
     /// A training checkpoint directory (run through the trainer's candle network).
     #[arg(long)]
     checkpoint: Option<PathBuf>,
+    /// Instead of a model, a reference controller on the same missions: `guide` (the training
+    /// guide, iLQR-MPC with the default preset's settings), `compensating` or `straight`.
+    #[arg(long, conflicts_with_all = ["model", "checkpoint"])]
+    baseline: Option<String>,
     /// Missions per pattern.
     #[arg(long, default_value_t = 100)]
     missions: usize,
@@ -178,6 +185,26 @@ fn evaluate_trainer(trainer: &Trainer, patterns: &[PatternKind], missions: usize
 
 fn evaluate_cmd(args: EvalArgs) -> Result<()> {
     let patterns = args.patterns.iter().map(|p| PatternKind::from_name(p)).collect::<Result<Vec<_>>>()?;
+    if let Some(name) = &args.baseline {
+        let guide = TrainConfig::preset("default")?.guide;
+        let options = MpcOptions {
+            horizon_steps: guide.horizon_steps,
+            replan_every_steps: guide.replan_every_steps,
+            max_iterations_per_replan: guide.max_iterations_per_replan,
+            ..MpcOptions::default()
+        };
+        let like = ScenarioConfig::default();
+        let results = match name.as_str() {
+            "guide" => evaluate(&patterns, &like, args.missions, args.seed, args.threads, || {
+                Ok(Box::new(IlqrMpc::new(IlqrOptions::default(), options)?))
+            })?,
+            "compensating" => evaluate(&patterns, &like, args.missions, args.seed, args.threads, || Ok(Box::new(CurrentCompensating)))?,
+            "straight" => evaluate(&patterns, &like, args.missions, args.seed, args.threads, || Ok(Box::new(StraightToGoal)))?,
+            other => return Err(Error::invalid(format!("unknown baseline `{other}` (guide, compensating, straight)"))),
+        };
+        print_results(&results);
+        return Ok(());
+    }
     let results = match (&args.model, &args.checkpoint) {
         (Some(model), None) => {
             let policy = std::sync::Arc::new(Policy::load(model, &RuntimeOptions::default())?);

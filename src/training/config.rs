@@ -83,12 +83,13 @@ impl TrainConfig {
     ///   α = 0.9, replay 10 000, 300-step episodes), with the `default` warm start at the same
     ///   learning rate and 1000 rounds. At 1e-6 the policy barely moves within this machine's
     ///   budget: the preset is there to reproduce the paper's setting on bigger hardware.
-    /// - `default`: what the shipped model is trained with on a 2-core CPU in about twenty
-    ///   minutes. The paper's structure (48 × 48, replay 10 000, α = 0.9, 300-step episodes,
+    /// - `default`: what the shipped model is trained with on a 2-core CPU in about half an
+    ///   hour. The paper's structure (48 × 48, replay 10 000, α = 0.9, 300-step episodes,
     ///   mini-batches that hold the newest episode) with what fits the budget: batches of 128
     ///   (a forward and backward pass costs about 40 ms per sample here, so 500-sample batches
     ///   would allow too few steps), Adam at 1e-3 for a behaviour-cloning warm start on 60
-    ///   iLQR-MPC episodes, then 20 guided policy-gradient rounds at 1e-4.
+    ///   iLQR-MPC episodes, then 20 guided policy-gradient rounds at 1e-4. On this budget the
+    ///   policy stays undertrained (README, "Training": it does not yet steer to the goal).
     /// - `tiny`: a seconds-long smoke run (16 × 16 patch, 2 km domain, 40-step episodes).
     pub fn preset(name: &str) -> Result<Self> {
         let base = TrainConfig {
