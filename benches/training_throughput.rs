@@ -26,6 +26,7 @@ fn inputs(spec: &NetworkSpec, n: usize, rng: &mut ChaCha8Rng) -> (Tensor, Tensor
 }
 
 fn main() {
+    ocean_nav::training::keep_freed_memory();
     let quick = std::env::args().any(|a| a == "--quick");
     let spec = NetworkSpec::default();
     let net = PolicyNet::random(&spec, 1, DType::F32).unwrap();

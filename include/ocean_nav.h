@@ -1691,6 +1691,31 @@ OceanNavStatus ocean_nav_policy_info(const OceanNavPolicy *policy,
                                      size_t *needed);
 
 /**
+ * Builds one observation exactly as the policy's agents do (the same builder, the model's
+ * contract): the patch of the vehicle at `state` heading for `(goal_x_m, goal_y_m)` in `field`
+ * at time `t_s`, moving at `speed_mps` through the water (0 = the model's training speed).
+ *
+ * `patch` receives `3·P·P` floats (channel, row south → north, column west → east: current
+ * east, current north, map) and `vehicle` `V` floats (the contract's `vehicle_layout`); P and V
+ * come from `ocean_nav_policy_info`. This is one time step: the network takes the last T of
+ * them, oldest first (at a mission's start, the first repeated), which is what an agent keeps.
+ * Use it to train or inspect other learners on the paper's observation. Thread-safe (the
+ * policy is only read). Returns `OCEAN_NAV_STATUS_BUFFER_TOO_SMALL` when a capacity is short,
+ * `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for non-finite input (nothing is written then).
+ */
+OceanNavStatus ocean_nav_policy_observe(const OceanNavPolicy *policy,
+                                        const OceanNavField *field,
+                                        const OceanNavState *state,
+                                        double speed_mps,
+                                        double goal_x_m,
+                                        double goal_y_m,
+                                        double t_s,
+                                        float *patch,
+                                        size_t patch_capacity,
+                                        float *vehicle,
+                                        size_t vehicle_capacity);
+
+/**
  * Releases a policy. NULL is accepted and ignored. Agents made from it stay valid (they hold
  * the model until they are freed).
  */

@@ -69,6 +69,59 @@ fn agent(policy: *const OceanNavPolicy, vehicles: u32) -> *mut OceanNavAgent {
 }
 
 #[test]
+fn observe_returns_the_builders_observation_for_any_layout() {
+    let dir = policy_common::scratch("c_api_observe");
+    // The trainer's heading-frame layout (V = 11) on a small patch.
+    let contract = default_contract()
+        .with_patch_size(16)
+        .with_vehicle_layout(ocean_nav::controllers::policy::VehicleFeature::TRAINING_LAYOUT.to_vec());
+    let (path, _) = export_random(&dir, "policy_v11.onnx", &contract, 4);
+    let rt = Runtime::new();
+    let policy = rt.load(&path).unwrap();
+    let field = vortex_field();
+    let rust_field = AnalyticField::new(AnalyticOptions::new(PatternKind::Vortex), Obstacles::none()).unwrap();
+    let builder = ObservationBuilder::new(&contract).unwrap();
+    let state = OceanNavState { x_m: 1800.0, y_m: 2600.0, heading_rad: 2.0 };
+    let (mut patch, mut vehicle) = (vec![f32::NAN; 3 * 16 * 16], vec![f32::NAN; 11]);
+    let observe = |patch: &mut [f32], vehicle: &mut [f32], speed: f64, goal_x: f64| {
+        ocean_nav_policy_observe(
+            policy,
+            field,
+            &state,
+            speed,
+            goal_x,
+            3900.0,
+            600.0,
+            patch.as_mut_ptr(),
+            patch.len(),
+            vehicle.as_mut_ptr(),
+            vehicle.len(),
+        )
+    };
+    assert_eq!(observe(&mut patch, &mut vehicle, 0.0, 4100.0), OceanNavStatus::Ok);
+    let expected = builder.build(&rust_field, &GliderState::from(state), 1.0, [4100.0, 3900.0], 600.0).unwrap();
+    assert_eq!(patch, expected.field);
+    assert_eq!(vehicle, expected.vehicle);
+    // Another through-water speed changes the ground velocity only.
+    assert_eq!(observe(&mut patch, &mut vehicle, 0.5, 4100.0), OceanNavStatus::Ok);
+    let slower = builder.build(&rust_field, &GliderState::from(state), 0.5, [4100.0, 3900.0], 600.0).unwrap();
+    assert_eq!(vehicle, slower.vehicle);
+    // Short buffers, NaN and NULL are statuses, and nothing is written.
+    let before = vehicle.clone();
+    assert_eq!(observe(&mut patch[..100], &mut vehicle, 0.0, 4100.0), OceanNavStatus::BufferTooSmall);
+    assert!(last_error().contains("patch"), "{}", last_error());
+    assert_eq!(observe(&mut patch, &mut vehicle[..7], 0.0, 4100.0), OceanNavStatus::BufferTooSmall);
+    assert_eq!(observe(&mut patch, &mut vehicle, 0.0, f64::NAN), OceanNavStatus::InvalidArgument);
+    assert_eq!(observe(&mut patch, &mut vehicle, -1.0, 4100.0), OceanNavStatus::InvalidArgument);
+    assert_eq!(vehicle, before);
+    let status =
+        ocean_nav_policy_observe(null(), field, &state, 0.0, 0.0, 0.0, 0.0, patch.as_mut_ptr(), patch.len(), vehicle.as_mut_ptr(), 11);
+    assert_eq!(status, OceanNavStatus::NullPointer);
+    ocean_nav_field_free(field);
+    ocean_nav_policy_free(policy);
+}
+
+#[test]
 fn c_api_probabilities_equal_the_reference_forward_pass_along_a_mission() {
     let dir = policy_common::scratch("c_api_parity");
     let contract = default_contract();
@@ -312,4 +365,8 @@ fn policy_mission_example_flies_closed_loop() {
     let out = Command::new(&exe).arg(dir.join("absent.onnx")).env("ORT_DYLIB_PATH", ort_dylib()).output().unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("file not found"), "{}", String::from_utf8_lossy(&out.stderr));
+    // The shipped model, the example's default, reaches the goal across the vortex.
+    let out = common::run_ok(Command::new(&exe).env("ORT_DYLIB_PATH", ort_dylib()).current_dir(common::root()));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("policy mission: reached"), "{stdout}");
 }

@@ -67,6 +67,18 @@ fn tiny_training_is_reproducible_resumable_and_exports_an_equivalent_onnx_model(
         let v: serde_json::Value = serde_json::from_str(line).unwrap();
         assert!(v["mean_loss"].as_f64().unwrap().is_finite());
     }
+    // Each round restarts the guide from a state the policy visited, and the guide is asked at
+    // every on-policy step (its command recorded beside the policy's action).
+    assert!(a.logs()[1..].iter().all(|l| l.guide_restart_episodes == 1 && l.guide_episodes == 2), "{:?}", a.logs());
+    let episodes = std::fs::read_to_string(dir_a.join("checkpoint/episodes.jsonl")).unwrap();
+    let mut relabelled = 0;
+    for line in episodes.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        let steps = v["episode"]["steps"].as_array().unwrap();
+        assert!(steps.iter().all(|s| s["guide_turn_rate_radps"].as_f64().is_some_and(f64::is_finite)), "a step without a guide command");
+        relabelled += usize::from(v["episode"]["source"] == "policy");
+    }
+    assert!(relabelled > 0, "no on-policy episode in the replay");
     // Training moved the weights away from the seeded initialisation.
     let fresh = Trainer::new(tiny(2, 2)).unwrap();
     assert!(!same_weights(&a, &fresh));
@@ -120,10 +132,10 @@ fn tiny_training_is_reproducible_resumable_and_exports_an_equivalent_onnx_model(
     let mut state = m.start;
     for step in 0..4 {
         let t = m.start_time_s + step as f64 * m.dt_s;
-        history.observe(a.builder(), &field_model, &state, glider.speed_mps, m.goal_in_world, t).unwrap();
+        history.observe(a.builder(), field_model.as_ref(), &state, glider.speed_mps, m.goal_in_world, t).unwrap();
         let (fl, vl) = (spec.field_len(), spec.vehicle_len());
         history.write_inputs(&mut f_real[step * fl..(step + 1) * fl], &mut v_real[step * vl..(step + 1) * vl]).unwrap();
-        state = glider.step(&field_model, &state, 0.01, t, m.dt_s).unwrap().next;
+        state = glider.step(field_model.as_ref(), &state, 0.01, t, m.dt_s).unwrap().next;
     }
     let mut ort = vec![0.0f32; 4 * k];
     policy.run(4, &f_real, &v_real, &mut ort).unwrap();
@@ -154,4 +166,45 @@ fn config_files_and_presets_are_checked() {
     c.set_patterns(&["vortex".into(), "waving".into()]).unwrap();
     assert_eq!(c.scenario.patterns.len(), 2);
     assert!(c.set_patterns(&["tides".into()]).is_err());
+}
+
+#[test]
+fn crops_of_a_real_ocean_model_file_mix_into_training() {
+    use ocean_nav::training::scenario::{GriddedMixture, ScenarioField};
+    let wcofs = [root().join("../shared/data/ocean"), PathBuf::from("/work/shared/data/ocean")]
+        .into_iter()
+        .map(|d| d.join("WCOFS_subset.nc"))
+        .find(|p| p.exists())
+        .expect("WCOFS_subset.nc in ../shared/data/ocean or /work/shared/data/ocean");
+    let mut c = tiny(1, 2);
+    c.scenario.gridded = Some(GriddedMixture { path: wcofs.clone(), fraction: 0.5, crop_side_m: 20_000.0 });
+    let c = c.validated().unwrap();
+    // About half of the scenarios are crops: inside the file, 20 km square, missions in water
+    // and within the file's 3 h of data.
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let mut crops = 0;
+    for _ in 0..20 {
+        let s = draw_scenario(&c.scenario, &mut rng).unwrap();
+        let field = s.field().unwrap();
+        s.mission.validate(field.as_ref()).unwrap();
+        if let ScenarioField::Crop(crop) = &s.field {
+            crops += 1;
+            assert!(((crop.x_max_m - crop.x_min_m) - 20_000.0).abs() < 1e-6 && ((crop.y_max_m - crop.y_min_m) - 20_000.0).abs() < 1e-6);
+            let e = field.extent();
+            assert!(s.mission.start_time_s >= e.t_min_s && s.mission.start_time_s + s.mission.time_limit_s <= e.t_max_s + 1e-6);
+        }
+    }
+    assert!((4..=16).contains(&crops), "{crops} crops of 20");
+    // A short run over the mixture trains and checkpoints (the crops' episodes included).
+    let dir = scratch("gridded");
+    let t = run(c, &RunPaths::in_dir(&dir), false, false).unwrap();
+    assert_eq!(t.logs().len(), 2);
+    let episodes = std::fs::read_to_string(dir.join("checkpoint/episodes.jsonl")).unwrap();
+    assert!(episodes.contains("\"crop\""), "no crop episode in the replay");
+    let resumed = Trainer::load_checkpoint(&dir.join("checkpoint")).unwrap();
+    assert_eq!(resumed.replay_len(), t.replay_len());
+    // A file that cannot be read is refused when the configuration is checked.
+    let mut bad = tiny(1, 1);
+    bad.scenario.gridded = Some(GriddedMixture { path: root().join("missing.nc"), fraction: 0.5, crop_side_m: 20_000.0 });
+    assert!(bad.validated().is_err());
 }

@@ -18,7 +18,7 @@ use ocean_nav::controllers::policy::{ActionSelection, Policy, PolicyContract, Po
 use ocean_nav::controllers::{CurrentCompensating, StraightToGoal};
 use ocean_nav::fields::PatternKind;
 use ocean_nav::training::episodes::{ActionChoice, CandleController};
-use ocean_nav::training::evaluate::{evaluate, PatternResult};
+use ocean_nav::training::evaluate::{evaluate, held_out_rules, PatternResult};
 use ocean_nav::training::scenario::ScenarioConfig;
 use ocean_nav::training::{run, RunPaths, TrainConfig, Trainer};
 use ocean_nav::vehicle::Glider;
@@ -171,7 +171,8 @@ fn train(args: TrainArgs) -> Result<()> {
 
 fn evaluate_trainer(trainer: &Trainer, patterns: &[PatternKind], missions: usize, seed: u64, threads: usize) -> Result<Vec<PatternResult>> {
     let rates = &trainer.contract().actions.turn_rates_radps;
-    evaluate(patterns, &trainer.config().scenario, missions, seed, threads, || {
+    let like = held_out_rules(trainer.config().scenario.glider, trainer.config().scenario.dt_s);
+    evaluate(patterns, &like, missions, seed, threads, || {
         use rand::SeedableRng;
         Ok(Box::new(CandleController::new(
             trainer.net(),
@@ -209,11 +210,8 @@ fn evaluate_cmd(args: EvalArgs) -> Result<()> {
         (Some(model), None) => {
             let policy = std::sync::Arc::new(Policy::load(model, &RuntimeOptions::default())?);
             let c = policy.contract();
-            let like = ScenarioConfig {
-                glider: Glider { speed_mps: c.speed_mps, max_turn_rate_radps: c.max_turn_rate_radps, ..Glider::default() },
-                dt_s: c.dt_s,
-                ..ScenarioConfig::default()
-            };
+            let like =
+                held_out_rules(Glider { speed_mps: c.speed_mps, max_turn_rate_radps: c.max_turn_rate_radps, ..Glider::default() }, c.dt_s);
             evaluate(&patterns, &like, args.missions, args.seed, args.threads, || {
                 Ok(Box::new(PolicyController::new(policy.clone(), ActionSelection::Greedy)?))
             })?
@@ -233,6 +231,7 @@ fn evaluate_cmd(args: EvalArgs) -> Result<()> {
 }
 
 fn main() -> ExitCode {
+    ocean_nav::training::keep_freed_memory();
     let cli = Cli::parse();
     let r = match cli.command {
         Command::Train(a) => train(a),

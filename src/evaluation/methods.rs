@@ -57,9 +57,14 @@ pub fn methods_by_name(names: &[String], policy_model: Option<&Path>) -> Result<
                         p
                     }
                 };
-                return Ok(Arc::new(FnMethod::new("policy", move |_, _| {
-                    Ok(Box::new(PolicyController::new(loaded.clone(), ActionSelection::Greedy)?) as Box<dyn Controller>)
-                })) as Arc<dyn Method>);
+                // Flown at the interval it was trained at (the contract's dt).
+                let dt_s = loaded.contract().dt_s;
+                return Ok(Arc::new(
+                    FnMethod::new("policy", move |_, _| {
+                        Ok(Box::new(PolicyController::new(loaded.clone(), ActionSelection::Greedy)?) as Box<dyn Controller>)
+                    })
+                    .with_control_interval(dt_s),
+                ) as Arc<dyn Method>);
             }
             available.iter().find(|m| m.name() == *name).cloned().ok_or_else(|| {
                 let mut known: Vec<String> = available.iter().map(|m| m.name()).collect();

@@ -28,12 +28,19 @@ pub trait Method: Send + Sync {
     fn name(&self) -> String;
     /// A controller for this trial.
     fn controller(&self, field: &Arc<dyn CurrentField>, trial: &Trial) -> Result<Box<dyn Controller>>;
+    /// The control interval (s) the method must be flown at, when it has one (a learned policy
+    /// is trained at one `dt`: called every 60 s, a policy trained at 20 s turns three times as
+    /// far per decision as it learned to); `None` flies the suite's own interval.
+    fn control_interval_s(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// A method from a closure.
 pub struct FnMethod<F> {
     name: String,
     make: F,
+    control_interval_s: Option<f64>,
 }
 
 impl<F> FnMethod<F>
@@ -41,7 +48,13 @@ where
     F: Fn(&Arc<dyn CurrentField>, &Trial) -> Result<Box<dyn Controller>> + Send + Sync,
 {
     pub fn new(name: impl Into<String>, make: F) -> Self {
-        FnMethod { name: name.into(), make }
+        FnMethod { name: name.into(), make, control_interval_s: None }
+    }
+
+    /// Flies the method at `dt_s` whatever the suite's interval (see [`Method::control_interval_s`]).
+    pub fn with_control_interval(mut self, dt_s: f64) -> Self {
+        self.control_interval_s = Some(dt_s);
+        self
     }
 }
 
@@ -54,6 +67,9 @@ where
     }
     fn controller(&self, field: &Arc<dyn CurrentField>, trial: &Trial) -> Result<Box<dyn Controller>> {
         (self.make)(field, trial)
+    }
+    fn control_interval_s(&self) -> Option<f64> {
+        self.control_interval_s
     }
 }
 
@@ -139,9 +155,12 @@ enum JobResult {
 }
 
 fn fly(suite: &Suite, trial: &Trial, method: &dyn Method, keep: bool) -> TrialResult {
-    let outcome = method
-        .controller(&suite.field, trial)
-        .and_then(|mut controller| rollout(suite.field.as_ref(), &trial.mission, controller.as_mut()));
+    let mut mission = trial.mission;
+    if let Some(dt_s) = method.control_interval_s() {
+        mission.dt_s = dt_s;
+    }
+    let outcome =
+        method.controller(&suite.field, trial).and_then(|mut controller| rollout(suite.field.as_ref(), &mission, controller.as_mut()));
     let (outcome, error, metrics, trajectory) = match outcome {
         Ok(r) => (Some(r.outcome), None, r.metrics, if keep { r.trajectory } else { Vec::new() }),
         Err(e) => (None, Some(e.to_string()), Metrics::default(), Vec::new()),
@@ -272,5 +291,27 @@ mod tests {
         let broken: Arc<dyn Method> = Arc::new(FnMethod::new("broken", |_, _| Err(Error::invalid("no model"))));
         let eval = run(&suites, &[broken], None, RunOptions { threads: 1, ..RunOptions::default() }).unwrap();
         assert!(eval.results.iter().all(|r| r.outcome.is_none() && r.error.as_deref() == Some("invalid argument: no model")));
+    }
+
+    #[test]
+    fn a_method_with_its_own_control_interval_is_flown_at_it() {
+        let suites = vec![small_suite(PatternKind::Vortex, 2)];
+        let straight = |dt: Option<f64>| -> Arc<dyn Method> {
+            let m = FnMethod::new("straight", |_, _| Ok(Box::new(crate::controllers::StraightToGoal) as Box<dyn Controller>));
+            Arc::new(match dt {
+                Some(dt) => m.with_control_interval(dt),
+                None => m,
+            })
+        };
+        let options = RunOptions { threads: 1, ..RunOptions::default() };
+        let suite_dt = suites[0].trials[0].mission.dt_s;
+        let own = run(&suites, &[straight(None)], None, options).unwrap();
+        let fine = run(&suites, &[straight(Some(suite_dt / 4.0))], None, options).unwrap();
+        for (a, b) in own.results.iter().zip(&fine.results) {
+            assert_eq!((a.outcome, b.outcome), (Some(Outcome::Reached), Some(Outcome::Reached)));
+            // Four times the decisions for the same crossing.
+            let ratio = b.metrics.steps as f64 / a.metrics.steps as f64;
+            assert!((ratio - 4.0).abs() < 0.5, "{} vs {} steps", b.metrics.steps, a.metrics.steps);
+        }
     }
 }

@@ -230,6 +230,61 @@ pub extern "C" fn ocean_nav_policy_info(
     })
 }
 
+/// Builds one observation exactly as the policy's agents do (the same builder, the model's
+/// contract): the patch of the vehicle at `state` heading for `(goal_x_m, goal_y_m)` in `field`
+/// at time `t_s`, moving at `speed_mps` through the water (0 = the model's training speed).
+///
+/// `patch` receives `3·P·P` floats (channel, row south → north, column west → east: current
+/// east, current north, map) and `vehicle` `V` floats (the contract's `vehicle_layout`); P and V
+/// come from `ocean_nav_policy_info`. This is one time step: the network takes the last T of
+/// them, oldest first (at a mission's start, the first repeated), which is what an agent keeps.
+/// Use it to train or inspect other learners on the paper's observation. Thread-safe (the
+/// policy is only read). Returns `OCEAN_NAV_STATUS_BUFFER_TOO_SMALL` when a capacity is short,
+/// `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for non-finite input (nothing is written then).
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub extern "C" fn ocean_nav_policy_observe(
+    policy: *const OceanNavPolicy,
+    field: *const OceanNavField,
+    state: *const OceanNavState,
+    speed_mps: f64,
+    goal_x_m: f64,
+    goal_y_m: f64,
+    t_s: f64,
+    patch: *mut f32,
+    patch_capacity: usize,
+    vehicle: *mut f32,
+    vehicle_capacity: usize,
+) -> OceanNavStatus {
+    guard("ocean_nav_policy_observe", || {
+        // SAFETY: valid handles or NULL.
+        let policy = unsafe { borrow(policy, "policy") }?;
+        // SAFETY: valid handle or NULL.
+        let field = unsafe { borrow(field, "field") }?;
+        // SAFETY: valid pointer or NULL.
+        let state: GliderState = (*unsafe { borrow(state, "state") }?).into();
+        let builder = policy.inner.observation_builder();
+        let (patch_len, vehicle_len) = (builder.patch_len(), builder.vehicle_len());
+        if patch_capacity < patch_len {
+            return Err(Error::BufferTooSmall { what: "patch", needed: patch_len, given: patch_capacity });
+        }
+        if vehicle_capacity < vehicle_len {
+            return Err(Error::BufferTooSmall { what: "vehicle", needed: vehicle_len, given: vehicle_capacity });
+        }
+        require_out(patch, "patch")?;
+        require_out(vehicle, "vehicle")?;
+        ensure_finite("speed_mps", speed_mps)?;
+        let speed = if speed_mps == 0.0 { policy.inner.contract().speed_mps } else { speed_mps };
+        let observation = builder.build(field.inner.as_ref(), &state, speed, [goal_x_m, goal_y_m], t_s)?;
+        // SAFETY: both buffers are non-NULL and hold at least the lengths checked above.
+        unsafe {
+            std::ptr::copy_nonoverlapping(observation.field.as_ptr(), patch, patch_len);
+            std::ptr::copy_nonoverlapping(observation.vehicle.as_ptr(), vehicle, vehicle_len);
+        }
+        Ok(())
+    })
+}
+
 /// Releases a policy. NULL is accepted and ignored. Agents made from it stay valid (they hold
 /// the model until they are freed).
 #[no_mangle]

@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use crate::controllers::policy::VehicleFeature;
 use crate::error::{Error, Result};
 use crate::fields::PatternKind;
 
@@ -45,6 +46,8 @@ pub struct TrainConfig {
     pub num_actions: usize,
     /// Dropout probability between FC1 and FC2.
     pub dropout: f64,
+    /// The vehicle vector's entries (the contract's `vehicle_layout`).
+    pub vehicle_layout: Vec<VehicleFeature>,
     pub scenario: ScenarioConfig,
     pub reward: RewardConfig,
     pub guide: GuideConfig,
@@ -61,14 +64,23 @@ pub struct TrainConfig {
     pub chunk_size: usize,
     /// Guiding (iLQR-MPC) episodes collected for the warm start.
     pub warm_start_episodes: usize,
-    /// Passes over the guiding samples in the warm start, in mini-batches of `batch_size`.
+    /// Passes over the guiding samples in the warm start, in mini-batches of
+    /// `warm_start_batch_size` drawn uniformly (`ReplayBuffer::epoch_batches`).
     pub warm_start_epochs: usize,
+    /// Mini-batch size of the warm start.
+    pub warm_start_batch_size: usize,
     /// Guided policy-gradient rounds.
     pub rounds: usize,
     /// On-policy episodes per round.
     pub policy_episodes_per_round: usize,
-    /// Guiding episodes per round.
+    /// Guiding episodes per round that start where missions start.
     pub guide_episodes_per_round: usize,
+    /// Guiding episodes per round that start from states of the round's on-policy episodes
+    /// (`Trainer::guide_restarts`).
+    pub guide_restarts_per_round: usize,
+    /// Ask the guide at every state of the on-policy episodes what it would command there, and
+    /// imitate that too (`CandleController::with_shadow_guide`).
+    pub relabel_policy_states: bool,
     /// Gradient steps per round.
     pub updates_per_round: usize,
     /// Worker threads for collecting episodes (results do not depend on it).
@@ -83,13 +95,15 @@ impl TrainConfig {
     ///   α = 0.9, replay 10 000, 300-step episodes), with the `default` warm start at the same
     ///   learning rate and 1000 rounds. At 1e-6 the policy barely moves within this machine's
     ///   budget: the preset is there to reproduce the paper's setting on bigger hardware.
-    /// - `default`: what the shipped model is trained with on a 2-core CPU in about half an
-    ///   hour. The paper's structure (48 × 48, replay 10 000, α = 0.9, 300-step episodes,
-    ///   mini-batches that hold the newest episode) with what fits the budget: batches of 128
-    ///   (a forward and backward pass costs about 40 ms per sample here, so 500-sample batches
-    ///   would allow too few steps), Adam at 1e-3 for a behaviour-cloning warm start on 60
-    ///   iLQR-MPC episodes, then 20 guided policy-gradient rounds at 1e-4. On this budget the
-    ///   policy stays undertrained (README, "Training": it does not yet steer to the goal).
+    /// - `default`: what the shipped model is trained with on a 2-core CPU in about twenty
+    ///   minutes. The paper's structure (48 × 48, replay 10 000, α = 0.9, 300-step episodes,
+    ///   mini-batches of 500 that hold the newest episode) with what fits the budget: a
+    ///   behaviour-cloning warm start on 80 iLQR-MPC episodes (Adam 1e-3, uniform batches of
+    ///   128, 6 epochs), then 30 guided policy-gradient rounds at 1e-4, each with 4 on-policy
+    ///   episodes whose states the guide relabels, 1 fresh guiding episode and 2 guiding episodes
+    ///   restarted from the policy's states, and 4 updates; the heading-frame vehicle layout
+    ///   ([`VehicleFeature::TRAINING_LAYOUT`]); peak currents 0.3–0.9 m/s and start–goal
+    ///   distances 1–4 km, so that the evaluation's 0.9 m/s suites lie inside the training range.
     /// - `tiny`: a seconds-long smoke run (16 × 16 patch, 2 km domain, 40-step episodes).
     pub fn preset(name: &str) -> Result<Self> {
         let base = TrainConfig {
@@ -98,23 +112,31 @@ impl TrainConfig {
             patch_size: 48,
             num_actions: 7,
             dropout: 0.2,
-            scenario: ScenarioConfig::default(),
+            vehicle_layout: VehicleFeature::TRAINING_LAYOUT.to_vec(),
+            scenario: ScenarioConfig {
+                peak_speed_mps: Range::new(0.3, 0.9),
+                separation_m: Range::new(1000.0, 4000.0),
+                ..ScenarioConfig::default()
+            },
             reward: RewardConfig::default(),
             guide: GuideConfig::default(),
             optimiser: AdamConfig { learning_rate: 1e-4, ..AdamConfig::default() },
             warm_start_learning_rate: 1e-3,
             loss: PgLossConfig::default(),
             replay_capacity: 10_000,
-            batch_size: 128,
-            chunk_size: 32,
-            warm_start_episodes: 60,
-            warm_start_epochs: 3,
-            rounds: 20,
-            policy_episodes_per_round: 6,
-            guide_episodes_per_round: 2,
-            updates_per_round: 2,
+            batch_size: 500,
+            chunk_size: 64,
+            warm_start_episodes: 80,
+            warm_start_epochs: 6,
+            warm_start_batch_size: 128,
+            rounds: 30,
+            policy_episodes_per_round: 4,
+            guide_episodes_per_round: 1,
+            guide_restarts_per_round: 2,
+            relabel_policy_states: true,
+            updates_per_round: 4,
             threads: 2,
-            checkpoint_every: 2,
+            checkpoint_every: 5,
         };
         match name {
             "default" => Ok(base),
@@ -143,9 +165,12 @@ impl TrainConfig {
                 chunk_size: 16,
                 warm_start_episodes: 2,
                 warm_start_epochs: 2,
+                warm_start_batch_size: 32,
                 rounds: 2,
                 policy_episodes_per_round: 2,
                 guide_episodes_per_round: 1,
+                guide_restarts_per_round: 1,
+                relabel_policy_states: true,
                 updates_per_round: 2,
                 checkpoint_every: 1,
                 ..base
@@ -184,6 +209,9 @@ impl TrainConfig {
                 "batch_size {} must be > 0 and at most replay_capacity {}",
                 self.batch_size, self.replay_capacity
             )));
+        }
+        if self.warm_start_batch_size == 0 {
+            return Err(Error::invalid("warm_start_batch_size must be > 0"));
         }
         if self.chunk_size == 0 {
             return Err(Error::invalid("chunk_size must be > 0"));

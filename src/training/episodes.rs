@@ -54,6 +54,12 @@ pub struct StepRecord {
     pub t_s: f64,
     pub action: u32,
     pub behaviour_prob: f64,
+    /// The guide's continuous turn-rate command `u*` (rad/s) before rounding: at guiding steps
+    /// the command it flew, at on-policy steps the one it would have given (only when the
+    /// policy states are relabelled). The centre of the guiding distribution, the soft target
+    /// of the imitation term.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guide_turn_rate_radps: Option<f64>,
 }
 
 /// A finished episode, compact enough to checkpoint (observations are rebuilt from it).
@@ -124,6 +130,8 @@ pub struct CandleController<'a> {
     history: ObservationHistory,
     field_buf: Vec<f32>,
     vehicle_buf: Vec<f32>,
+    /// The guide asked, but not obeyed, at every state the policy visits (see [`Self::with_shadow_guide`]).
+    shadow_guide: Option<IlqrMpc>,
     pub frames: Vec<Observation>,
     pub steps: Vec<StepRecord>,
 }
@@ -146,9 +154,27 @@ impl<'a> CandleController<'a> {
             history: ObservationHistory::new(builder),
             field_buf: vec![0.0; spec.field_len()],
             vehicle_buf: vec![0.0; spec.vehicle_len()],
+            shadow_guide: None,
             frames: Vec::new(),
             steps: Vec::new(),
         }
+    }
+
+    /// Also asks the iLQR-MPC guide, re-planning at every step from the state the policy
+    /// reached, what it would command there, and records that as the step's
+    /// `guide_turn_rate_radps` (the vehicle still flies the policy's action). These are the
+    /// guide's answers on the policy's own state distribution, the states its mistakes lead to,
+    /// which episodes flown by the guide rarely visit (DAgger's relabelling, as the supervised
+    /// step of guided policy search).
+    pub fn with_shadow_guide(mut self, config: &GuideConfig) -> Result<Self> {
+        let options = MpcOptions {
+            horizon_steps: config.horizon_steps,
+            replan_every_steps: 1,
+            max_iterations_per_replan: config.max_iterations_per_replan,
+            ..MpcOptions::default()
+        };
+        self.shadow_guide = Some(IlqrMpc::new(IlqrOptions::default(), options)?);
+        Ok(self)
     }
 }
 
@@ -157,11 +183,14 @@ impl Controller for CandleController<'_> {
         "policy-candle"
     }
 
-    fn reset(&mut self, _field: &dyn CurrentField, _mission: &Mission) -> Result<()> {
+    fn reset(&mut self, field: &dyn CurrentField, mission: &Mission) -> Result<()> {
         self.history.reset();
         self.frames.clear();
         self.steps.clear();
-        Ok(())
+        match &mut self.shadow_guide {
+            Some(guide) => guide.reset(field, mission),
+            None => Ok(()),
+        }
     }
 
     fn turn_rate(&mut self, ctx: &ControlContext<'_>) -> Result<f64> {
@@ -182,6 +211,10 @@ impl Controller for CandleController<'_> {
             t_s: ctx.t_s,
             action: action as u32,
             behaviour_prob: (probs[action] as f64).max(1e-12),
+            guide_turn_rate_radps: match &mut self.shadow_guide {
+                Some(guide) => Some(guide.turn_rate(ctx)?),
+                None => None,
+            },
         });
         Ok(self.turn_rates_radps[action])
     }
@@ -232,7 +265,13 @@ impl Controller for GuideController<'_> {
         let u = self.mpc.turn_rate(ctx)?;
         let action = nearest_action(self.turn_rates_radps, u);
         let q = guiding_probabilities(self.turn_rates_radps, u, self.sigma_actions);
-        self.steps.push(StepRecord { state: ctx.state, t_s: ctx.t_s, action: action as u32, behaviour_prob: q[action].max(1e-12) });
+        self.steps.push(StepRecord {
+            state: ctx.state,
+            t_s: ctx.t_s,
+            action: action as u32,
+            behaviour_prob: q[action].max(1e-12),
+            guide_turn_rate_radps: Some(u),
+        });
         Ok(self.turn_rates_radps[action])
     }
 }
@@ -258,7 +297,9 @@ fn finish(
     Ok(EpisodeRecord { scenario: scenario.clone(), source, steps, outcome, min_distance_m, time_cost_s, reward })
 }
 
-/// Flies the policy through `scenario`.
+/// Flies the policy through `scenario`; with `shadow_guide`, every step also records the guide's
+/// command there ([`CandleController::with_shadow_guide`]).
+#[allow(clippy::too_many_arguments)]
 pub fn run_policy_episode(
     net: &PolicyNet,
     builder: &ObservationBuilder,
@@ -267,10 +308,14 @@ pub fn run_policy_episode(
     choice: ActionChoice,
     rng: ChaCha8Rng,
     reward: &RewardConfig,
+    shadow_guide: Option<&GuideConfig>,
 ) -> Result<Episode> {
     let field = scenario.field()?;
     let mut c = CandleController::new(net, builder, turn_rates_radps, choice, rng);
-    let r = rollout(&field, &scenario.mission, &mut c)?;
+    if let Some(g) = shadow_guide {
+        c = c.with_shadow_guide(g)?;
+    }
+    let r = rollout(field.as_ref(), &scenario.mission, &mut c)?;
     let record =
         finish(scenario, Source::Policy, std::mem::take(&mut c.steps), r.outcome, r.metrics.min_distance_m, r.metrics.time_cost_s, reward)?;
     Ok(Episode { record, frames: Arc::new(std::mem::take(&mut c.frames)) })
@@ -286,7 +331,7 @@ pub fn run_guide_episode(
 ) -> Result<Episode> {
     let field = scenario.field()?;
     let mut c = GuideController::new(guide, builder, turn_rates_radps)?;
-    let r = rollout(&field, &scenario.mission, &mut c)?;
+    let r = rollout(field.as_ref(), &scenario.mission, &mut c)?;
     let record =
         finish(scenario, Source::Guide, std::mem::take(&mut c.steps), r.outcome, r.metrics.min_distance_m, r.metrics.time_cost_s, reward)?;
     Ok(Episode { record, frames: Arc::new(std::mem::take(&mut c.frames)) })
@@ -296,7 +341,7 @@ pub fn run_guide_episode(
 pub fn rebuild_frames(record: &EpisodeRecord, builder: &ObservationBuilder) -> Result<Vec<Observation>> {
     let field = record.scenario.field()?;
     let m = &record.scenario.mission;
-    record.steps.iter().map(|s| builder.build(&field, &s.state, m.glider.speed_mps, m.goal_in_world, s.t_s)).collect()
+    record.steps.iter().map(|s| builder.build(field.as_ref(), &s.state, m.glider.speed_mps, m.goal_in_world, s.t_s)).collect()
 }
 
 /// Writes the network inputs of step `step` of an episode with observations `frames` into the

@@ -16,6 +16,7 @@ use crate::controllers::Controller;
 use crate::error::{Error, Result};
 use crate::fields::PatternKind;
 use crate::missions::{rollout, Outcome};
+use crate::vehicle::Glider;
 
 use super::scenario::{draw_scenario, Scenario, ScenarioConfig};
 
@@ -31,6 +32,14 @@ pub struct PatternResult {
     pub mean_step_cost: Option<f64>,
     /// Count of each outcome.
     pub outcomes: Vec<(String, usize)>,
+}
+
+/// The held-out mission rules for a vehicle trained at `glider` and `dt_s`: the library's
+/// default scenario rules (start and goal 1–3 km apart, 300 m inside the 5 km domain, 100 m goal
+/// radius, 300 steps), whatever the training configuration drew from, so that every model is
+/// measured on the same missions.
+pub fn held_out_rules(glider: Glider, dt_s: f64) -> ScenarioConfig {
+    ScenarioConfig { glider, dt_s, ..ScenarioConfig::default() }
 }
 
 /// The `i`-th held-out mission of `kind` for evaluation seed `seed`.
@@ -74,7 +83,7 @@ where
                             let c = controller.as_mut().ok_or_else(|| Error::Internal("no controller".into()))?;
                             let s = held_out_scenario(kind, like, seed, i)?;
                             let field = s.field()?;
-                            let r = rollout(&field, &s.mission, c.as_mut())?;
+                            let r = rollout(field.as_ref(), &s.mission, c.as_mut())?;
                             Ok((r.outcome, r.metrics.time_cost_s, r.metrics.step_cost))
                         })();
                         if let Ok(mut g) = results.lock() {

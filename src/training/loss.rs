@@ -18,6 +18,22 @@
 //! variance without biasing the gradient); `H̄` is the mean entropy, a small optional bonus that
 //! keeps exploration alive.
 
+//!
+//! **Imitation of the guide.** Where the policy disagrees with the guide, `π_θ(a_i|s_i)` and so
+//! `w_i` is small: the importance-weighted term learns least from exactly the guiding samples
+//! the policy most needs. As in guided policy search's supervised step, a behaviour-cloning term
+//! on the guiding samples keeps the policy on the guide: the cross-entropy of the policy against
+//! the guiding distribution `q(·|s_i)` (the discretised Gaussian around the iLQR command `u*_i`),
+//!
+//! `L_im(θ) = −(λ/B) Σ_{i with a guide command} Σ_a q(a|s_i) log π_θ(a|s_i)`,
+//!
+//! with `λ = guide_imitation_weight`, added to `L`. The samples with a guide command are the
+//! guiding samples and, when the trainer relabels the policy's states
+//! (`relabel_policy_states`), the on-policy samples too: there the guide was asked, not obeyed. The soft target carries where `u*` lies
+//! between two turn rates, which the rounded action alone does not (the guide's small
+//! corrections round to straight ahead or to alternating ±1 steps). The warm start is this term
+//! alone with `λ = 1`.
+
 use candle_core::{DType, Tensor, D};
 
 use crate::error::{Error, Result};
@@ -32,12 +48,29 @@ pub struct PgLossConfig {
     pub standardise_rewards: bool,
     /// Entropy bonus `β`.
     pub entropy_bonus: f64,
+    /// Weight `λ` of the imitation term on guiding samples (0 turns it off).
+    pub guide_imitation_weight: f64,
 }
 
 impl Default for PgLossConfig {
     fn default() -> Self {
-        PgLossConfig { max_importance_weight: 5.0, standardise_rewards: true, entropy_bonus: 1e-3 }
+        PgLossConfig { max_importance_weight: 5.0, standardise_rewards: true, entropy_bonus: 1e-3, guide_imitation_weight: 1.0 }
     }
+}
+
+/// The imitation term of one chunk, `−(weight/B) Σ_i Σ_a q_i(a) log π_θ(a|s_i)`, for soft targets
+/// `targets` `[b, K]` (rows of zeros for samples without a guide) and `B` the whole batch's size.
+pub fn imitation_loss(logits: &Tensor, targets: &Tensor, batch_size: usize, weight: f64) -> Result<Tensor> {
+    let (b, k) = logits.dims2()?;
+    if targets.dims() != [b, k] || batch_size < b || batch_size == 0 {
+        return Err(Error::invalid(format!("chunk of {b} × {k} logits, targets {:?}, batch of {batch_size}", targets.dims())));
+    }
+    if !(weight.is_finite() && weight >= 0.0) {
+        return Err(Error::invalid(format!("guide_imitation_weight {weight} must be finite and >= 0")));
+    }
+    let logp = candle_nn::ops::log_softmax(logits, D::Minus1)?;
+    let cross = (targets.to_dtype(logits.dtype())? * logp)?.sum_all()?;
+    Ok((cross * (-weight / batch_size as f64))?)
 }
 
 /// Diagnostics of one loss evaluation.
@@ -181,4 +214,37 @@ pub fn policy_gradient_loss(
         clipped_fraction,
     };
     Ok((loss, stats))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn importance_weights_are_clipped_and_normalised_and_rewards_standardised() {
+        let config = PgLossConfig { max_importance_weight: 2.0, ..PgLossConfig::default() };
+        // Raw weights 0.5, 1, 4 (clipped to 2): mean 7/6.
+        let (c, raw_mean, clipped) = policy_gradient_coefficients(&[0.1, 0.2, 0.8], &[0.2, 0.2, 0.2], &[1.0, 2.0, 3.0], &config).unwrap();
+        assert!((raw_mean - 5.5 / 3.0).abs() < 1e-12);
+        assert!((clipped - 1.0 / 3.0).abs() < 1e-12);
+        let sd = (2.0f64 / 3.0).sqrt();
+        let expected = [0.5 / (7.0 / 6.0) * (-1.0 / sd), 0.0, 2.0 / (7.0 / 6.0) * (1.0 / sd)];
+        for (a, e) in c.iter().zip(expected) {
+            assert!((a - e).abs() < 1e-12, "{c:?}");
+        }
+        assert!(policy_gradient_coefficients(&[0.1], &[0.0], &[1.0], &config).is_err());
+    }
+
+    #[test]
+    fn imitation_is_the_cross_entropy_against_the_soft_targets() {
+        let logits = Tensor::new(&[[0.0f64, 1.0, 2.0], [1.0, 1.0, 1.0]], &candle_core::Device::Cpu).unwrap();
+        // The first sample has a target, the second none.
+        let targets = Tensor::new(&[[0.25f64, 0.75, 0.0], [0.0, 0.0, 0.0]], &candle_core::Device::Cpu).unwrap();
+        let loss = scalar(&imitation_loss(&logits, &targets, 4, 2.0).unwrap()).unwrap();
+        let lse = (1.0f64 + 1f64.exp() + 2f64.exp()).ln();
+        let expected = -2.0 / 4.0 * (0.25 * (0.0 - lse) + 0.75 * (1.0 - lse));
+        assert!((loss - expected).abs() < 1e-12, "{loss} vs {expected}");
+        assert!(imitation_loss(&logits, &targets, 1, 1.0).is_err());
+        assert!(imitation_loss(&logits, &targets, 4, -1.0).is_err());
+    }
 }

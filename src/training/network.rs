@@ -95,29 +95,27 @@ impl PolicyNet {
         self.params.iter().map(|(_, v)| v.elem_count()).sum()
     }
 
-    /// One recurrent convolutional layer unrolled over the sequence `xs` (each `[N, C, H, W]`):
-    /// `h_t = ReLU(conv(x_t; W_in, b) + conv(h_{t−1}; W_fb))`, `h_{−1} = 0`; returns the 2×2
-    /// max-pooled `h_t` for every `t`.
+    /// One recurrent convolutional layer unrolled over the sequence `xs` (each channels-last
+    /// `[N, H, W, C]`): `h_t = ReLU(conv(x_t; W_in, b) + conv(h_{t−1}; W_fb))`, `h_{−1} = 0`;
+    /// returns the 2×2 max-pooled `h_t` for every `t`.
     fn rcl(&self, layer: usize, xs: &[Tensor]) -> Result<Vec<Tensor>> {
         let w_in = self.param(&format!("rcl{layer}.input.weight"))?.as_tensor();
         let b = self.param(&format!("rcl{layer}.input.bias"))?.as_tensor();
         let w_fb = self.param(&format!("rcl{layer}.feedback.weight"))?.as_tensor();
-        let c = b.dims()[0];
-        let b = b.reshape((1, c, 1, 1))?;
-        let pad = self.spec.kernel_size / 2;
+        let k = self.spec.kernel_size;
         // The input convolution of all time steps at once (batch × time), then the recurrence.
         let n = xs[0].dims()[0];
         let stacked = Tensor::cat(xs, 0)?;
-        let driven = stacked.conv2d(w_in, pad, 1, 1, 1)?.broadcast_add(&b)?;
+        let driven = conv_same_nhwc(&stacked, w_in, k)?.broadcast_add(b)?;
         let mut out = Vec::with_capacity(xs.len());
         let mut h_prev: Option<Tensor> = None;
         for t in 0..xs.len() {
             let mut a = driven.narrow(0, t * n, n)?;
             if let Some(h) = &h_prev {
-                a = (a + h.conv2d(w_fb, pad, 1, 1, 1)?)?;
+                a = (a + conv_same_nhwc(h, w_fb, k)?)?;
             }
             let h = a.relu()?;
-            out.push(max_pool_2x2(&h)?);
+            out.push(max_pool_2x2_nhwc(&h)?);
             h_prev = Some(h);
         }
         Ok(out)
@@ -149,13 +147,16 @@ impl PolicyNet {
         let field = field.to_dtype(self.dtype)?;
         let vehicle = vehicle.to_dtype(self.dtype)?;
         let t_len = s.history_length;
-        let mut seq: Vec<Tensor> = (0..t_len).map(|t| field.narrow(1, t, 1)?.squeeze(1)).collect::<candle_core::Result<_>>()?;
+        // Channels-last inside the convolutional branch (see `conv_same_nhwc`).
+        let mut seq: Vec<Tensor> = (0..t_len)
+            .map(|t| field.narrow(1, t, 1)?.squeeze(1)?.permute((0, 2, 3, 1))?.contiguous())
+            .collect::<candle_core::Result<_>>()?;
         for layer in 1..=s.rcl_channels.len() {
             seq = self.rcl(layer, &seq)?;
         }
         let last = seq.pop().ok_or_else(|| Error::Internal("empty observation sequence".into()))?;
         // Flattened in the spec's C order (channel, row, column).
-        let env = last.flatten_from(1)?;
+        let env = last.permute((0, 3, 1, 2))?.flatten_from(1)?;
         let mut veh = vehicle.reshape((n, s.vehicle_len()))?;
         for j in 1..=s.vehicle_hidden.len() {
             veh = self.linear(&veh, &format!("vehicle.fc{j}"))?.relu()?;
@@ -174,17 +175,61 @@ impl PolicyNet {
     }
 }
 
-/// 2 × 2 max-pool of stride 2 of `[N, C, H, W]` (H, W even), as two max-reductions over a
-/// reshaped view. (candle's own `max_pool2d` computes the right values but its backward pass
-/// scales the gradient of a block's maximum by (number of maxima)/4 instead of
+/// The "same" (zero-padded, stride 1) k × k convolution of a channels-last `x` `[N, H, W, C_in]`
+/// with PyTorch-layout weights `w` `[C_out, C_in, k, k]`, as one matrix product: the k² shifted
+/// copies of the input side by side (`[N·H·W, k²·C_in]`, im2col, gathered in one `index_select`
+/// with an appended zero row standing for the padding) times the weights rearranged to
+/// `[k²·C_in, C_out]`. The backward passes are one scatter-add and matmuls; candle's own CPU
+/// `conv2d` backward runs a direct transposed convolution, and an im2col made of k² `narrow`s
+/// adds k² full-size gradient tensors: each made training several times slower. Returns
+/// `[N, H, W, C_out]`.
+pub fn conv_same_nhwc(x: &Tensor, w: &Tensor, k: usize) -> Result<Tensor> {
+    let (n, h, width, c_in) = x.dims4()?;
+    let (c_out, w_c_in, kh, kw) = w.dims4()?;
+    if w_c_in != c_in || kh != k || kw != k {
+        return Err(Error::Internal(format!("kernel {:?} does not fit {c_in} input channels and k = {k}", w.dims())));
+    }
+    let cells = h * width;
+    let zero = Tensor::zeros((n, 1, c_in), x.dtype(), x.device())?;
+    let rows = Tensor::cat(&[&x.reshape((n, cells, c_in))?, &zero], 1)?;
+    let index = Tensor::from_vec(im2col_index(h, width, k), cells * k * k, x.device())?;
+    // Columns ordered (ky, kx, c_in) within each output cell, as the rearranged weights' rows.
+    let columns = rows.index_select(&index, 1)?.reshape((n * cells, k * k * c_in))?;
+    let weights = w.permute((2, 3, 1, 0))?.reshape((k * k * c_in, c_out))?;
+    Ok(columns.matmul(&weights)?.reshape((n, h, width, c_out))?)
+}
+
+/// For each output cell `(y, x)` (row-major) and kernel offset `(ky, kx)`, the input cell
+/// `(y + ky − k/2, x + kx − k/2)` as a row-major index, or `h · w` (the zero row) when it falls
+/// outside.
+fn im2col_index(h: usize, w: usize, k: usize) -> Vec<u32> {
+    let pad = (k / 2) as isize;
+    let mut index = Vec::with_capacity(h * w * k * k);
+    for y in 0..h as isize {
+        for x in 0..w as isize {
+            for ky in 0..k as isize {
+                for kx in 0..k as isize {
+                    let (sy, sx) = (y + ky - pad, x + kx - pad);
+                    let inside = sy >= 0 && sx >= 0 && sy < h as isize && sx < w as isize;
+                    index.push(if inside { (sy as usize * w + sx as usize) as u32 } else { (h * w) as u32 });
+                }
+            }
+        }
+    }
+    index
+}
+
+/// 2 × 2 max-pool of stride 2 of a channels-last `[N, H, W, C]` (H, W even), as two
+/// max-reductions over a reshaped view. (candle's own `max_pool2d` computes the right values but
+/// its backward pass scales the gradient of a block's maximum by (number of maxima)/4 instead of
 /// 1/(number of maxima): a quarter of the true gradient per pooling layer, which the gradient
 /// check caught. The reduction's backward routes the gradient to the maximum exactly.)
-pub fn max_pool_2x2(x: &Tensor) -> Result<Tensor> {
-    let (n, c, h, w) = x.dims4()?;
+pub fn max_pool_2x2_nhwc(x: &Tensor) -> Result<Tensor> {
+    let (n, h, w, c) = x.dims4()?;
     if h % 2 != 0 || w % 2 != 0 {
         return Err(Error::Internal(format!("max-pool of odd size {h} × {w}")));
     }
-    Ok(x.reshape((n, c, h / 2, 2, w / 2, 2))?.max(5)?.max(3)?)
+    Ok(x.reshape((n, h / 2, 2, w / 2, 2, c))?.max(4)?.max(2)?)
 }
 
 /// An inverted-dropout mask `[n, width]`: each entry `1/(1−p)` with probability `1−p`, else 0,

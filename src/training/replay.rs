@@ -104,6 +104,30 @@ impl<T> ReplayBuffer<T> {
     }
 }
 
+impl<T> ReplayBuffer<T> {
+    /// One epoch of behaviour cloning: every stored position exactly once, in a uniformly random
+    /// order, cut into mini-batches of `batch_size` (the last may be smaller), each sorted.
+    ///
+    /// Unlike [`ReplayBuffer::batch_indices`], no episode is favoured: cloning a fixed set of
+    /// guiding episodes must see all of them alike (with the newest-episode rule and episodes
+    /// longer than the batch, every warm-start batch would come from the last episode alone).
+    pub fn epoch_batches(&self, batch_size: usize, rng: &mut impl Rng) -> Vec<Vec<usize>> {
+        let len = self.entries.len();
+        if len == 0 || batch_size == 0 {
+            return Vec::new();
+        }
+        let order: Vec<usize> = sample_indices(rng, len, len).into_iter().collect();
+        order
+            .chunks(batch_size)
+            .map(|c| {
+                let mut b = c.to_vec();
+                b.sort_unstable();
+                b
+            })
+            .collect()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -125,5 +149,21 @@ mod tests {
         for k in 8..13 {
             assert!(idx.iter().any(|&i| b.get(i).unwrap().item == k));
         }
+    }
+
+    #[test]
+    fn an_epoch_visits_every_item_once_whatever_the_episodes() {
+        let mut b = ReplayBuffer::new(100).unwrap();
+        b.push_episode(0..10);
+        b.push_episode(10..40);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let batches = b.epoch_batches(16, &mut rng);
+        assert_eq!(batches.iter().map(Vec::len).collect::<Vec<_>>(), vec![16, 16, 8]);
+        let mut all: Vec<usize> = batches.concat();
+        all.sort_unstable();
+        assert_eq!(all, (0..40).collect::<Vec<_>>());
+        // The older episode is not crowded out by the newer, longer one.
+        assert!(batches[0].iter().any(|&i| i < 10) || batches[1].iter().any(|&i| i < 10));
+        assert!(ReplayBuffer::<u8>::new(4).unwrap().epoch_batches(2, &mut rng).is_empty());
     }
 }

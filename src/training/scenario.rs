@@ -1,10 +1,17 @@
-//! Training and evaluation scenarios: a randomised artificial current pattern and a mission with a
-//! random start, heading, start time and goal in water at a sensible separation.
+//! Training and evaluation scenarios: a randomised artificial current pattern, or a random crop of
+//! a loaded ocean-model file, and a mission with a random start, heading, start time and goal in
+//! water at a sensible separation.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use rand::Rng;
 
 use crate::error::{Error, Result};
-use crate::fields::{AnalyticField, AnalyticOptions, CurrentField, Medium, Obstacles, PatternKind};
+use crate::fields::{
+    load_netcdf, AnalyticField, AnalyticOptions, CurrentField, GriddedField, Medium, NetcdfOptions, Obstacles, PatternKind,
+};
 use crate::missions::Mission;
 use crate::vehicle::{Glider, GliderState};
 
@@ -40,12 +47,29 @@ impl Range {
     }
 }
 
+/// Crops of a loaded ocean-model file, mixed into the training scenarios.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GriddedMixture {
+    /// The NetCDF file (ROMS, CROCO or CF lat/lon, read with the default `NetcdfOptions`).
+    pub path: PathBuf,
+    /// Probability that a scenario is a crop of it rather than an artificial pattern.
+    pub fraction: f64,
+    /// Side (m) of the square crop, placed uniformly inside the file's extent (the whole width
+    /// or height where the file is smaller).
+    pub crop_side_m: f64,
+}
+
 /// How scenarios are drawn.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioConfig {
     /// Patterns to mix (uniformly).
     pub patterns: Vec<PatternKind>,
+    /// Crops of a loaded ocean-model file to mix in (none by default). Their missions follow the
+    /// same rules (separation, margins, goal radius, steps), inside the crop and its time span.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gridded: Option<GriddedMixture>,
     /// Side of the square domain (m).
     pub domain_m: f64,
     /// Nominal grid cell of the fields (m); the observation patch covers `P` cells of it.
@@ -79,6 +103,7 @@ impl Default for ScenarioConfig {
     fn default() -> Self {
         ScenarioConfig {
             patterns: PatternKind::PAPER.to_vec(),
+            gridded: None,
             domain_m: 5000.0,
             cell_size_m: 100.0,
             peak_speed_mps: Range::new(0.3, 0.6),
@@ -108,6 +133,7 @@ impl ScenarioConfig {
             length_scale_m: Range::fixed(d.length_scale_m),
             period_s: Range::fixed(d.period_s),
             meander_perturbation: Range::fixed(AnalyticOptions::new(PatternKind::Meander).perturbation),
+            gridded: None,
             ..like.clone()
         }
     }
@@ -141,27 +167,77 @@ impl ScenarioConfig {
             )));
         }
         self.glider.validated()?;
+        if let Some(g) = &self.gridded {
+            if !(0.0..=1.0).contains(&g.fraction) {
+                return Err(Error::invalid(format!("gridded fraction {} must lie in [0, 1]", g.fraction)));
+            }
+            crate::error::ensure_positive("gridded crop_side_m", g.crop_side_m)?;
+            // Fails now, with the loader's message, rather than in the middle of a run.
+            loaded_file(&g.path)?;
+        }
         Ok(self)
     }
+}
+
+/// A crop of a loaded file: the box, in the file's own frame.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GriddedCrop {
+    pub path: PathBuf,
+    pub x_min_m: f64,
+    pub x_max_m: f64,
+    pub y_min_m: f64,
+    pub y_max_m: f64,
+}
+
+/// Where a scenario's current field comes from.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ScenarioField {
+    /// An artificial pattern.
+    Analytic(AnalyticOptions),
+    /// A crop of a loaded ocean-model file.
+    Crop(GriddedCrop),
+}
+
+/// A loaded file, read once per process and shared (episodes crop it again and again).
+fn loaded_file(path: &Path) -> Result<Arc<GriddedField>> {
+    static FILES: OnceLock<Mutex<HashMap<PathBuf, Arc<GriddedField>>>> = OnceLock::new();
+    let files = FILES.get_or_init(|| Mutex::new(HashMap::new()));
+    if let Some(f) = files.lock().map_err(|_| Error::Internal("loaded-file cache poisoned".into()))?.get(path) {
+        return Ok(f.clone());
+    }
+    let field = Arc::new(load_netcdf(path, &NetcdfOptions::default())?);
+    files.lock().map_err(|_| Error::Internal("loaded-file cache poisoned".into()))?.insert(path.to_path_buf(), field.clone());
+    Ok(field)
 }
 
 /// A field and a mission in it.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Scenario {
-    pub options: AnalyticOptions,
+    pub field: ScenarioField,
     pub mission: Mission,
 }
 
 impl Scenario {
     /// The scenario's current field.
-    pub fn field(&self) -> Result<AnalyticField> {
-        AnalyticField::new(self.options, Obstacles::none())
+    pub fn field(&self) -> Result<Box<dyn CurrentField>> {
+        Ok(match &self.field {
+            ScenarioField::Analytic(options) => Box::new(AnalyticField::new(*options, Obstacles::none())?),
+            ScenarioField::Crop(c) => Box::new(loaded_file(&c.path)?.crop_xy(c.x_min_m, c.x_max_m, c.y_min_m, c.y_max_m)?),
+        })
     }
 }
 
 /// Draws one scenario. Start and goal are redrawn until both lie in water at the start time and
 /// their separation lies in the configured range (a bounded number of tries).
 pub fn draw_scenario(config: &ScenarioConfig, rng: &mut impl Rng) -> Result<Scenario> {
+    // Only a configured mixture draws here, so that runs without one keep their random streams.
+    if let Some(g) = &config.gridded {
+        if rng.random::<f64>() < g.fraction {
+            return draw_gridded_scenario(config, g, rng);
+        }
+    }
     let kind = config.patterns[rng.random_range(0..config.patterns.len())];
     let mut options = AnalyticOptions::new(kind);
     options.width_m = config.domain_m;
@@ -176,12 +252,63 @@ pub fn draw_scenario(config: &ScenarioConfig, rng: &mut impl Rng) -> Result<Scen
     let field = AnalyticField::new(options, Obstacles::none())?;
     let start_time_s = rng.random_range(0.0..options.period_s);
     let (lo, hi) = (config.edge_margin_m, config.domain_m - config.edge_margin_m);
+    let mission = draw_mission(config, &field, ([lo, lo], [hi, hi]), start_time_s, config.dt_s * config.steps as f64, rng)?;
+    Ok(Scenario { field: ScenarioField::Analytic(options), mission })
+}
+
+/// A random square crop of the mixture's file and a mission in it, starting at a random time
+/// that leaves the episode's time limit inside the file's data (or all the data there is). A crop
+/// with no room for a mission (all land, say) is drawn again, a bounded number of times.
+fn draw_gridded_scenario(config: &ScenarioConfig, g: &GriddedMixture, rng: &mut impl Rng) -> Result<Scenario> {
+    let whole = loaded_file(&g.path)?;
+    let e = whole.extent();
+    let (side_x, side_y) = (g.crop_side_m.min(e.width_m()), g.crop_side_m.min(e.height_m()));
+    let episode_s = config.dt_s * config.steps as f64;
+    let mut last_error = None;
+    for _ in 0..50 {
+        let x0 = e.x_min_m + rng.random::<f64>() * (e.width_m() - side_x);
+        let y0 = e.y_min_m + rng.random::<f64>() * (e.height_m() - side_y);
+        let crop = GriddedCrop { path: g.path.clone(), x_min_m: x0, x_max_m: x0 + side_x, y_min_m: y0, y_max_m: y0 + side_y };
+        let field = whole.crop_xy(crop.x_min_m, crop.x_max_m, crop.y_min_m, crop.y_max_m)?;
+        let ce = field.extent();
+        let latest_start = (ce.t_max_s - episode_s).max(ce.t_min_s);
+        let start_time_s = ce.t_min_s + rng.random::<f64>() * (latest_start - ce.t_min_s);
+        let time_limit_s = episode_s.min(ce.t_max_s - start_time_s);
+        let m = config.edge_margin_m;
+        let bounds = ([ce.x_min_m + m, ce.y_min_m + m], [ce.x_max_m - m, ce.y_max_m - m]);
+        match draw_mission(config, &field, bounds, start_time_s, time_limit_s, rng) {
+            Ok(mission) => return Ok(Scenario { field: ScenarioField::Crop(crop), mission }),
+            Err(err) => last_error = Some(err),
+        }
+    }
+    Err(Error::invalid(format!(
+        "no mission fits 50 random {side_x:.0} m × {side_y:.0} m crops of {} ({})",
+        g.path.display(),
+        last_error.map_or_else(String::new, |e| e.to_string())
+    )))
+}
+
+/// Start, heading and goal in water inside `bounds` (`[x, y]` low and high corners) at the
+/// configured separation: redrawn until they fit (a bounded number of tries).
+fn draw_mission(
+    config: &ScenarioConfig,
+    field: &dyn CurrentField,
+    bounds: ([f64; 2], [f64; 2]),
+    start_time_s: f64,
+    time_limit_s: f64,
+    rng: &mut impl Rng,
+) -> Result<Mission> {
+    let ([x_lo, y_lo], [x_hi, y_hi]) = bounds;
+    if !(x_lo < x_hi && y_lo < y_hi) {
+        return Err(Error::invalid(format!("no room for missions inside the {} m margins", config.edge_margin_m)));
+    }
+    let inside = |p: [f64; 2]| p[0] >= x_lo && p[0] <= x_hi && p[1] >= y_lo && p[1] <= y_hi;
     for _ in 0..1000 {
-        let start = [rng.random_range(lo..hi), rng.random_range(lo..hi)];
+        let start = [rng.random_range(x_lo..x_hi), rng.random_range(y_lo..y_hi)];
         let separation = config.separation_m.draw(rng);
         let bearing = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
         let goal = [start[0] + separation * bearing.cos(), start[1] + separation * bearing.sin()];
-        if !(goal[0] >= lo && goal[0] <= hi && goal[1] >= lo && goal[1] <= hi) {
+        if !inside(goal) {
             continue;
         }
         if field.medium(start[0], start[1], start_time_s) != Medium::Water || field.medium(goal[0], goal[1], start_time_s) != Medium::Water
@@ -194,9 +321,9 @@ pub fn draw_scenario(config: &ScenarioConfig, rng: &mut impl Rng) -> Result<Scen
         mission.goal_radius_m = config.goal_radius_m;
         mission.glider = config.glider;
         mission.dt_s = config.dt_s;
-        mission.time_limit_s = config.dt_s * config.steps as f64;
-        mission.validate(&field)?;
-        return Ok(Scenario { options, mission });
+        mission.time_limit_s = time_limit_s;
+        mission.validate(field)?;
+        return Ok(mission);
     }
     Err(Error::invalid("could not place start and goal in water at the configured separation after 1000 tries"))
 }

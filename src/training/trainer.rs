@@ -22,9 +22,10 @@ use crate::error::{Error, Result};
 
 use super::config::TrainConfig;
 use super::episodes::{
-    rebuild_frames, run_guide_episode, run_policy_episode, write_step_inputs, ActionChoice, Episode, EpisodeRecord, Source,
+    guiding_probabilities, rebuild_frames, run_guide_episode, run_policy_episode, write_step_inputs, ActionChoice, Episode, EpisodeRecord,
+    Source,
 };
-use super::loss::{chosen_probabilities, chunk_loss, policy_gradient_coefficients, LossStats};
+use super::loss::{chosen_probabilities, chunk_loss, imitation_loss, policy_gradient_coefficients, LossStats};
 use super::network::{dropout_mask, PolicyNet};
 use super::optim::Adam;
 use super::replay::ReplayBuffer;
@@ -40,6 +41,7 @@ enum Purpose {
     ActionSampling = 4,
     Batches = 5,
     Dropout = 6,
+    GuideRestart = 7,
 }
 
 /// A generator for `(seed, purpose, round, index)` (SplitMix64 mixing of the four).
@@ -61,6 +63,18 @@ pub struct SampleRef {
     pub step: usize,
 }
 
+/// The network inputs and labels of a (chunk of a) mini-batch.
+struct Batch {
+    field: Tensor,
+    vehicle: Tensor,
+    actions: Tensor,
+    behaviour: Vec<f64>,
+    rewards: Vec<f64>,
+    /// The guiding distribution `q(·|s)` of each sample with a guide command, zeros for the
+    /// others: `[b, K]`.
+    guide_targets: Tensor,
+}
+
 /// What one round did (one JSON line of the log).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RoundLog {
@@ -71,6 +85,9 @@ pub struct RoundLog {
     pub policy_success_rate: Option<f64>,
     pub policy_mean_reward: Option<f64>,
     pub guide_episodes: usize,
+    /// How many of the guiding episodes started from states of this round's on-policy episodes.
+    #[serde(default)]
+    pub guide_restart_episodes: usize,
     pub guide_success_rate: Option<f64>,
     pub guide_mean_reward: Option<f64>,
     pub updates: usize,
@@ -106,8 +123,10 @@ pub struct Trainer {
 /// The contract a configuration trains for.
 pub fn contract_for(config: &TrainConfig) -> Result<PolicyContract> {
     let s = &config.scenario;
-    let mut contract =
-        PolicyContract::new(&s.glider, s.dt_s, s.cell_size_m).with_patch_size(config.patch_size).with_num_actions(config.num_actions);
+    let mut contract = PolicyContract::new(&s.glider, s.dt_s, s.cell_size_m)
+        .with_patch_size(config.patch_size)
+        .with_num_actions(config.num_actions)
+        .with_vehicle_layout(config.vehicle_layout.clone());
     contract.dropout = config.dropout;
     contract.validate()?;
     Ok(contract)
@@ -202,13 +221,47 @@ impl Trainer {
         })
     }
 
+    /// Guiding episodes that start where the policy has been: restart `i` takes on-policy episode
+    /// `i mod n` of this round, a uniformly drawn step of it, and flies the guide from that state
+    /// and time to the same goal with a full time limit. The plain guiding episodes start where
+    /// missions start; these cover the states the policy's own mistakes lead to (a vehicle
+    /// pointing away from the goal, drifting toward the edge), so that the imitation and
+    /// importance-weighted terms see the guide's answer there (the adaptive-teacher form of guided
+    /// policy search). Restarts from states where no mission can start (on land) are skipped.
+    fn guide_restarts(&self, round: usize, policy: &[Episode], count: usize) -> Result<Vec<Episode>> {
+        let c = &self.config;
+        let rates = &self.contract.actions.turn_rates_radps;
+        if policy.is_empty() {
+            return Ok(Vec::new());
+        }
+        let mut scenarios = Vec::new();
+        for i in 0..count {
+            let record = &policy[i % policy.len()].record;
+            if record.steps.is_empty() {
+                continue;
+            }
+            let step = {
+                use rand::Rng;
+                rng_for(c.seed, Purpose::GuideRestart, round as u64, i as u64).random_range(0..record.steps.len())
+            };
+            let mut scenario = record.scenario.clone();
+            scenario.mission.start = record.steps[step].state;
+            scenario.mission.start_time_s = record.steps[step].t_s;
+            if scenario.mission.validate(scenario.field()?.as_ref()).is_ok() {
+                scenarios.push(scenario);
+            }
+        }
+        self.collect(scenarios.len(), |i| run_guide_episode(&c.guide, &self.builder, rates, &scenarios[i], &c.reward))
+    }
+
     fn policy_episodes(&self, round: usize, count: usize) -> Result<Vec<Episode>> {
         let c = &self.config;
         let rates = &self.contract.actions.turn_rates_radps;
         self.collect(count, |i| {
             let scenario = draw_scenario(&c.scenario, &mut rng_for(c.seed, Purpose::PolicyScenario, round as u64, i as u64))?;
             let rng = rng_for(c.seed, Purpose::ActionSampling, round as u64, i as u64);
-            run_policy_episode(&self.net, &self.builder, rates, &scenario, ActionChoice::Sample, rng, &c.reward)
+            let shadow = c.relabel_policy_states.then_some(&c.guide);
+            run_policy_episode(&self.net, &self.builder, rates, &scenario, ActionChoice::Sample, rng, &c.reward, shadow)
         })
     }
 
@@ -219,15 +272,17 @@ impl Trainer {
     }
 
     /// The network inputs and labels of the replay items at `indices`.
-    fn batch(&self, indices: &[usize]) -> Result<(Tensor, Tensor, Tensor, Vec<f64>, Vec<f64>)> {
+    fn batch(&self, indices: &[usize]) -> Result<Batch> {
         let spec = self.net.spec();
         let (fl, vl) = (spec.field_len(), spec.vehicle_len());
         let b = indices.len();
         let mut field = vec![0.0f32; b * fl];
         let mut vehicle = vec![0.0f32; b * vl];
         let mut actions = Vec::with_capacity(b);
-        let mut behaviour = Vec::with_capacity(b);
-        let mut rewards = Vec::with_capacity(b);
+        let (mut behaviour, mut rewards) = (Vec::with_capacity(b), Vec::with_capacity(b));
+        let rates = &self.contract.actions.turn_rates_radps;
+        let k = rates.len();
+        let mut targets = vec![0.0f32; b * k];
         let mut history = ObservationHistory::new(&self.builder);
         for (j, &i) in indices.iter().enumerate() {
             let item = &self.replay.get(i).ok_or_else(|| Error::Internal(format!("replay index {i} out of range")))?.item;
@@ -242,15 +297,29 @@ impl Trainer {
             actions.push(s.action);
             behaviour.push(s.behaviour_prob);
             rewards.push(item.episode.record.reward);
+            // The imitation target: the guiding distribution around the guide's command, for
+            // guiding steps and for on-policy steps the guide was asked about.
+            let row = &mut targets[j * k..(j + 1) * k];
+            match (s.guide_turn_rate_radps, item.episode.record.source) {
+                (Some(u), _) => {
+                    for (t, q) in row.iter_mut().zip(guiding_probabilities(rates, u, self.config.guide.sigma_actions)) {
+                        *t = q as f32;
+                    }
+                }
+                // A guiding step recorded without its command: its rounded action.
+                (None, Source::Guide) => row[s.action as usize % k] = 1.0,
+                (None, Source::Policy) => {}
+            }
         }
         let dev = self.net.device();
-        Ok((
-            Tensor::from_vec(field, spec.field_shape(b).as_slice(), dev)?,
-            Tensor::from_vec(vehicle, spec.vehicle_shape(b).as_slice(), dev)?,
-            Tensor::from_vec(actions, b, dev)?,
+        Ok(Batch {
+            field: Tensor::from_vec(field, spec.field_shape(b).as_slice(), dev)?,
+            vehicle: Tensor::from_vec(vehicle, spec.vehicle_shape(b).as_slice(), dev)?,
+            actions: Tensor::from_vec(actions, b, dev)?,
             behaviour,
             rewards,
-        ))
+            guide_targets: Tensor::from_vec(targets, (b, k), dev)?,
+        })
     }
 
     /// One gradient step on the mini-batch at `indices`; `bc` selects the warm-start loss.
@@ -267,28 +336,29 @@ impl Trainer {
         let mut chunks = Vec::new();
         for start in (0..b).step_by(chunk) {
             let len = chunk.min(b - start);
-            let (field, vehicle, actions, behaviour, rewards) = self.batch(&indices[start..start + len])?;
-            chunks.push((start, len, field, vehicle, actions, behaviour, rewards));
+            chunks.push((start, len, self.batch(&indices[start..start + len])?));
         }
-        let (coeff, mean_raw_weight, clipped_fraction, beta) = if bc {
-            (vec![1.0; b], 1.0, 0.0, 0.0)
+        // The warm start is the imitation term alone; the rounds add it to the policy gradient.
+        let (coeff, mean_raw_weight, clipped_fraction, beta, imitation) = if bc {
+            (vec![0.0; b], 1.0, 0.0, 0.0, 1.0)
         } else {
             let mut pi = Vec::with_capacity(b);
             let (mut behaviour, mut rewards) = (Vec::with_capacity(b), Vec::with_capacity(b));
-            for (start, len, field, vehicle, actions, beh, rew) in &chunks {
-                let logits = self.net.logits(field, vehicle, Some(&mask.narrow(0, *start, *len)?))?;
-                pi.extend(chosen_probabilities(&logits, actions)?);
-                behaviour.extend_from_slice(beh);
-                rewards.extend_from_slice(rew);
+            for (start, len, batch) in &chunks {
+                let logits = self.net.logits(&batch.field, &batch.vehicle, Some(&mask.narrow(0, *start, *len)?))?;
+                pi.extend(chosen_probabilities(&logits, &batch.actions)?);
+                behaviour.extend_from_slice(&batch.behaviour);
+                rewards.extend_from_slice(&batch.rewards);
             }
             let (c, w, f) = policy_gradient_coefficients(&pi, &behaviour, &rewards, &self.config.loss)?;
-            (c, w, f, self.config.loss.entropy_bonus)
+            (c, w, f, self.config.loss.entropy_bonus, self.config.loss.guide_imitation_weight)
         };
         let mut acc = Vec::new();
         let (mut loss_sum, mut logp_sum, mut h_sum) = (0.0, 0.0, 0.0);
-        for (start, len, field, vehicle, actions, _, _) in &chunks {
-            let logits = self.net.logits(field, vehicle, Some(&mask.narrow(0, *start, *len)?))?;
-            let (loss, lp, h) = chunk_loss(&logits, actions, &coeff[*start..*start + *len], b, beta)?;
+        for (start, len, batch) in &chunks {
+            let logits = self.net.logits(&batch.field, &batch.vehicle, Some(&mask.narrow(0, *start, *len)?))?;
+            let (pg, lp, h) = chunk_loss(&logits, &batch.actions, &coeff[*start..*start + *len], b, beta)?;
+            let loss = (pg + imitation_loss(&logits, &batch.guide_targets, b, imitation)?)?;
             loss_sum += loss.to_dtype(DType::F64)?.to_scalar::<f64>()?;
             logp_sum += lp;
             h_sum += h;
@@ -321,13 +391,11 @@ impl Trainer {
             self.push(e);
         }
         self.adam.set_learning_rate(c.warm_start_learning_rate);
-        let per_epoch = self.replay.len().div_ceil(c.batch_size).max(1);
         let mut losses = Vec::new();
         let mut last = LossStats::default();
         let mut update = 0;
-        for _epoch in 0..c.warm_start_epochs {
-            for _ in 0..per_epoch {
-                let idx = self.replay.batch_indices(c.batch_size, &mut rng_for(c.seed, Purpose::Batches, 0, update as u64));
+        for epoch in 0..c.warm_start_epochs {
+            for idx in self.replay.epoch_batches(c.warm_start_batch_size, &mut rng_for(c.seed, Purpose::Batches, 0, epoch as u64)) {
                 last = self.update(&idx, true, 0, update)?;
                 losses.push(last.loss);
                 update += 1;
@@ -344,6 +412,7 @@ impl Trainer {
             policy_success_rate: None,
             policy_mean_reward: None,
             guide_episodes: records.len(),
+            guide_restart_episodes: 0,
             guide_success_rate: gs,
             guide_mean_reward: gr,
             updates: update,
@@ -360,7 +429,10 @@ impl Trainer {
     pub fn round(&mut self, round: usize, started: Instant) -> Result<RoundLog> {
         let c = self.config.clone();
         let policy = self.policy_episodes(round, c.policy_episodes_per_round)?;
-        let guide = self.guide_episodes(round, c.guide_episodes_per_round)?;
+        let mut guide = self.guide_episodes(round, c.guide_episodes_per_round)?;
+        let restarts = self.guide_restarts(round, &policy, c.guide_restarts_per_round)?;
+        let restart_count = restarts.len();
+        guide.extend(restarts);
         let p_rec: Vec<EpisodeRecord> = policy.iter().map(|e| e.record.clone()).collect();
         let g_rec: Vec<EpisodeRecord> = guide.iter().map(|e| e.record.clone()).collect();
         // Guiding episodes first, so that the newest episode (in every mini-batch) is on-policy.
@@ -384,6 +456,7 @@ impl Trainer {
             policy_success_rate: ps,
             policy_mean_reward: pr,
             guide_episodes: g_rec.len(),
+            guide_restart_episodes: restart_count,
             guide_success_rate: gs,
             guide_mean_reward: gr,
             updates: c.updates_per_round,

@@ -47,7 +47,13 @@ pub fn scratch(name: &str) -> PathBuf {
 }
 
 /// Runs a command, panicking with its output when it fails.
+///
+/// Without cargo's `LD_LIBRARY_PATH`: it lists `target/<profile>` before the programs' own
+/// run paths, and a `libocean_nav.so.0` that `cargo build` left there (built from other
+/// sources or features) would be loaded instead of the library under test (or the installed
+/// one the packaging tests link). The programs find their library through their run path.
 pub fn run_ok(cmd: &mut Command) -> Output {
+    cmd.env_remove("LD_LIBRARY_PATH");
     let out = cmd.output().unwrap_or_else(|e| panic!("cannot run {cmd:?}: {e}"));
     assert!(
         out.status.success(),

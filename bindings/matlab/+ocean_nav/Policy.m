@@ -53,6 +53,28 @@ classdef Policy < handle
             obj.TurnRates = rates.Value;
         end
 
+        function [patch, vehicle] = observe(obj, field, state, goal, t_s, speed_mps)
+            %OBSERVE One observation as this policy's agents build it (ocean_nav_policy_observe):
+            %patch is 3 x P x P single (current east, current north, map; rows south to north),
+            %vehicle the V entries of the contract's vehicle layout, for the vehicle at state
+            %[x_m, y_m, heading_rad] heading for goal [x, y] at t_s; speed_mps 0 (the default)
+            %is the policy's training speed. The network takes the last history_length of them.
+            if nargin < 6
+                speed_mps = 0;
+            end
+            p = double(obj.Info.patch_size);
+            v = double(obj.Info.vehicle_features);
+            s = struct('x_m', state(1), 'y_m', state(2), 'heading_rad', state(3));
+            patch_buffer = libpointer('singlePtr', zeros(1, 3 * p * p, 'single'));
+            vehicle_buffer = libpointer('singlePtr', zeros(1, v, 'single'));
+            status = calllib('ocean_nav', 'ocean_nav_policy_observe', obj.Pointer, field.Pointer, s, speed_mps, goal(1), goal(2), ...
+                t_s, patch_buffer, uint64(3 * p * p), vehicle_buffer, uint64(v));
+            ocean_nav.check(status, 'ocean_nav_policy_observe');
+            % C order (channel, row, column) -> MATLAB's column-major 3 x P x P.
+            patch = permute(reshape(patch_buffer.Value, [p, p, 3]), [3, 2, 1]);
+            vehicle = vehicle_buffer.Value;
+        end
+
         function delete(obj)
             %DELETE Releases the policy (ocean_nav_policy_free).
             if ~isempty(obj.Pointer) && libisloaded('ocean_nav')

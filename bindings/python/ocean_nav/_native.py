@@ -12,7 +12,7 @@ import ctypes
 import enum
 import os
 import sys
-from ctypes import POINTER, c_char, c_char_p, c_double, c_int32, c_int64, c_size_t, c_uint32, c_uint64
+from ctypes import POINTER, c_char, c_char_p, c_double, c_float, c_int32, c_int64, c_size_t, c_uint32, c_uint64
 from pathlib import Path
 
 # The ABI this binding was written for: the library's MAJOR.MINOR must match (0.x minors may
@@ -656,6 +656,22 @@ FUNCTIONS: dict[str, tuple[object, list[tuple[str, object]]]] = {
             ("turn_rates_radps", P(c_double)),
             ("capacity", c_size_t),
             ("needed", P(c_size_t)),
+        ],
+    ),
+    "ocean_nav_policy_observe": (
+        status_t,
+        [
+            ("policy", P(OceanNavPolicy)),
+            ("field", P(OceanNavField)),
+            ("state", P(OceanNavState)),
+            ("speed_mps", c_double),
+            ("goal_x_m", c_double),
+            ("goal_y_m", c_double),
+            ("t_s", c_double),
+            ("patch", P(c_float)),
+            ("patch_capacity", c_size_t),
+            ("vehicle", P(c_float)),
+            ("vehicle_capacity", c_size_t),
         ],
     ),
     "ocean_nav_policy_free": (None, [("policy", P(OceanNavPolicy))]),

@@ -68,7 +68,10 @@ class OceanNavEnv(gymnasium.Env):
 
     Actions: the turn rate (rad/s) in ``[-limit, limit]`` (``Box``), or, with ``actions`` (a
     list of turn rates), an index into it (``Discrete``). Observations: the float32 vector
-    :data:`OBSERVATION_NAMES`.
+    :data:`OBSERVATION_NAMES`; or, with ``observer`` (an :class:`ocean_nav.Policy`), the paper's
+    observation exactly as that policy sees it, built by the library's observation builder
+    (``ocean_nav_policy_observe``): a ``Dict`` of ``"field"`` (T, 3, P, P) and ``"vehicle"``
+    (T, V), the last T steps oldest first (the first repeated at the start of an episode).
 
     An episode terminates when a step reaches the goal circle (the library's swept test), runs
     aground or leaves the domain, and is truncated at the time limit or when the field's data
@@ -90,6 +93,7 @@ class OceanNavEnv(gymnasium.Env):
         actions: Sequence[float] | None = None,
         min_start_goal_distance_m: float = 2000.0,
         margin_m: float = 250.0,
+        observer=None,
         render_mode: str | None = None,
     ):
         if render_mode is not None:
@@ -120,15 +124,28 @@ class OceanNavEnv(gymnasium.Env):
         high = np.array([reach_km, reach_km, 1, 1, MAX_CURRENT_MPS, MAX_CURRENT_MPS, 1], dtype=np.float32)
         low = np.array([-reach_km, -reach_km, -1, -1, -MAX_CURRENT_MPS, -MAX_CURRENT_MPS, 0], dtype=np.float32)
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        self.observer = observer
+        self._history = None
+        if observer is not None:
+            t, p, v = int(observer.info.history_length), int(observer.info.patch_size), int(observer.info.vehicle_features)
+            self.observation_space = spaces.Dict(
+                {
+                    "field": spaces.Box(-np.inf, np.inf, shape=(t, 3, p, p), dtype=np.float32),
+                    "vehicle": spaces.Box(-np.inf, np.inf, shape=(t, v), dtype=np.float32),
+                }
+            )
         self.state = np.zeros(3)
         self.t_s = 0.0
         self.goal = np.zeros(2)
 
     @classmethod
-    def for_policy(cls, policy, field: Field | None = None, **kwargs) -> "OceanNavEnv":
+    def for_policy(cls, policy, field: Field | None = None, policy_observation: bool = False, **kwargs) -> "OceanNavEnv":
         """An environment with the action set, step and vehicle a policy was trained with
         (``policy`` is an :class:`ocean_nav.Policy`), so other algorithms can be compared with
-        it on the same missions; ``kwargs`` as for the constructor."""
+        it on the same missions; with ``policy_observation``, also its observation (the
+        ``observer`` of the constructor); ``kwargs`` as for the constructor."""
+        if policy_observation:
+            kwargs["observer"] = policy
         info = policy.info
         given = kwargs.pop("mission", None)
         template = mission_options() if given is None else MissionOptions.from_buffer_copy(bytes(given))
@@ -175,6 +192,7 @@ class OceanNavEnv(gymnasium.Env):
         self.start_distance_m = max(float(np.hypot(*(self.goal - self.state[:2]))), 1e-9)
         self.distance_m = self.start_distance_m
         self.steps = 0
+        self._history = None
         observation = self._observe()
         return observation, self._info(None)
 
@@ -220,7 +238,9 @@ class OceanNavEnv(gymnasium.Env):
 
     # -- observation --------------------------------------------------------------------------
 
-    def _observe(self) -> np.ndarray:
+    def _observe(self):
+        if self.observer is not None:
+            return self._observe_as_policy()
         sample = self.field.sample(self.state[0], self.state[1], self.t_s)
         current = sample.velocity_mps if sample.medium == Medium.WATER else (0.0, 0.0)
         m = self.mission_template
@@ -229,6 +249,16 @@ class OceanNavEnv(gymnasium.Env):
         heading = self.state[2]
         observation = [dx, dy, math.cos(heading), math.sin(heading), current[0], current[1], left]
         return np.clip(np.array(observation, dtype=np.float32), self.observation_space.low, self.observation_space.high)
+
+    def _observe_as_policy(self) -> dict[str, np.ndarray]:
+        patch, vehicle = self.observer.observe(self.field, self.state, self.goal, self.t_s, speed_mps=self.mission_template.speed_mps)
+        if self._history is None:
+            t = self.observation_space["field"].shape[0]
+            self._history = {"field": np.repeat(patch[None], t, axis=0), "vehicle": np.repeat(vehicle[None], t, axis=0)}
+        else:
+            for key, value in (("field", patch), ("vehicle", vehicle)):
+                self._history[key] = np.concatenate([self._history[key][1:], value[None]], axis=0)
+        return {key: value.copy() for key, value in self._history.items()}
 
     def _info(self, outcome: Outcome | None, turn_rate_radps: float | None = None) -> dict[str, Any]:
         return {

@@ -23,6 +23,7 @@ PolicyInfo = N.OceanNavPolicyInfo
 AgentOptions = N.OceanNavAgentOptions
 
 _DP = ctypes.POINTER(ctypes.c_double)
+_FP = ctypes.POINTER(ctypes.c_float)
 
 
 def onnxruntime_library() -> str | None:
@@ -81,6 +82,33 @@ class Policy(Handle):
     @property
     def num_actions(self) -> int:
         return int(self.info.num_actions)
+
+    def observe(self, field: Field, state, goal, t_s: float, speed_mps: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """One observation as this policy's agents build it (``ocean_nav_policy_observe``): the
+        patch (3, P, P) float32 (current east, current north, map; rows south → north) and the
+        vehicle vector (V,) float32 of the vehicle at ``state`` heading for ``goal`` at ``t_s``
+        (``speed_mps`` 0: the training speed). The network takes the last T of them."""
+        p, v = int(self.info.patch_size), int(self.info.vehicle_features)
+        patch = np.zeros((3, p, p), dtype=np.float32)
+        vehicle = np.zeros(v, dtype=np.float32)
+        gx, gy = (float(g) for g in goal)
+        check(
+            lib.ocean_nav_policy_observe(
+                self.pointer,
+                field.pointer,
+                ctypes.byref(_state(state)),
+                float(speed_mps),
+                gx,
+                gy,
+                float(t_s),
+                patch.ctypes.data_as(_FP),
+                patch.size,
+                vehicle.ctypes.data_as(_FP),
+                vehicle.size,
+            ),
+            "ocean_nav_policy_observe",
+        )
+        return patch, vehicle
 
 
 class Agent(Handle):

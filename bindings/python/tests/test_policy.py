@@ -167,6 +167,41 @@ def test_gymnasium_episode_flown_by_a_policy():
 
 
 @pytest.mark.skipif(not SHIPPED_MODEL.exists(), reason="models/policy.onnx is not in this checkout yet")
-def test_gymnasium_episode_flown_by_the_shipped_model():
-    info = fly_episode(SHIPPED_MODEL, seed=0)
-    assert info["outcome"] in set(on.Outcome) and 0 < info["steps"] <= 300
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_gymnasium_episode_flown_by_the_shipped_model_reaches_the_goal(seed):
+    info = fly_episode(SHIPPED_MODEL, seed=seed)
+    assert info["outcome"] == on.Outcome.REACHED and 0 < info["steps"] <= 300, info
+
+
+def test_policy_observation_env_feeds_the_model_what_the_agent_feeds_it():
+    """The environment's policy observation (through ``ocean_nav_policy_observe``), run through
+    ONNX Runtime in Python, gives the probabilities the library's agent computes at every step."""
+    import onnxruntime as ort
+    from ocean_nav.env import OceanNavEnv
+
+    session = ort.InferenceSession(str(POLICY_FIXTURE), providers=["CPUExecutionProvider"])
+    with on.Policy(POLICY_FIXTURE) as policy:
+        env = OceanNavEnv.for_policy(policy, pattern="meander", policy_observation=True)
+        t, p, v = int(policy.info.history_length), int(policy.info.patch_size), int(policy.info.vehicle_features)
+        assert env.observation_space["field"].shape == (t, 3, p, p) and env.observation_space["vehicle"].shape == (t, v)
+        agent = on.Agent(policy)
+        observation, info = env.reset(seed=5)
+        # At the start the first observation fills the whole history.
+        assert np.array_equal(observation["vehicle"][0], observation["vehicle"][-1])
+        for _ in range(12):
+            assert env.observation_space.contains(observation)
+            _, probs = agent.act(env.field, info["state"], info["goal"], info["t_s"])
+            (ort_probs,) = session.run(["probs"], {"field": observation["field"][None], "vehicle": observation["vehicle"][None]})
+            np.testing.assert_allclose(ort_probs[0], probs, atol=1e-5)
+            previous = observation["vehicle"][-1].copy()
+            observation, _, terminated, truncated, info = env.step(int(np.argmax(probs)))
+            # The history moved on by one step.
+            assert np.array_equal(observation["vehicle"][-2], previous)
+            if terminated or truncated:
+                break
+        patch, vehicle = policy.observe(env.field, info["state"], info["goal"], info["t_s"])
+        assert np.array_equal(patch, observation["field"][-1]) and np.array_equal(vehicle, observation["vehicle"][-1])
+        with pytest.raises(on.OceanNavError) as error:
+            policy.observe(env.field, info["state"], (float("nan"), 0.0), info["t_s"])
+        assert error.value.status == on.Status.INVALID_ARGUMENT
+        env.close()

@@ -14,6 +14,9 @@
 //!   "map_encoding": {"blocked": -1.0, "free": 0.0, "robot": 1.0, "goal": 1.0},
 //!   "vehicle_layout": ["ground_velocity_east", "ground_velocity_north", "heading_cos", "heading_sin",
 //!                      "goal_direction_east", "goal_direction_north", "goal_distance"],
+//!                     (any distinct subset, in any order, of the names `VehicleFeature::name`
+//!                      gives; the shipped model adds "goal_bearing_cos", "goal_bearing_sin",
+//!                      "current_forward", "current_left")
 //!   "normalisation": {"current_scale_mps": 1.0, "velocity_scale_mps": 1.0, "goal_distance_clip": 4.0},
 //!   "actions": {"kind": "turn_rate", "turn_rates_radps": [-0.02, ..., 0.02]},
 //!   "dt_s": 20.0, "speed_mps": 1.0, "max_turn_rate_radps": 0.02,
@@ -121,13 +124,24 @@ pub enum VehicleFeature {
     CurrentEast,
     /// The current at the vehicle, north, over `current_scale_mps`.
     CurrentNorth,
+    /// `cos β` of the goal's bearing relative to the heading, `β = atan2(goal − p) − θ`
+    /// (1 when the vehicle points at the goal; 0 at the goal).
+    GoalBearingCos,
+    /// `sin β`: positive when the goal lies to the left (counter-clockwise, the sign of a
+    /// positive turn rate); 0 at the goal.
+    GoalBearingSin,
+    /// The current at the vehicle along the heading, over `current_scale_mps`.
+    CurrentForward,
+    /// The current at the vehicle across the heading, positive to the left, over
+    /// `current_scale_mps`.
+    CurrentLeft,
 }
 
 impl VehicleFeature {
     /// Every feature this version can build.
     ///
     /// cbindgen:ignore
-    pub const ALL: [VehicleFeature; 9] = [
+    pub const ALL: [VehicleFeature; 13] = [
         VehicleFeature::GroundVelocityEast,
         VehicleFeature::GroundVelocityNorth,
         VehicleFeature::HeadingCos,
@@ -137,6 +151,10 @@ impl VehicleFeature {
         VehicleFeature::GoalDistance,
         VehicleFeature::CurrentEast,
         VehicleFeature::CurrentNorth,
+        VehicleFeature::GoalBearingCos,
+        VehicleFeature::GoalBearingSin,
+        VehicleFeature::CurrentForward,
+        VehicleFeature::CurrentLeft,
     ];
 
     /// The default layout (V = 7): ground velocity, heading, goal direction, goal distance.
@@ -152,6 +170,28 @@ impl VehicleFeature {
         VehicleFeature::GoalDistance,
     ];
 
+    /// The layout the trainer uses by default (V = 11): the default layout plus the goal's
+    /// bearing and the current in the vehicle's own frame. A turn-rate action acts on the
+    /// heading-relative bearing, so "turn toward the goal, lean into the cross current" is a
+    /// near-linear function of these four; from the world-frame entries alone the network must
+    /// learn products of heading and goal direction first, which the 2-core training budget did
+    /// not buy (the first shipped model, V = 7, rarely turned toward the goal).
+    ///
+    /// cbindgen:ignore
+    pub const TRAINING_LAYOUT: [VehicleFeature; 11] = [
+        VehicleFeature::GroundVelocityEast,
+        VehicleFeature::GroundVelocityNorth,
+        VehicleFeature::HeadingCos,
+        VehicleFeature::HeadingSin,
+        VehicleFeature::GoalDirectionEast,
+        VehicleFeature::GoalDirectionNorth,
+        VehicleFeature::GoalDistance,
+        VehicleFeature::GoalBearingCos,
+        VehicleFeature::GoalBearingSin,
+        VehicleFeature::CurrentForward,
+        VehicleFeature::CurrentLeft,
+    ];
+
     /// The JSON name.
     pub fn name(self) -> &'static str {
         match self {
@@ -164,6 +204,10 @@ impl VehicleFeature {
             VehicleFeature::GoalDistance => "goal_distance",
             VehicleFeature::CurrentEast => "current_east",
             VehicleFeature::CurrentNorth => "current_north",
+            VehicleFeature::GoalBearingCos => "goal_bearing_cos",
+            VehicleFeature::GoalBearingSin => "goal_bearing_sin",
+            VehicleFeature::CurrentForward => "current_forward",
+            VehicleFeature::CurrentLeft => "current_left",
         }
     }
 }
@@ -436,7 +480,7 @@ mod tests {
         let c = contract().with_num_actions(5).with_patch_size(32).with_vehicle_layout(VehicleFeature::ALL.to_vec());
         c.validate().unwrap();
         assert_eq!(c.network.num_actions, 5);
-        assert_eq!(c.network.vehicle_features, 9);
+        assert_eq!(c.network.vehicle_features, 13);
         assert_eq!(c.actions.turn_rates_radps, vec![-0.02, -0.01, 0.0, 0.01, 0.02]);
     }
 

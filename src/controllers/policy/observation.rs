@@ -22,7 +22,10 @@
 //! (see [`VehicleFeature`]); the default layout (V = 7) is
 //! `[ground velocity east, north (/ velocity scale), cos θ, sin θ, unit vector to the goal east,
 //! north, distance to the goal in half patch widths (clipped)]` — the vehicle's velocity and its
-//! direction to the goal, no absolute position.
+//! direction to the goal, no absolute position. The trainer's layout
+//! ([`VehicleFeature::TRAINING_LAYOUT`], V = 11) adds the same in the vehicle's own frame: the
+//! goal's bearing relative to the heading (cos, sin; positive sine = goal to the left) and the
+//! current along and across the heading.
 //!
 //! The network takes the current and the T − 1 prior observations, one per control step, oldest
 //! first; [`ObservationHistory`] keeps them (at the start of an episode it repeats the first).
@@ -214,6 +217,11 @@ impl ObservationBuilder {
                 VehicleFeature::GoalDistance => (d / half_width_m).min(n.goal_distance_clip),
                 VehicleFeature::CurrentEast => current[0] / n.current_scale_mps,
                 VehicleFeature::CurrentNorth => current[1] / n.current_scale_mps,
+                // Goal direction rotated into the heading frame: (cos β, sin β).
+                VehicleFeature::GoalBearingCos => ux * cos_h + uy * sin_h,
+                VehicleFeature::GoalBearingSin => uy * cos_h - ux * sin_h,
+                VehicleFeature::CurrentForward => (current[0] * cos_h + current[1] * sin_h) / n.current_scale_mps,
+                VehicleFeature::CurrentLeft => (current[1] * cos_h - current[0] * sin_h) / n.current_scale_mps,
             };
             *slot = v as f32;
         }
@@ -450,6 +458,38 @@ mod tests {
         // Translating vehicle, goal and (uniform) field together changes nothing: no absolute position.
         let moved = b.build(&field, &GliderState::new(1500.0, 1200.0, 0.0), 1.0, [4500.0, 5200.0], 0.0).unwrap();
         assert_eq!(moved.vehicle, obs.vehicle);
+    }
+
+    #[test]
+    fn heading_frame_features_rotate_with_the_vehicle() {
+        // Current 0.5 m/s north; vehicle heading north-east (45°); goal due north.
+        let field = uniform(0.5, std::f64::consts::FRAC_PI_2, Obstacles::none());
+        let c = contract(16).with_vehicle_layout(VehicleFeature::TRAINING_LAYOUT.to_vec());
+        let b = ObservationBuilder::new(&c).unwrap();
+        let heading = std::f64::consts::FRAC_PI_4;
+        let obs = b.build(&field, &GliderState::new(1000.0, 1000.0, heading), 1.0, [1000.0, 3000.0], 0.0).unwrap();
+        let v = &obs.vehicle;
+        assert_eq!(v.len(), 11);
+        let h = std::f32::consts::FRAC_1_SQRT_2;
+        // The goal lies 45° to the left: β = +π/4.
+        assert!((v[7] - h).abs() < 1e-6 && (v[8] - h).abs() < 1e-6, "{v:?}");
+        // The northward current is half along the heading and half to the left.
+        assert!((v[9] - 0.5 * h).abs() < 1e-6 && (v[10] - 0.5 * h).abs() < 1e-6, "{v:?}");
+        // Turning the vehicle to face the goal leaves β = 0 and the current on its nose.
+        let facing = b.build(&field, &GliderState::new(1000.0, 1000.0, std::f64::consts::FRAC_PI_2), 1.0, [1000.0, 3000.0], 0.0).unwrap();
+        assert!((facing.vehicle[7] - 1.0).abs() < 1e-6 && facing.vehicle[8].abs() < 1e-6);
+        assert!((facing.vehicle[9] - 0.5).abs() < 1e-6 && facing.vehicle[10].abs() < 1e-6);
+        // The goal to the right gives a negative sine (a negative, clockwise, turn rate).
+        let right = b.build(&field, &GliderState::new(1000.0, 1000.0, 0.0), 1.0, [1000.0, 0.0], 0.0).unwrap();
+        assert!((right.vehicle[8] + 1.0).abs() < 1e-6);
+        // Rotating the whole scene (vehicle, goal and current) leaves the heading-frame entries unchanged.
+        let rotated_field = uniform(0.5, std::f64::consts::PI, Obstacles::none());
+        let rotated = b
+            .build(&rotated_field, &GliderState::new(1000.0, 1000.0, heading + std::f64::consts::FRAC_PI_2), 1.0, [-1000.0, 1000.0], 0.0)
+            .unwrap();
+        for i in 7..11 {
+            assert!((rotated.vehicle[i] - v[i]).abs() < 1e-6, "entry {i}: {} vs {}", rotated.vehicle[i], v[i]);
+        }
     }
 
     #[test]
