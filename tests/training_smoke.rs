@@ -4,6 +4,8 @@
 //! ONNX model run by ONNX Runtime gives the trainer's forward pass to 1e-5 on random and real
 //! inputs. Also: the shipped model's contract and provenance.
 
+mod netcdf_common;
+
 use std::path::{Path, PathBuf};
 
 use candle_core::{Device, Tensor};
@@ -171,11 +173,7 @@ fn config_files_and_presets_are_checked() {
 #[test]
 fn crops_of_a_real_ocean_model_file_mix_into_training() {
     use ocean_nav::training::scenario::{GriddedMixture, ScenarioField};
-    let wcofs = [root().join("../shared/data/ocean"), PathBuf::from("/work/shared/data/ocean")]
-        .into_iter()
-        .map(|d| d.join("WCOFS_subset.nc"))
-        .find(|p| p.exists())
-        .expect("WCOFS_subset.nc in ../shared/data/ocean or /work/shared/data/ocean");
+    let wcofs = netcdf_common::ocean_data("WCOFS_subset.nc");
     let mut c = tiny(1, 2);
     c.scenario.gridded = Some(GriddedMixture { path: wcofs.clone(), fraction: 0.5, crop_side_m: 20_000.0 });
     let c = c.validated().unwrap();

@@ -194,7 +194,7 @@ fn evaluate_cmd(args: EvalArgs) -> Result<()> {
             max_iterations_per_replan: guide.max_iterations_per_replan,
             ..MpcOptions::default()
         };
-        let like = ScenarioConfig::default();
+        let like = held_out_rules(Glider::default(), ScenarioConfig::default().dt_s);
         let results = match name.as_str() {
             "guide" => evaluate(&patterns, &like, args.missions, args.seed, args.threads, || {
                 Ok(Box::new(IlqrMpc::new(IlqrOptions::default(), options)?))

@@ -157,8 +157,8 @@ pub fn policy_gradient_coefficients(
 
 /// The part of a mini-batch loss that one chunk of it contributes:
 /// `−(1/B) Σ_{i ∈ chunk} (c_i log π(a_i|s_i) + β H_i)`, with `B` the whole batch's size, so that
-/// the chunks' gradients add up to the batch's. Behaviour cloning is `c_i = 1`, `β = 0`; the
-/// policy gradient takes the coefficients of [`policy_gradient_coefficients`].
+/// the chunks' gradients add up to the batch's. The policy gradient takes the coefficients of
+/// [`policy_gradient_coefficients`]; behaviour cloning is [`imitation_loss`].
 ///
 /// Returns the loss and the chunk's sums of `log π(a_i|s_i)` and `H_i` (for diagnostics).
 pub fn chunk_loss(
@@ -178,20 +178,6 @@ pub fn chunk_loss(
     let h = entropy.sum_all()?;
     let loss = ((weighted + (&h * entropy_bonus)?)? * (-1.0 / batch_size as f64))?;
     Ok((loss, scalar(&chosen.sum_all()?)?, scalar(&h)?))
-}
-
-/// Cross-entropy of the guiding actions over a whole batch, `−mean log π(a_i|s_i)`.
-pub fn behaviour_cloning_loss(logits: &Tensor, actions: &Tensor) -> Result<(Tensor, LossStats)> {
-    let b = logits.dims2()?.0;
-    let (loss, sum_logp, sum_h) = chunk_loss(logits, actions, &vec![1.0; b], b, 0.0)?;
-    let stats = LossStats {
-        loss: scalar(&loss)?,
-        mean_log_prob: sum_logp / b as f64,
-        mean_entropy: sum_h / b as f64,
-        mean_raw_weight: 1.0,
-        clipped_fraction: 0.0,
-    };
-    Ok((loss, stats))
 }
 
 /// The importance-weighted policy-gradient surrogate over a whole batch (module documentation).

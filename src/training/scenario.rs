@@ -203,12 +203,14 @@ pub enum ScenarioField {
 /// A loaded file, read once per process and shared (episodes crop it again and again).
 fn loaded_file(path: &Path) -> Result<Arc<GriddedField>> {
     static FILES: OnceLock<Mutex<HashMap<PathBuf, Arc<GriddedField>>>> = OnceLock::new();
-    let files = FILES.get_or_init(|| Mutex::new(HashMap::new()));
-    if let Some(f) = files.lock().map_err(|_| Error::Internal("loaded-file cache poisoned".into()))?.get(path) {
+    // Held while loading, so that workers asking at once read the file once.
+    let mut files =
+        FILES.get_or_init(|| Mutex::new(HashMap::new())).lock().map_err(|_| Error::Internal("loaded-file cache poisoned".into()))?;
+    if let Some(f) = files.get(path) {
         return Ok(f.clone());
     }
     let field = Arc::new(load_netcdf(path, &NetcdfOptions::default())?);
-    files.lock().map_err(|_| Error::Internal("loaded-file cache poisoned".into()))?.insert(path.to_path_buf(), field.clone());
+    files.insert(path.to_path_buf(), field.clone());
     Ok(field)
 }
 
