@@ -59,7 +59,7 @@ fn main() {
         let cpu = median(runs.iter().map(|r| r.2).collect());
         println!(
             "200 x 200 grid ({:.2} m cells), {label}: T* = {:.2} s, {} steps, {} re-initialisations, {} current samples; median of 7: {wall:.3} s wall, {cpu:.3} s CPU (one thread)",
-            s.stats.hx_m, s.travel_time_s, s.stats.steps, s.stats.reinitialisations, s.stats.current_samples
+            s.stats.cell_x_m, s.travel_time_s, s.stats.steps, s.stats.reinitialisations, s.stats.current_samples
         );
     }
 

@@ -3,7 +3,7 @@
 use super::field::OceanNavField;
 use super::status::{guard, OceanNavStatus};
 use super::{borrow, require_out, write_out};
-use crate::controllers::time_optimal::{min_travel_time, MinTimeOptions, TimeIntegration};
+use crate::controllers::time_optimal::{min_travel_time, Bounds, MinTimeOptions, TimeIntegration};
 use crate::error::{Error, Result};
 
 /// How `ocean_nav_min_travel_time` solves. Initialise with
@@ -38,7 +38,7 @@ pub struct OceanNavMinTravelTimeOptions {
 
 impl From<MinTimeOptions> for OceanNavMinTravelTimeOptions {
     fn from(o: MinTimeOptions) -> Self {
-        let b = o.bounds.unwrap_or([0.0; 4]);
+        let b = o.bounds.unwrap_or(Bounds { x_min_m: 0.0, x_max_m: 0.0, y_min_m: 0.0, y_max_m: 0.0 });
         OceanNavMinTravelTimeOptions {
             cell_size_m: o.cell_size_m,
             horizon_s: o.horizon_s,
@@ -48,10 +48,10 @@ impl From<MinTimeOptions> for OceanNavMinTravelTimeOptions {
             path_interval_s: o.path_interval_s,
             use_bounds: o.bounds.is_some() as i32,
             time_order: o.time_integration as i32,
-            bounds_x_min_m: b[0],
-            bounds_x_max_m: b[1],
-            bounds_y_min_m: b[2],
-            bounds_y_max_m: b[3],
+            bounds_x_min_m: b.x_min_m,
+            bounds_x_max_m: b.x_max_m,
+            bounds_y_min_m: b.y_min_m,
+            bounds_y_max_m: b.y_max_m,
         }
     }
 }
@@ -60,7 +60,12 @@ impl OceanNavMinTravelTimeOptions {
     fn to_rust(self) -> Result<MinTimeOptions> {
         let bounds = match self.use_bounds {
             0 => None,
-            1 => Some([self.bounds_x_min_m, self.bounds_x_max_m, self.bounds_y_min_m, self.bounds_y_max_m]),
+            1 => Some(Bounds {
+                x_min_m: self.bounds_x_min_m,
+                x_max_m: self.bounds_x_max_m,
+                y_min_m: self.bounds_y_min_m,
+                y_max_m: self.bounds_y_max_m,
+            }),
             other => return Err(Error::invalid(format!("use_bounds must be 0 or 1, got {other}"))),
         };
         let options = MinTimeOptions {
@@ -207,8 +212,8 @@ pub extern "C" fn ocean_nav_min_travel_time(
                 contact_x_m: solution.contact_in_world[0],
                 contact_y_m: solution.contact_in_world[1],
                 closure_error_m: solution.closure_error_m,
-                cell_size_x_m: s.hx_m,
-                cell_size_y_m: s.hy_m,
+                cell_size_x_m: s.cell_x_m,
+                cell_size_y_m: s.cell_y_m,
                 grid_nx: s.nx as u64,
                 grid_ny: s.ny as u64,
                 steps: s.steps as u64,
@@ -245,7 +250,7 @@ mod tests {
         o.use_bounds = 1;
         o.bounds_x_max_m = 1000.0;
         o.bounds_y_max_m = 1000.0;
-        assert_eq!(o.to_rust().unwrap().bounds, Some([0.0, 1000.0, 0.0, 1000.0]));
+        assert_eq!(o.to_rust().unwrap().bounds, Some(Bounds { x_min_m: 0.0, x_max_m: 1000.0, y_min_m: 0.0, y_max_m: 1000.0 }));
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! The time-optimal reference controller: flies the backtracked optimal path.
 
 use super::path::Reference;
-use super::{min_travel_time, MinTimeOptions, MinTimeSolution};
+use super::options::MinTimeOptions;
+use super::solve::{min_travel_time, MinTimeSolution};
 use crate::controllers::baseline::{turn_toward, CurrentCompensating};
 use crate::controllers::{ControlContext, Controller};
 use crate::error::{Error, Result};

@@ -7,7 +7,7 @@
 //! accurate too. Repeated re-initialisation then moves the front by far less than the scheme's
 //! own error.
 
-use super::level_set::Grid;
+use super::grid::Grid;
 
 /// A piece of the front, in world coordinates (m), with the front's curvature there.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -125,7 +125,7 @@ fn node_curvature(grid: &Grid, value: &impl Fn(usize, usize) -> f64, i: usize, j
         return None;
     }
     let v = |di: isize, dj: isize| value((i as isize + di) as usize, (j as isize + dj) as usize);
-    let (hx, hy) = (grid.hx, grid.hy);
+    let (hx, hy) = (grid.cell_x_m, grid.cell_y_m);
     let c = v(0, 0);
     let (e, w, n, s) = (v(1, 0), v(-1, 0), v(0, 1), v(0, -1));
     let (ne, nw, se, sw) = (v(1, 1), v(-1, 1), v(1, -1), v(-1, -1));
@@ -368,7 +368,7 @@ mod tests {
     const R: f64 = 300.0;
 
     fn circle_grid() -> (Grid, Vec<f64>) {
-        let grid = Grid::new([0.0, 1000.0, 0.0, 1000.0], 41, 41).unwrap();
+        let grid = Grid::new(crate::controllers::time_optimal::Bounds { x_min_m: 0.0, x_max_m: 1000.0, y_min_m: 0.0, y_max_m: 1000.0 }, 41, 41).unwrap();
         let mut phi = vec![f64::NAN; grid.padded_len()];
         for j in 0..grid.ny {
             for i in 0..grid.nx {
@@ -385,7 +385,7 @@ mod tests {
         let mut segs = Vec::new();
         level_set_segments(&grid, |i, j| phi[grid.index(i, j)], [0, grid.nx, 0, grid.ny], &mut segs);
         assert!(segs.len() > 50, "{} segments", segs.len());
-        let h = grid.hx;
+        let h = grid.cell_x_m;
         let mut length = 0.0;
         for s in &segs {
             for p in [s.a, s.b] {
@@ -407,7 +407,7 @@ mod tests {
         let mut segs = Vec::new();
         level_set_segments(&grid, |i, j| phi[grid.index(i, j)], [0, grid.nx, 0, grid.ny], &mut segs);
         let mut work = ClosestFront::new(&grid);
-        closest_front(&grid, &segs, 6.0 * grid.hx, [0, grid.nx, 0, grid.ny], |_| true, |k| phi[k] >= 0.0, &mut work);
+        closest_front(&grid, &segs, 6.0 * grid.cell_x_m, [0, grid.nx, 0, grid.ny], |_| true, |k| phi[k] >= 0.0, &mut work);
         let dist = &work.distance;
         let mut touched = 0;
         let mut worst: f64 = 0.0;
@@ -415,11 +415,11 @@ mod tests {
             for i in 0..grid.nx {
                 let d = dist[grid.index(i, j)];
                 let exact = phi[grid.index(i, j)].abs();
-                if exact <= 5.9 * grid.hx {
+                if exact <= 5.9 * grid.cell_x_m {
                     assert!(d.is_finite(), "node ({i}, {j}) at {exact} m missed");
                     worst = worst.max((d - exact).abs());
                     touched += 1;
-                } else if exact > 6.1 * grid.hx {
+                } else if exact > 6.1 * grid.cell_x_m {
                     assert!(d.is_infinite());
                 }
             }
@@ -437,7 +437,7 @@ mod tests {
         // A wall one node thick along x = 850 m (column 34), outside the circle.
         let wall = |k: usize| (k % grid.stride()) - 2 == 34;
         let mut work = ClosestFront::new(&grid);
-        closest_front(&grid, &segs, 10.0 * grid.hx, [0, grid.nx, 0, grid.ny], |k| !wall(k), |k| phi[k] >= 0.0, &mut work);
+        closest_front(&grid, &segs, 10.0 * grid.cell_x_m, [0, grid.nx, 0, grid.ny], |k| !wall(k), |k| phi[k] >= 0.0, &mut work);
         // Column 35 lies 2 cells beyond the circle's east edge but behind the wall, and the wall
         // runs the whole height: nothing there is reached.
         for j in 0..grid.ny {

@@ -6,7 +6,7 @@
 //! time from the point where the front first touched the goal circle, at the arrival time, to
 //! the start time (classical RK4 on the bilinearly interpolated gradient and the exact current).
 
-use super::level_set::ArrivalTimeMap;
+use super::arrival::ArrivalTimeMap;
 use super::start::InitialFront;
 use crate::fields::CurrentField;
 use crate::vehicle::wrap_angle;
@@ -80,7 +80,7 @@ pub(crate) fn backtrack(
     let t_join = t_init.clamp(start_time_s, arrival_s);
     // Backtracked part, from the contact point back to t_join.
     let g = &map.grid;
-    let max_substep = 0.25 * g.hx.min(g.hy) / speed;
+    let max_substep = 0.25 * g.cell_x_m.min(g.cell_y_m) / speed;
     let velocity = |p: [f64; 2], t: f64| {
         let n = normal(map, p, start);
         let w = current(field, p, t);
