@@ -6,7 +6,7 @@ use super::arrival::ArrivalTimeMap;
 use super::currents::Currents;
 use super::grid::{cell_corners, Band, Grid, PAD};
 use super::interface::{closest_front, level_set_segments, ClosestFront, Segment};
-use super::land::{flood, Land, Special};
+use super::land::{flood, Land};
 use super::options::{MinTimeOptions, TimeIntegration};
 use super::scheme::{stage_kernel, StageInput, FORBIDDEN_VALUE};
 use super::start::InitialFront;
