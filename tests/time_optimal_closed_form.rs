@@ -326,3 +326,156 @@ fn errors_shrink_as_the_grid_is_refined() {
         assert!(errors[3] < 2e-4 * 3000.0, "{name}: finest error {}", errors[3]);
     }
 }
+
+/// Earliest contact of the disk of radius `V t` centred at `w t` (a vehicle of speed `V` leaving
+/// the origin at `t = 0` in a uniform current `w`, with any heading history) with the circle of
+/// radius `r` around `d`: the smaller root of `|d − w t| = V t + r`, i.e. of
+/// `(|w|² − V²) t² − 2 (d·w + V r) t + |d|² − r² = 0`, or `None` when the disk never touches it.
+/// With `|w| > V` the disk drifts away from the start and only goals in the downstream cone of
+/// half-angle `asin(V / |w|)` are ever touched.
+fn drifting_disk_contact(d: [f64; 2], w: [f64; 2], v: f64, r: f64) -> Option<f64> {
+    let a = w[0] * w[0] + w[1] * w[1] - v * v;
+    let b = -2.0 * (d[0] * w[0] + d[1] * w[1] + v * r);
+    let c = d[0] * d[0] + d[1] * d[1] - r * r;
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return None;
+    }
+    let q = disc.sqrt();
+    let roots = if a > 0.0 { [(-b - q) / (2.0 * a), (-b + q) / (2.0 * a)] } else { [(-b + q) / (2.0 * a), (-b - q) / (2.0 * a)] };
+    // The squared equation also holds where |d − w t| = −(V t + r): keep the true contacts.
+    roots
+        .into_iter()
+        .filter(|&t| t > 0.0 && ((d[0] - w[0] * t).hypot(d[1] - w[1] * t) - v * t - r).abs() < 1e-6 * (1.0 + c.sqrt()))
+        .reduce(f64::min)
+}
+
+#[test]
+fn a_current_faster_than_the_vehicle_carries_a_disk_away_from_the_start() {
+    // V = 1 m/s in a uniform 1.5 m/s current toward the east: the reachable set at time t is the
+    // disk of radius t around start + (1.5 t, 0), which never again contains the start; goals
+    // in the downstream cone of half-angle asin(1/1.5) = 41.8° are reachable, the rest never.
+    let (c, v) = (1.5, 1.0);
+    let field = uniform(c, 0.0, 0.0, 7200.0);
+    let start = [600.0, 2500.0];
+    let w = [c, 0.0];
+    for (angle_deg, distance_m, radius_m) in [
+        (0.0, 3000.0, 0.0),
+        (20.0, 3500.0, 0.0),
+        (-30.0, 2500.0, 0.0),
+        (38.0, 2000.0, 0.0),
+        (-40.0, 1800.0, 0.0),
+        (44.0, 2000.0, 150.0),
+        (50.0, 2000.0, 0.0),
+        (90.0, 1500.0, 0.0),
+        (-120.0, 400.0, 0.0),
+        (180.0, 500.0, 0.0),
+    ] {
+        let a = f64::to_radians(angle_deg);
+        let d = [distance_m * a.cos(), distance_m * a.sin()];
+        let goal = [start[0] + d[0], start[1] + d[1]];
+        let exact = drifting_disk_contact(d, w, v, radius_m);
+        // Near the cone's edge the disk grazes the goal, so T* is sensitive to the front's
+        // position: the accuracy target refines the grid where that matters.
+        let o = MinTimeOptions { goal_radius_m: radius_m, target_relative_accuracy: 0.002, ..options(50.0) };
+        let solved = min_travel_time(&field, start, 0.0, goal, v, &o);
+        println!(
+            "c = {c} m/s, goal at {angle_deg}° {distance_m} m (r = {radius_m} m): exact {exact:?}, solved {:?}",
+            solved.as_ref().map(|s| s.travel_time_s)
+        );
+        match (exact, solved) {
+            (Some(exact), Ok(s)) => {
+                let rel = (s.travel_time_s - exact) / exact;
+                assert!(rel.abs() < 3e-3, "goal at {angle_deg}°: T* = {} vs {exact} ({:+.3} %)", s.travel_time_s, 100.0 * rel);
+                // The optimal heading is constant, toward d − w T (the goal as seen from the
+                // drifted start). (The current, 1.5 times the vehicle's speed, makes the heading
+                // more sensitive to the arrival-time gradient's error than in slower currents.)
+                let heading = (d[1] - w[1] * exact).atan2(d[0] - w[0] * exact);
+                let worst = s.path.iter().map(|p| ocean_nav::vehicle::wrap_angle(p.heading_rad - heading).abs()).fold(0.0, f64::max);
+                assert!(worst < 0.08, "goal at {angle_deg}°: heading off by up to {worst} rad");
+                let end = s.path.last().unwrap();
+                assert!(((end.x_m - goal[0]).hypot(end.y_m - goal[1]) - radius_m).abs() < 10.0);
+            }
+            (None, Err(ocean_nav::error::Error::Unreachable(_))) => {}
+            (exact, solved) => panic!("goal at {angle_deg}°: exact {exact:?}, solver {solved:?}"),
+        }
+    }
+}
+
+#[test]
+fn a_goal_next_to_the_start_in_a_fast_current() {
+    // Within a few cells of the start the solver takes the local current as uniform: exact.
+    let field = uniform(1.5, 0.0, 0.0, 7200.0);
+    let start = [1000.0, 2500.0];
+    for (d, expect) in [
+        ([200.0, 0.0], Some(200.0 / 2.5)),
+        ([150.0, 100.0], drifting_disk_contact([150.0, 100.0], [1.5, 0.0], 1.0, 0.0)),
+        ([-200.0, 0.0], None),
+        ([0.0, 200.0], None),
+    ] {
+        let goal = [start[0] + d[0], start[1] + d[1]];
+        match (expect, min_travel_time(&field, start, 0.0, goal, 1.0, &options(50.0))) {
+            (Some(t), Ok(s)) => assert!((s.travel_time_s - t).abs() < 1e-6 * t, "{d:?}: {} vs {t}", s.travel_time_s),
+            (None, Err(ocean_nav::error::Error::Unreachable(_))) => {}
+            (e, got) => panic!("{d:?}: expected {e:?}, got {got:?}"),
+        }
+    }
+}
+
+#[test]
+fn a_linear_shear_faster_than_the_vehicle_at_the_start_matches_zermelo() {
+    // ω = (s y, 0) with s = 6e-4 1/s: 1.08 m/s at the start (y = 1800 m), faster than the
+    // 1 m/s vehicle, down to 0.36 m/s against it at the goal (y = −600 m). Zermelo's closed form
+    // (see `shear_endpoint`) holds in any shear strength.
+    let rate = 6e-4;
+    let (start, goal) = ([1000.0, 1800.0], [7000.0, -600.0]);
+    let field = shear(rate);
+    assert!(field.sample(start[0], start[1], 0.0).velocity_mps[0] > 1.0);
+    let (p0, _, exact) = shear_solution(rate, 1.0, start, goal);
+    // The extremal stays inside the field (flown by RK4 it ends at the goal).
+    let f = |t: f64, x: [f64; 2]| {
+        let th = (p0 - rate * t).atan();
+        [th.cos() + rate * x[1], th.sin()]
+    };
+    let n = 20000;
+    let dt = exact / n as f64;
+    let mut x = start;
+    for k in 0..n {
+        let t = k as f64 * dt;
+        let k1 = f(t, x);
+        let k2 = f(t + 0.5 * dt, [x[0] + 0.5 * dt * k1[0], x[1] + 0.5 * dt * k1[1]]);
+        let k3 = f(t + 0.5 * dt, [x[0] + 0.5 * dt * k2[0], x[1] + 0.5 * dt * k2[1]]);
+        let k4 = f(t + dt, [x[0] + dt * k3[0], x[1] + dt * k3[1]]);
+        x = [x[0] + dt / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]), x[1] + dt / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])];
+        assert!(x[1] > -2400.0 && x[1] < 2400.0 && x[0] > 0.0 && x[0] < 8000.0, "the extremal leaves the field at {x:?}");
+    }
+    assert!((x[0] - goal[0]).hypot(x[1] - goal[1]) < 1e-3);
+    let s = min_travel_time(&field, start, 0.0, goal, 1.0, &options(50.0)).unwrap();
+    let rel = (s.travel_time_s - exact) / exact;
+    println!("fast linear shear: T* = {:.2} s, Zermelo {exact:.2} s ({:+.4} %)", s.travel_time_s, 100.0 * rel);
+    assert!(rel.abs() < 3e-3, "T* = {} vs {exact}", s.travel_time_s);
+}
+
+#[test]
+fn a_multi_day_mission_is_not_cut_at_a_day() {
+    // 400 km at 0.4 m/s in still water: 1e6 s (11.6 days). The default options have no horizon
+    // but the field's data (endless here), so the solve follows the problem.
+    let mut o = AnalyticOptions::new(PatternKind::Uniform);
+    o.peak_speed_mps = 0.0;
+    o.width_m = 500_000.0;
+    o.height_m = 500_000.0;
+    o.cell_size_m = 5000.0;
+    let field = AnalyticField::new(o, Obstacles::none()).unwrap();
+    let (start, goal) = ([50_000.0, 50_000.0], [370_000.0, 290_000.0]);
+    let options = MinTimeOptions { cell_size_m: 5000.0, path_interval_s: 600.0, ..MinTimeOptions::default() };
+    let s = min_travel_time(&field, start, 0.0, goal, 0.4, &options).unwrap();
+    let exact = 400_000.0 / 0.4;
+    println!("400 km at 0.4 m/s: T* = {:.0} s ({:.2} days), exact {exact:.0} s", s.travel_time_s, s.travel_time_s / 86_400.0);
+    assert!((s.travel_time_s - exact).abs() < 2e-3 * exact);
+    // A horizon shorter than the travel: unreachable within it, said so.
+    let short = MinTimeOptions { horizon_s: 5.0 * 86_400.0, ..options };
+    match min_travel_time(&field, start, 0.0, goal, 0.4, &short) {
+        Err(ocean_nav::error::Error::Unreachable(m)) => assert!(m.contains("horizon"), "{m}"),
+        other => panic!("{other:?}"),
+    }
+}

@@ -12,9 +12,16 @@ use crate::missions::Mission;
 
 /// The minimum travel time T* from the level-set solver, with the mission's goal radius and speed
 /// and its time limit as the horizon (a goal T* cannot reach within the limit is unreachable).
-#[derive(Debug, Clone, Default)]
+/// By default the grid is refined until T* is estimated within 0.5 %.
+#[derive(Debug, Clone)]
 pub struct MinTimeReference {
     pub options: MinTimeOptions,
+}
+
+impl Default for MinTimeReference {
+    fn default() -> Self {
+        MinTimeReference { options: MinTimeOptions { target_relative_accuracy: 0.005, ..MinTimeOptions::default() } }
+    }
 }
 
 impl ReferenceTime for MinTimeReference {

@@ -14,7 +14,9 @@ pub struct OceanNavMinTravelTimeOptions {
     /// Grid node spacing (m); 0 chooses it: the field's cell size, refined so that the shorter
     /// side of the domain has at least 100 cells.
     pub cell_size_m: f64,
-    /// Longest travel time searched (s); the field's time span also ends the search.
+    /// Longest travel time searched (s); `INFINITY` (the default) searches until the field's
+    /// data ends. The field's time span always ends the search, and so does a reachable set that
+    /// stops growing or leaves the domain before reaching the goal.
     pub horizon_s: f64,
     /// The goal counts as reached this close (m); 0 = the goal point itself.
     pub goal_radius_m: f64,
@@ -34,6 +36,10 @@ pub struct OceanNavMinTravelTimeOptions {
     pub bounds_x_max_m: f64,
     pub bounds_y_min_m: f64,
     pub bounds_y_max_m: f64,
+    /// Relative accuracy wanted for T* (e.g. 0.005), met by refining the grid by halves from
+    /// twice the chosen cell size until two successive T* agree this closely (at most 4
+    /// refinements; the achieved estimate is in the info); 0 (the default) solves once.
+    pub target_relative_accuracy: f64,
 }
 
 impl From<MinTimeOptions> for OceanNavMinTravelTimeOptions {
@@ -52,6 +58,7 @@ impl From<MinTimeOptions> for OceanNavMinTravelTimeOptions {
             bounds_x_max_m: b.x_max_m,
             bounds_y_min_m: b.y_min_m,
             bounds_y_max_m: b.y_max_m,
+            target_relative_accuracy: o.target_relative_accuracy,
         }
     }
 }
@@ -77,6 +84,7 @@ impl OceanNavMinTravelTimeOptions {
             time_integration: TimeIntegration::from_code(self.time_order)?,
             field_sample_interval_s: self.field_sample_interval_s,
             path_interval_s: self.path_interval_s,
+            target_relative_accuracy: self.target_relative_accuracy,
         };
         options.validate()?;
         Ok(options)
@@ -116,11 +124,17 @@ pub struct OceanNavMinTravelTimeInfo {
     pub steps: u64,
     /// Re-initialisations of the level-set function.
     pub reinitialisations: u64,
+    /// Estimated relative error of T*: with `target_relative_accuracy`, the relative difference
+    /// from the solve on the grid twice as coarse; 0 when only one grid was solved (no target,
+    /// or a goal next to the start, solved in closed form).
+    pub relative_error_estimate: f64,
+    /// Grids solved (1 without an accuracy target); the figures above are the last one's.
+    pub grids_solved: u64,
 }
 
-/// Fills `out` with the default options: automatic grid over the field's extent, a one-day
-/// horizon, point goal (radius 0), CFL 0.5, TVD-RK2, current slices every 60 s, path points
-/// every 10 s.
+/// Fills `out` with the default options: automatic grid over the field's extent, no horizon
+/// but the field's time span (`horizon_s = INFINITY`), point goal (radius 0), CFL 0.5, TVD-RK2,
+/// current slices every 60 s, path points every 10 s, a single solve (no accuracy target).
 #[no_mangle]
 pub extern "C" fn ocean_nav_min_travel_time_options_default(out: *mut OceanNavMinTravelTimeOptions) -> OceanNavStatus {
     guard("ocean_nav_min_travel_time_options_default", || {
@@ -143,7 +157,13 @@ pub extern "C" fn ocean_nav_min_travel_time_options_default(out: *mut OceanNavMi
 ///
 /// The path (start first, points `options->path_interval_s` apart, the last one where the
 /// goal circle is first touched, at the arrival time) goes into `path`, `capacity` points.
-/// A buffer of `horizon_s / path_interval_s + 3` points always suffices.
+/// It has `T* / path_interval_s + 3` points at most (and never more than 1000000: a smaller
+/// `path_interval_s` is `OCEAN_NAV_STATUS_INVALID_ARGUMENT`); call with `capacity = 0` to learn
+/// `*needed` first.
+///
+/// Works in every regime of current strength: where the current outruns the vehicle (at the
+/// start, at the goal or along the way) the reachable set is carried away from the start, and
+/// `OCEAN_NAV_STATUS_UNREACHABLE` comes exactly when it never touches the goal circle.
 ///
 /// What is written:
 /// - `OCEAN_NAV_STATUS_OK`: `*t_star_s`, `*needed` (the number of path points), the path into
@@ -156,7 +176,9 @@ pub extern "C" fn ocean_nav_min_travel_time_options_default(out: *mut OceanNavMi
 ///   `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` (start or goal outside the field's domain or the
 ///   bounds, or the start time outside the field's time span),
 ///   `OCEAN_NAV_STATUS_INVALID_ARGUMENT` (a NaN or infinite coordinate, speed <= 0, an option
-///   out of range, a grid of more than 4 million nodes), `OCEAN_NAV_STATUS_NULL_POINTER`
+///   out of range, a grid of more than 4 million nodes, a path of more than 1000000 points),
+///   `OCEAN_NAV_STATUS_NOT_CONVERGED` (more than 20 million time steps),
+///   `OCEAN_NAV_STATUS_NULL_POINTER`
 ///   (`field`, `options`, `t_star_s` or `needed` NULL, or `path` NULL with `capacity > 0`):
 ///   nothing; `ocean_nav_last_error` says why.
 ///
@@ -218,6 +240,8 @@ pub extern "C" fn ocean_nav_min_travel_time(
                 grid_ny: s.ny as u64,
                 steps: s.steps as u64,
                 reinitialisations: s.reinitialisations as u64,
+                relative_error_estimate: solution.relative_error_estimate,
+                grids_solved: solution.grids_solved as u64,
             };
             // SAFETY: `info` is non-NULL.
             unsafe { write_out(info, details) };
@@ -309,7 +333,59 @@ mod tests {
         );
         assert_eq!(s, OceanNavStatus::Ok);
         assert!((t - 3900.0).abs() < 0.01 * 3900.0, "{t}");
-        assert!(needed >= 390 && needed <= (o.horizon_s / o.path_interval_s) as usize + 3);
+        assert!(needed >= 390 && needed <= (t / o.path_interval_s) as usize + 3);
+        crate::ffi::ocean_nav_field_free(f);
+    }
+
+    /// Options whose sizes would not fit in memory or time are refused up front.
+    #[test]
+    fn options_that_would_exhaust_memory_or_time_are_invalid() {
+        let f = field();
+        let solve = |o: &OceanNavMinTravelTimeOptions| {
+            let (mut t, mut needed) = (-1.0, 0usize);
+            let s = ocean_nav_min_travel_time(
+                f,
+                100.0,
+                100.0,
+                0.0,
+                4000.0,
+                100.0,
+                1.0,
+                o,
+                &mut t,
+                std::ptr::null_mut(),
+                0,
+                &mut needed,
+                std::ptr::null_mut(),
+            );
+            let mut needed = 0usize;
+            let _ = crate::ffi::status::copy_last_error(std::ptr::null_mut(), 0, &mut needed);
+            let mut buf = vec![0 as std::ffi::c_char; needed];
+            let _ = crate::ffi::status::copy_last_error(buf.as_mut_ptr(), buf.len(), &mut needed);
+            // SAFETY: copy_last_error wrote a NUL-terminated string into buf.
+            (s, unsafe { std::ffi::CStr::from_ptr(buf.as_ptr()) }.to_string_lossy().into_owned())
+        };
+        let base = OceanNavMinTravelTimeOptions { cell_size_m: 100.0, ..MinTimeOptions::default().into() };
+        // 3900 s at 1e-9 s per point: 4e12 points (99 TB) before; 1e-300 made the count wrap.
+        for interval in [1e-9, 1e-300, f64::MIN_POSITIVE] {
+            let (s, why) = solve(&OceanNavMinTravelTimeOptions { path_interval_s: interval, ..base });
+            assert_eq!(s, OceanNavStatus::InvalidArgument, "path_interval_s = {interval}: {why}");
+            assert!(why.contains("path points"), "{why}");
+        }
+        for cell in [1e-300, 1e-3, f64::MIN_POSITIVE] {
+            let (s, why) = solve(&OceanNavMinTravelTimeOptions { cell_size_m: cell, ..base });
+            assert_eq!(s, OceanNavStatus::InvalidArgument, "cell_size_m = {cell}: {why}");
+            assert!(why.contains("nodes"), "{why}");
+        }
+        for target in [f64::NAN, -0.1, 1.0] {
+            assert_eq!(
+                solve(&OceanNavMinTravelTimeOptions { target_relative_accuracy: target, ..base }).0,
+                OceanNavStatus::InvalidArgument
+            );
+        }
+        for horizon in [f64::NAN, 0.0, -1.0] {
+            assert_eq!(solve(&OceanNavMinTravelTimeOptions { horizon_s: horizon, ..base }).0, OceanNavStatus::InvalidArgument);
+        }
         crate::ffi::ocean_nav_field_free(f);
     }
 }

@@ -323,13 +323,15 @@ pub struct AnalyticField {
     options: AnalyticOptions,
     pattern: Pattern,
     obstacles: Obstacles,
+    /// Land rasters derived from this field ([`crate::fields::land`]).
+    land: crate::fields::land::LandCache,
 }
 
 impl AnalyticField {
     /// Builds the pattern the options describe, after checking every parameter.
     pub fn new(options: AnalyticOptions, obstacles: Obstacles) -> Result<Self> {
         options.validate()?;
-        Ok(AnalyticField { pattern: Pattern::from_options(&options), options, obstacles })
+        Ok(AnalyticField { pattern: Pattern::from_options(&options), options, obstacles, land: Default::default() })
     }
 
     /// The paper pattern `kind` with default parameters and no obstacles.
@@ -351,6 +353,10 @@ impl AnalyticField {
 }
 
 impl CurrentField for AnalyticField {
+    fn land_cache(&self) -> Option<&crate::fields::land::LandCache> {
+        Some(&self.land)
+    }
+
     #[inline]
     fn sample(&self, x_m: f64, y_m: f64, t_s: f64) -> CurrentSample {
         let medium = self.medium(x_m, y_m, t_s);

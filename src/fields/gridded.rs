@@ -115,6 +115,8 @@ pub struct GriddedField {
     start_unix_s: f64,
     time_outside: TimeOutside,
     description: String,
+    /// Land rasters derived from this field ([`crate::fields::land`]).
+    land: crate::fields::land::LandCache,
 }
 
 impl GriddedField {
@@ -190,7 +192,19 @@ impl GriddedField {
         } else {
             None
         };
-        GriddedField { grid, times_s, uniform_dt_s, uv, nodes, cells, frame, start_unix_s, time_outside, description }
+        GriddedField {
+            grid,
+            times_s,
+            uniform_dt_s,
+            uv,
+            nodes,
+            cells,
+            frame,
+            start_unix_s,
+            time_outside,
+            description,
+            land: Default::default(),
+        }
     }
 
     /// The same field with another choice for times outside the data span.
@@ -440,6 +454,10 @@ pub(crate) fn select_steps(times: &[f64], t_start: f64, t_end: f64) -> Option<(u
 }
 
 impl CurrentField for GriddedField {
+    fn land_cache(&self) -> Option<&crate::fields::land::LandCache> {
+        Some(&self.land)
+    }
+
     fn sample(&self, x_m: f64, y_m: f64, t_s: f64) -> CurrentSample {
         let Some((i, j, fx, fy)) = self.locate(x_m, y_m) else {
             return CurrentSample::still(Medium::OutsideDomain);

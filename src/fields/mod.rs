@@ -7,6 +7,7 @@
 
 pub mod analytic;
 pub mod gridded;
+pub mod land;
 pub mod netcdf;
 pub mod obstacles;
 
@@ -149,6 +150,12 @@ pub trait CurrentField: Send + Sync {
 
     /// Short human-readable description ("vortex", "ROMS WCOFS_subset.nc", ...).
     fn describe(&self) -> String;
+
+    /// Where this field keeps the land rasters derived from it ([`land::land_raster`]);
+    /// `None` (the default) builds them afresh on every request.
+    fn land_cache(&self) -> Option<&land::LandCache> {
+        None
+    }
 }
 
 impl<F: CurrentField + ?Sized> CurrentField for std::sync::Arc<F> {
@@ -160,6 +167,9 @@ impl<F: CurrentField + ?Sized> CurrentField for std::sync::Arc<F> {
     }
     fn extent(&self) -> FieldExtent {
         (**self).extent()
+    }
+    fn land_cache(&self) -> Option<&land::LandCache> {
+        (**self).land_cache()
     }
     fn medium(&self, x_m: f64, y_m: f64, t_s: f64) -> Medium {
         (**self).medium(x_m, y_m, t_s)

@@ -54,21 +54,8 @@ impl Mission {
         if self.max_steps() > 10_000_000 {
             return Err(Error::invalid(format!("time_limit_s / dt_s = {} steps is more than 10 million", self.max_steps())));
         }
-        let at = |what: &str, x: f64, y: f64| -> Result<()> {
-            match field.medium(x, y, self.start_time_s) {
-                Medium::Water => Ok(()),
-                Medium::Land => Err(Error::OnLand(format!("{what} ({x:.1} m, {y:.1} m) is on land or inside an obstacle"))),
-                Medium::OutsideDomain => Err(Error::OutsideDomain(format!("{what} ({x:.1} m, {y:.1} m) lies outside the field's domain"))),
-                Medium::OutsideTime => Err(Error::OutsideDomain(format!(
-                    "start time {} s lies outside the field's time span [{}, {}] s",
-                    self.start_time_s,
-                    field.extent().t_min_s,
-                    field.extent().t_max_s
-                ))),
-            }
-        };
-        at("start", self.start.x_m, self.start.y_m)?;
-        at("goal", self.goal_in_world[0], self.goal_in_world[1])
+        crate::fields::land::require_water(field, "start", [self.start.x_m, self.start.y_m], self.start_time_s)?;
+        crate::fields::land::require_water(field, "goal", self.goal_in_world, self.start_time_s)
     }
 }
 

@@ -73,23 +73,30 @@ def check(status, what):
         raise RuntimeError(f"{what}: {FFI.string(LIB.ocean_nav_status_str(status)).decode()}: {FFI.string(buf).decode()}")
 
 
-def vortex_field():
+# A current that outruns the vehicle at the start: the vortex at 1.5 m/s peak, leaving from its
+# core radius east of the centre (where the current is strongest, 1.5 m/s north) at t = 0.
+STRONG_PEAK_MPS = 1.5
+STRONG_START = (2250.0, 1250.0)
+
+
+def vortex_field(peak_mps=PEAK_MPS):
     options = FFI.new("OceanNavAnalyticOptions *")
     check(LIB.ocean_nav_analytic_options_default(LIB.OCEAN_NAV_PATTERN_KIND_VORTEX, options), "options")
     assert (options.width_m, options.peak_speed_mps, options.length_scale_m, options.period_s) == (WIDTH_M, PEAK_MPS, CORE_M, PERIOD_S)
+    options.peak_speed_mps = peak_mps
     out = FFI.new("OceanNavField **")
     check(LIB.ocean_nav_field_new_analytic(options, FFI.NULL, 0, out), "field")
     return FFI.gc(out[0], LIB.ocean_nav_field_free)
 
 
-def vortex_current(x, y, t, xp=np):
+def vortex_current(x, y, t, xp=np, peak_mps=PEAK_MPS):
     """The vortex pattern's formula (ocean-nav's `Pattern::Vortex`), for NumPy or JAX (`xp`)."""
     omega = 2.0 * np.pi / PERIOD_S
     a = 0.5 * (1.0 - xp.cos(omega * t))
     cx = 0.25 * WIDTH_M + a * 0.5 * WIDTH_M
     cy = 0.25 * WIDTH_M + a * 0.5 * WIDTH_M
     dx, dy = x - cx, y - cy
-    g = PEAK_MPS / CORE_M * xp.exp(0.5 * (1.0 - (dx * dx + dy * dy) / CORE_M**2))
+    g = peak_mps / CORE_M * xp.exp(0.5 * (1.0 - (dx * dx + dy * dy) / CORE_M**2))
     return -g * dy, g * dx
 
 
@@ -100,9 +107,9 @@ def library_current(field, x, y, t):
     return out.u_mps, out.v_mps
 
 
-def ocean_nav_solve(nodes, field_sample_interval_s=60.0):
+def ocean_nav_solve(nodes, field_sample_interval_s=60.0, peak_mps=PEAK_MPS, start=START):
     """T* (s) and the wall and CPU time (s) of ocean-nav's solve on `nodes` x `nodes` nodes."""
-    field = vortex_field()
+    field = vortex_field(peak_mps)
     options = FFI.new("OceanNavMinTravelTimeOptions *")
     check(LIB.ocean_nav_min_travel_time_options_default(options), "options")
     options.cell_size_m = WIDTH_M / (nodes - 1)
@@ -111,13 +118,13 @@ def ocean_nav_solve(nodes, field_sample_interval_s=60.0):
     needed = FFI.new("size_t *")
     info = FFI.new("OceanNavMinTravelTimeInfo *")
     wall, cpu = time.perf_counter(), time.process_time()
-    check(LIB.ocean_nav_min_travel_time(field, START[0], START[1], 0.0, GOAL[0], GOAL[1], SPEED_MPS, options, t_star, FFI.NULL, 0, needed, info), "solve")
+    check(LIB.ocean_nav_min_travel_time(field, start[0], start[1], 0.0, GOAL[0], GOAL[1], SPEED_MPS, options, t_star, FFI.NULL, 0, needed, info), "solve")
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     assert info.grid_nx == nodes and info.grid_ny == nodes
     return t_star[0], wall, cpu
 
 
-def hj_solve(nodes, output_interval_s=10.0, horizon_s=6000.0, repeats=2):
+def hj_solve(nodes, output_interval_s=10.0, horizon_s=6000.0, repeats=2, peak_mps=PEAK_MPS, start=START):
     """T* (s) and the wall and CPU times (s) of hj-reachability's solve, `repeats` times (the
     first includes JIT compilation)."""
     import jax
@@ -133,7 +140,7 @@ def hj_solve(nodes, output_interval_s=10.0, horizon_s=6000.0, repeats=2):
             super().__init__("max", "min", hj.sets.Ball(jnp.zeros(2), SPEED_MPS), hj.sets.Box(jnp.zeros(2), jnp.zeros(2)))
 
         def open_loop_dynamics(self, state, time):
-            return jnp.array(vortex_current(state[0], state[1], time, xp=jnp))
+            return jnp.array(vortex_current(state[0], state[1], time, xp=jnp, peak_mps=peak_mps))
 
         def control_jacobian(self, state, time):
             return jnp.eye(2)
@@ -147,8 +154,8 @@ def hj_solve(nodes, output_interval_s=10.0, horizon_s=6000.0, repeats=2):
     h = WIDTH_M / (nodes - 1)
     r0 = 3.0 * h
     tau0 = r0 / SPEED_MPS
-    w = vortex_current(START[0], START[1], 0.5 * tau0)
-    centre = jnp.array([START[0] + w[0] * tau0, START[1] + w[1] * tau0])
+    w = vortex_current(start[0], start[1], 0.5 * tau0, peak_mps=peak_mps)
+    centre = jnp.array([start[0] + w[0] * tau0, start[1] + w[1] * tau0])
     initial = jnp.linalg.norm(grid.states - centre, axis=-1) - r0
     times = jnp.arange(tau0, horizon_s, output_interval_s)
     settings = hj.SolverSettings.with_accuracy("very_high")

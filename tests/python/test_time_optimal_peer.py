@@ -34,3 +34,16 @@ def test_minimum_travel_time_agrees_with_hj_reachability(hj_t_star, field_sample
     # Both are close to the straight-line time the vortex perturbs: a sanity bound.
     straight = np.hypot(hj_peer.GOAL[0] - hj_peer.START[0], hj_peer.GOAL[1] - hj_peer.START[1]) / hj_peer.SPEED_MPS
     assert 0.6 * straight < ours < 1.5 * straight
+
+
+def test_a_current_faster_than_the_vehicle_at_the_start_agrees_with_hj_reachability():
+    # The travelling vortex at 1.5 m/s peak, leaving from its core radius where the current
+    # (1.5 m/s) outruns the 1 m/s vehicle: the reachable set starts as a disk drifting away from
+    # the start, and the time-varying current carries it.
+    field = hj_peer.vortex_field(hj_peer.STRONG_PEAK_MPS)
+    u, v = hj_peer.library_current(field, *hj_peer.STRONG_START, 0.0)
+    assert np.hypot(u, v) > 1.4 * hj_peer.SPEED_MPS
+    theirs, _ = hj_peer.hj_solve(NODES, repeats=1, peak_mps=hj_peer.STRONG_PEAK_MPS, start=hj_peer.STRONG_START)
+    ours, _, _ = hj_peer.ocean_nav_solve(NODES, 60.0, hj_peer.STRONG_PEAK_MPS, hj_peer.STRONG_START)
+    print(f"strong vortex: T* ocean-nav {ours:.2f} s, hj-reachability {theirs:.2f} s ({100 * abs(ours - theirs) / theirs:.3f} %)")
+    assert abs(ours - theirs) <= 0.01 * theirs

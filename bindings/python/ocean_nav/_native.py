@@ -458,6 +458,7 @@ class OceanNavMinTravelTimeOptions(_Struct):
         ("bounds_x_max_m", c_double),
         ("bounds_y_min_m", c_double),
         ("bounds_y_max_m", c_double),
+        ("target_relative_accuracy", c_double),
     ]
 
 
@@ -477,6 +478,8 @@ class OceanNavMinTravelTimeInfo(_Struct):
         ("grid_ny", c_uint64),
         ("steps", c_uint64),
         ("reinitialisations", c_uint64),
+        ("relative_error_estimate", c_double),
+        ("grids_solved", c_uint64),
     ]
 
 

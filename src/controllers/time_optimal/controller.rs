@@ -1,7 +1,7 @@
 //! The time-optimal reference controller: flies the backtracked optimal path.
 
-use super::path::Reference;
 use super::options::MinTimeOptions;
+use super::path::Reference;
 use super::solve::{min_travel_time, MinTimeSolution};
 use crate::controllers::baseline::{turn_toward, CurrentCompensating};
 use crate::controllers::{ControlContext, Controller};
@@ -9,14 +9,22 @@ use crate::error::{Error, Result};
 use crate::fields::CurrentField;
 use crate::missions::Mission;
 
-/// Flies the time-optimal path of the mission.
+/// Flies the time-optimal path of the mission, re-solving from where it is when it drifts off.
 ///
 /// On [`Controller::reset`] it solves the minimum-time problem for the mission (its start,
-/// start time, goal, goal radius and the glider's speed) and keeps the path. At each step it
-/// steers toward the heading `atan2(V n*(t + Δt) + (x*(t) − x) / τ)`: the optimal heading
-/// `n*` one step ahead (so the turn over the step ends on it) plus a feedback `1/τ` on the
-/// position error against the path's position `x*(t)` at the same time. After the path's
-/// arrival time it heads for the goal like [`CurrentCompensating`].
+/// start time, goal, goal radius and the glider's speed; the horizon is the mission's time limit
+/// or the options' horizon, whichever is shorter) and keeps the path. At each step it steers
+/// toward the heading `atan2(V n*(t + Δt) + (x*(t) − x) / τ)`: the optimal heading `n*` one step
+/// ahead (so the turn over the step ends on it) plus a feedback `1/τ` on the position error
+/// against the path's position `x*(t)` at the same time.
+///
+/// When the vehicle is farther than the re-solve distance from the path (the turn-rate limit,
+/// the grid's approximation and a current stronger than the vehicle can all put it there) or
+/// the path's arrival time has passed without arrival, it solves again from the measured
+/// state and time (at most [`TimeOptimal::MAX_RESOLVES`] times, at least
+/// [`TimeOptimal::RESOLVE_EVERY_STEPS`] steps apart). When the goal can no longer be reached
+/// from there, it fails with [`Error::Unreachable`], which ends the mission with that error
+/// instead of a silent drift out of the domain.
 ///
 /// Because the turn rate is limited and the path is a grid approximation, the achieved time is
 /// at least `T*` (up to the solver's discretisation error) and close to it when the start
@@ -27,17 +35,35 @@ pub struct TimeOptimal {
     feedback_time_s: f64,
     solution: Option<MinTimeSolution>,
     fixed: bool,
+    /// End of the mission (s from the field's start).
+    mission_end_s: f64,
+    resolves: usize,
+    last_resolve_step: Option<usize>,
 }
 
 impl TimeOptimal {
+    /// Most re-solves in one mission.
+    pub const MAX_RESOLVES: usize = 40;
+    /// Fewest steps between two re-solves.
+    pub const RESOLVE_EVERY_STEPS: usize = 5;
+
     /// Solves on every reset with these options (their goal radius is replaced by the mission's).
     pub fn new(options: MinTimeOptions) -> Self {
-        TimeOptimal { options, feedback_time_s: 100.0, solution: None, fixed: false }
+        TimeOptimal {
+            options,
+            feedback_time_s: 100.0,
+            solution: None,
+            fixed: false,
+            mission_end_s: f64::INFINITY,
+            resolves: 0,
+            last_resolve_step: None,
+        }
     }
 
     /// Flies a solution computed beforehand; reset fails unless the mission is the one it solves.
+    /// It is never re-solved.
     pub fn from_solution(solution: MinTimeSolution) -> Self {
-        TimeOptimal { options: MinTimeOptions::default(), feedback_time_s: 100.0, solution: Some(solution), fixed: true }
+        TimeOptimal { solution: Some(solution), fixed: true, ..TimeOptimal::new(MinTimeOptions::default()) }
     }
 
     /// Time constant `τ` (s) of the position feedback (default 100 s).
@@ -50,6 +76,35 @@ impl TimeOptimal {
     pub fn solution(&self) -> Option<&MinTimeSolution> {
         self.solution.as_ref()
     }
+
+    /// Re-solves done in the current mission.
+    pub fn resolves(&self) -> usize {
+        self.resolves
+    }
+
+    /// Distance from the path beyond which the path is solved again (m): four grid cells, and
+    /// at least 100 m.
+    fn resolve_distance_m(solution: &MinTimeSolution) -> f64 {
+        (4.0 * solution.stats.cell_x_m.max(solution.stats.cell_y_m)).max(100.0)
+    }
+
+    /// Solves from `here` at `t_s` toward the mission's goal within what is left of the mission.
+    fn solve(
+        &self,
+        field: &dyn CurrentField,
+        here: [f64; 2],
+        t_s: f64,
+        goal: [f64; 2],
+        goal_radius_m: f64,
+        speed_mps: f64,
+    ) -> Result<MinTimeSolution> {
+        let left_s = self.mission_end_s - t_s;
+        if !(left_s > 0.0) {
+            return Err(Error::Unreachable("the mission's time limit has passed".into()));
+        }
+        let options = MinTimeOptions { goal_radius_m, horizon_s: self.options.horizon_s.min(left_s), ..self.options };
+        min_travel_time(field, here, t_s, goal, speed_mps, &options)
+    }
 }
 
 impl Controller for TimeOptimal {
@@ -59,6 +114,9 @@ impl Controller for TimeOptimal {
 
     fn reset(&mut self, field: &dyn CurrentField, mission: &Mission) -> Result<()> {
         let start = [mission.start.x_m, mission.start.y_m];
+        self.mission_end_s = mission.start_time_s + mission.time_limit_s;
+        self.resolves = 0;
+        self.last_resolve_step = None;
         if self.fixed {
             let s = self.solution.as_ref().ok_or_else(|| Error::Internal("fixed time-optimal controller without a solution".into()))?;
             let same = s.start_in_world == start
@@ -70,10 +128,9 @@ impl Controller for TimeOptimal {
             }
             return Ok(());
         }
-        let options = MinTimeOptions { goal_radius_m: mission.goal_radius_m, ..self.options };
         self.solution = None;
         self.solution =
-            Some(min_travel_time(field, start, mission.start_time_s, mission.goal_in_world, mission.glider.speed_mps, &options)?);
+            Some(self.solve(field, start, mission.start_time_s, mission.goal_in_world, mission.goal_radius_m, mission.glider.speed_mps)?);
         Ok(())
     }
 
@@ -81,6 +138,28 @@ impl Controller for TimeOptimal {
         let s = self.solution.as_ref().ok_or_else(|| Error::invalid("the time-optimal controller must be reset before use"))?;
         let t = ctx.t_s;
         let here = [ctx.state.x_m, ctx.state.y_m];
+        let overdue = t + ctx.dt_s >= s.arrival_time_s() || s.path.len() < 2;
+        let off_path = {
+            let (target, _) = Reference { points: &s.path }.at(t);
+            (target[0] - here[0]).hypot(target[1] - here[1]) > Self::resolve_distance_m(s)
+        };
+        let may_resolve = !self.fixed
+            && self.resolves < Self::MAX_RESOLVES
+            && self.last_resolve_step.is_none_or(|k| ctx.step_index >= k + Self::RESOLVE_EVERY_STEPS);
+        if (overdue || off_path) && may_resolve {
+            self.resolves += 1;
+            self.last_resolve_step = Some(ctx.step_index);
+            let fresh =
+                self.solve(ctx.field, here, t, ctx.goal_in_world, ctx.goal_radius_m, ctx.glider.speed_mps).map_err(|e| match e {
+                    Error::Unreachable(why) => Error::Unreachable(format!(
+                        "time-optimal: from ({:.1} m, {:.1} m) at t = {t:.1} s the goal can no longer be reached: {why}",
+                        here[0], here[1]
+                    )),
+                    other => other,
+                })?;
+            self.solution = Some(fresh);
+        }
+        let s = self.solution.as_ref().ok_or_else(|| Error::Internal("time-optimal controller lost its solution".into()))?;
         if t + ctx.dt_s >= s.arrival_time_s() || s.path.len() < 2 {
             let d = [ctx.goal_in_world[0] - here[0], ctx.goal_in_world[1] - here[1]];
             let n = d[0].hypot(d[1]);

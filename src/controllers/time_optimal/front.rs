@@ -6,11 +6,12 @@ use super::arrival::ArrivalTimeMap;
 use super::currents::Currents;
 use super::grid::{cell_corners, Band, Grid, PAD};
 use super::interface::{closest_front, level_set_segments, ClosestFront, Segment};
-use super::land::{flood, Land};
+use super::land::Land;
 use super::options::{MinTimeOptions, TimeIntegration};
 use super::scheme::{stage_kernel, StageInput, FORBIDDEN_VALUE};
-use super::start::InitialFront;
+use super::start::{uniform_current_time, InitialFront};
 use crate::error::{Error, Result};
+use crate::fields::land::flood;
 use crate::fields::CurrentField;
 
 /// Counters of one solve.
@@ -64,6 +65,8 @@ struct Gap {
 const BAND_CELLS: f64 = 7.0;
 /// The front is re-initialised (and the band rebuilt) once it may have moved this many cells.
 const REINIT_AFTER_CELLS: f64 = 3.0;
+/// Most time steps of one solve (a bound on the work any input can ask for).
+const MAX_STEPS: usize = 20_000_000;
 /// Radius of the initial disk around the start, in cells.
 pub(super) const INITIAL_RADIUS_CELLS: f64 = 3.0;
 
@@ -79,6 +82,13 @@ pub(super) struct FrontSolver<'a> {
     band: Band,
     /// Upper bound of how far the front moved since the last re-initialisation (m).
     moved_m: f64,
+    /// Water nodes inside the reachable set at the last re-initialisation.
+    inside_nodes: usize,
+    /// Last time a node was reached for the first time (s).
+    last_growth_s: f64,
+    /// A reachable set that reaches no new node for this long has stopped growing (s): twice the
+    /// time to cross the grid's diagonal through still water.
+    stall_s: f64,
     phi: Vec<f64>,
     stage: Vec<f64>,
     next: Vec<f64>,
@@ -110,13 +120,23 @@ impl<'a> FrontSolver<'a> {
             band_m: BAND_CELLS * grid.h_max(),
             band: Band::new(&grid),
             moved_m: 0.0,
+            inside_nodes: 0,
+            last_growth_s: start_time_s,
+            stall_s: 2.0 * (grid.bounds().size_m()[0].hypot(grid.bounds().size_m()[1])) / speed,
             phi: vec![0.0; n],
             stage: vec![0.0; n],
             next: vec![0.0; n],
             arrival: vec![f64::INFINITY; n],
             segments: Vec::new(),
             closest: ClosestFront::new(&grid),
-            stats: SolveStats { nx: grid.nx, ny: grid.ny, cell_x_m: grid.cell_x_m, cell_y_m: grid.cell_y_m, min_dt_s: f64::INFINITY, ..SolveStats::default() },
+            stats: SolveStats {
+                nx: grid.nx,
+                ny: grid.ny,
+                cell_x_m: grid.cell_x_m,
+                cell_y_m: grid.cell_y_m,
+                min_dt_s: f64::INFINITY,
+                ..SolveStats::default()
+            },
         })
     }
 
@@ -138,9 +158,22 @@ impl<'a> FrontSolver<'a> {
     /// `τ₀`: from Pontryagin's extremals ([`InitialFront`]) for a front of radius about
     /// `radius_m` (at least `INITIAL_RADIUS_CELLS` cells), halving it while extremals run into
     /// land; failing that, a disk of `INITIAL_RADIUS_CELLS` cells carried and sheared by the
-    /// current at the start. Returns the time `t0 + τ₀` the front stands for, and the
-    /// extremals when they were used.
-    pub fn initialise(&mut self, field: &dyn CurrentField, start: [f64; 2], t0: f64, radius_m: f64) -> (f64, Option<InitialFront>) {
+    /// current at the start. The front is made smaller, too, while it comes closer to `goal`
+    /// than `goal_clearance_m` (a current faster than the vehicle carries it quickly toward
+    /// goals downstream). Returns the time `t0 + τ₀` the front stands for, and the extremals when
+    /// they were used.
+    ///
+    /// The initial set is the water inside the front connected to its centre (where the start
+    /// has drifted): where the current outruns the vehicle the set has left the start itself.
+    pub fn initialise(
+        &mut self,
+        field: &dyn CurrentField,
+        start: [f64; 2],
+        t0: f64,
+        radius_m: f64,
+        goal: [f64; 2],
+        goal_clearance_m: f64,
+    ) -> (f64, Option<InitialFront>) {
         let g = self.grid;
         let h = g.h_max();
         let v = self.speed;
@@ -152,12 +185,16 @@ impl<'a> FrontSolver<'a> {
         while r0 >= INITIAL_RADIUS_CELLS * h * (1.0 - 1e-9) {
             let count = ((std::f64::consts::TAU * r0 / (0.5 * h)).ceil() as usize).clamp(64, 4096);
             if let Some(f) = InitialFront::shoot(field, start, t0, v, r0 / v, count, 0.25 * h / v) {
-                front = Some(f);
-                break;
+                let clear = f.signed_distance(goal) > goal_clearance_m;
+                let last = r0 * 0.5 < INITIAL_RADIUS_CELLS * h * (1.0 - 1e-9);
+                if clear || last {
+                    front = Some(f);
+                    break;
+                }
             }
             r0 *= 0.5;
         }
-        let tau0 = match &front {
+        let (tau0, centre) = match &front {
             Some(f) => {
                 let b = f.bounds();
                 let w = self.band_m;
@@ -172,27 +209,45 @@ impl<'a> FrontSolver<'a> {
                         self.phi[k] = if near { f.signed_distance(p) } else { w };
                     }
                 }
-                f.tau_s
+                (f.tau_s, f.centroid())
             }
             None => {
                 let r0 = INITIAL_RADIUS_CELLS * h;
                 let tau0 = r0 / v;
-                self.initial_ellipse(field, start, t0, tau0);
-                tau0
+                (tau0, self.initial_ellipse(field, start, t0, tau0))
             }
         };
-        // The initial set holds only the water connected to the start within it.
-        let seeds: Vec<usize> = cell_corners(&g, start).into_iter().filter(|&k| !self.land.forbidden[k]).collect();
-        let phi = &self.phi;
-        let connected = flood(&g, &seeds, |k| !self.land.forbidden[k] && phi[k] < 0.0);
+        // The initial set holds only the water connected to its centre (and to the start, when
+        // the start is still inside) within it.
+        // Flood over node numbers `j·nx + i` (the land toolbox's raster order).
+        let inside = |n: usize| {
+            let k = g.index(n % g.nx, n / g.nx);
+            !self.land.forbidden[k] && self.phi[k] < 0.0
+        };
+        let corners = |p: [f64; 2]| {
+            let (i, j, _, _) = g.locate(p);
+            let n = j * g.nx + i;
+            [n, n + 1, n + g.nx, n + g.nx + 1]
+        };
+        let mut seeds: Vec<usize> = corners(centre).into_iter().chain(corners(start)).filter(|&n| inside(n)).collect();
+        if seeds.is_empty() {
+            // A front thinner than a cell around its centre: keep every node inside it.
+            seeds = (0..g.nx * g.ny).filter(|&n| inside(n)).collect();
+        }
+        let connected = flood(g.nx, g.ny, &seeds, inside);
+        let sample = field.sample(start[0], start[1], t0 + 0.5 * tau0).velocity_mps;
+        let w0 = if sample.iter().all(|c| c.is_finite()) { sample } else { [0.0; 2] };
         for j in 0..g.ny {
             for i in 0..g.nx {
                 let k = g.index(i, j);
-                if self.phi[k] < 0.0 && !connected[k] {
+                if self.phi[k] < 0.0 && !connected[j * g.nx + i] {
                     self.phi[k] = 0.5 * h;
                 } else if self.phi[k] < 0.0 {
-                    // Inside the initial set: reached about |φ| / V before its edge.
-                    self.arrival[k] = (t0 + tau0 + self.phi[k] / v).max(t0);
+                    // Inside the initial set: first reached when the disk of radius V τ around
+                    // the drifted start (the current at the start taken as uniform) got there.
+                    let p = g.node(i, j);
+                    let tau = uniform_current_time([p[0] - start[0], p[1] - start[1]], w0, v, 0.0).map_or(tau0, |t| t.min(tau0));
+                    self.arrival[k] = t0 + tau;
                 }
             }
         }
@@ -203,7 +258,8 @@ impl<'a> FrontSolver<'a> {
     /// The disk of radius `V τ₀` a vehicle reaches in `τ₀`, to second order in `τ₀`: the ellipse
     /// `c + A · B(V τ₀)`, with the drift `c = x₀ + w τ₀ + ½ J w τ₀²` and `A = I + J τ₀ / 2`
     /// (`w`, `J` the current and its Jacobian at the start).
-    fn initial_ellipse(&mut self, field: &dyn CurrentField, start: [f64; 2], t0: f64, tau0: f64) {
+    /// Returns the centre `c`.
+    fn initial_ellipse(&mut self, field: &dyn CurrentField, start: [f64; 2], t0: f64, tau0: f64) -> [f64; 2] {
         let g = self.grid;
         let r0 = self.speed * tau0;
         let sample = field.sample(start[0], start[1], t0 + 0.5 * tau0);
@@ -228,6 +284,7 @@ impl<'a> FrontSolver<'a> {
                 }
             }
         }
+        c
     }
 
     /// The CFL-limited time step at `t`, from the current over the band.
@@ -240,7 +297,8 @@ impl<'a> FrontSolver<'a> {
         self.currents.fill(&self.band);
         let (mu, mv) = self.currents.max_abs();
         let g = &self.grid;
-        let rate = self.speed * (1.0 / (g.cell_x_m * g.cell_x_m) + 1.0 / (g.cell_y_m * g.cell_y_m)).sqrt() + mu / g.cell_x_m + mv / g.cell_y_m;
+        let rate =
+            self.speed * (1.0 / (g.cell_x_m * g.cell_x_m) + 1.0 / (g.cell_y_m * g.cell_y_m)).sqrt() + mu / g.cell_x_m + mv / g.cell_y_m;
         let mut dt = self.cfl / rate;
         if self.currents.interval_s > 0.0 {
             dt = dt.min(self.currents.interval_s);
@@ -292,6 +350,7 @@ impl<'a> FrontSolver<'a> {
                 if new < 0.0 && self.arrival[k].is_infinite() {
                     let old = self.phi[k];
                     self.arrival[k] = if old > 0.0 { t + dt * old / (old - new) } else { t };
+                    self.last_growth_s = t + dt;
                 }
             }
         }
@@ -386,14 +445,17 @@ impl<'a> FrontSolver<'a> {
         closest_front(&g, &self.segments, self.band_m, [0, g.nx, 0, g.ny], |k| !forbidden[k], |k| phi[k] >= 0.0, &mut self.closest);
         // Beyond the band: ± its half-width.
         let w = self.band_m;
+        let mut inside = 0usize;
         for j in 0..g.ny {
             let r = g.index(0, j);
             for k in r..r + g.nx {
                 if !self.land.forbidden[k] {
+                    inside += (self.phi[k] < 0.0) as usize;
                     self.phi[k] = if self.phi[k] < 0.0 { -w } else { w };
                 }
             }
         }
+        self.inside_nodes = inside;
         self.band.active.iter_mut().for_each(|a| *a = false);
         let stride = g.stride();
         for &k in &self.closest.touched {
@@ -530,6 +592,23 @@ impl<'a> FrontSolver<'a> {
                 let drift = self.front_gradient_deviation();
                 self.stats.front_gradient_deviation = self.stats.front_gradient_deviation.max(drift);
                 self.reinitialise(false);
+                if found.is_none() && self.inside_nodes == 0 {
+                    return Err(Error::Unreachable(format!(
+                        "the goal ({:.1} m, {:.1} m) is never reached: by t = {t:.1} s the reachable set has left the domain \
+                         (carried out by a current faster than the vehicle) or been squeezed below the grid's resolution",
+                        goal[0], goal[1]
+                    )));
+                }
+            }
+            if found.is_none() && t - self.last_growth_s > self.stall_s {
+                let distance = self.gap(goal, f64::INFINITY).map_or(f64::NAN, |g| g.distance_m);
+                return Err(Error::Unreachable(format!(
+                    "the goal ({:.1} m, {:.1} m) is never reached: the reachable set stopped growing at t = {:.1} s, {distance:.1} m from it",
+                    goal[0], goal[1], self.last_growth_s
+                )));
+            }
+            if self.stats.steps >= MAX_STEPS {
+                return Err(Error::NotConverged(format!("the front took {MAX_STEPS} time steps without reaching the goal")));
             }
             if found.is_none() {
                 let now = self.gap(goal, watch);

@@ -368,7 +368,9 @@ mod tests {
     const R: f64 = 300.0;
 
     fn circle_grid() -> (Grid, Vec<f64>) {
-        let grid = Grid::new(crate::controllers::time_optimal::Bounds { x_min_m: 0.0, x_max_m: 1000.0, y_min_m: 0.0, y_max_m: 1000.0 }, 41, 41).unwrap();
+        let grid =
+            Grid::new(crate::controllers::time_optimal::Bounds { x_min_m: 0.0, x_max_m: 1000.0, y_min_m: 0.0, y_max_m: 1000.0 }, 41, 41)
+                .unwrap();
         let mut phi = vec![f64::NAN; grid.padded_len()];
         for j in 0..grid.ny {
             for i in 0..grid.nx {

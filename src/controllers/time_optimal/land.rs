@@ -2,9 +2,10 @@
 //! water cut off from the start, and the coastal nodes the fast kernel must not treat as open
 //! water.
 
-use super::grid::{cell_corners, Grid, PAD};
+use super::grid::Grid;
 use crate::error::{Error, Result};
-use crate::fields::{CurrentField, Medium};
+use crate::fields::land::{land_raster, RasterSpec};
+use crate::fields::CurrentField;
 
 /// Node classes that the fast kernel must not treat as open water.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -26,38 +27,31 @@ pub(super) struct Land {
 }
 
 impl Land {
-    /// Samples the medium at every node at time `t_s`. Water that is not connected to the
-    /// start through water nodes counts as forbidden too. Fails with [`Error::Unreachable`] when
-    /// no node of the start's cell is water (the grid does not resolve the water there).
+    /// The field's land raster on the grid's nodes at time `t_s` ([`crate::fields::land`],
+    /// cached by the field). Water that is not connected to the start through water nodes
+    /// counts as forbidden too. Fails with [`Error::Unreachable`] when no node of the start's
+    /// cell is water (the grid does not resolve the water there).
     pub fn new(field: &dyn CurrentField, grid: &Grid, t_s: f64, start: [f64; 2]) -> Result<Self> {
         let g = grid;
         let s = g.stride();
-        let mut forbidden = vec![true; g.padded_len()];
-        for j in 0..g.ny {
-            for i in 0..g.nx {
-                let p = g.node(i, j);
-                forbidden[g.index(i, j)] = field.medium(p[0], p[1], t_s) != Medium::Water;
-            }
-        }
+        let spec = RasterSpec { x0_m: g.x0_m, y0_m: g.y0_m, cell_x_m: g.cell_x_m, cell_y_m: g.cell_y_m, nx: g.nx, ny: g.ny, t_s };
+        let raster = land_raster(field, spec)?;
         // Keep the water connected to the start.
-        let seeds: Vec<usize> = cell_corners(g, start).into_iter().filter(|&k| !forbidden[k]).collect();
-        if seeds.is_empty() {
-            return Err(Error::Unreachable(format!(
+        let connected = raster.connected_water(start).ok_or_else(|| {
+            Error::Unreachable(format!(
                 "no grid node around the start ({:.1} m, {:.1} m) is water: the grid ({:.1} m cells) does not resolve the water there",
                 start[0],
                 start[1],
                 g.h_max()
-            )));
-        }
-        let connected = flood(g, &seeds, |k| !forbidden[k]);
+            ))
+        })?;
+        let mut forbidden = vec![true; g.padded_len()];
         let mut any = false;
         for j in 0..g.ny {
             for i in 0..g.nx {
-                let k = g.index(i, j);
-                if !connected[k] {
-                    forbidden[k] = true;
-                    any = true;
-                }
+                let water = connected[j * g.nx + i];
+                forbidden[g.index(i, j)] = !water;
+                any |= !water;
             }
         }
         let mut special = vec![Vec::new(); g.ny];
@@ -73,37 +67,4 @@ impl Land {
         }
         Ok(Land { forbidden, special, any })
     }
-}
-
-/// The nodes reachable from `seeds` through 4-neighbours that satisfy `passable` (per padded
-/// index; ghost nodes are never passable).
-pub(super) fn flood(grid: &Grid, seeds: &[usize], passable: impl Fn(usize) -> bool) -> Vec<bool> {
-    let s = grid.stride();
-    let mut seen = vec![false; grid.padded_len()];
-    let mut stack: Vec<usize> = seeds.to_vec();
-    for &k in seeds {
-        seen[k] = true;
-    }
-    while let Some(k) = stack.pop() {
-        let (i, j) = ((k % s) - PAD, (k / s) - PAD);
-        let mut visit = |n: usize| {
-            if !seen[n] && passable(n) {
-                seen[n] = true;
-                stack.push(n);
-            }
-        };
-        if i > 0 {
-            visit(k - 1);
-        }
-        if i + 1 < grid.nx {
-            visit(k + 1);
-        }
-        if j > 0 {
-            visit(k - s);
-        }
-        if j + 1 < grid.ny {
-            visit(k + s);
-        }
-    }
-    seen
 }

@@ -35,7 +35,9 @@ pub struct MinTimeOptions {
     /// The rectangle to solve on; `None` = the field's extent. Leaving it counts as leaving the
     /// domain.
     pub bounds: Option<Bounds>,
-    /// Longest travel time searched (s); the field's time span also ends the search.
+    /// Longest travel time searched (s); `f64::INFINITY` (the default) searches until the
+    /// field's data ends. The field's time span always ends the search, and so does a reachable
+    /// set that stops growing (or leaves the domain) before reaching the goal.
     pub horizon_s: f64,
     /// The goal counts as reached once the vehicle is this close (m); 0 = the goal point itself.
     pub goal_radius_m: f64,
@@ -45,23 +47,40 @@ pub struct MinTimeOptions {
     /// Sample the current on the grid every this many seconds and interpolate linearly in
     /// between; 0 samples it exactly at every Runge–Kutta stage (slower).
     pub field_sample_interval_s: f64,
-    /// Spacing in time of the returned path's points (s).
+    /// Spacing in time of the returned path's points (s); at most [`MAX_PATH_POINTS`] points.
     pub path_interval_s: f64,
+    /// Relative accuracy wanted for `T*` (e.g. 0.005); 0 solves once on the grid chosen. With
+    /// a target the solve is repeated on grids refined by halves, starting from twice the chosen
+    /// cell size, until two successive results differ by at most the target (relative), at most
+    /// [`MAX_REFINEMENTS`] times; the difference is reported as the error estimate.
+    pub target_relative_accuracy: f64,
 }
 
+/// Most path points a solve returns (about 32 MB).
+///
+/// cbindgen:ignore
+pub const MAX_PATH_POINTS: usize = 1_000_000;
+
+/// Most grid refinements an accuracy target may ask for (from twice the chosen cell size to an
+/// eighth of it: five solves at most).
+///
+/// cbindgen:ignore
+pub const MAX_REFINEMENTS: usize = 4;
+
 impl Default for MinTimeOptions {
-    /// Automatic grid, the field's extent, a one-day horizon, point goal, CFL 0.5, TVD-RK2,
-    /// current slices every 60 s, path points every 10 s.
+    /// Automatic grid, the field's extent, no horizon but the field's time span, point goal,
+    /// CFL 0.5, TVD-RK2, current slices every 60 s, path points every 10 s, a single solve.
     fn default() -> Self {
         MinTimeOptions {
             cell_size_m: 0.0,
             bounds: None,
-            horizon_s: 86_400.0,
+            horizon_s: f64::INFINITY,
             goal_radius_m: 0.0,
             cfl: 0.5,
             time_integration: TimeIntegration::TvdRk2,
             field_sample_interval_s: 60.0,
             path_interval_s: 10.0,
+            target_relative_accuracy: 0.0,
         }
     }
 }
@@ -75,42 +94,61 @@ impl MinTimeOptions {
                 return Err(Error::invalid(format!("bounds {b:?} must be finite with x_max > x_min and y_max > y_min")));
             }
         }
-        ensure_positive("horizon_s", self.horizon_s)?;
+        if !(self.horizon_s > 0.0) {
+            return Err(Error::invalid(format!("horizon_s must be > 0 (infinity: until the field's data ends), got {}", self.horizon_s)));
+        }
         ensure_non_negative("goal_radius_m", self.goal_radius_m)?;
         if !(self.cfl > 0.0 && self.cfl <= 1.0) {
             return Err(Error::invalid(format!("cfl must lie in (0, 1], got {}", self.cfl)));
         }
         ensure_non_negative("field_sample_interval_s", self.field_sample_interval_s)?;
         ensure_positive("path_interval_s", self.path_interval_s)?;
+        if !(self.target_relative_accuracy >= 0.0 && self.target_relative_accuracy < 1.0) {
+            return Err(Error::invalid(format!(
+                "target_relative_accuracy must lie in [0, 1) (0: a single solve), got {}",
+                self.target_relative_accuracy
+            )));
+        }
         Ok(())
     }
 
-    /// The grid these options put on `field`.
-    pub fn grid_for(&self, field: &dyn CurrentField) -> Result<Grid> {
+    /// The rectangle solved on: the bounds, or the field's extent.
+    pub fn bounds_for(&self, field: &dyn CurrentField) -> Result<Bounds> {
         let e = field.extent();
         let bounds = self.bounds.unwrap_or(Bounds { x_min_m: e.x_min_m, x_max_m: e.x_max_m, y_min_m: e.y_min_m, y_max_m: e.y_max_m });
         if !bounds.is_valid() {
             return Err(Error::invalid(format!("the field's extent {bounds:?} is not finite; give bounds")));
         }
+        Ok(bounds)
+    }
+
+    /// The cell size asked for: `cell_size_m`, or when 0 the field's cell size refined so that
+    /// the shorter side of the rectangle has at least 100 cells.
+    pub fn cell_size_for(&self, field: &dyn CurrentField) -> Result<f64> {
+        if self.cell_size_m > 0.0 {
+            return Ok(self.cell_size_m);
+        }
+        let [w, h] = self.bounds_for(field)?.size_m();
+        let auto = w.min(h) / 100.0;
+        let e = field.extent();
+        Ok(if e.cell_size_m.is_finite() && e.cell_size_m > 0.0 { e.cell_size_m.min(auto) } else { auto })
+    }
+
+    /// The grid these options put on `field`. Fails with [`Error::InvalidArgument`] when the
+    /// cell size gives more than [`MAX_NODES`] nodes, before anything is allocated.
+    pub fn grid_for(&self, field: &dyn CurrentField) -> Result<Grid> {
+        let bounds = self.bounds_for(field)?;
         let [w, h] = bounds.size_m();
-        let cell = if self.cell_size_m > 0.0 {
-            self.cell_size_m
-        } else {
-            let auto = w.min(h) / 100.0;
-            if e.cell_size_m.is_finite() && e.cell_size_m > 0.0 {
-                e.cell_size_m.min(auto)
-            } else {
-                auto
-            }
-        };
+        let cell = self.cell_size_for(field)?;
         let count = |len: f64| -> Result<usize> {
             let n = (len / cell).round() + 1.0;
             if !(n.is_finite() && n <= MAX_NODES as f64) {
-                return Err(Error::invalid(format!("cell size {cell} m gives too many nodes over {len} m")));
+                return Err(Error::invalid(format!(
+                    "cell size {cell} m gives too many nodes over {len} m (at most {MAX_NODES} nodes); use larger cells"
+                )));
             }
             Ok((n as usize).max(5))
         };
         Grid::new(bounds, count(w)?, count(h)?)
     }
 }
-

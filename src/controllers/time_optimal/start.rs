@@ -9,6 +9,30 @@
 
 use crate::fields::{CurrentField, Medium};
 
+/// Smallest `τ ≥ 0` with `|d − w τ| = V τ + r` (reaching a circle of radius `r` at offset `d`
+/// under a constant current `w`), if any: the reachable set of a uniform current is the disk of
+/// radius `V τ` around the drifted start `w τ`, so this is the exact minimum travel time there,
+/// including currents faster than the vehicle (then only goals in the downstream cone are ever
+/// reached).
+pub(crate) fn uniform_current_time(d: [f64; 2], w: [f64; 2], speed: f64, radius: f64) -> Option<f64> {
+    let dd = d[0] * d[0] + d[1] * d[1];
+    if dd <= radius * radius {
+        return Some(0.0);
+    }
+    let a = w[0] * w[0] + w[1] * w[1] - speed * speed;
+    let b = -2.0 * (d[0] * w[0] + d[1] * w[1] + speed * radius);
+    let c = dd - radius * radius;
+    if a.abs() < 1e-12 {
+        return (b < 0.0).then(|| -c / b);
+    }
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return None;
+    }
+    let q = disc.sqrt();
+    [(-b - q) / (2.0 * a), (-b + q) / (2.0 * a)].into_iter().filter(|t| *t >= 0.0).min_by(f64::total_cmp)
+}
+
 /// The reachable front at `t0 + tau_s` as a closed polygon of extremal end points.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct InitialFront {
@@ -127,6 +151,12 @@ impl InitialFront {
         } else {
             best
         }
+    }
+
+    /// The mean of the polygon's vertices: inside the front (where the start has drifted).
+    pub fn centroid(&self) -> [f64; 2] {
+        let n = self.points.len() as f64;
+        self.points.iter().fold([0.0, 0.0], |c, p| [c[0] + p[0] / n, c[1] + p[1] / n])
     }
 
     /// The bounding box `[x_min, x_max, y_min, y_max]` of the polygon.
