@@ -1261,7 +1261,9 @@ typedef struct {
    */
   double cell_size_m;
   /**
-   * Longest travel time searched (s); the field's time span also ends the search.
+   * Longest travel time searched (s); `INFINITY` (the default) searches until the field's
+   * data ends. The field's time span always ends the search, and so does a reachable set that
+   * stops growing or leaves the domain before reaching the goal.
    */
   double horizon_s;
   /**
@@ -1294,6 +1296,12 @@ typedef struct {
   double bounds_x_max_m;
   double bounds_y_min_m;
   double bounds_y_max_m;
+  /**
+   * Relative accuracy wanted for T* (e.g. 0.005), met by refining the grid by halves from
+   * twice the chosen cell size until two successive T* agree this closely (at most 4
+   * refinements; the achieved estimate is in the info); 0 (the default) solves once.
+   */
+  double target_relative_accuracy;
 } OceanNavMinTravelTimeOptions;
 
 /**
@@ -1343,6 +1351,16 @@ typedef struct {
    * Re-initialisations of the level-set function.
    */
   uint64_t reinitialisations;
+  /**
+   * Estimated relative error of T*: with `target_relative_accuracy`, the relative difference
+   * from the solve on the grid twice as coarse; 0 when only one grid was solved (no target,
+   * or a goal next to the start, solved in closed form).
+   */
+  double relative_error_estimate;
+  /**
+   * Grids solved (1 without an accuracy target); the figures above are the last one's.
+   */
+  uint64_t grids_solved;
 } OceanNavMinTravelTimeInfo;
 
 #ifdef __cplusplus
@@ -1792,9 +1810,9 @@ OceanNavStatus ocean_nav_agent_act_batch(OceanNavAgent *agent,
 void ocean_nav_agent_free(OceanNavAgent *agent);
 
 /**
- * Fills `out` with the default options: automatic grid over the field's extent, a one-day
- * horizon, point goal (radius 0), CFL 0.5, TVD-RK2, current slices every 60 s, path points
- * every 10 s.
+ * Fills `out` with the default options: automatic grid over the field's extent, no horizon
+ * but the field's time span (`horizon_s = INFINITY`), point goal (radius 0), CFL 0.5, TVD-RK2,
+ * current slices every 60 s, path points every 10 s, a single solve (no accuracy target).
  */
 OceanNavStatus ocean_nav_min_travel_time_options_default(OceanNavMinTravelTimeOptions *out);
 
@@ -1811,7 +1829,13 @@ OceanNavStatus ocean_nav_min_travel_time_options_default(OceanNavMinTravelTimeOp
  *
  * The path (start first, points `options->path_interval_s` apart, the last one where the
  * goal circle is first touched, at the arrival time) goes into `path`, `capacity` points.
- * A buffer of `horizon_s / path_interval_s + 3` points always suffices.
+ * It has `T* / path_interval_s + 3` points at most (and never more than 1000000: a smaller
+ * `path_interval_s` is `OCEAN_NAV_STATUS_INVALID_ARGUMENT`); call with `capacity = 0` to learn
+ * `*needed` first.
+ *
+ * Works in every regime of current strength: where the current outruns the vehicle (at the
+ * start, at the goal or along the way) the reachable set is carried away from the start, and
+ * `OCEAN_NAV_STATUS_UNREACHABLE` comes exactly when it never touches the goal circle.
  *
  * What is written:
  * - `OCEAN_NAV_STATUS_OK`: `*t_star_s`, `*needed` (the number of path points), the path into
@@ -1824,7 +1848,9 @@ OceanNavStatus ocean_nav_min_travel_time_options_default(OceanNavMinTravelTimeOp
  *   `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` (start or goal outside the field's domain or the
  *   bounds, or the start time outside the field's time span),
  *   `OCEAN_NAV_STATUS_INVALID_ARGUMENT` (a NaN or infinite coordinate, speed <= 0, an option
- *   out of range, a grid of more than 4 million nodes), `OCEAN_NAV_STATUS_NULL_POINTER`
+ *   out of range, a grid of more than 4 million nodes, a path of more than 1000000 points),
+ *   `OCEAN_NAV_STATUS_NOT_CONVERGED` (more than 20 million time steps),
+ *   `OCEAN_NAV_STATUS_NULL_POINTER`
  *   (`field`, `options`, `t_star_s` or `needed` NULL, or `path` NULL with `capacity > 0`):
  *   nothing; `ocean_nav_last_error` says why.
  *

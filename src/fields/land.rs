@@ -36,6 +36,8 @@ pub fn require_water(field: &dyn CurrentField, what: &str, p: [f64; 2], t_s: f64
 }
 
 /// Largest raster built (nodes): 16 million, about 150 MB with the distances.
+///
+/// cbindgen:ignore
 pub const MAX_RASTER_NODES: usize = 16_000_000;
 
 /// Where a raster's nodes lie: `(x0_m + i·cell_x_m, y0_m + j·cell_y_m)`, `i < nx`, `j < ny`,
@@ -302,6 +304,8 @@ pub struct LandCache {
 
 impl LandCache {
     /// Rasters kept.
+    ///
+    /// cbindgen:ignore
     pub const CAPACITY: usize = 4;
 
     /// The raster of `spec`, built by `build` unless kept.

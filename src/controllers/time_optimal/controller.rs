@@ -33,7 +33,10 @@ use crate::missions::Mission;
 pub struct TimeOptimal {
     options: MinTimeOptions,
     feedback_time_s: f64,
+    /// The solution of the mission's own problem (from the reset, or given).
     solution: Option<MinTimeSolution>,
+    /// The latest re-solve from a measured state, when there was one: the one being flown.
+    resolved: Option<MinTimeSolution>,
     fixed: bool,
     /// End of the mission (s from the field's start).
     mission_end_s: f64,
@@ -43,8 +46,12 @@ pub struct TimeOptimal {
 
 impl TimeOptimal {
     /// Most re-solves in one mission.
+    ///
+    /// cbindgen:ignore
     pub const MAX_RESOLVES: usize = 40;
     /// Fewest steps between two re-solves.
+    ///
+    /// cbindgen:ignore
     pub const RESOLVE_EVERY_STEPS: usize = 5;
 
     /// Solves on every reset with these options (their goal radius is replaced by the mission's).
@@ -53,6 +60,7 @@ impl TimeOptimal {
             options,
             feedback_time_s: 100.0,
             solution: None,
+            resolved: None,
             fixed: false,
             mission_end_s: f64::INFINITY,
             resolves: 0,
@@ -72,9 +80,16 @@ impl TimeOptimal {
         Ok(self)
     }
 
-    /// The solution being flown (after a reset, or the one given).
+    /// The solution of the mission's problem (after a reset, or the one given): its
+    /// `travel_time_s` is the mission's T*.
     pub fn solution(&self) -> Option<&MinTimeSolution> {
         self.solution.as_ref()
+    }
+
+    /// The solution being flown now: the latest re-solve from a measured state, or
+    /// [`Self::solution`] when there was none.
+    pub fn current_solution(&self) -> Option<&MinTimeSolution> {
+        self.resolved.as_ref().or(self.solution.as_ref())
     }
 
     /// Re-solves done in the current mission.
@@ -117,6 +132,7 @@ impl Controller for TimeOptimal {
         self.mission_end_s = mission.start_time_s + mission.time_limit_s;
         self.resolves = 0;
         self.last_resolve_step = None;
+        self.resolved = None;
         if self.fixed {
             let s = self.solution.as_ref().ok_or_else(|| Error::Internal("fixed time-optimal controller without a solution".into()))?;
             let same = s.start_in_world == start
@@ -135,7 +151,7 @@ impl Controller for TimeOptimal {
     }
 
     fn turn_rate(&mut self, ctx: &ControlContext<'_>) -> Result<f64> {
-        let s = self.solution.as_ref().ok_or_else(|| Error::invalid("the time-optimal controller must be reset before use"))?;
+        let s = self.current_solution().ok_or_else(|| Error::invalid("the time-optimal controller must be reset before use"))?;
         let t = ctx.t_s;
         let here = [ctx.state.x_m, ctx.state.y_m];
         let overdue = t + ctx.dt_s >= s.arrival_time_s() || s.path.len() < 2;
@@ -157,9 +173,9 @@ impl Controller for TimeOptimal {
                     )),
                     other => other,
                 })?;
-            self.solution = Some(fresh);
+            self.resolved = Some(fresh);
         }
-        let s = self.solution.as_ref().ok_or_else(|| Error::Internal("time-optimal controller lost its solution".into()))?;
+        let s = self.current_solution().ok_or_else(|| Error::Internal("time-optimal controller lost its solution".into()))?;
         if t + ctx.dt_s >= s.arrival_time_s() || s.path.len() < 2 {
             let d = [ctx.goal_in_world[0] - here[0], ctx.goal_in_world[1] - here[1]];
             let n = d[0].hypot(d[1]);
@@ -214,5 +230,32 @@ mod tests {
             step_index: 0,
         };
         assert!(fresh.turn_rate(&ctx).is_err());
+    }
+
+    #[test]
+    fn it_re_solves_from_where_it_is_and_reports_what_it_cannot_reach() {
+        use crate::fields::{AnalyticOptions, Obstacles};
+        // A 1.3 m/s current toward the east outruns the 1 m/s glider, which starts facing west:
+        // turning round (0.02 rad/s) takes it off the path, and it solves again from there.
+        let mut o = AnalyticOptions::new(PatternKind::Uniform);
+        o.peak_speed_mps = 1.3;
+        let field = AnalyticField::new(o, Obstacles::none()).unwrap();
+        let options = MinTimeOptions { cell_size_m: 50.0, ..MinTimeOptions::default() };
+        let mut mission = Mission::new(GliderState::new(800.0, 2000.0, std::f64::consts::PI), [3800.0, 3200.0]);
+        let mut controller = TimeOptimal::new(options);
+        let r = rollout(&field, &mission, &mut controller).unwrap();
+        let t_star = controller.solution().unwrap().travel_time_s;
+        println!("reached in {:.1} s, T* {t_star:.1} s, {} re-solves", r.metrics.time_cost_s, controller.resolves());
+        assert_eq!(r.outcome, Outcome::Reached);
+        assert!(controller.resolves() >= 1);
+        assert!(r.metrics.time_cost_s >= 0.995 * t_star);
+        // Upstream of the start the goal is never reachable: the mission ends with that error,
+        // not with a drift out of the domain.
+        mission.goal_in_world = [200.0, 2000.0];
+        assert!(matches!(rollout(&field, &mission, &mut controller), Err(Error::Unreachable(_))));
+        // Goals it could reach only after the mission's time limit: unreachable too.
+        mission.goal_in_world = [3800.0, 3200.0];
+        mission.time_limit_s = 600.0;
+        assert!(matches!(rollout(&field, &mission, &mut controller), Err(Error::Unreachable(_))));
     }
 }
