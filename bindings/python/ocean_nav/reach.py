@@ -51,7 +51,10 @@ def min_travel_time(
     t_star = ctypes.c_double(0.0)
     needed = ctypes.c_size_t(0)
     info = MinTravelTimeInfo()
-    capacity = int(options.horizon_s / options.path_interval_s) + 3 if path and options.path_interval_s > 0 and np.isfinite(options.horizon_s) else 0
+    # Without a finite horizon the path's length is known only after the solve: guess, and call
+    # again with the size needed when the guess was short.
+    bounded = options.path_interval_s > 0 and np.isfinite(options.horizon_s)
+    capacity = (int(options.horizon_s / options.path_interval_s) + 3 if bounded else 4096) if path else 0
     for _ in range(2):
         points = np.zeros(capacity, dtype=PATH_DTYPE)
         buffer = points.ctypes.data_as(ctypes.POINTER(N.OceanNavPathPoint)) if capacity else None

@@ -19,7 +19,9 @@ def uniform(speed_mps: float, direction_rad: float = 0.0):
 
 def test_default_options():
     o = on.min_travel_time_options()
-    assert (o.horizon_s, o.cfl, o.path_interval_s, o.time_order, o.use_bounds) == (86400.0, 0.5, 10.0, 2, 0)
+    # No horizon but the field's data; a single solve (no accuracy target).
+    assert (o.horizon_s, o.cfl, o.path_interval_s, o.time_order, o.use_bounds) == (float("inf"), 0.5, 10.0, 2, 0)
+    assert o.target_relative_accuracy == 0.0
     assert on.min_travel_time_options(cfl=0.3).cfl == 0.3
 
 
