@@ -80,7 +80,7 @@ fn solves_and_mpc_steps_do_not_allocate_once_warm() {
     // MPC: after its first (cold) step, steps re-plan warm without allocating.
     let mut mpc = IlqrMpc::default();
     let mut state = GliderState::new(600.0, 600.0, 0.0);
-    let mut step = |mpc: &mut IlqrMpc, k: usize, state: &mut GliderState| {
+    let step = |mpc: &mut IlqrMpc, k: usize, state: &mut GliderState| {
         let t = 20.0 * k as f64;
         let ctx = ControlContext {
             field: &field,
