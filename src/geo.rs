@@ -20,7 +20,13 @@
 //! rotation through `γ` ([`LocalFrame::east_north_to_plane`]); its speed is kept in true m/s.
 
 use crate::error::{Error, Result};
-use crate::fields::LatLon;
+
+/// A point on the Earth, in degrees (WGS84 latitude, longitude east).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LatLon {
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+}
 
 /// WGS84 semi-major axis (m).
 pub const WGS84_A_M: f64 = 6_378_137.0;

@@ -80,8 +80,8 @@ pub struct MpcStats {
 /// What the current plan was made for.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct PlanKey {
-    t0: f64,
-    dt: f64,
+    t0_s: f64,
+    dt_s: f64,
     goal: [f64; 2],
     glider: Glider,
     horizon: usize,
@@ -150,10 +150,10 @@ impl IlqrMpc {
     /// `t` falls on its time grid.
     fn plan_index(&self, key: &PlanKey, t_s: f64) -> Option<(usize, bool)> {
         let plan = self.plan.as_ref()?;
-        if plan.dt != key.dt || plan.goal != key.goal || plan.glider != key.glider {
+        if plan.dt_s != key.dt_s || plan.goal != key.goal || plan.glider != key.glider {
             return None;
         }
-        let r = (t_s - plan.t0) / plan.dt;
+        let r = (t_s - plan.t0_s) / plan.dt_s;
         let j = r.round();
         if !(j >= 0.0 && j < plan.horizon as f64) {
             return None;
@@ -165,7 +165,7 @@ impl IlqrMpc {
     /// API's "next control").
     pub fn command(&mut self, ctx: &ControlContext<'_>) -> Result<f64> {
         let horizon = self.horizon_at(ctx);
-        let key = PlanKey { t0: ctx.t_s, dt: ctx.dt_s, goal: ctx.goal_in_world, glider: *ctx.glider, horizon };
+        let key = PlanKey { t0_s: ctx.t_s, dt_s: ctx.dt_s, goal: ctx.goal_in_world, glider: *ctx.glider, horizon };
         let index = self.plan_index(&key, ctx.t_s);
         let j = match index {
             Some((j, true)) if j < self.options.replan_every_steps => j,
@@ -183,7 +183,7 @@ impl IlqrMpc {
     /// and step and `ctx.t_s` lies within it. Following [`IlqrMpc::command`] calls fly this plan.
     pub fn replan_now(&mut self, ctx: &ControlContext<'_>) -> Result<SolveReport> {
         let horizon = self.horizon_at(ctx);
-        let key = PlanKey { t0: ctx.t_s, dt: ctx.dt_s, goal: ctx.goal_in_world, glider: *ctx.glider, horizon };
+        let key = PlanKey { t0_s: ctx.t_s, dt_s: ctx.dt_s, goal: ctx.goal_in_world, glider: *ctx.glider, horizon };
         let shift = self.plan_index(&key, ctx.t_s).map(|(j, _)| j);
         self.replan(ctx, key, shift, self.ilqr.max_iterations)
     }

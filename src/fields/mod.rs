@@ -56,12 +56,8 @@ impl CurrentSample {
     }
 }
 
-/// A point on the Earth, in degrees (WGS84 latitude, longitude east).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct LatLon {
-    pub lat_deg: f64,
-    pub lon_deg: f64,
-}
+/// A point on the Earth (defined in [`crate::geo`], re-exported here where fields use it).
+pub use crate::geo::LatLon;
 
 /// Space and time a field covers, and the cell size at which it is naturally resolved.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]

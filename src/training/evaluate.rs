@@ -6,9 +6,6 @@
 //! ([`ScenarioConfig::evaluation`]) and missions from a generator keyed by the evaluation seed
 //! and a purpose no training stream uses, so no evaluation mission is a training mission.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
-
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -18,6 +15,7 @@ use crate::fields::PatternKind;
 use crate::missions::{rollout, Outcome};
 use crate::vehicle::Glider;
 
+use super::pool::run_indexed;
 use super::scenario::{draw_scenario, Scenario, ScenarioConfig};
 
 /// Results of one pattern.
@@ -65,37 +63,21 @@ where
 {
     let mut out = Vec::new();
     for &kind in patterns {
-        let next = AtomicUsize::new(0);
-        let results: Mutex<Vec<Option<Result<(Outcome, f64, u64)>>>> = Mutex::new((0..missions).map(|_| None).collect());
-        std::thread::scope(|scope| {
-            for _ in 0..threads.clamp(1, missions.max(1)) {
-                scope.spawn(|| {
-                    let mut controller = None;
-                    loop {
-                        let i = next.fetch_add(1, Ordering::SeqCst);
-                        if i >= missions {
-                            break;
-                        }
-                        let r = (|| {
-                            if controller.is_none() {
-                                controller = Some(make()?);
-                            }
-                            let c = controller.as_mut().ok_or_else(|| Error::Internal("no controller".into()))?;
-                            let s = held_out_scenario(kind, like, seed, i)?;
-                            let field = s.field()?;
-                            let r = rollout(field.as_ref(), &s.mission, c.as_mut())?;
-                            Ok((r.outcome, r.metrics.time_cost_s, r.metrics.step_cost))
-                        })();
-                        if let Ok(mut g) = results.lock() {
-                            g[i] = Some(r);
-                        }
-                    }
-                });
-            }
-        });
-        let results = results.into_inner().map_err(|_| Error::Internal("evaluation worker panicked".into()))?;
-        let results: Vec<(Outcome, f64, u64)> =
-            results.into_iter().map(|r| r.unwrap_or_else(|| Err(Error::Internal("mission not flown".into())))).collect::<Result<_>>()?;
+        let results = run_indexed(
+            missions,
+            threads,
+            || None,
+            |controller: &mut Option<Box<dyn Controller + 'a>>, i| {
+                if controller.is_none() {
+                    *controller = Some(make()?);
+                }
+                let c = controller.as_mut().ok_or_else(|| Error::Internal("no controller".into()))?;
+                let s = held_out_scenario(kind, like, seed, i)?;
+                let field = s.field()?;
+                let r = rollout(field.as_ref(), &s.mission, c.as_mut())?;
+                Ok((r.outcome, r.metrics.time_cost_s, r.metrics.step_cost))
+            },
+        )?;
         let ok: Vec<&(Outcome, f64, u64)> = results.iter().filter(|r| r.0 == Outcome::Reached).collect();
         let mean =
             |f: &dyn Fn(&(Outcome, f64, u64)) -> f64| (!ok.is_empty()).then(|| ok.iter().map(|r| f(r)).sum::<f64>() / ok.len() as f64);

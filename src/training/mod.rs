@@ -11,6 +11,7 @@ pub mod evaluate;
 pub mod loss;
 pub mod network;
 pub mod optim;
+pub mod pool;
 pub mod replay;
 pub mod reward;
 pub mod scenario;

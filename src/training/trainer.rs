@@ -9,8 +9,7 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::Instant;
 
 use candle_core::{DType, Tensor};
@@ -28,6 +27,7 @@ use super::episodes::{
 use super::loss::{chosen_probabilities, chunk_loss, imitation_loss, policy_gradient_coefficients, LossStats};
 use super::network::{dropout_mask, PolicyNet};
 use super::optim::Adam;
+use super::pool::run_indexed;
 use super::replay::ReplayBuffer;
 use super::scenario::draw_scenario;
 
@@ -192,24 +192,7 @@ impl Trainer {
     where
         F: Fn(usize) -> Result<Episode> + Sync,
     {
-        let next = AtomicUsize::new(0);
-        let results: Mutex<Vec<Option<Result<Episode>>>> = Mutex::new((0..count).map(|_| None).collect());
-        std::thread::scope(|scope| {
-            for _ in 0..self.config.threads.min(count.max(1)) {
-                scope.spawn(|| loop {
-                    let i = next.fetch_add(1, Ordering::SeqCst);
-                    if i >= count {
-                        break;
-                    }
-                    let r = run(i);
-                    if let Ok(mut guard) = results.lock() {
-                        guard[i] = Some(r);
-                    }
-                });
-            }
-        });
-        let results = results.into_inner().map_err(|_| Error::Internal("episode worker panicked".into()))?;
-        results.into_iter().map(|r| r.unwrap_or_else(|| Err(Error::Internal("episode not collected".into())))).collect()
+        run_indexed(count, self.config.threads, || (), |_, i| run(i))
     }
 
     fn guide_episodes(&self, round: usize, count: usize) -> Result<Vec<Episode>> {

@@ -18,7 +18,7 @@ pub(super) struct CostModel {
     wf: Vector3<f64>,
     pub(super) rho: f64,
     /// `[x_lo, x_hi, y_lo, y_hi]` of the unpenalised box, and the penalty weight (0 = none).
-    box_xy: [f64; 4],
+    box_xy_m: [f64; 4],
     w_domain: f64,
     /// Land clearance (m) and the weight of its penalty (0 = none).
     clearance_m: f64,
@@ -50,7 +50,7 @@ impl CostModel {
             wp: Vector3::from(c.running_state_weight),
             wf: Vector3::from(c.final_state_weight),
             rho: c.control_weight,
-            box_xy: [e.x_min_m + margin_x, e.x_max_m - margin_x, e.y_min_m + margin_y, e.y_max_m - margin_y],
+            box_xy_m: [e.x_min_m + margin_x, e.x_max_m - margin_x, e.y_min_m + margin_y, e.y_max_m - margin_y],
             w_domain: if bounded { options.domain_weight_relative * pos_weight } else { 0.0 },
             clearance_m: options.land_clearance_m,
             w_land: if options.land_clearance_m > 0.0 { options.land_weight_relative * pos_weight } else { 0.0 },
@@ -101,7 +101,7 @@ impl CostModel {
         if self.w_domain == 0.0 {
             return;
         }
-        let [xl, xh, yl, yh] = self.box_xy;
+        let [xl, xh, yl, yh] = self.box_xy_m;
         for (i, (lo, hi)) in [(xl, xh), (yl, yh)].into_iter().enumerate() {
             let d = if x[i] < lo {
                 x[i] - lo

@@ -45,7 +45,7 @@ pub(super) struct Reference<'a> {
     pub(super) k_ff: &'a [f64],
     pub(super) k_fb: &'a [RowVector3<f64>],
     pub(super) alpha: f64,
-    pub(super) umax: f64,
+    pub(super) umax_radps: f64,
 }
 
 /// Rolls `out` forward from `out.xs[0]`: with `reference`, its controls are computed from the
@@ -70,7 +70,7 @@ pub(super) fn rollout(
             if !u.is_finite() {
                 return Forward::Failed;
             }
-            out.us[k] = u.clamp(-r.umax, r.umax);
+            out.us[k] = u.clamp(-r.umax_radps, r.umax_radps);
         }
         let u = out.us[k];
         let t = problem.time_of(k);
@@ -117,7 +117,7 @@ pub(super) fn backward(
     kin: &Kinematics,
     t: &Trajectory,
     mu: f64,
-    umax: f64,
+    umax_radps: f64,
     k_ff: &mut [f64],
     k_fb: &mut [RowVector3<f64>],
 ) -> Option<BackwardPass> {
@@ -155,15 +155,15 @@ pub(super) fn backward(
             return None;
         }
         if quu > 0.0 {
-            let free = (u - qu / quu).clamp(-umax, umax) - u;
+            let free = (u - qu / quu).clamp(-umax_radps, umax_radps) - u;
             newton_step_max = newton_step_max.max(free.abs());
         } else {
             newton_step_max = f64::INFINITY;
         }
         let target = u - qu / quu_reg;
-        let (kf, kb) = if target > umax || target < -umax {
+        let (kf, kb) = if target > umax_radps || target < -umax_radps {
             // Clamped: the box-QP's free set is empty, so the gain is zero.
-            (target.clamp(-umax, umax) - u, RowVector3::zeros())
+            (target.clamp(-umax_radps, umax_radps) - u, RowVector3::zeros())
         } else {
             (-qu / quu_reg, -qux / quu_reg)
         };

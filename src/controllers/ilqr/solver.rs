@@ -21,8 +21,8 @@ use crate::vehicle::{wrap_angle, GliderState};
 pub struct Ilqr {
     options: IlqrOptions,
     pub(super) horizon: usize,
-    t0: f64,
-    dt: f64,
+    t0_s: f64,
+    dt_s: f64,
     pub(super) current: Trajectory,
     candidate: Trajectory,
     k_ff: Vec<f64>,
@@ -48,8 +48,8 @@ impl Ilqr {
         Ilqr {
             options,
             horizon: 0,
-            t0: 0.0,
-            dt: 0.0,
+            t0_s: 0.0,
+            dt_s: 0.0,
             current: Trajectory::default(),
             candidate: Trajectory::default(),
             k_ff: Vec::new(),
@@ -138,7 +138,7 @@ impl Ilqr {
     pub fn solve(&mut self, problem: &Problem<'_>, warm_start: Option<&[f64]>) -> Result<SolveReport> {
         problem.validate()?;
         let n = problem.horizon_steps;
-        let umax = problem.glider.max_turn_rate_radps;
+        let umax_radps = problem.glider.max_turn_rate_radps;
         if let Some(w) = warm_start {
             if w.len() != n {
                 return Err(Error::invalid(format!("warm start has {} controls, the horizon {n}", w.len())));
@@ -149,12 +149,12 @@ impl Ilqr {
         }
         self.prepare(n);
         self.prepare_land(problem);
-        self.t0 = problem.start_time_s;
-        self.dt = problem.dt_s;
+        self.t0_s = problem.start_time_s;
+        self.dt_s = problem.dt_s;
         match warm_start {
             Some(w) => {
                 for (u, &w) in self.current.us.iter_mut().zip(w) {
-                    *u = w.clamp(-umax, umax);
+                    *u = w.clamp(-umax_radps, umax_radps);
                 }
             }
             None => Self::initial_guess(problem, &mut self.current.us)?,
@@ -198,13 +198,13 @@ impl Ilqr {
             // The line search starts at twice the last accepted step (at most 1): after a short
             // step the full one rarely passes, and each trial costs a forward pass.
             let mut alpha = (2.0 * last_alpha).min(1.0);
-            let mut pass = backward(&cost, land, &kin, &self.current, mu, umax, &mut self.k_ff, &mut self.k_fb);
+            let mut pass = backward(&cost, land, &kin, &self.current, mu, umax_radps, &mut self.k_ff, &mut self.k_fb);
             if pass.is_none() && kin.full {
-                pass = backward(&cost, land, &convex, &self.current, mu, umax, &mut self.k_ff, &mut self.k_fb);
+                pass = backward(&cost, land, &convex, &self.current, mu, umax_radps, &mut self.k_ff, &mut self.k_fb);
             }
             if let Some(pass) = pass {
                 record.predicted_decrease = -(pass.dv1 + pass.dv2);
-                if pass.newton_step_max <= o.step_tolerance * umax {
+                if pass.newton_step_max <= o.step_tolerance * umax_radps {
                     self.history.push(record);
                     stop = StopReason::StepConverged;
                     break;
@@ -213,7 +213,7 @@ impl Ilqr {
                 while alpha >= o.line_search.min_step * (1.0 - 1e-12) {
                     self.candidate.xs[0] = self.current.xs[0];
                     record.forward_passes += 1;
-                    let reference = Reference { nominal: &self.current, k_ff: &self.k_ff, k_fb: &self.k_fb, alpha, umax };
+                    let reference = Reference { nominal: &self.current, k_ff: &self.k_ff, k_fb: &self.k_fb, alpha, umax_radps };
                     if let Forward::Done = rollout(problem, &cost, land, &mut self.candidate, Some(reference)) {
                         let (cur, cand) = (&self.current, &self.candidate);
                         let expected = alpha * pass.dv1 + alpha * alpha * pass.dv2;
@@ -254,7 +254,7 @@ impl Ilqr {
                     stop = StopReason::CostConverged;
                     break;
                 }
-                if du_max <= o.step_tolerance * umax {
+                if du_max <= o.step_tolerance * umax_radps {
                     stop = StopReason::StepConverged;
                     break;
                 }
@@ -271,7 +271,7 @@ impl Ilqr {
         }
         // The feedback gains of the returned plan are computed when first asked for (the MPC
         // rarely needs them: right after a re-plan the measured state is the plan's first).
-        self.stale_gains = Some((cost, convex, mu, umax));
+        self.stale_gains = Some((cost, convex, mu, umax_radps));
         let report = SolveReport {
             iterations,
             stop_reason: stop,
@@ -307,7 +307,7 @@ impl Ilqr {
 
     /// Time of state `k` of the last plan.
     pub fn time_of(&self, k: usize) -> f64 {
-        self.t0 + k as f64 * self.dt
+        self.t0_s + k as f64 * self.dt_s
     }
 
     /// The iteration log of the last solve (index 0 = initial trajectory).
@@ -318,13 +318,13 @@ impl Ilqr {
     /// Computes the feedback gains of the current plan if they are not up to date: a backward
     /// pass at the smallest regularisation of the schedule that succeeds (none: no feedback).
     fn ensure_gains(&mut self) {
-        let Some((cost, kin, mu, umax)) = self.stale_gains.take() else {
+        let Some((cost, kin, mu, umax_radps)) = self.stale_gains.take() else {
             return;
         };
         let r = self.options.regularisation;
         let mut mu = mu;
         let land = land_of(&self.land, &self.options);
-        while backward(&cost, land, &kin, &self.current, mu, umax, &mut self.k_ff, &mut self.k_fb).is_none() {
+        while backward(&cost, land, &kin, &self.current, mu, umax_radps, &mut self.k_ff, &mut self.k_fb).is_none() {
             if mu > r.max {
                 self.k_ff.iter_mut().for_each(|k| *k = 0.0);
                 self.k_fb.iter_mut().for_each(|k| *k = RowVector3::zeros());
@@ -388,10 +388,10 @@ impl Ilqr {
             )));
         }
         self.prepare(n);
-        let umax = problem.glider.max_turn_rate_radps;
+        let umax_radps = problem.glider.max_turn_rate_radps;
         for (u, &c) in self.current.us.iter_mut().zip(controls) {
             ensure_finite("control", c)?;
-            *u = c.clamp(-umax, umax);
+            *u = c.clamp(-umax_radps, umax_radps);
         }
         self.prepare_land(problem);
         let cost = CostModel::new(&self.options, problem);
