@@ -90,6 +90,8 @@ int main(int argc, char **argv) {
   EXPECT_STATUS(ocean_nav_plan_options_default(&options), OCEAN_NAV_STATUS_OK);
   EXPECT(options.horizon_steps == 300 && options.dt_s == 20.0 && options.goal_radius_m == 100.0);
   EXPECT(options.running_cost == OCEAN_NAV_RUNNING_COST_GOAL_RELATIVE && options.integrator == OCEAN_NAV_INTEGRATOR_RK4);
+  /* Cold solves are seeded with the time-optimal path by default. */
+  EXPECT(options.initial_guess == OCEAN_NAV_INITIAL_GUESS_TIME_OPTIMAL && options.reserved_initial_guess == 0);
 
   const OceanNavState start = {600.0, 600.0, 0.0};
   const double gx = 4300.0, gy = 4000.0;
@@ -184,6 +186,17 @@ int main(int argc, char **argv) {
   bad = options;
   bad.feedback = 2;
   EXPECT_STATUS(ocean_nav_plan(vortex, &start, 0.0, gx, gy, &bad, wp, capacity, &needed, &untouched), OCEAN_NAV_STATUS_INVALID_ARGUMENT);
+  bad = options;
+  bad.initial_guess = 2;
+  EXPECT_STATUS(ocean_nav_plan(vortex, &start, 0.0, gx, gy, &bad, wp, capacity, &needed, &untouched), OCEAN_NAV_STATUS_INVALID_ARGUMENT);
+  /* The paper's plain initialisation stays available and plans the same mission. */
+  {
+    OceanNavPlanOptions plain = options;
+    plain.initial_guess = OCEAN_NAV_INITIAL_GUESS_CURRENT_COMPENSATING;
+    OceanNavPlanSummary plain_summary;
+    EXPECT_STATUS(ocean_nav_plan(vortex, &start, 0.0, gx, gy, &plain, wp2, capacity, &needed, &plain_summary), OCEAN_NAV_STATUS_OK);
+    EXPECT(plain_summary.plan_status == OCEAN_NAV_PLAN_STATUS_REACHED && plain_summary.cost < plain_summary.initial_cost);
+  }
   EXPECT(same_bytes(&untouched, &sentinel, sizeof sentinel));
 
   /* Start or goal on land, outside the domain, before the field's time. */

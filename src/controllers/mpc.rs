@@ -214,7 +214,7 @@ impl IlqrMpc {
             None => {
                 self.solver.set_options(self.ilqr)?;
                 self.stats.cold_solves += 1;
-                self.solver.solve(&problem, None)?
+                self.solver.solve_toward(&problem, ctx.goal_radius_m.max(f64::MIN_POSITIVE), None)?
             }
         };
         self.stats.solves += 1;

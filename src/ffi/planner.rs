@@ -7,7 +7,9 @@ use super::field::OceanNavField;
 use super::glider::OceanNavState;
 use super::status::{guard, OceanNavStatus};
 use super::{borrow, fill_buffer, require_out, write_out};
-use crate::controllers::ilqr::{check_goal, plan, CostWeights, LineSearch, Plan, PlanStatus, Problem, Regularisation, RunningCost};
+use crate::controllers::ilqr::{
+    check_goal, plan, CostWeights, InitialGuess, LineSearch, Plan, PlanStatus, Problem, Regularisation, RunningCost,
+};
 use crate::controllers::{ControlContext, IlqrMpc, IlqrOptions, MpcOptions};
 use crate::error::{ensure_finite, ensure_positive, Error, Result};
 use crate::fields::CurrentField;
@@ -71,6 +73,15 @@ pub struct OceanNavPlanOptions {
     pub feedback: i32,
     /// Unused; set to 0.
     pub reserved: i32,
+    /// One of `OceanNavInitialGuess`: how a solve without a previous plan starts. The default,
+    /// `OCEAN_NAV_INITIAL_GUESS_TIME_OPTIMAL`, seeds it with the time-optimal path (a coarse
+    /// `T*` solve, flown at the turn-rate limit) so plans land in the minimum-time route's
+    /// basin, and keeps that seed when it reaches the goal earlier than the solved plan; when
+    /// `T*` fails it falls back to `OCEAN_NAV_INITIAL_GUESS_CURRENT_COMPENSATING` (the paper's
+    /// plain initialisation), never to an error.
+    pub initial_guess: i32,
+    /// Unused; set to 0.
+    pub reserved_initial_guess: i32,
 }
 
 /// The parts of the options as the Rust API takes them.
@@ -114,6 +125,8 @@ impl OceanNavPlanOptions {
             max_iterations_per_replan: mpc.max_iterations_per_replan as u32,
             feedback: i32::from(mpc.feedback),
             reserved: 0,
+            initial_guess: ilqr.initial_guess as i32,
+            reserved_initial_guess: 0,
         }
     }
 
@@ -146,6 +159,7 @@ impl OceanNavPlanOptions {
             domain_weight_relative: self.domain_weight_relative,
             land_clearance_m: self.land_clearance_m,
             land_weight_relative: self.land_weight_relative,
+            initial_guess: InitialGuess::from_code(self.initial_guess)?,
             ..IlqrOptions::default()
         };
         ilqr.validate()?;
@@ -294,13 +308,15 @@ unsafe fn read_request(start: *const OceanNavState, start_time_s: f64, goal_x_m:
 /// `W_p = diag(1e-6, 1e-6, 0)`, `W_f = diag(1e-5, 1e-5, 0)`, `ρ = 1`; a 50 m domain margin
 /// (relative weight 1000), a 100 m land clearance (relative weight 100); up to 100 iterations,
 /// relative cost tolerance 1e-5, step tolerance 1e-4; for "next control", re-plan every step
-/// with at most 10 warm iterations, feedback on.
+/// with at most 10 warm iterations, feedback on; cold solves seeded with the time-optimal path
+/// (`OCEAN_NAV_INITIAL_GUESS_TIME_OPTIMAL`).
 #[no_mangle]
 pub extern "C" fn ocean_nav_plan_options_default(out: *mut OceanNavPlanOptions) -> OceanNavStatus {
     guard("ocean_nav_plan_options_default", || {
         require_out(out, "out")?;
         let mpc = MpcOptions { horizon_steps: 300, ..MpcOptions::default() };
-        let options = OceanNavPlanOptions::from_rust(Glider::default(), 20.0, 100.0, &IlqrOptions::default(), &mpc);
+        let ilqr = IlqrOptions { initial_guess: InitialGuess::TimeOptimal, ..IlqrOptions::default() };
+        let options = OceanNavPlanOptions::from_rust(Glider::default(), 20.0, 100.0, &ilqr, &mpc);
         // SAFETY: `out` is non-NULL.
         unsafe { write_out(out, options) };
         Ok(())

@@ -14,6 +14,7 @@ project's ``target/release`` (see :func:`ocean_nav._native.candidate_paths`).
 from ._native import (
     ActionSelection,
     ControllerKind,
+    InitialGuess,
     Integrator,
     LibraryNotFound,
     Medium,
@@ -99,6 +100,7 @@ __all__ = [
     "Plan",
     "PlanOptions",
     "PlanStatus",
+    "InitialGuess",
     "PlanSummary",
     "Planner",
     "RunningCost",

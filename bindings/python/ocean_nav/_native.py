@@ -153,6 +153,13 @@ class PolicyBackend(enum.IntEnum):
     BUILTIN = 1
 
 
+class InitialGuess(enum.IntEnum):
+    """``OceanNavInitialGuess``: how an iLQR solve without a previous plan starts."""
+
+    CURRENT_COMPENSATING = 0
+    TIME_OPTIMAL = 1
+
+
 class PlanStatus(enum.IntEnum):
     """``OceanNavPlanStatus``: how a plan ended."""
 
@@ -178,6 +185,7 @@ ENUMS = {
     "OceanNavTimeOutside": (TimeOutside, "OCEAN_NAV_TIME_OUTSIDE_"),
     "OceanNavActionSelection": (ActionSelection, "OCEAN_NAV_ACTION_SELECTION_"),
     "OceanNavPolicyBackend": (PolicyBackend, "OCEAN_NAV_POLICY_BACKEND_"),
+    "OceanNavInitialGuess": (InitialGuess, "OCEAN_NAV_INITIAL_GUESS_"),
 }
 
 # ---------------------------------------------------------------------------------------------
@@ -327,6 +335,8 @@ class OceanNavPlanOptions(_Struct):
         ("max_iterations_per_replan", c_uint32),
         ("feedback", c_int32),
         ("reserved", c_int32),
+        ("initial_guess", c_int32),
+        ("reserved_initial_guess", c_int32),
     ]
 
 

@@ -29,7 +29,9 @@ _PLAN_STATUSES = (Status.OK, Status.NOT_CONVERGED, Status.UNREACHABLE)
 
 def plan_options(**overrides) -> PlanOptions:
     """The library's default plan options (default vehicle, 20 s steps over 300 steps, 100 m
-    goal radius, goal-relative cost, ...) with ``overrides``."""
+    goal radius, goal-relative cost, cold solves seeded with the time-optimal path, ...) with
+    ``overrides``; ``initial_guess=InitialGuess.CURRENT_COMPENSATING`` restores the paper's plain
+    initialisation."""
     out = PlanOptions()
     check(lib.ocean_nav_plan_options_default(ctypes.byref(out)), "ocean_nav_plan_options_default")
     return struct_with(PlanOptions, out, overrides)

@@ -55,18 +55,22 @@
 //! maximum. Non-convergence is reported in [`SolveReport::stop_reason`], never hidden.
 //!
 //! Without a warm start, a solve starts from the current-compensating baseline flown through the
-//! field ([`Ilqr::initial_guess`]).
+//! field ([`Ilqr::initial_guess`], the paper's plain initialisation), or, with
+//! [`InitialGuess::TimeOptimal`], from the time-optimal path (`T*`) flown at the turn-rate limit
+//! ([`seed`]), which puts the solve in the minimum-time route's basin; when `T*` fails the plain
+//! initialisation is used and [`SolveReport::initial_controls`] says why.
 //!
 //! **Workspace.** [`Ilqr`] keeps every buffer between solves; after the first solve of a given
 //! horizon through a given field (which also samples the field's land map once), a solve
-//! allocates nothing on the heap (checked by `tests/ilqr_alloc.rs`).
+//! allocates nothing on the heap (checked by `tests/ilqr_alloc.rs`), except for the seeding solve
+//! of a cold start with [`InitialGuess::TimeOptimal`].
 //!
 //! **Layout** (problem formulation apart from its resolution, as in crocoddyl):
 //! [`options`] (what tunes the solver), [`problem`] (one optimal-control problem and the checks
 //! of its inputs), `cost` (goal, domain and land penalties), `kinematics` (the glider's exact
 //! second-order terms), [`solver`] (the workspace and the iteration), `passes` (forward and
 //! backward passes with the box clamp), [`report`] (how a solve went) and [`plan`] (what users
-//! and the C API receive).
+//! and the C API receive); [`seed`] the time-optimal initial guess.
 
 mod cost;
 mod kinematics;
@@ -75,10 +79,11 @@ mod passes;
 pub mod plan;
 pub mod problem;
 pub mod report;
+pub mod seed;
 pub mod solver;
 
-pub use options::{CostWeights, CurvatureModel, IlqrOptions, LineSearch, Regularisation, RunningCost};
+pub use options::{CostWeights, CurvatureModel, IlqrOptions, InitialGuess, LineSearch, Regularisation, RunningCost};
 pub use plan::{plan, Plan, PlanStatus, Waypoint};
 pub use problem::{available_horizon, check_goal, Problem};
-pub use report::{IlqrSolution, IterationRecord, SolveReport, StopReason};
+pub use report::{IlqrSolution, InitialControls, IterationRecord, SeedFailure, SolveReport, StopReason};
 pub use solver::Ilqr;

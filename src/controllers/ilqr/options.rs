@@ -139,6 +139,34 @@ pub enum CurvatureModel {
     KinematicFull = 2,
 }
 
+/// How a solve without a warm start picks its first controls (stable numbering, shared with the
+/// C API's `initial_guess`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[repr(i32)]
+pub enum InitialGuess {
+    /// The paper's plain initialisation: the current-compensating baseline flown through the
+    /// field ([`super::Ilqr::initial_guess`]). Allocation-free once warm; the default here.
+    #[default]
+    CurrentCompensating = 0,
+    /// Seeded from the time-optimal path (`T*`, see [`super::seed`]): the glider flown along it
+    /// at its turn-rate limit, so the solve starts in the minimum-time route's basin. When `T*`
+    /// fails (unreachable, outside the grid, ...), the plain initialisation is used and the
+    /// report says why ([`super::InitialControls::Fallback`]). Costs one coarse level-set solve
+    /// per cold start. The default of the C API's plan options.
+    TimeOptimal = 1,
+}
+
+impl InitialGuess {
+    /// From the C API's integer code.
+    pub fn from_code(code: i32) -> Result<Self> {
+        match code {
+            0 => Ok(InitialGuess::CurrentCompensating),
+            1 => Ok(InitialGuess::TimeOptimal),
+            _ => Err(Error::invalid(format!("unknown initial guess {code} (0 = current-compensating, 1 = time-optimal seed)"))),
+        }
+    }
+}
+
 /// Everything that tunes the solver.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct IlqrOptions {
@@ -165,6 +193,10 @@ pub struct IlqrOptions {
     pub land_clearance_m: f64,
     /// Weight of that penalty, relative to the largest position weight of `W_p` and `W_f`.
     pub land_weight_relative: f64,
+    /// First controls of a solve without a warm start (absent in older serialised options:
+    /// the plain initialisation).
+    #[serde(default)]
+    pub initial_guess: InitialGuess,
 }
 
 impl Default for IlqrOptions {
@@ -181,6 +213,7 @@ impl Default for IlqrOptions {
             curvature: CurvatureModel::default(),
             land_clearance_m: 100.0,
             land_weight_relative: 1e2,
+            initial_guess: InitialGuess::CurrentCompensating,
         }
     }
 }

@@ -91,6 +91,6 @@ pub fn plan(problem: &Problem<'_>, goal_radius_m: f64, options: &IlqrOptions, wa
     let n = available_horizon(problem.field, problem.start_time_s, problem.dt_s, problem.horizon_steps)?;
     let clipped = Problem { horizon_steps: n, ..*problem };
     let warm = warm_start.map(|w| &w[..n.min(w.len())]);
-    solver.solve(&clipped, warm)?;
+    solver.solve_toward(&clipped, goal_radius_m, warm)?;
     solver.plan_from_last_solve(problem.field, problem.goal_in_world, goal_radius_m)
 }

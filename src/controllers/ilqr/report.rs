@@ -54,6 +54,37 @@ pub struct IterationRecord {
     pub forward_passes: usize,
 }
 
+/// Why seeding from the time-optimal path fell back to the plain initialisation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[repr(i32)]
+pub enum SeedFailure {
+    /// `T*` found no way to the goal within the field's data and the seeding horizon (a goal
+    /// only reachable later, or never, against the current).
+    Unreachable = 1,
+    /// Start or goal outside the seeding solve's grid, or the start time outside the data.
+    OutsideDomain = 2,
+    /// Start or goal on land as the level set's grid sees it.
+    OnLand = 3,
+    /// Any other failure of the seeding solve or of flying its path (a non-finite number).
+    Failed = 4,
+}
+
+/// Where a solve's first controls came from.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub enum InitialControls {
+    /// The caller's warm start.
+    WarmStart,
+    /// The current-compensating baseline, as asked ([`super::InitialGuess::CurrentCompensating`]).
+    #[default]
+    CurrentCompensating,
+    /// The time-optimal seed; `travel_time_s` is `T*` (s) of the seeding solve (a coarse grid's
+    /// estimate, for the point goal). `kept_seed`: the plan is the seed itself, which reached the
+    /// goal circle before the solved plan did (see [`super::Ilqr::solve_toward`]).
+    TimeOptimal { travel_time_s: f64, kept_seed: bool },
+    /// The seed was asked for and failed for `reason`: the baseline was used instead.
+    Fallback { reason: SeedFailure },
+}
+
 /// Summary of one solve.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SolveReport {
@@ -69,6 +100,9 @@ pub struct SolveReport {
     pub first_infeasible: Option<(usize, Medium)>,
     /// Regularisation at the end.
     pub regularisation: f64,
+    /// Where the first controls came from (and, when seeding from `T*` failed, why).
+    #[serde(default)]
+    pub initial_controls: InitialControls,
 }
 
 impl SolveReport {

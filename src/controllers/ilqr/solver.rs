@@ -8,12 +8,13 @@ use nalgebra::{RowVector3, Vector3};
 
 use super::cost::{land_of, CostModel, LandKey, LandMap};
 use super::kinematics::Kinematics;
-use super::options::IlqrOptions;
+use super::options::{IlqrOptions, InitialGuess};
 use super::passes::{backward, rollout, Forward, Reference, Trajectory};
 use super::problem::Problem;
-use super::report::{IlqrSolution, IterationRecord, SolveReport, StopReason};
+use super::report::{IlqrSolution, InitialControls, IterationRecord, SolveReport, StopReason};
+use super::seed;
 use crate::controllers::{ControlContext, Controller, CurrentCompensating};
-use crate::error::{ensure_finite, Error, Result};
+use crate::error::{ensure_finite, ensure_positive, Error, Result};
 use crate::vehicle::{wrap_angle, GliderState};
 
 /// The solver, holding its workspace between solves. One thread at a time.
@@ -34,6 +35,8 @@ pub struct Ilqr {
     stale_gains: Option<(CostModel, Kinematics, f64, f64)>,
     /// The land map of the last field planned through (`None` inside: that field has no land).
     land: Option<(LandKey, Option<LandMap>)>,
+    /// The time-optimal seed of the last solve, when it was seeded (see [`Ilqr::solve_toward`]).
+    seed: Vec<f64>,
 }
 
 impl Ilqr {
@@ -58,6 +61,7 @@ impl Ilqr {
             report: None,
             stale_gains: None,
             land: None,
+            seed: Vec::new(),
         }
     }
 
@@ -106,6 +110,18 @@ impl Ilqr {
         self.land = None;
     }
 
+    /// Fills `controls` (length `N`) with the time-optimal seed ([`InitialGuess::TimeOptimal`]:
+    /// the glider flown along the `T*` path at its turn-rate limit) and returns the seeding
+    /// solve's `T*` (s). Fails when `T*` does (then a solve falls back to
+    /// [`Ilqr::initial_guess`]).
+    pub fn time_optimal_guess(problem: &Problem<'_>, controls: &mut [f64]) -> Result<f64> {
+        problem.validate()?;
+        if controls.len() != problem.horizon_steps {
+            return Err(Error::invalid(format!("{} controls for a horizon of {}", controls.len(), problem.horizon_steps)));
+        }
+        seed::time_optimal_guess(problem, controls)
+    }
+
     /// Fills `controls` (length `N`) with the default initial guess: the current-compensating
     /// baseline flown through the field (heading for the goal while cancelling the cross-current).
     pub fn initial_guess(problem: &Problem<'_>, controls: &mut [f64]) -> Result<()> {
@@ -151,14 +167,31 @@ impl Ilqr {
         self.prepare_land(problem);
         self.t0_s = problem.start_time_s;
         self.dt_s = problem.dt_s;
-        match warm_start {
+        let initial_controls = match warm_start {
             Some(w) => {
                 for (u, &w) in self.current.us.iter_mut().zip(w) {
                     *u = w.clamp(-umax_radps, umax_radps);
                 }
+                InitialControls::WarmStart
             }
-            None => Self::initial_guess(problem, &mut self.current.us)?,
-        }
+            None => match self.options.initial_guess {
+                InitialGuess::CurrentCompensating => {
+                    Self::initial_guess(problem, &mut self.current.us)?;
+                    InitialControls::CurrentCompensating
+                }
+                InitialGuess::TimeOptimal => match seed::time_optimal_guess(problem, &mut self.current.us) {
+                    Ok(travel_time_s) => {
+                        self.seed.clear();
+                        self.seed.extend_from_slice(&self.current.us);
+                        InitialControls::TimeOptimal { travel_time_s, kept_seed: false }
+                    }
+                    Err(e) => {
+                        Self::initial_guess(problem, &mut self.current.us)?;
+                        InitialControls::Fallback { reason: seed::failure_of(&e) }
+                    }
+                },
+            },
+        };
         let cost = CostModel::new(&self.options, problem);
         let land = land_of(&self.land, &self.options);
         self.current.xs[0] = problem.start.to_vector();
@@ -280,8 +313,56 @@ impl Ilqr {
             infeasible_states: self.current.infeasible,
             first_infeasible: self.current.first_infeasible,
             regularisation: mu,
+            initial_controls,
         };
         self.report = Some(report);
+        Ok(report)
+    }
+
+    /// Solves like [`Ilqr::solve`] for a goal circle of radius `goal_radius_m`; when the solve
+    /// was seeded from the time-optimal path ([`InitialGuess::TimeOptimal`]) and the seed itself,
+    /// flown as it is, comes within the goal circle through water earlier than the solved plan
+    /// (or the solved plan does not reach it), the plan is the seed's
+    /// (`InitialControls::TimeOptimal { kept_seed: true, .. }` in the report; iterations, stop
+    /// reason and history stay those of the solve).
+    ///
+    /// Why: iLQR's cost is a smooth surrogate of minimum time (summed squared distance to the
+    /// goal over the whole horizon), and from the seed its optimum can trade a later arrival for
+    /// staying nearer the goal after it, where a current stronger than the vehicle sweeps it
+    /// away. A plan is cut at its arrival, so the earlier arrival is the better plan.
+    pub fn solve_toward(&mut self, problem: &Problem<'_>, goal_radius_m: f64, warm_start: Option<&[f64]>) -> Result<SolveReport> {
+        ensure_positive("goal_radius_m", goal_radius_m)?;
+        let mut report = self.solve(problem, warm_start)?;
+        let InitialControls::TimeOptimal { travel_time_s, .. } = report.initial_controls else {
+            return Ok(report);
+        };
+        let goal = problem.goal_in_world;
+        let arrival = |t: &Trajectory| {
+            let a = t.xs.iter().position(|x| (x[0] - goal[0]).hypot(x[1] - goal[1]) <= goal_radius_m)?;
+            t.first_infeasible.is_none_or(|(k, _)| k > a).then_some(a)
+        };
+        let cost = CostModel::new(&self.options, problem);
+        let land = land_of(&self.land, &self.options);
+        self.candidate.us.copy_from_slice(&self.seed);
+        self.candidate.xs[0] = problem.start.to_vector();
+        if let Forward::Failed = rollout(problem, &cost, land, &mut self.candidate, None) {
+            return Ok(report);
+        }
+        let seed_first = match (arrival(&self.candidate), arrival(&self.current)) {
+            (Some(s), Some(p)) => s < p,
+            (Some(_), None) => true,
+            _ => false,
+        };
+        if seed_first {
+            mem::swap(&mut self.current, &mut self.candidate);
+            report.cost = self.current.cost;
+            report.infeasible_states = self.current.infeasible;
+            report.first_infeasible = self.current.first_infeasible;
+            report.initial_controls = InitialControls::TimeOptimal { travel_time_s, kept_seed: true };
+            let convex = Kinematics { full: false, ..Kinematics::new(problem, self.options.curvature) };
+            self.stale_gains = Some((cost, convex, report.regularisation, problem.glider.max_turn_rate_radps));
+            self.report = Some(report);
+        }
         Ok(report)
     }
 
