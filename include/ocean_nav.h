@@ -423,6 +423,37 @@ typedef int32_t OceanNavPlanStatus;
 #endif // __cplusplus
 
 /**
+ * How a solve without a warm start picks its first controls (stable numbering, shared with the
+ * C API's `initial_guess`).
+ */
+enum OceanNavInitialGuess
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * The paper's plain initialisation: the current-compensating baseline flown through the
+   * field ([`super::Ilqr::initial_guess`]). Allocation-free once warm; the default here.
+   */
+  OCEAN_NAV_INITIAL_GUESS_CURRENT_COMPENSATING = 0,
+  /**
+   * Seeded from the time-optimal path (`T*`, see [`super::seed`]): the glider flown along it
+   * at its turn-rate limit, so the solve starts in the minimum-time route's basin. When `T*`
+   * fails (unreachable, outside the grid, ...), the plain initialisation is used and the
+   * report says why ([`super::InitialControls::Fallback`]). Costs one coarse level-set solve
+   * per cold start. The default of the C API's plan options.
+   */
+  OCEAN_NAV_INITIAL_GUESS_TIME_OPTIMAL = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum OceanNavInitialGuess OceanNavInitialGuess;
+#else
+typedef int32_t OceanNavInitialGuess;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * Which kind of NetCDF file to expect (`OceanNavNetcdfOptions.convention`).
  */
 enum OceanNavNetcdfConvention
@@ -1042,6 +1073,19 @@ typedef struct {
    * Unused; set to 0.
    */
   int32_t reserved;
+  /**
+   * One of `OceanNavInitialGuess`: how a solve without a previous plan starts. The default,
+   * `OCEAN_NAV_INITIAL_GUESS_TIME_OPTIMAL`, seeds it with the time-optimal path (a coarse
+   * `T*` solve, flown at the turn-rate limit) so plans land in the minimum-time route's
+   * basin, and keeps that seed when it reaches the goal earlier than the solved plan; when
+   * `T*` fails it falls back to `OCEAN_NAV_INITIAL_GUESS_CURRENT_COMPENSATING` (the paper's
+   * plain initialisation), never to an error.
+   */
+  int32_t initial_guess;
+  /**
+   * Unused; set to 0.
+   */
+  int32_t reserved_initial_guess;
 } OceanNavPlanOptions;
 
 /**
@@ -1533,7 +1577,8 @@ OceanNavStatus ocean_nav_field_xy_to_lonlat(const OceanNavField *field,
  * `W_p = diag(1e-6, 1e-6, 0)`, `W_f = diag(1e-5, 1e-5, 0)`, `ρ = 1`; a 50 m domain margin
  * (relative weight 1000), a 100 m land clearance (relative weight 100); up to 100 iterations,
  * relative cost tolerance 1e-5, step tolerance 1e-4; for "next control", re-plan every step
- * with at most 10 warm iterations, feedback on.
+ * with at most 10 warm iterations, feedback on; cold solves seeded with the time-optimal path
+ * (`OCEAN_NAV_INITIAL_GUESS_TIME_OPTIMAL`).
  */
 OceanNavStatus ocean_nav_plan_options_default(OceanNavPlanOptions *out);
 

@@ -92,6 +92,10 @@ int main(int argc, char **argv) {
   EXPECT(options.running_cost == OCEAN_NAV_RUNNING_COST_GOAL_RELATIVE && options.integrator == OCEAN_NAV_INTEGRATOR_RK4);
   /* Cold solves are seeded with the time-optimal path by default. */
   EXPECT(options.initial_guess == OCEAN_NAV_INITIAL_GUESS_TIME_OPTIMAL && options.reserved_initial_guess == 0);
+  const OceanNavPlanOptions seeded = options;
+  /* The checks below run with the paper's plain initialisation (the solver's behaviour before
+     seeding existed); the seeded default is checked after them. */
+  options.initial_guess = OCEAN_NAV_INITIAL_GUESS_CURRENT_COMPENSATING;
 
   const OceanNavState start = {600.0, 600.0, 0.0};
   const double gx = 4300.0, gy = 4000.0;
@@ -189,13 +193,18 @@ int main(int argc, char **argv) {
   bad = options;
   bad.initial_guess = 2;
   EXPECT_STATUS(ocean_nav_plan(vortex, &start, 0.0, gx, gy, &bad, wp, capacity, &needed, &untouched), OCEAN_NAV_STATUS_INVALID_ARGUMENT);
-  /* The paper's plain initialisation stays available and plans the same mission. */
+  /* The seeded default plans the same mission; a cold planner solve is the same computation. */
   {
-    OceanNavPlanOptions plain = options;
-    plain.initial_guess = OCEAN_NAV_INITIAL_GUESS_CURRENT_COMPENSATING;
-    OceanNavPlanSummary plain_summary;
-    EXPECT_STATUS(ocean_nav_plan(vortex, &start, 0.0, gx, gy, &plain, wp2, capacity, &needed, &plain_summary), OCEAN_NAV_STATUS_OK);
-    EXPECT(plain_summary.plan_status == OCEAN_NAV_PLAN_STATUS_REACHED && plain_summary.cost < plain_summary.initial_cost);
+    OceanNavPlanSummary seeded_summary, planner_summary;
+    EXPECT_STATUS(ocean_nav_plan(vortex, &start, 0.0, gx, gy, &seeded, wp2, capacity, &needed, &seeded_summary), OCEAN_NAV_STATUS_OK);
+    EXPECT(seeded_summary.plan_status == OCEAN_NAV_PLAN_STATUS_REACHED && seeded_summary.cost <= seeded_summary.initial_cost);
+    EXPECT(needed == seeded_summary.waypoint_count && hypot(wp2[needed - 1].x_m - gx, wp2[needed - 1].y_m - gy) <= seeded.goal_radius_m);
+    for (size_t i = 0; i < needed; ++i) EXPECT(fabs(wp2[i].turn_rate_radps) <= seeded.max_turn_rate_radps);
+    OceanNavPlanner *seeded_planner = NULL;
+    EXPECT_STATUS(ocean_nav_planner_new(vortex, &seeded, &seeded_planner), OCEAN_NAV_STATUS_OK);
+    EXPECT_STATUS(ocean_nav_planner_solve(seeded_planner, &start, 0.0, gx, gy, &planner_summary), OCEAN_NAV_STATUS_OK);
+    EXPECT(planner_summary.waypoint_count == seeded_summary.waypoint_count && planner_summary.cost == seeded_summary.cost);
+    ocean_nav_planner_free(seeded_planner);
   }
   EXPECT(same_bytes(&untouched, &sentinel, sizeof sentinel));
 
