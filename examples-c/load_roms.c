@@ -41,6 +41,7 @@ int main(int argc, char **argv) {
   if (check(ocean_nav_field_load_netcdf(path, &options, &field), "load")) return 1;
 
   OceanNavFieldInfo info;
+  info.struct_size = sizeof info;
   if (check(ocean_nav_field_info(field, &info), "info")) return 1;
   printf("loaded %s\n", path);
   printf("extent: x %.0f .. %.0f m, y %.0f .. %.0f m, cells %.0f m (%llu x %llu nodes)\n", info.x_min_m, info.x_max_m,

@@ -47,6 +47,7 @@ int main(void) {
   double t_star = 0.0;
   size_t points = 0;
   OceanNavMinTravelTimeInfo info;
+  info.struct_size = sizeof info;
   if (check(ocean_nav_min_travel_time(field, mission.start_x_m, mission.start_y_m, mission.start_time_s, mission.goal_x_m,
                                       mission.goal_y_m, mission.speed_mps, &options, &t_star, path, capacity, &points, &info),
             "min travel time"))

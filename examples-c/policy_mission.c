@@ -27,6 +27,7 @@ int main(int argc, char **argv) {
   if (check(ocean_nav_policy_load(model, NULL, &policy), "policy_load")) return 1;
 
   OceanNavPolicyInfo info;
+  info.struct_size = sizeof info;
   double turn_rates[64];
   size_t k = 0;
   if (check(ocean_nav_policy_info(policy, &info, turn_rates, 64, &k), "policy_info")) return 1;

@@ -11,7 +11,18 @@
  *    anything this library returns.
  *  - Threads: const handles (fields, policies) may be shared between threads; mutable handles
  *    (planners, agents) must be used by one thread at a time.
- *  - Enumerations are int32_t typedefs; their values are never renumbered.
+ *  - Enumerations are int32_t typedefs; their values are never renumbered (new ones are appended).
+ *  - ABI evolution: every option and info struct starts with uint32_t struct_size. Options are
+ *    initialised by their _default() function, which sets it; info structs (outputs) need it set
+ *    by the caller (x.struct_size = sizeof x). A call refuses a size it does not know (smaller than
+ *    the struct's first published layout, larger than its own) with OCEAN_NAV_STATUS_INVALID_ARGUMENT
+ *    and a message naming the struct and both sizes, so a program built against another header is
+ *    detected instead of read past its end. Structs grow only by appending fields at the end (never
+ *    reordered, resized or removed); each growth bumps OCEAN_NAV_VERSION_MINOR, and the library keeps
+ *    accepting the older sizes (the fields an older caller lacks take their defaults). A caller that
+ *    may run against a newer library sets struct_size = sizeof before calling _default(), which then
+ *    fills only that many bytes. A change that breaks this bumps OCEAN_NAV_VERSION_MAJOR.
+ *    ocean_nav_struct_size() tells the library's size of each struct (bindings check theirs).
  */
 
 
@@ -38,6 +49,48 @@
  * plane distances are more than 5 % longer than true ones. Larger areas need a bounding box.
  */
 #define MAX_HALF_WIDTH_M 2000000.0
+
+/**
+ * The memory limit unless changed: 4 GiB.
+ */
+#define DEFAULT_MEMORY_LIMIT_BYTES (4 << 30)
+
+/**
+ * The smallest memory limit that can be set: 1 MiB.
+ */
+#define MIN_MEMORY_LIMIT_BYTES (1 << 20)
+
+/**
+ * Most vehicles one agent steers (`ocean_nav_agent_new`'s `vehicle_count`).
+ */
+#define MAX_VEHICLE_COUNT 65536
+
+/**
+ * Fastest through-water speed any call accepts (m/s): far above any glider or surface vehicle,
+ * low enough that positions and costs stay finite over any accepted horizon.
+ */
+#define MAX_SPEED_MPS 1000.0
+
+/**
+ * Largest turn-rate limit any call accepts (rad/s).
+ */
+#define MAX_TURN_RATE_RADPS 1000.0
+
+/**
+ * Largest extent, length or distance an analytic field accepts (m): more than Earth's
+ * circumference.
+ */
+#define MAX_LENGTH_M 1e8
+
+/**
+ * Smallest length scale or cell an analytic field accepts (m).
+ */
+#define MIN_LENGTH_M 1e-3
+
+/**
+ * Largest current speed an analytic field accepts (m/s).
+ */
+#define MAX_CURRENT_MPS 1000.0
 
 
 
@@ -145,6 +198,11 @@ enum OceanNavStatus
    * An internal invariant failed (a bug).
    */
   OCEAN_NAV_STATUS_INTERNAL = 18,
+  /**
+   * The request would need more memory or work than a documented limit allows (the memory
+   * limit of `ocean_nav_set_memory_limit`, or a count limit named in the message).
+   */
+  OCEAN_NAV_STATUS_TOO_LARGE = 19,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -180,7 +238,7 @@ typedef int32_t OceanNavObstacleShape;
 #endif // __cplusplus
 
 /**
- * Built-in controllers for `ocean_nav_rollout`.
+ * Built-in controllers for `ocean_nav_rollout` (stable numbering, shared with the C API).
  */
 enum OceanNavControllerKind
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
@@ -594,6 +652,10 @@ typedef struct OceanNavPolicy OceanNavPolicy;
  */
 typedef struct {
   /**
+   * `sizeof(OceanNavAnalyticOptions)`, set by `ocean_nav_analytic_options_default`.
+   */
+  uint32_t struct_size;
+  /**
    * One of `OceanNavPatternKind`.
    */
   int32_t kind;
@@ -696,9 +758,74 @@ typedef struct {
 } OceanNavCurrentSample;
 
 /**
+ * Everything `ocean_nav_field_info` tells about a field.
+ */
+typedef struct {
+  /**
+   * `sizeof(OceanNavFieldInfo)`: set it before calling `ocean_nav_field_info`.
+   */
+  uint32_t struct_size;
+  /**
+   * Extent in the field's plane (m).
+   */
+  double x_min_m;
+  double x_max_m;
+  double y_min_m;
+  double y_max_m;
+  /**
+   * Grid cell (m): the resolution of a loaded field, the nominal cell of an analytic one.
+   */
+  double cell_size_m;
+  /**
+   * Time span with data, seconds from the field's start (`t_max_s` is infinite for
+   * analytic fields and for loaded ones that hold their ends).
+   */
+  double t_min_s;
+  double t_max_s;
+  /**
+   * The field's `t = 0` as Unix time (s); 0 for analytic fields.
+   */
+  double start_unix_s;
+  /**
+   * Number of time steps of a loaded field; 0 for analytic fields.
+   */
+  uint64_t time_steps;
+  /**
+   * Grid nodes east-west and south-north of a loaded field; 0 for analytic fields.
+   */
+  uint64_t nx;
+  uint64_t ny;
+  /**
+   * 1 when the field came from latitude/longitude (the fields below are then set), else 0.
+   */
+  int32_t is_geographic;
+  /**
+   * Unused; 0.
+   */
+  int32_t reserved;
+  /**
+   * The point the plane's origin stands for (degrees); NaN when not geographic.
+   */
+  double reference_lat_deg;
+  double reference_lon_deg;
+  /**
+   * The latitude/longitude box that holds the plane extent; NaN when not geographic.
+   * Longitudes are continuous about the reference (`lon_max_deg` may exceed 180).
+   */
+  double lat_min_deg;
+  double lat_max_deg;
+  double lon_min_deg;
+  double lon_max_deg;
+} OceanNavFieldInfo;
+
+/**
  * Vehicle parameters. Initialise with `ocean_nav_glider_params_default`.
  */
 typedef struct {
+  /**
+   * `sizeof(OceanNavGliderParams)`, set by `ocean_nav_glider_params_default`.
+   */
+  uint32_t struct_size;
   /**
    * Constant speed through the water, m/s (> 0).
    */
@@ -731,6 +858,10 @@ typedef struct {
  * One mission. Initialise with `ocean_nav_mission_options_default`, then set start and goal.
  */
 typedef struct {
+  /**
+   * `sizeof(OceanNavMissionOptions)`, set by `ocean_nav_mission_options_default`.
+   */
+  uint32_t struct_size;
   double start_x_m;
   double start_y_m;
   double start_heading_rad;
@@ -834,6 +965,10 @@ typedef struct {
  */
 typedef struct {
   /**
+   * `sizeof(OceanNavNetcdfOptions)`, set by `ocean_nav_netcdf_options_default`.
+   */
+  uint32_t struct_size;
+  /**
    * One of `OceanNavNetcdfConvention` (default AUTO).
    */
   int32_t convention;
@@ -884,63 +1019,6 @@ typedef struct {
 } OceanNavNetcdfOptions;
 
 /**
- * Everything `ocean_nav_field_info` tells about a field.
- */
-typedef struct {
-  /**
-   * Extent in the field's plane (m).
-   */
-  double x_min_m;
-  double x_max_m;
-  double y_min_m;
-  double y_max_m;
-  /**
-   * Grid cell (m): the resolution of a loaded field, the nominal cell of an analytic one.
-   */
-  double cell_size_m;
-  /**
-   * Time span with data, seconds from the field's start (`t_max_s` is infinite for
-   * analytic fields and for loaded ones that hold their ends).
-   */
-  double t_min_s;
-  double t_max_s;
-  /**
-   * The field's `t = 0` as Unix time (s); 0 for analytic fields.
-   */
-  double start_unix_s;
-  /**
-   * Number of time steps of a loaded field; 0 for analytic fields.
-   */
-  uint64_t time_steps;
-  /**
-   * Grid nodes east-west and south-north of a loaded field; 0 for analytic fields.
-   */
-  uint64_t nx;
-  uint64_t ny;
-  /**
-   * 1 when the field came from latitude/longitude (the fields below are then set), else 0.
-   */
-  int32_t is_geographic;
-  /**
-   * Unused; 0.
-   */
-  int32_t reserved;
-  /**
-   * The point the plane's origin stands for (degrees); NaN when not geographic.
-   */
-  double reference_lat_deg;
-  double reference_lon_deg;
-  /**
-   * The latitude/longitude box that holds the plane extent; NaN when not geographic.
-   * Longitudes are continuous about the reference (`lon_max_deg` may exceed 180).
-   */
-  double lat_min_deg;
-  double lat_max_deg;
-  double lon_min_deg;
-  double lon_max_deg;
-} OceanNavFieldInfo;
-
-/**
  * Options of `ocean_nav_plan` and of a planner. Initialise with
  * `ocean_nav_plan_options_default`, then change what you need.
  *
@@ -950,6 +1028,10 @@ typedef struct {
  * `W_p = W_f = diag(1, 1, 0)`), plus a penalty for leaving the domain.
  */
 typedef struct {
+  /**
+   * `sizeof(OceanNavPlanOptions)`, set by `ocean_nav_plan_options_default`.
+   */
+  uint32_t struct_size;
   /**
    * Vehicle speed through the water (m/s).
    */
@@ -1171,6 +1253,10 @@ typedef struct {
  */
 typedef struct {
   /**
+   * `sizeof(OceanNavPolicyOptions)`, set by `ocean_nav_policy_options_default`.
+   */
+  uint32_t struct_size;
+  /**
    * Path of the ONNX Runtime shared library (NUL-terminated, UTF-8), or NULL: then the
    * `ORT_DYLIB_PATH` environment variable, then the system's library search path
    * (`libonnxruntime.so`). One process loads one ONNX Runtime: the first successful load
@@ -1192,6 +1278,10 @@ typedef struct {
  * What a loaded policy expects and does.
  */
 typedef struct {
+  /**
+   * `sizeof(OceanNavPolicyInfo)`: set it before calling `ocean_nav_policy_info`.
+   */
+  uint32_t struct_size;
   /**
    * Side of the observation patch (cells).
    */
@@ -1232,6 +1322,10 @@ typedef struct {
  */
 typedef struct {
   /**
+   * `sizeof(OceanNavAgentOptions)`, set by `ocean_nav_agent_options_default`.
+   */
+  uint32_t struct_size;
+  /**
    * One of `OceanNavActionSelection` (greedy by default).
    */
   int32_t selection;
@@ -1255,6 +1349,10 @@ typedef struct {
  * `ocean_nav_min_travel_time_options_default`, then change what you need.
  */
 typedef struct {
+  /**
+   * `sizeof(OceanNavMinTravelTimeOptions)`, set by `ocean_nav_min_travel_time_options_default`.
+   */
+  uint32_t struct_size;
   /**
    * Grid node spacing (m); 0 chooses it: the field's cell size, refined so that the shorter
    * side of the domain has at least 100 cells.
@@ -1311,6 +1409,10 @@ typedef struct {
  * Details of a minimum-travel-time solve.
  */
 typedef struct {
+  /**
+   * `sizeof(OceanNavMinTravelTimeInfo)`: set it before calling `ocean_nav_min_travel_time`.
+   */
+  uint32_t struct_size;
   /**
    * Arrival time at the goal circle (seconds from the field's start): start time + T*.
    */
@@ -1371,6 +1473,16 @@ const char *ocean_nav_status_str(int32_t status);
 OceanNavStatus ocean_nav_last_error(char *buf, size_t len, size_t *needed);
 
 /**
+ * The size (bytes) this library gives the option or info struct named `type_name` (e.g.
+ * "OceanNavPlanOptions"), for bindings that cannot take `sizeof` (MATLAB) and for ABI checks:
+ * a binding whose struct size differs was written for another version.
+ *
+ * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for a name that is not a versioned struct of
+ * this library.
+ */
+OceanNavStatus ocean_nav_struct_size(const char *type_name, uint32_t *size);
+
+/**
  * Fills `out` with the default options of analytic pattern `kind` (one of
  * `OceanNavPatternKind`): a 5 km square domain with 100 m cells, peak speed 0.5 m/s, length
  * scale 1 km, period 2 h.
@@ -1410,6 +1522,36 @@ OceanNavStatus ocean_nav_field_sample(const OceanNavField *field,
 void ocean_nav_field_free(OceanNavField *field);
 
 /**
+ * Describes a field: its extent in metres (and, when geographic, in degrees), resolution,
+ * time span, number of time steps, start time and reference point.
+ */
+OceanNavStatus ocean_nav_field_info(const OceanNavField *field, OceanNavFieldInfo *out);
+
+/**
+ * Converts longitude/latitude (degrees) to the field's plane coordinates (m).
+ *
+ * Returns `INVALID_ARGUMENT` for a field without a geographic reference or non-finite input,
+ * `OUTSIDE_DOMAIN` for a point the plane cannot represent (90° of longitude or more from the
+ * reference, or beyond the poles).
+ */
+OceanNavStatus ocean_nav_field_lonlat_to_xy(const OceanNavField *field,
+                                            double lon_deg,
+                                            double lat_deg,
+                                            double *x_m,
+                                            double *y_m);
+
+/**
+ * Converts the field's plane coordinates (m) to longitude/latitude (degrees, longitude in
+ * [-180, 180)). Returns `INVALID_ARGUMENT` for a field without a geographic reference or
+ * non-finite input.
+ */
+OceanNavStatus ocean_nav_field_xy_to_lonlat(const OceanNavField *field,
+                                            double x_m,
+                                            double y_m,
+                                            double *lon_deg,
+                                            double *lat_deg);
+
+/**
  * Fills `out` with the default vehicle: 1 m/s, 0.02 rad/s turn-rate limit, RK4.
  */
 OceanNavStatus ocean_nav_glider_params_default(OceanNavGliderParams *out);
@@ -1436,6 +1578,36 @@ OceanNavStatus ocean_nav_glider_step(const OceanNavField *field,
                                      double *jacobian_state,
                                      double *jacobian_control,
                                      int32_t *medium);
+
+/**
+ * Sets the memory limit of one call (bytes; at least 1 MiB; default 4 GiB), process-wide.
+ *
+ * Every size a caller or a file controls is bounded before anything is allocated, and calls
+ * whose estimated memory exceeds this limit fail with `OCEAN_NAV_STATUS_TOO_LARGE` (the message
+ * gives the estimate). The limits:
+ * - memory: this limit, for the grids of a NetCDF load (declared variable sizes are checked
+ *   against it and against the file's size before reading), the arrival-time grids of
+ *   `ocean_nav_min_travel_time` (also at most 4 million nodes), an agent's observation
+ *   histories and batch (`vehicle_count`), a plan's workspace (`horizon_steps`,
+ *   `max_iterations`);
+ * - `vehicle_count` of an agent: 1..=65536;
+ * - `horizon_steps` of a plan: 1..=1000000; `max_iterations` and
+ *   `max_iterations_per_replan`: at most 1000000;
+ * - rollout steps (`time_limit_s / dt_s`): at most 10 million;
+ * - a loaded field: at most 200 million stored values (nodes × time steps);
+ * - speeds: at most 1000 m/s (vehicle and analytic currents); turn rates at most 1000 rad/s;
+ *   analytic lengths in [1e-3, 1e8] m;
+ * - a policy model: its `ocean_nav.policy` metadata within the contract's ranges (speed,
+ *   dt, turn rates, sizes; see `ocean_nav_policy_load`).
+ *
+ * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for a limit below 1 MiB.
+ */
+OceanNavStatus ocean_nav_set_memory_limit(uint64_t bytes);
+
+/**
+ * Writes the memory limit of one call (bytes) to `bytes`.
+ */
+OceanNavStatus ocean_nav_memory_limit(uint64_t *bytes);
 
 /**
  * Fills `out` with the default mission: start (0, 0) heading east at t = 0, goal (0, 0),
@@ -1483,7 +1655,7 @@ OceanNavStatus ocean_nav_netcdf_options_default(OceanNavNetcdfOptions *out);
  * `ocean_nav_field_info`), bilinear in space and linear in time. Only the selected slice is
  * read.
  *
- * `path` is a NUL-terminated file name; `options` may be NULL for the defaults. On success
+ * `path` is a NUL-terminated UTF-8 file name; `options` may be NULL for the defaults. On success
  * `*out` receives a new field, to release with `ocean_nav_field_free`. A loaded field is
  * immutable: it may be shared between threads and sampled from all of them at once.
  *
@@ -1496,36 +1668,6 @@ OceanNavStatus ocean_nav_netcdf_options_default(OceanNavNetcdfOptions *out);
 OceanNavStatus ocean_nav_field_load_netcdf(const char *path,
                                            const OceanNavNetcdfOptions *options,
                                            OceanNavField **out);
-
-/**
- * Describes a field: its extent in metres (and, when geographic, in degrees), resolution,
- * time span, number of time steps, start time and reference point.
- */
-OceanNavStatus ocean_nav_field_info(const OceanNavField *field, OceanNavFieldInfo *out);
-
-/**
- * Converts longitude/latitude (degrees) to the field's plane coordinates (m).
- *
- * Returns `INVALID_ARGUMENT` for a field without a geographic reference or non-finite input,
- * `OUTSIDE_DOMAIN` for a point the plane cannot represent (90° of longitude or more from the
- * reference, or beyond the poles).
- */
-OceanNavStatus ocean_nav_field_lonlat_to_xy(const OceanNavField *field,
-                                            double lon_deg,
-                                            double lat_deg,
-                                            double *x_m,
-                                            double *y_m);
-
-/**
- * Converts the field's plane coordinates (m) to longitude/latitude (degrees, longitude in
- * [-180, 180)). Returns `INVALID_ARGUMENT` for a field without a geographic reference or
- * non-finite input.
- */
-OceanNavStatus ocean_nav_field_xy_to_lonlat(const OceanNavField *field,
-                                            double x_m,
-                                            double y_m,
-                                            double *lon_deg,
-                                            double *lat_deg);
 
 /**
  * Fills `out` with the default plan options: the default vehicle (1 m/s, 0.02 rad/s, RK4),
@@ -1629,7 +1771,7 @@ OceanNavStatus ocean_nav_planner_waypoints(const OceanNavPlanner *planner,
  *
  * Near the end of the field's data the plans shrink to what the data covers (at least one
  * step). Returns `OCEAN_NAV_STATUS_ON_LAND` / `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` when the
- * measured state is not in water (or `t_s` lies outside the field's time span),
+ * measured state or the goal is not in water (or `t_s` lies outside the field's time span),
  * `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for NaN. `*turn_rate_radps` is
  * written only on success. One thread at a time per planner.
  */

@@ -57,6 +57,9 @@ pub enum Error {
     /// Inference failed inside ONNX Runtime.
     #[error("inference failed: {0}")]
     Inference(String),
+    /// A request whose memory or work would exceed a documented limit (see `crate::limits`).
+    #[error("too large: {0}")]
+    TooLarge(String),
     /// A panic was caught at the C boundary, or an internal invariant broke.
     #[error("internal error: {0}")]
     Internal(String),

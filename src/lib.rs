@@ -12,6 +12,7 @@
 
 pub mod error;
 pub mod geo;
+pub mod limits;
 pub mod fields;
 pub mod vehicle;
 pub mod controllers;

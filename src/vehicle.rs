@@ -109,8 +109,9 @@ pub struct LinearisedStep {
 impl Glider {
     /// Checks the parameters: speed and turn-rate limit finite and > 0.
     pub fn validated(self) -> Result<Self> {
-        ensure_positive("glider speed_mps", self.speed_mps)?;
-        ensure_positive("glider max_turn_rate_radps", self.max_turn_rate_radps)?;
+        use crate::limits::{ensure_positive_at_most, MAX_SPEED_MPS, MAX_TURN_RATE_RADPS};
+        ensure_positive_at_most("glider speed_mps", self.speed_mps, MAX_SPEED_MPS)?;
+        ensure_positive_at_most("glider max_turn_rate_radps", self.max_turn_rate_radps, MAX_TURN_RATE_RADPS)?;
         Ok(self)
     }
 

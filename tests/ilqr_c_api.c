@@ -49,6 +49,7 @@ static void loaded_field_plan(const char *path) {
   EXPECT_STATUS(ocean_nav_field_load_netcdf(path, &load, &field), OCEAN_NAV_STATUS_OK);
   if (field == NULL) return;
   OceanNavFieldInfo info;
+  info.struct_size = sizeof info;
   EXPECT_STATUS(ocean_nav_field_info(field, &info), OCEAN_NAV_STATUS_OK);
   OceanNavPlanOptions options;
   EXPECT_STATUS(ocean_nav_plan_options_default(&options), OCEAN_NAV_STATUS_OK);

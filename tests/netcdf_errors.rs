@@ -166,6 +166,7 @@ int main(int argc, char **argv) {
   printf("status=%d\nmessage=%s\n", (int)status, status == OCEAN_NAV_STATUS_OK ? "" : message);
   if (field != NULL) {
     OceanNavFieldInfo info;
+    info.struct_size = sizeof info;
     if (ocean_nav_field_info(field, &info) != OCEAN_NAV_STATUS_OK) return 4;
     printf("steps=%llu geographic=%d\n", (unsigned long long)info.time_steps, (int)info.is_geographic);
     /* NULL arguments are statuses, not crashes. */

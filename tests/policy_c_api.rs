@@ -31,7 +31,12 @@ impl Runtime {
         Runtime(CString::new(ort_dylib().to_str().unwrap()).unwrap())
     }
     fn options(&self) -> OceanNavPolicyOptions {
-        let mut o = OceanNavPolicyOptions { runtime_library_path: null(), intra_op_threads: 0, backend: 9 };
+        let mut o = OceanNavPolicyOptions {
+            struct_size: std::mem::size_of::<OceanNavPolicyOptions>() as u32,
+            runtime_library_path: null(),
+            intra_op_threads: 0,
+            backend: 9,
+        };
         assert_eq!(ocean_nav_policy_options_default(&mut o), OceanNavStatus::Ok);
         assert_eq!((o.intra_op_threads, o.backend), (1, 0));
         o.runtime_library_path = self.0.as_ptr();
@@ -59,7 +64,13 @@ fn vortex_field() -> *mut OceanNavField {
 }
 
 fn agent(policy: *const OceanNavPolicy, vehicles: u32) -> *mut OceanNavAgent {
-    let mut o = OceanNavAgentOptions { selection: 9, vehicle_count: 0, seed: 9, speed_mps: 9.0 };
+    let mut o = OceanNavAgentOptions {
+        struct_size: std::mem::size_of::<OceanNavAgentOptions>() as u32,
+        selection: 9,
+        vehicle_count: 0,
+        seed: 9,
+        speed_mps: 9.0,
+    };
     assert_eq!(ocean_nav_agent_options_default(&mut o), OceanNavStatus::Ok);
     assert_eq!((o.selection, o.vehicle_count, o.speed_mps), (0, 1, 0.0));
     o.vehicle_count = vehicles;
@@ -145,7 +156,13 @@ fn c_api_probabilities_equal_the_reference_forward_pass_along_a_mission() {
     let a = agent(policy, 1);
     let builder = ObservationBuilder::new(&contract).unwrap();
     let mut history = ObservationHistory::new(&builder);
-    let mut glider = OceanNavGliderParams { speed_mps: 0.0, max_turn_rate_radps: 0.0, integrator: 0, reserved: 0 };
+    let mut glider = OceanNavGliderParams {
+        struct_size: std::mem::size_of::<OceanNavGliderParams>() as u32,
+        speed_mps: 0.0,
+        max_turn_rate_radps: 0.0,
+        integrator: 0,
+        reserved: 0,
+    };
     assert_eq!(ocean_nav_glider_params_default(&mut glider), OceanNavStatus::Ok);
     let goal = [4200.0, 4000.0];
     let mut state = OceanNavState { x_m: 800.0, y_m: 900.0, heading_rad: 0.2 };
@@ -257,7 +274,13 @@ fn c_api_batch_equals_single_calls_and_errors_are_statuses() {
 
     // Agent options are validated.
     let mut a = null_mut();
-    let mut o = OceanNavAgentOptions { selection: 0, vehicle_count: 1, seed: 0, speed_mps: 0.0 };
+    let mut o = OceanNavAgentOptions {
+        struct_size: std::mem::size_of::<OceanNavAgentOptions>() as u32,
+        selection: 0,
+        vehicle_count: 1,
+        seed: 0,
+        speed_mps: 0.0,
+    };
     o.selection = 7;
     assert_eq!(ocean_nav_agent_new(null(), &o, &mut a), OceanNavStatus::NullPointer);
     ocean_nav_agent_free(null_mut());
@@ -338,10 +361,34 @@ fn c_api_load_errors_say_what_to_do() {
     let policy = rt.load(&path).unwrap();
     let mut a = null_mut();
     for o in [
-        OceanNavAgentOptions { selection: 5, vehicle_count: 1, seed: 0, speed_mps: 0.0 },
-        OceanNavAgentOptions { selection: 0, vehicle_count: 0, seed: 0, speed_mps: 0.0 },
-        OceanNavAgentOptions { selection: 1, vehicle_count: 1, seed: 0, speed_mps: -1.0 },
-        OceanNavAgentOptions { selection: 1, vehicle_count: 1, seed: 0, speed_mps: f64::NAN },
+        OceanNavAgentOptions {
+            struct_size: std::mem::size_of::<OceanNavAgentOptions>() as u32,
+            selection: 5,
+            vehicle_count: 1,
+            seed: 0,
+            speed_mps: 0.0,
+        },
+        OceanNavAgentOptions {
+            struct_size: std::mem::size_of::<OceanNavAgentOptions>() as u32,
+            selection: 0,
+            vehicle_count: 0,
+            seed: 0,
+            speed_mps: 0.0,
+        },
+        OceanNavAgentOptions {
+            struct_size: std::mem::size_of::<OceanNavAgentOptions>() as u32,
+            selection: 1,
+            vehicle_count: 1,
+            seed: 0,
+            speed_mps: -1.0,
+        },
+        OceanNavAgentOptions {
+            struct_size: std::mem::size_of::<OceanNavAgentOptions>() as u32,
+            selection: 1,
+            vehicle_count: 1,
+            seed: 0,
+            speed_mps: f64::NAN,
+        },
     ] {
         assert_eq!(ocean_nav_agent_new(policy, &o, &mut a), OceanNavStatus::InvalidArgument, "{o:?}");
         assert!(a.is_null());

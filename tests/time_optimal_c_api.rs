@@ -36,6 +36,7 @@ static void report(const char *name, const OceanNavField *f, double sx, double s
   double t = SENTINEL;
   size_t needed = 777;
   OceanNavMinTravelTimeInfo info;
+  info.struct_size = sizeof info;
   info.steps = 999;
   OceanNavStatus s = ocean_nav_min_travel_time(f, sx, sy, t0, gx, gy, v, o, &t, NULL, 0, &needed, &info);
   printf("%s status %d t_star %.6f needed %zu steps %llu\n", name, (int)s, t, needed, (unsigned long long)info.steps);
@@ -63,6 +64,7 @@ int main(void) {
   OceanNavPathPoint path[400];
   size_t got = 0;
   OceanNavMinTravelTimeInfo info;
+  info.struct_size = sizeof info;
   s = ocean_nav_min_travel_time(f, 1000.0, 2000.0, 0.0, 4000.0, 2000.0, 1.0, &o, &t, path, 400, &got, &info);
   printf("path status %d t_star %.6f points %zu first %.3f %.3f %.3f %.3f last %.3f %.3f %.3f arrival %.6f grid %llu %llu\n",
          (int)s, t, got, path[0].t_s, path[0].x_m, path[0].y_m, path[0].heading_rad, path[got - 1].t_s, path[got - 1].x_m,

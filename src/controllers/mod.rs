@@ -6,12 +6,14 @@
 //! [`policy`] the learned recurrent-convolutional policy (observation builder, ONNX model, agent).
 
 pub mod baseline;
+pub mod builtin;
 pub mod ilqr;
 pub mod mpc;
 pub mod time_optimal;
 pub mod policy;
 
 pub use baseline::{CurrentCompensating, StraightToGoal};
+pub use builtin::ControllerKind;
 pub use ilqr::{CostWeights, Ilqr, IlqrOptions, IlqrSolution, Plan, PlanStatus, Problem, RunningCost, SolveReport, StopReason};
 pub use mpc::{IlqrMpc, MpcOptions, MpcStats};
 pub use time_optimal::{min_travel_time, MinTimeOptions, MinTimeSolution, TimeOptimal};

@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use super::{baseline_methods, FnMethod, Method, ReferenceTime};
 use crate::controllers::policy::{ActionSelection, Policy, PolicyController, RuntimeOptions};
-use crate::controllers::{min_travel_time, Controller, IlqrMpc, MinTimeOptions, TimeOptimal};
+use crate::controllers::{min_travel_time, Controller, ControllerKind, MinTimeOptions};
 use crate::error::{Error, Result};
 use crate::fields::CurrentField;
 use crate::missions::Mission;
@@ -38,11 +38,13 @@ impl ReferenceTime for MinTimeReference {
 /// Every method by name: the baselines, receding-horizon iLQR, the time-optimal reference and,
 /// when `policy_model` is given, the learned policy (loaded once, shared by all trials).
 pub fn methods_by_name(names: &[String], policy_model: Option<&Path>) -> Result<Vec<Arc<dyn Method>>> {
+    // The baselines, then the other built-in controllers (the C API's `OceanNavControllerKind`).
     let mut available = baseline_methods();
-    available.push(Arc::new(FnMethod::new("ilqr-mpc", |_, _| Ok(Box::new(IlqrMpc::default()) as Box<dyn Controller>))));
-    available.push(Arc::new(FnMethod::new("time-optimal", |_, _| {
-        Ok(Box::new(TimeOptimal::new(MinTimeOptions::default())) as Box<dyn Controller>)
-    })));
+    for kind in ControllerKind::ALL {
+        if !available.iter().any(|m| m.name() == kind.name()) {
+            available.push(Arc::new(FnMethod::new(kind.name(), move |_, _| Ok(kind.make()))));
+        }
+    }
     let mut policy: Option<Arc<Policy>> = None;
     names
         .iter()

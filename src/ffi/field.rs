@@ -1,11 +1,15 @@
-//! C API for current fields: make, sample, free.
+//! C API for current fields: make (analytic), sample, describe, convert coordinates, free.
+//! Every `ocean_nav_field_*` call is here except the loaders (`ffi/netcdf.rs`), which only
+//! make a field.
 
 use std::sync::Arc;
 
+use super::abi::{info_size, read_options, size_u32, versioned, write_default, write_info};
+use super::handle::{free_box, to_boxed_mut_ptr};
 use super::status::{guard, OceanNavStatus};
 use super::{borrow, borrow_slice, require_out, write_out};
-use crate::error::{Error, Result};
-use crate::fields::{AnalyticField, AnalyticOptions, CurrentField, Obstacle, Obstacles, PatternKind};
+use crate::error::{ensure_finite, Error, Result};
+use crate::fields::{AnalyticField, AnalyticOptions, CurrentField, GriddedField, LatLon, Obstacle, Obstacles, PatternKind};
 
 /// A current field (analytic or loaded from a file).
 ///
@@ -13,12 +17,21 @@ use crate::fields::{AnalyticField, AnalyticOptions, CurrentField, Obstacle, Obst
 /// once. Release it with `ocean_nav_field_free`.
 pub struct OceanNavField {
     pub(crate) inner: Arc<dyn CurrentField>,
+    /// Time steps and grid nodes (east-west, south-north) of a gridded field, so that
+    /// `ocean_nav_field_info` reports them; `None` for analytic fields.
+    grid_shape: Option<[u64; 3]>,
 }
 
 impl OceanNavField {
-    /// Wraps a Rust field into a handle for C.
+    /// Wraps a Rust field into a handle for C (no grid shape to report).
     pub fn boxed(field: Arc<dyn CurrentField>) -> *mut OceanNavField {
-        Box::into_raw(Box::new(OceanNavField { inner: field }))
+        to_boxed_mut_ptr(OceanNavField { inner: field, grid_shape: None })
+    }
+
+    /// Wraps a gridded field into a handle for C; the handle remembers its grid's shape.
+    pub fn boxed_gridded(field: Arc<GriddedField>) -> *mut OceanNavField {
+        let grid_shape = Some([field.time_steps() as u64, field.grid().nx as u64, field.grid().ny as u64]);
+        to_boxed_mut_ptr(OceanNavField { inner: field, grid_shape })
     }
 }
 
@@ -27,6 +40,8 @@ impl OceanNavField {
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct OceanNavAnalyticOptions {
+    /// `sizeof(OceanNavAnalyticOptions)`, set by `ocean_nav_analytic_options_default`.
+    pub struct_size: u32,
     /// One of `OceanNavPatternKind`.
     pub kind: i32,
     /// Unused; set to 0.
@@ -53,6 +68,7 @@ pub struct OceanNavAnalyticOptions {
 impl From<AnalyticOptions> for OceanNavAnalyticOptions {
     fn from(o: AnalyticOptions) -> Self {
         OceanNavAnalyticOptions {
+            struct_size: size_u32::<Self>(),
             kind: o.kind as i32,
             reserved: 0,
             width_m: o.width_m,
@@ -80,6 +96,38 @@ impl OceanNavAnalyticOptions {
             direction_rad: self.direction_rad,
             perturbation: self.perturbation,
         })
+    }
+}
+
+versioned!(OceanNavAnalyticOptions, AnalyticOptions::new(PatternKind::Uniform).into());
+versioned!(OceanNavFieldInfo, OceanNavFieldInfo::unknown());
+
+impl OceanNavFieldInfo {
+    /// An info with `struct_size` set and nothing known yet (NaN, 0).
+    pub fn unknown() -> Self {
+        let nan = f64::NAN;
+        OceanNavFieldInfo {
+            struct_size: size_u32::<Self>(),
+            x_min_m: nan,
+            x_max_m: nan,
+            y_min_m: nan,
+            y_max_m: nan,
+            cell_size_m: nan,
+            t_min_s: nan,
+            t_max_s: nan,
+            start_unix_s: nan,
+            time_steps: 0,
+            nx: 0,
+            ny: 0,
+            is_geographic: 0,
+            reserved: 0,
+            reference_lat_deg: nan,
+            reference_lon_deg: nan,
+            lat_min_deg: nan,
+            lat_max_deg: nan,
+            lon_min_deg: nan,
+            lon_max_deg: nan,
+        }
     }
 }
 
@@ -142,6 +190,45 @@ pub struct OceanNavCurrentSample {
     pub dv_dy_per_s: f64,
 }
 
+/// Everything `ocean_nav_field_info` tells about a field.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct OceanNavFieldInfo {
+    /// `sizeof(OceanNavFieldInfo)`: set it before calling `ocean_nav_field_info`.
+    pub struct_size: u32,
+    /// Extent in the field's plane (m).
+    pub x_min_m: f64,
+    pub x_max_m: f64,
+    pub y_min_m: f64,
+    pub y_max_m: f64,
+    /// Grid cell (m): the resolution of a loaded field, the nominal cell of an analytic one.
+    pub cell_size_m: f64,
+    /// Time span with data, seconds from the field's start (`t_max_s` is infinite for
+    /// analytic fields and for loaded ones that hold their ends).
+    pub t_min_s: f64,
+    pub t_max_s: f64,
+    /// The field's `t = 0` as Unix time (s); 0 for analytic fields.
+    pub start_unix_s: f64,
+    /// Number of time steps of a loaded field; 0 for analytic fields.
+    pub time_steps: u64,
+    /// Grid nodes east-west and south-north of a loaded field; 0 for analytic fields.
+    pub nx: u64,
+    pub ny: u64,
+    /// 1 when the field came from latitude/longitude (the fields below are then set), else 0.
+    pub is_geographic: i32,
+    /// Unused; 0.
+    pub reserved: i32,
+    /// The point the plane's origin stands for (degrees); NaN when not geographic.
+    pub reference_lat_deg: f64,
+    pub reference_lon_deg: f64,
+    /// The latitude/longitude box that holds the plane extent; NaN when not geographic.
+    /// Longitudes are continuous about the reference (`lon_max_deg` may exceed 180).
+    pub lat_min_deg: f64,
+    pub lat_max_deg: f64,
+    pub lon_min_deg: f64,
+    pub lon_max_deg: f64,
+}
+
 /// Fills `out` with the default options of analytic pattern `kind` (one of
 /// `OceanNavPatternKind`): a 5 km square domain with 100 m cells, peak speed 0.5 m/s, length
 /// scale 1 km, period 2 h.
@@ -150,9 +237,8 @@ pub extern "C" fn ocean_nav_analytic_options_default(kind: i32, out: *mut OceanN
     guard("ocean_nav_analytic_options_default", || {
         require_out(out, "out")?;
         let options = AnalyticOptions::new(PatternKind::from_code(kind)?);
-        // SAFETY: `out` is non-NULL and points to caller storage.
-        unsafe { write_out(out, options.into()) };
-        Ok(())
+        // SAFETY: `out` points to caller storage of the struct (or of the size it declares).
+        unsafe { write_default(out, options.into()) }
     })
 }
 
@@ -172,7 +258,7 @@ pub extern "C" fn ocean_nav_field_new_analytic(
 ) -> OceanNavStatus {
     guard("ocean_nav_field_new_analytic", || {
         // SAFETY: the caller passes valid pointers or NULL.
-        let options = unsafe { borrow(options, "options") }?.to_rust()?;
+        let options = unsafe { read_options(options, "options") }?.to_rust()?;
         // SAFETY: as above, `obstacle_count` elements.
         let shapes = unsafe { borrow_slice(obstacles, obstacle_count, "obstacles") }?
             .iter()
@@ -227,10 +313,138 @@ pub extern "C" fn ocean_nav_field_sample(
 #[no_mangle]
 pub extern "C" fn ocean_nav_field_free(field: *mut OceanNavField) {
     let _ = guard("ocean_nav_field_free", || {
-        if !field.is_null() {
-            // SAFETY: `field` came from `OceanNavField::boxed` and is released once.
-            drop(unsafe { Box::from_raw(field) });
-        }
+        // SAFETY: `field` is NULL or came from `OceanNavField::boxed*`, released once.
+        unsafe { free_box(field) };
         Ok(())
     });
+}
+
+/// Describes a field: its extent in metres (and, when geographic, in degrees), resolution,
+/// time span, number of time steps, start time and reference point.
+#[no_mangle]
+pub extern "C" fn ocean_nav_field_info(field: *const OceanNavField, out: *mut OceanNavFieldInfo) -> OceanNavStatus {
+    guard("ocean_nav_field_info", || {
+        // SAFETY: valid handle or NULL.
+        let handle = unsafe { borrow(field, "field") }?;
+        // SAFETY: NULL or caller storage of the declared size.
+        let size = unsafe { info_size(out, "out") }?;
+        let f = &handle.inner;
+        let e = f.extent();
+        let [time_steps, nx, ny] = handle.grid_shape.unwrap_or([0; 3]);
+        let nan = f64::NAN;
+        let mut info = OceanNavFieldInfo {
+            struct_size: size_u32::<OceanNavFieldInfo>(),
+            x_min_m: e.x_min_m,
+            x_max_m: e.x_max_m,
+            y_min_m: e.y_min_m,
+            y_max_m: e.y_max_m,
+            cell_size_m: e.cell_size_m,
+            t_min_s: e.t_min_s,
+            t_max_s: e.t_max_s,
+            start_unix_s: f.start_unix_s(),
+            time_steps,
+            nx,
+            ny,
+            is_geographic: 0,
+            reserved: 0,
+            reference_lat_deg: nan,
+            reference_lon_deg: nan,
+            lat_min_deg: nan,
+            lat_max_deg: nan,
+            lon_min_deg: nan,
+            lon_max_deg: nan,
+        };
+        if let Some(r) = f.geo_reference() {
+            info.is_geographic = 1;
+            info.reference_lat_deg = r.lat_deg;
+            info.reference_lon_deg = r.lon_deg;
+            let (mut la0, mut la1, mut lo0, mut lo1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+            let n = 64;
+            for k in 0..=n {
+                let s = k as f64 / n as f64;
+                let (xs, ys) = (e.x_min_m + s * e.width_m(), e.y_min_m + s * e.height_m());
+                for (x, y) in [(xs, e.y_min_m), (xs, e.y_max_m), (e.x_min_m, ys), (e.x_max_m, ys)] {
+                    if let Some(p) = f.xy_to_latlon(x, y) {
+                        let lon = r.lon_deg + crate::geo::wrap_lon_deg(p.lon_deg - r.lon_deg);
+                        (la0, la1, lo0, lo1) = (la0.min(p.lat_deg), la1.max(p.lat_deg), lo0.min(lon), lo1.max(lon));
+                    }
+                }
+            }
+            if la0.is_finite() {
+                (info.lat_min_deg, info.lat_max_deg, info.lon_min_deg, info.lon_max_deg) = (la0, la1, lo0, lo1);
+            }
+        }
+        // SAFETY: `out` holds the `size` bytes it declared.
+        unsafe { write_info(out, size, info) };
+        Ok(())
+    })
+}
+
+/// Converts longitude/latitude (degrees) to the field's plane coordinates (m).
+///
+/// Returns `INVALID_ARGUMENT` for a field without a geographic reference or non-finite input,
+/// `OUTSIDE_DOMAIN` for a point the plane cannot represent (90° of longitude or more from the
+/// reference, or beyond the poles).
+#[no_mangle]
+pub extern "C" fn ocean_nav_field_lonlat_to_xy(
+    field: *const OceanNavField,
+    lon_deg: f64,
+    lat_deg: f64,
+    x_m: *mut f64,
+    y_m: *mut f64,
+) -> OceanNavStatus {
+    guard("ocean_nav_field_lonlat_to_xy", || {
+        // SAFETY: valid handle or NULL.
+        let f = &unsafe { borrow(field, "field") }?.inner;
+        require_out(x_m, "x_m")?;
+        require_out(y_m, "y_m")?;
+        ensure_finite("lon_deg", lon_deg)?;
+        ensure_finite("lat_deg", lat_deg)?;
+        geographic(f.as_ref())?;
+        let (x, y) = f
+            .latlon_to_xy(LatLon { lat_deg, lon_deg })
+            .ok_or_else(|| Error::OutsideDomain(format!("({lon_deg}, {lat_deg}) cannot be placed on the plane of {}", f.describe())))?;
+        // SAFETY: both non-NULL.
+        unsafe {
+            write_out(x_m, x);
+            write_out(y_m, y);
+        }
+        Ok(())
+    })
+}
+
+/// Converts the field's plane coordinates (m) to longitude/latitude (degrees, longitude in
+/// [-180, 180)). Returns `INVALID_ARGUMENT` for a field without a geographic reference or
+/// non-finite input.
+#[no_mangle]
+pub extern "C" fn ocean_nav_field_xy_to_lonlat(
+    field: *const OceanNavField,
+    x_m: f64,
+    y_m: f64,
+    lon_deg: *mut f64,
+    lat_deg: *mut f64,
+) -> OceanNavStatus {
+    guard("ocean_nav_field_xy_to_lonlat", || {
+        // SAFETY: valid handle or NULL.
+        let f = &unsafe { borrow(field, "field") }?.inner;
+        require_out(lon_deg, "lon_deg")?;
+        require_out(lat_deg, "lat_deg")?;
+        ensure_finite("x_m", x_m)?;
+        ensure_finite("y_m", y_m)?;
+        geographic(f.as_ref())?;
+        let p = f.xy_to_latlon(x_m, y_m).ok_or_else(|| Error::OutsideDomain(format!("({x_m}, {y_m}) m has no latitude/longitude")))?;
+        // SAFETY: both non-NULL.
+        unsafe {
+            write_out(lon_deg, p.lon_deg);
+            write_out(lat_deg, p.lat_deg);
+        }
+        Ok(())
+    })
+}
+
+fn geographic(f: &dyn CurrentField) -> Result<()> {
+    match f.geo_reference() {
+        Some(_) => Ok(()),
+        None => Err(Error::invalid(format!("{} has no geographic reference (it was not loaded from latitude/longitude)", f.describe()))),
+    }
 }

@@ -1,5 +1,6 @@
 //! C API for the vehicle: one discrete step with its Jacobians.
 
+use super::abi::{read_options, size_u32, versioned, write_default};
 use super::field::OceanNavField;
 use super::status::{guard, OceanNavStatus};
 use super::{borrow, require_out, write_out};
@@ -32,6 +33,8 @@ impl From<GliderState> for OceanNavState {
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct OceanNavGliderParams {
+    /// `sizeof(OceanNavGliderParams)`, set by `ocean_nav_glider_params_default`.
+    pub struct_size: u32,
     /// Constant speed through the water, m/s (> 0).
     pub speed_mps: f64,
     /// Largest turn-rate magnitude, rad/s (> 0); commands beyond it are saturated.
@@ -56,6 +59,7 @@ impl OceanNavGliderParams {
 impl From<Glider> for OceanNavGliderParams {
     fn from(g: Glider) -> Self {
         OceanNavGliderParams {
+            struct_size: size_u32::<Self>(),
             speed_mps: g.speed_mps,
             max_turn_rate_radps: g.max_turn_rate_radps,
             integrator: g.integrator as i32,
@@ -64,14 +68,15 @@ impl From<Glider> for OceanNavGliderParams {
     }
 }
 
+versioned!(OceanNavGliderParams, Glider::default().into());
+
 /// Fills `out` with the default vehicle: 1 m/s, 0.02 rad/s turn-rate limit, RK4.
 #[no_mangle]
 pub extern "C" fn ocean_nav_glider_params_default(out: *mut OceanNavGliderParams) -> OceanNavStatus {
     guard("ocean_nav_glider_params_default", || {
         require_out(out, "out")?;
-        // SAFETY: `out` is non-NULL.
-        unsafe { write_out(out, Glider::default().into()) };
-        Ok(())
+        // SAFETY: `out` points to caller storage of the struct (or of the size it declares).
+        unsafe { write_default(out, Glider::default().into()) }
     })
 }
 
@@ -102,7 +107,7 @@ pub extern "C" fn ocean_nav_glider_step(
         // SAFETY: valid pointers or NULL.
         let field = unsafe { borrow(field, "field") }?;
         // SAFETY: as above.
-        let glider = unsafe { borrow(params, "params") }?.to_rust()?;
+        let glider = unsafe { read_options(params, "params") }?.to_rust()?;
         // SAFETY: as above.
         let state: GliderState = (*unsafe { borrow(state, "state") }?).into();
         require_out(next, "next")?;

@@ -1,33 +1,24 @@
 //! C API for missions: fly a built-in controller and get the trajectory and the costs.
 
+use super::abi::{read_options, size_u32, versioned, write_default};
 use super::field::OceanNavField;
 use super::status::{guard, OceanNavStatus};
 use super::{borrow, fill_buffer, require_out, write_out};
-use crate::controllers::{Controller, CurrentCompensating, IlqrMpc, MinTimeOptions, StraightToGoal, TimeOptimal};
-use crate::error::{Error, Result};
+use crate::controllers::ControllerKind;
+use crate::error::Result;
 use crate::missions::{rollout, Mission};
 use crate::vehicle::{Glider, GliderState, Integrator};
 
-/// Built-in controllers for `ocean_nav_rollout`.
-#[repr(i32)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum OceanNavControllerKind {
-    /// Point the bow at the goal.
-    Straight = 0,
-    /// Cancel the cross-current so the ground track points at the goal.
-    Compensating = 1,
-    /// Receding-horizon iLQR with default options (100-step horizon, re-plan every step).
-    IlqrMpc = 2,
-    /// Fly the time-optimal path: the mission's minimum travel time is solved first (default
-    /// `ocean_nav_min_travel_time` options, the mission's goal radius and speed), so the rollout
-    /// fails with `OCEAN_NAV_STATUS_UNREACHABLE` when no path reaches the goal within a day.
-    TimeOptimal = 3,
-}
+/// The built-in controllers of `ocean_nav_rollout` (`OCEAN_NAV_CONTROLLER_KIND_*` in C): the
+/// one list the evaluation uses too.
+pub use crate::controllers::ControllerKind as OceanNavControllerKind;
 
 /// One mission. Initialise with `ocean_nav_mission_options_default`, then set start and goal.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct OceanNavMissionOptions {
+    /// `sizeof(OceanNavMissionOptions)`, set by `ocean_nav_mission_options_default`.
+    pub struct_size: u32,
     pub start_x_m: f64,
     pub start_y_m: f64,
     pub start_heading_rad: f64,
@@ -72,6 +63,7 @@ impl OceanNavMissionOptions {
 impl From<Mission> for OceanNavMissionOptions {
     fn from(m: Mission) -> Self {
         OceanNavMissionOptions {
+            struct_size: size_u32::<Self>(),
             start_x_m: m.start.x_m,
             start_y_m: m.start.y_m,
             start_heading_rad: m.start.heading_rad,
@@ -88,6 +80,8 @@ impl From<Mission> for OceanNavMissionOptions {
         }
     }
 }
+
+versioned!(OceanNavMissionOptions, Mission::new(GliderState::default(), [0.0, 0.0]).into());
 
 /// One point of a trajectory: the state at `t_s` and the turn rate applied from it.
 #[repr(C)]
@@ -134,9 +128,8 @@ pub struct OceanNavRolloutSummary {
 pub extern "C" fn ocean_nav_mission_options_default(out: *mut OceanNavMissionOptions) -> OceanNavStatus {
     guard("ocean_nav_mission_options_default", || {
         require_out(out, "out")?;
-        // SAFETY: `out` is non-NULL.
-        unsafe { write_out(out, Mission::new(GliderState::default(), [0.0, 0.0]).into()) };
-        Ok(())
+        // SAFETY: `out` points to caller storage of the struct (or of the size it declares).
+        unsafe { write_default(out, Mission::new(GliderState::default(), [0.0, 0.0]).into()) }
     })
 }
 
@@ -164,20 +157,10 @@ pub extern "C" fn ocean_nav_rollout(
         // SAFETY: valid pointers or NULL.
         let field = unsafe { borrow(field, "field") }?;
         // SAFETY: as above.
-        let mission = unsafe { borrow(mission, "mission") }?.to_rust()?;
+        let mission = unsafe { read_options(mission, "mission") }?.to_rust()?;
         require_out(needed, "needed")?;
         require_out(summary, "summary")?;
-        let mut chosen: Box<dyn Controller> = match controller {
-            0 => Box::new(StraightToGoal),
-            1 => Box::new(CurrentCompensating),
-            2 => Box::new(IlqrMpc::default()),
-            3 => Box::new(TimeOptimal::new(MinTimeOptions::default())),
-            other => {
-                return Err(Error::invalid(format!(
-                    "unknown controller {other} (0 = straight, 1 = compensating, 2 = iLQR MPC, 3 = time-optimal)"
-                )))
-            }
-        };
+        let mut chosen = ControllerKind::from_code(controller)?.make();
         let result = rollout(field.inner.as_ref(), &mission, chosen.as_mut())?;
         let track: Vec<OceanNavTrajectoryPoint> = result
             .trajectory

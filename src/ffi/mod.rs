@@ -4,9 +4,19 @@
 //! [`OceanNavStatus`]; out-parameters are written only on success; handles are opaque, made by
 //! `ocean_nav_X_new`/`_load` and released by `ocean_nav_X_free` (NULL accepted); arrays are
 //! `(pointer, length)` pairs; every export runs behind one panic boundary ([`status::guard`]).
+//! Handles are made, borrowed and freed through [`handle`]; file paths from C follow one rule
+//! ([`handle::path_from_c`]: non-empty NUL-terminated UTF-8).
+//!
+//! ABI evolution ([`abi`]): option and info structs start with `uint32_t struct_size` and grow
+//! only by appending fields; an export refuses a size it does not know with
+//! `INVALID_ARGUMENT`; each growth bumps the minor version and keeps the older sizes accepted
+//! (listed in the struct's `Versioned::OLDER_SIZES`); a breaking change bumps the major version.
 
+pub mod abi;
 pub mod field;
 pub mod glider;
+pub mod handle;
+pub mod limits;
 pub mod mission;
 pub mod netcdf;
 pub mod planner;
@@ -16,8 +26,10 @@ pub mod status;
 
 use std::ffi::c_char;
 
+pub use abi::ocean_nav_struct_size;
 pub use field::*;
 pub use glider::*;
+pub use limits::*;
 pub use mission::*;
 pub use netcdf::*;
 pub use planner::*;
@@ -59,6 +71,25 @@ pub extern "C" fn ocean_nav_status_str(status: i32) -> *const c_char {
 #[no_mangle]
 pub extern "C" fn ocean_nav_last_error(buf: *mut c_char, len: usize, needed: *mut usize) -> OceanNavStatus {
     status::guard_value(OceanNavStatus::Panic, || status::copy_last_error(buf, len, needed))
+}
+
+/// Every versioned (option or info) struct and its size, for `ocean_nav_struct_size`. A new
+/// option or info struct starts with `struct_size`, implements `abi::Versioned` and is listed here.
+pub(crate) fn versioned_sizes() -> Vec<(&'static str, usize)> {
+    use std::mem::size_of;
+    vec![
+        ("OceanNavAnalyticOptions", size_of::<OceanNavAnalyticOptions>()),
+        ("OceanNavFieldInfo", size_of::<OceanNavFieldInfo>()),
+        ("OceanNavGliderParams", size_of::<OceanNavGliderParams>()),
+        ("OceanNavMissionOptions", size_of::<OceanNavMissionOptions>()),
+        ("OceanNavPlanOptions", size_of::<OceanNavPlanOptions>()),
+        ("OceanNavNetcdfOptions", size_of::<OceanNavNetcdfOptions>()),
+        ("OceanNavPolicyOptions", size_of::<OceanNavPolicyOptions>()),
+        ("OceanNavPolicyInfo", size_of::<OceanNavPolicyInfo>()),
+        ("OceanNavAgentOptions", size_of::<OceanNavAgentOptions>()),
+        ("OceanNavMinTravelTimeOptions", size_of::<OceanNavMinTravelTimeOptions>()),
+        ("OceanNavMinTravelTimeInfo", size_of::<OceanNavMinTravelTimeInfo>()),
+    ]
 }
 
 /// Borrows `*ptr`, or fails with [`Error::NullPointer`].

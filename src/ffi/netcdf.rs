@@ -1,15 +1,17 @@
-//! C API for real ocean data: load a NetCDF file into a field, describe a field, convert
-//! between longitude/latitude and the field's plane.
+//! C API for real ocean data: load a NetCDF file into a field, and the options of that load.
+//! The field's own calls (info, coordinate conversions, sampling, free) are in `ffi/field.rs`.
 
-use std::ffi::{c_char, CStr};
-use std::sync::{Arc, Mutex, Weak};
+use std::ffi::c_char;
+use std::sync::Arc;
 
+use super::abi::{read_options, size_u32, versioned, write_default};
 use super::field::OceanNavField;
+use super::handle::path_from_c;
 use super::status::{guard, OceanNavStatus};
-use super::{borrow, require_out, write_out};
-use crate::error::{ensure_finite, Error, Result};
+use super::{require_out, write_out};
+use crate::error::{Error, Result};
 use crate::fields::netcdf::{load_netcdf, Convention, NetcdfOptions, VariableNames, Vertical};
-use crate::fields::{CurrentField, GriddedField, LatLon, TimeOutside};
+use crate::fields::{LatLon, TimeOutside};
 use crate::geo::LatLonBox;
 
 /// Capacity of the variable-name fields of `OceanNavNetcdfOptions`, NUL included.
@@ -54,6 +56,8 @@ pub enum OceanNavTimeOutside {
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct OceanNavNetcdfOptions {
+    /// `sizeof(OceanNavNetcdfOptions)`, set by `ocean_nav_netcdf_options_default`.
+    pub struct_size: u32,
     /// One of `OceanNavNetcdfConvention` (default AUTO).
     pub convention: i32,
     /// One of `OceanNavVertical` (default SURFACE).
@@ -89,6 +93,7 @@ pub struct OceanNavNetcdfOptions {
 impl Default for OceanNavNetcdfOptions {
     fn default() -> Self {
         OceanNavNetcdfOptions {
+            struct_size: size_u32::<Self>(),
             convention: OceanNavNetcdfConvention::Auto as i32,
             vertical: OceanNavVertical::Surface as i32,
             level: 0,
@@ -110,6 +115,8 @@ impl Default for OceanNavNetcdfOptions {
         }
     }
 }
+
+versioned!(OceanNavNetcdfOptions, OceanNavNetcdfOptions::default());
 
 impl OceanNavNetcdfOptions {
     /// The Rust options these stand for, validating every field.
@@ -146,7 +153,11 @@ impl OceanNavNetcdfOptions {
         };
         let cell_size_m = match self.cell_size_m {
             h if h == 0.0 => None,
-            h => Some(crate::error::ensure_positive("cell_size_m", h)?),
+            // From 1 cm (finer would only make grids too large to hold) to 10 000 km.
+            h if !(1e-2..=1e7).contains(&h) => {
+                return Err(Error::invalid(format!("cell_size_m must be 0 (native) or in [0.01, 1e7] m, got {h}")))
+            }
+            h => Some(h),
         };
         let reference = match (self.reference_lat_deg.is_nan(), self.reference_lon_deg.is_nan()) {
             (true, true) => None,
@@ -172,71 +183,14 @@ fn name(buf: &[c_char; OCEAN_NAV_NETCDF_NAME_LEN], field: &str) -> Result<Option
     Ok((!text.is_empty()).then(|| text.to_string()))
 }
 
-/// Everything `ocean_nav_field_info` tells about a field.
-#[repr(C)]
-#[derive(Debug, Clone, Copy)]
-pub struct OceanNavFieldInfo {
-    /// Extent in the field's plane (m).
-    pub x_min_m: f64,
-    pub x_max_m: f64,
-    pub y_min_m: f64,
-    pub y_max_m: f64,
-    /// Grid cell (m): the resolution of a loaded field, the nominal cell of an analytic one.
-    pub cell_size_m: f64,
-    /// Time span with data, seconds from the field's start (`t_max_s` is infinite for
-    /// analytic fields and for loaded ones that hold their ends).
-    pub t_min_s: f64,
-    pub t_max_s: f64,
-    /// The field's `t = 0` as Unix time (s); 0 for analytic fields.
-    pub start_unix_s: f64,
-    /// Number of time steps of a loaded field; 0 for analytic fields.
-    pub time_steps: u64,
-    /// Grid nodes east-west and south-north of a loaded field; 0 for analytic fields.
-    pub nx: u64,
-    pub ny: u64,
-    /// 1 when the field came from latitude/longitude (the fields below are then set), else 0.
-    pub is_geographic: i32,
-    /// Unused; 0.
-    pub reserved: i32,
-    /// The point the plane's origin stands for (degrees); NaN when not geographic.
-    pub reference_lat_deg: f64,
-    pub reference_lon_deg: f64,
-    /// The latitude/longitude box that holds the plane extent; NaN when not geographic.
-    /// Longitudes are continuous about the reference (`lon_max_deg` may exceed 180).
-    pub lat_min_deg: f64,
-    pub lat_max_deg: f64,
-    pub lon_min_deg: f64,
-    pub lon_max_deg: f64,
-}
-
-/// Gridded fields this API loaded, so that `ocean_nav_field_info` can report their steps and
-/// nodes through the type-erased handle (weak: the registry never keeps a field alive).
-static LOADED: Mutex<Vec<Weak<GriddedField>>> = Mutex::new(Vec::new());
-
-fn register(field: &Arc<GriddedField>) {
-    if let Ok(mut list) = LOADED.lock() {
-        list.retain(|w| w.strong_count() > 0);
-        list.push(Arc::downgrade(field));
-    }
-}
-
-/// The gridded field behind a handle, when this API loaded it.
-fn gridded(field: &OceanNavField) -> Option<Arc<GriddedField>> {
-    let address = Arc::as_ptr(&field.inner) as *const ();
-    let list = LOADED.lock().ok()?;
-    // A live field's address is unique, so a live entry at the same address is this field.
-    list.iter().filter_map(Weak::upgrade).find(|g| Arc::as_ptr(g) as *const () == address)
-}
-
 /// Fills `out` with the default NetCDF options: auto-detected convention and variables, the
 /// surface, the whole file, every time step, native resolution, strict time span.
 #[no_mangle]
 pub extern "C" fn ocean_nav_netcdf_options_default(out: *mut OceanNavNetcdfOptions) -> OceanNavStatus {
     guard("ocean_nav_netcdf_options_default", || {
         require_out(out, "out")?;
-        // SAFETY: `out` is non-NULL and points to caller storage.
-        unsafe { write_out(out, OceanNavNetcdfOptions::default()) };
-        Ok(())
+        // SAFETY: `out` points to caller storage of the struct (or of the size it declares).
+        unsafe { write_default(out, OceanNavNetcdfOptions::default()) }
     })
 }
 
@@ -252,7 +206,7 @@ pub extern "C" fn ocean_nav_netcdf_options_default(out: *mut OceanNavNetcdfOptio
 /// `ocean_nav_field_info`), bilinear in space and linear in time. Only the selected slice is
 /// read.
 ///
-/// `path` is a NUL-terminated file name; `options` may be NULL for the defaults. On success
+/// `path` is a NUL-terminated UTF-8 file name; `options` may be NULL for the defaults. On success
 /// `*out` receives a new field, to release with `ocean_nav_field_free`. A loaded field is
 /// immutable: it may be shared between threads and sampled from all of them at once.
 ///
@@ -268,158 +222,26 @@ pub extern "C" fn ocean_nav_field_load_netcdf(
     out: *mut *mut OceanNavField,
 ) -> OceanNavStatus {
     guard("ocean_nav_field_load_netcdf", || {
-        if path.is_null() {
-            return Err(Error::NullPointer("path"));
-        }
+        // SAFETY: the caller passes a NUL-terminated string or NULL.
+        let path = unsafe { path_from_c(path, "path") }?;
         require_out(out, "out")?;
-        // SAFETY: `path` is non-NULL and NUL-terminated, as the caller promises.
-        let bytes = unsafe { CStr::from_ptr(path) }.to_bytes();
-        let path = std::path::PathBuf::from(<std::ffi::OsStr as std::os::unix::ffi::OsStrExt>::from_bytes(bytes));
         let options = if options.is_null() {
             NetcdfOptions::default()
         } else {
             // SAFETY: non-NULL, valid for reads as the caller promises.
-            unsafe { borrow(options, "options") }?.to_rust()?
+            unsafe { read_options(options, "options") }?.to_rust()?
         };
-        let field = Arc::new(load_netcdf(&path, &options)?);
-        register(&field);
+        let field = load_netcdf(&path, &options)?;
         // SAFETY: `out` is non-NULL.
-        unsafe { write_out(out, OceanNavField::boxed(field)) };
+        unsafe { write_out(out, OceanNavField::boxed_gridded(Arc::new(field))) };
         Ok(())
     })
-}
-
-/// Describes a field: its extent in metres (and, when geographic, in degrees), resolution,
-/// time span, number of time steps, start time and reference point.
-#[no_mangle]
-pub extern "C" fn ocean_nav_field_info(field: *const OceanNavField, out: *mut OceanNavFieldInfo) -> OceanNavStatus {
-    guard("ocean_nav_field_info", || {
-        // SAFETY: valid handle or NULL.
-        let handle = unsafe { borrow(field, "field") }?;
-        require_out(out, "out")?;
-        let f = &handle.inner;
-        let e = f.extent();
-        let (time_steps, nx, ny) = gridded(handle).map_or((0, 0, 0), |g| (g.time_steps() as u64, g.grid().nx as u64, g.grid().ny as u64));
-        let nan = f64::NAN;
-        let mut info = OceanNavFieldInfo {
-            x_min_m: e.x_min_m,
-            x_max_m: e.x_max_m,
-            y_min_m: e.y_min_m,
-            y_max_m: e.y_max_m,
-            cell_size_m: e.cell_size_m,
-            t_min_s: e.t_min_s,
-            t_max_s: e.t_max_s,
-            start_unix_s: f.start_unix_s(),
-            time_steps,
-            nx,
-            ny,
-            is_geographic: 0,
-            reserved: 0,
-            reference_lat_deg: nan,
-            reference_lon_deg: nan,
-            lat_min_deg: nan,
-            lat_max_deg: nan,
-            lon_min_deg: nan,
-            lon_max_deg: nan,
-        };
-        if let Some(r) = f.geo_reference() {
-            info.is_geographic = 1;
-            info.reference_lat_deg = r.lat_deg;
-            info.reference_lon_deg = r.lon_deg;
-            let (mut la0, mut la1, mut lo0, mut lo1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
-            let n = 64;
-            for k in 0..=n {
-                let s = k as f64 / n as f64;
-                let (xs, ys) = (e.x_min_m + s * e.width_m(), e.y_min_m + s * e.height_m());
-                for (x, y) in [(xs, e.y_min_m), (xs, e.y_max_m), (e.x_min_m, ys), (e.x_max_m, ys)] {
-                    if let Some(p) = f.xy_to_latlon(x, y) {
-                        let lon = r.lon_deg + crate::geo::wrap_lon_deg(p.lon_deg - r.lon_deg);
-                        (la0, la1, lo0, lo1) = (la0.min(p.lat_deg), la1.max(p.lat_deg), lo0.min(lon), lo1.max(lon));
-                    }
-                }
-            }
-            if la0.is_finite() {
-                (info.lat_min_deg, info.lat_max_deg, info.lon_min_deg, info.lon_max_deg) = (la0, la1, lo0, lo1);
-            }
-        }
-        // SAFETY: `out` is non-NULL.
-        unsafe { write_out(out, info) };
-        Ok(())
-    })
-}
-
-/// Converts longitude/latitude (degrees) to the field's plane coordinates (m).
-///
-/// Returns `INVALID_ARGUMENT` for a field without a geographic reference or non-finite input,
-/// `OUTSIDE_DOMAIN` for a point the plane cannot represent (90° of longitude or more from the
-/// reference, or beyond the poles).
-#[no_mangle]
-pub extern "C" fn ocean_nav_field_lonlat_to_xy(
-    field: *const OceanNavField,
-    lon_deg: f64,
-    lat_deg: f64,
-    x_m: *mut f64,
-    y_m: *mut f64,
-) -> OceanNavStatus {
-    guard("ocean_nav_field_lonlat_to_xy", || {
-        // SAFETY: valid handle or NULL.
-        let f = &unsafe { borrow(field, "field") }?.inner;
-        require_out(x_m, "x_m")?;
-        require_out(y_m, "y_m")?;
-        ensure_finite("lon_deg", lon_deg)?;
-        ensure_finite("lat_deg", lat_deg)?;
-        geographic(f.as_ref())?;
-        let (x, y) = f
-            .latlon_to_xy(LatLon { lat_deg, lon_deg })
-            .ok_or_else(|| Error::OutsideDomain(format!("({lon_deg}, {lat_deg}) cannot be placed on the plane of {}", f.describe())))?;
-        // SAFETY: both non-NULL.
-        unsafe {
-            write_out(x_m, x);
-            write_out(y_m, y);
-        }
-        Ok(())
-    })
-}
-
-/// Converts the field's plane coordinates (m) to longitude/latitude (degrees, longitude in
-/// [-180, 180)). Returns `INVALID_ARGUMENT` for a field without a geographic reference or
-/// non-finite input.
-#[no_mangle]
-pub extern "C" fn ocean_nav_field_xy_to_lonlat(
-    field: *const OceanNavField,
-    x_m: f64,
-    y_m: f64,
-    lon_deg: *mut f64,
-    lat_deg: *mut f64,
-) -> OceanNavStatus {
-    guard("ocean_nav_field_xy_to_lonlat", || {
-        // SAFETY: valid handle or NULL.
-        let f = &unsafe { borrow(field, "field") }?.inner;
-        require_out(lon_deg, "lon_deg")?;
-        require_out(lat_deg, "lat_deg")?;
-        ensure_finite("x_m", x_m)?;
-        ensure_finite("y_m", y_m)?;
-        geographic(f.as_ref())?;
-        let p = f.xy_to_latlon(x_m, y_m).ok_or_else(|| Error::OutsideDomain(format!("({x_m}, {y_m}) m has no latitude/longitude")))?;
-        // SAFETY: both non-NULL.
-        unsafe {
-            write_out(lon_deg, p.lon_deg);
-            write_out(lat_deg, p.lat_deg);
-        }
-        Ok(())
-    })
-}
-
-fn geographic(f: &dyn CurrentField) -> Result<()> {
-    match f.geo_reference() {
-        Some(_) => Ok(()),
-        None => Err(Error::invalid(format!("{} has no geographic reference (it was not loaded from latitude/longitude)", f.describe()))),
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ffi::field::{ocean_nav_field_info, ocean_nav_field_lonlat_to_xy, ocean_nav_field_xy_to_lonlat, OceanNavFieldInfo};
     use crate::fields::netcdf::tests::ocean_data;
     use std::ffi::CString;
 
@@ -454,10 +276,8 @@ mod tests {
         let path = CString::new(ocean_data("WCOFS_subset.nc").to_str().unwrap()).unwrap();
         let mut field: *mut OceanNavField = std::ptr::null_mut();
         assert_eq!(ocean_nav_field_load_netcdf(path.as_ptr(), std::ptr::null(), &mut field), OceanNavStatus::Ok);
-        let mut info = std::mem::MaybeUninit::<OceanNavFieldInfo>::uninit();
-        assert_eq!(ocean_nav_field_info(field, info.as_mut_ptr()), OceanNavStatus::Ok);
-        // SAFETY: written on success.
-        let info = unsafe { info.assume_init() };
+        let mut info = OceanNavFieldInfo::unknown();
+        assert_eq!(ocean_nav_field_info(field, &mut info), OceanNavStatus::Ok);
         assert_eq!((info.time_steps, info.is_geographic), (4, 1));
         assert!(info.nx > 10 && info.ny > 10);
         assert!(info.lat_min_deg > 43.0 && info.lat_max_deg < 46.5 && info.lon_min_deg > -126.0 && info.lon_max_deg < -123.0, "{info:?}");

@@ -3,8 +3,10 @@
 
 use std::sync::Arc;
 
+use super::abi::{read_options, size_u32, versioned, write_default, Versioned};
 use super::field::OceanNavField;
 use super::glider::OceanNavState;
+use super::handle::{borrow_mut, free_box, to_boxed_mut_ptr};
 use super::status::{guard, OceanNavStatus};
 use super::{borrow, fill_buffer, require_out, write_out};
 use crate::controllers::ilqr::{check_goal, plan, CostWeights, LineSearch, Plan, PlanStatus, Problem, Regularisation, RunningCost};
@@ -23,6 +25,8 @@ use crate::vehicle::{Glider, GliderState, Integrator};
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OceanNavPlanOptions {
+    /// `sizeof(OceanNavPlanOptions)`, set by `ocean_nav_plan_options_default`.
+    pub struct_size: u32,
     /// Vehicle speed through the water (m/s).
     pub speed_mps: f64,
     /// Turn-rate limit (rad/s); every planned turn rate respects it.
@@ -73,6 +77,11 @@ pub struct OceanNavPlanOptions {
     pub reserved: i32,
 }
 
+versioned!(OceanNavPlanOptions, {
+    let mpc = MpcOptions { horizon_steps: 300, ..MpcOptions::default() };
+    OceanNavPlanOptions::from_rust(Glider::default(), 20.0, 100.0, &IlqrOptions::default(), &mpc)
+});
+
 /// The parts of the options as the Rust API takes them.
 #[derive(Debug, Clone, Copy)]
 struct Settings {
@@ -88,6 +97,7 @@ impl OceanNavPlanOptions {
     fn from_rust(glider: Glider, dt_s: f64, goal_radius_m: f64, ilqr: &IlqrOptions, mpc: &MpcOptions) -> Self {
         let c = &ilqr.cost;
         OceanNavPlanOptions {
+            struct_size: size_u32::<Self>(),
             speed_mps: glider.speed_mps,
             max_turn_rate_radps: glider.max_turn_rate_radps,
             dt_s,
@@ -156,6 +166,10 @@ impl OceanNavPlanOptions {
             feedback: self.feedback == 1,
         };
         mpc.validate()?;
+        // The solver's workspace: about 1 kB per step (trajectories, gains, expansions, the
+        // line search's candidates) and a report line per iteration.
+        let steps = mpc.horizon_steps as f64 + 1.0;
+        crate::limits::check_memory("a plan of this horizon", 1024.0 * steps + 256.0 * ilqr.max_iterations as f64)?;
         Ok(Settings { glider, dt_s: self.dt_s, goal_radius_m: self.goal_radius_m, horizon_steps: mpc.horizon_steps, ilqr, mpc })
     }
 }
@@ -299,11 +313,8 @@ unsafe fn read_request(start: *const OceanNavState, start_time_s: f64, goal_x_m:
 pub extern "C" fn ocean_nav_plan_options_default(out: *mut OceanNavPlanOptions) -> OceanNavStatus {
     guard("ocean_nav_plan_options_default", || {
         require_out(out, "out")?;
-        let mpc = MpcOptions { horizon_steps: 300, ..MpcOptions::default() };
-        let options = OceanNavPlanOptions::from_rust(Glider::default(), 20.0, 100.0, &IlqrOptions::default(), &mpc);
-        // SAFETY: `out` is non-NULL.
-        unsafe { write_out(out, options) };
-        Ok(())
+        // SAFETY: `out` points to caller storage of the struct (or of the size it declares).
+        unsafe { write_default(out, OceanNavPlanOptions::defaults()) }
     })
 }
 
@@ -352,7 +363,7 @@ pub extern "C" fn ocean_nav_plan(
         // SAFETY: valid pointers or NULL, as documented.
         let field = unsafe { borrow(field, "field") }?;
         // SAFETY: as above.
-        let settings = unsafe { borrow(options, "options") }?.to_rust()?;
+        let settings = unsafe { read_options(options, "options") }?.to_rust()?;
         // SAFETY: as above.
         let (start, goal) = unsafe { read_request(start, start_time_s, goal_x_m, goal_y_m) }?;
         require_out(needed, "needed")?;
@@ -389,12 +400,12 @@ pub extern "C" fn ocean_nav_planner_new(
         // SAFETY: valid pointers or NULL.
         let field = unsafe { borrow(field, "field") }?;
         // SAFETY: as above.
-        let settings = unsafe { borrow(options, "options") }?.to_rust()?;
+        let settings = unsafe { read_options(options, "options") }?.to_rust()?;
         require_out(out, "out")?;
         let planner =
             OceanNavPlanner { field: Arc::clone(&field.inner), settings, mpc: IlqrMpc::new(settings.ilqr, settings.mpc)?, last: None };
         // SAFETY: `out` is non-NULL.
-        unsafe { write_out(out, Box::into_raw(Box::new(planner))) };
+        unsafe { write_out(out, to_boxed_mut_ptr(planner)) };
         Ok(())
     })
 }
@@ -451,7 +462,7 @@ pub extern "C" fn ocean_nav_planner_solve(
 ) -> OceanNavStatus {
     guard("ocean_nav_planner_solve", || {
         // SAFETY: valid handle or NULL; the caller uses it from one thread at a time.
-        let planner = unsafe { planner.as_mut() }.ok_or(Error::NullPointer("planner"))?;
+        let planner = unsafe { borrow_mut(planner, "planner") }?;
         planner.last = None;
         // SAFETY: valid pointer or NULL.
         let (start, goal) = unsafe { read_request(start, start_time_s, goal_x_m, goal_y_m) }?;
@@ -503,7 +514,7 @@ pub extern "C" fn ocean_nav_planner_waypoints(
 ///
 /// Near the end of the field's data the plans shrink to what the data covers (at least one
 /// step). Returns `OCEAN_NAV_STATUS_ON_LAND` / `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` when the
-/// measured state is not in water (or `t_s` lies outside the field's time span),
+/// measured state or the goal is not in water (or `t_s` lies outside the field's time span),
 /// `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for NaN. `*turn_rate_radps` is
 /// written only on success. One thread at a time per planner.
 #[no_mangle]
@@ -517,13 +528,16 @@ pub extern "C" fn ocean_nav_planner_next_control(
 ) -> OceanNavStatus {
     guard("ocean_nav_planner_next_control", || {
         // SAFETY: valid handle or NULL; one thread at a time.
-        let planner = unsafe { planner.as_mut() }.ok_or(Error::NullPointer("planner"))?;
+        let planner = unsafe { borrow_mut(planner, "planner") }?;
         // SAFETY: valid pointer or NULL.
         let (state, goal) = unsafe { read_request(state, t_s, goal_x_m, goal_y_m) }?;
         require_out(turn_rate_radps, "turn_rate_radps")?;
         let field = Arc::clone(&planner.field);
         let settings = planner.settings;
         let ctx = checked_context(field.as_ref(), &settings, state, t_s, goal)?;
+        // The same goal check as `ocean_nav_planner_solve`: a goal outside the domain or on land
+        // is refused, not planned towards.
+        check_goal(field.as_ref(), goal, t_s)?;
         let u = planner.mpc.command(&ctx)?;
         // SAFETY: non-NULL.
         unsafe { write_out(turn_rate_radps, u) };
@@ -576,7 +590,7 @@ pub extern "C" fn ocean_nav_planner_mpc_stats(planner: *const OceanNavPlanner, o
 pub extern "C" fn ocean_nav_planner_reset(planner: *mut OceanNavPlanner) -> OceanNavStatus {
     guard("ocean_nav_planner_reset", || {
         // SAFETY: valid handle or NULL; one thread at a time.
-        let planner = unsafe { planner.as_mut() }.ok_or(Error::NullPointer("planner"))?;
+        let planner = unsafe { borrow_mut(planner, "planner") }?;
         planner.mpc.clear();
         planner.last = None;
         Ok(())
@@ -587,10 +601,8 @@ pub extern "C" fn ocean_nav_planner_reset(planner: *mut OceanNavPlanner) -> Ocea
 #[no_mangle]
 pub extern "C" fn ocean_nav_planner_free(planner: *mut OceanNavPlanner) {
     let _ = guard("ocean_nav_planner_free", || {
-        if !planner.is_null() {
-            // SAFETY: `planner` came from `ocean_nav_planner_new` and is released once.
-            drop(unsafe { Box::from_raw(planner) });
-        }
+        // SAFETY: `planner` is NULL or came from `ocean_nav_planner_new`, released once.
+        unsafe { free_box(planner) };
         Ok(())
     });
 }

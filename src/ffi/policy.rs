@@ -1,11 +1,12 @@
 //! C API for the learned policy: load an ONNX policy, make agents, ask "which way now?".
 
-use std::ffi::{c_char, CStr};
-use std::path::PathBuf;
+use std::ffi::c_char;
 use std::sync::Arc;
 
+use super::abi::{info_size, read_options, size_u32, versioned, write_default, write_info};
 use super::field::OceanNavField;
 use super::glider::OceanNavState;
+use super::handle::{borrow_mut, free_box, path_from_c, to_boxed_mut_ptr};
 use super::status::{guard, OceanNavStatus};
 use super::{borrow, borrow_slice, fill_buffer, require_out, write_out};
 use crate::controllers::policy::{ActionSelection, Agent, AgentOptions, Backend, Decision, Policy, RuntimeOptions};
@@ -34,6 +35,8 @@ pub struct OceanNavAgent {
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct OceanNavPolicyOptions {
+    /// `sizeof(OceanNavPolicyOptions)`, set by `ocean_nav_policy_options_default`.
+    pub struct_size: u32,
     /// Path of the ONNX Runtime shared library (NUL-terminated, UTF-8), or NULL: then the
     /// `ORT_DYLIB_PATH` environment variable, then the system's library search path
     /// (`libonnxruntime.so`). One process loads one ONNX Runtime: the first successful load
@@ -59,8 +62,10 @@ pub enum OceanNavPolicyBackend {
 
 /// What a loaded policy expects and does.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub struct OceanNavPolicyInfo {
+    /// `sizeof(OceanNavPolicyInfo)`: set it before calling `ocean_nav_policy_info`.
+    pub struct_size: u32,
     /// Side of the observation patch (cells).
     pub patch_size: u32,
     /// Number of actions K (turn rates).
@@ -94,6 +99,8 @@ pub enum OceanNavActionSelection {
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct OceanNavAgentOptions {
+    /// `sizeof(OceanNavAgentOptions)`, set by `ocean_nav_agent_options_default`.
+    pub struct_size: u32,
     /// One of `OceanNavActionSelection` (greedy by default).
     pub selection: i32,
     /// Number of vehicles the agent steers: 1 (default) for `ocean_nav_agent_act`, more for
@@ -104,6 +111,50 @@ pub struct OceanNavAgentOptions {
     /// Through-water speed (m/s) the observations assume; 0 means the policy's training speed.
     pub speed_mps: f64,
 }
+
+impl Default for OceanNavPolicyInfo {
+    /// Zeros, with `struct_size` set (ready to pass to `ocean_nav_policy_info`).
+    fn default() -> Self {
+        OceanNavPolicyInfo {
+            struct_size: size_u32::<Self>(),
+            patch_size: 0,
+            num_actions: 0,
+            history_length: 0,
+            vehicle_features: 0,
+            dt_s: 0.0,
+            speed_mps: 0.0,
+            max_turn_rate_radps: 0.0,
+            cell_size_m: 0.0,
+        }
+    }
+}
+
+impl Default for OceanNavPolicyOptions {
+    fn default() -> Self {
+        OceanNavPolicyOptions {
+            struct_size: size_u32::<Self>(),
+            runtime_library_path: std::ptr::null(),
+            intra_op_threads: 1,
+            backend: OceanNavPolicyBackend::OnnxRuntime as i32,
+        }
+    }
+}
+
+impl Default for OceanNavAgentOptions {
+    fn default() -> Self {
+        OceanNavAgentOptions {
+            struct_size: size_u32::<Self>(),
+            selection: OceanNavActionSelection::Greedy as i32,
+            vehicle_count: 1,
+            seed: 0,
+            speed_mps: 0.0,
+        }
+    }
+}
+
+versioned!(OceanNavPolicyOptions, OceanNavPolicyOptions::default());
+versioned!(OceanNavPolicyInfo, OceanNavPolicyInfo::default());
+versioned!(OceanNavAgentOptions, OceanNavAgentOptions::default());
 
 impl OceanNavAgentOptions {
     fn to_rust(self) -> Result<AgentOptions> {
@@ -122,32 +173,9 @@ impl OceanNavAgentOptions {
 #[no_mangle]
 pub extern "C" fn ocean_nav_policy_options_default(out: *mut OceanNavPolicyOptions) -> OceanNavStatus {
     guard("ocean_nav_policy_options_default", || {
-        require_out(out, "out")?;
-        let o = OceanNavPolicyOptions {
-            runtime_library_path: std::ptr::null(),
-            intra_op_threads: 1,
-            backend: OceanNavPolicyBackend::OnnxRuntime as i32,
-        };
-        // SAFETY: `out` is non-NULL and points to caller storage.
-        unsafe { write_out(out, o) };
-        Ok(())
+        // SAFETY: `out` points to caller storage of the struct (or of the size it declares).
+        unsafe { write_default(out, OceanNavPolicyOptions::default()) }
     })
-}
-
-/// A NUL-terminated UTF-8 path.
-///
-/// # Safety
-/// `ptr` must be NULL or a valid NUL-terminated string.
-unsafe fn c_path(ptr: *const c_char, name: &'static str) -> Result<PathBuf> {
-    if ptr.is_null() {
-        return Err(Error::NullPointer(name));
-    }
-    // SAFETY: the caller guarantees a NUL-terminated string.
-    let s = unsafe { CStr::from_ptr(ptr) }.to_str().map_err(|_| Error::invalid(format!("`{name}` is not valid UTF-8")))?;
-    if s.is_empty() {
-        return Err(Error::invalid(format!("`{name}` is empty")));
-    }
-    Ok(PathBuf::from(s))
 }
 
 /// Loads the ONNX policy at `path` (NUL-terminated, UTF-8) with ONNX Runtime, as `options` say
@@ -169,14 +197,15 @@ pub extern "C" fn ocean_nav_policy_load(
 ) -> OceanNavStatus {
     guard("ocean_nav_policy_load", || {
         // SAFETY: the caller passes a valid string or NULL.
-        let path = unsafe { c_path(path, "path") }?;
+        let path = unsafe { path_from_c(path, "path") }?;
         require_out(out, "out")?;
         let mut runtime = RuntimeOptions::default();
-        // SAFETY: valid pointer or NULL.
-        if let Some(o) = unsafe { options.as_ref() } {
+        if !options.is_null() {
+            // SAFETY: non-NULL, valid for the size it declares.
+            let o = unsafe { read_options(options, "options") }?;
             if !o.runtime_library_path.is_null() {
                 // SAFETY: non-NULL, NUL-terminated as documented.
-                runtime.library_path = Some(unsafe { c_path(o.runtime_library_path, "options->runtime_library_path") }?);
+                runtime.library_path = Some(unsafe { path_from_c(o.runtime_library_path, "options->runtime_library_path") }?);
             }
             if o.intra_op_threads < 1 || o.intra_op_threads > 256 {
                 return Err(Error::invalid(format!("options->intra_op_threads must be in 1..=256, got {}", o.intra_op_threads)));
@@ -190,7 +219,7 @@ pub extern "C" fn ocean_nav_policy_load(
         }
         let policy = Policy::load(&path, &runtime)?;
         // SAFETY: `out` is non-NULL.
-        unsafe { write_out(out, Box::into_raw(Box::new(OceanNavPolicy { inner: Arc::new(policy) }))) };
+        unsafe { write_out(out, to_boxed_mut_ptr(OceanNavPolicy { inner: Arc::new(policy) })) };
         Ok(())
     })
 }
@@ -210,11 +239,13 @@ pub extern "C" fn ocean_nav_policy_info(
     guard("ocean_nav_policy_info", || {
         // SAFETY: valid handle or NULL.
         let policy = unsafe { borrow(policy, "policy") }?;
-        require_out(info, "info")?;
+        // SAFETY: NULL or caller storage of the declared size.
+        let info_bytes = unsafe { info_size(info, "info") }?;
         let c = policy.inner.contract();
         // SAFETY: the caller provides `capacity` writable doubles and a valid or NULL `needed`.
         unsafe { fill_buffer(&c.actions.turn_rates_radps, turn_rates_radps, capacity, needed, "turn_rates_radps") }?;
         let i = OceanNavPolicyInfo {
+            struct_size: size_u32::<OceanNavPolicyInfo>(),
             patch_size: c.patch_size as u32,
             num_actions: c.num_actions() as u32,
             history_length: c.history_length as u32,
@@ -224,8 +255,8 @@ pub extern "C" fn ocean_nav_policy_info(
             max_turn_rate_radps: c.max_turn_rate_radps,
             cell_size_m: c.cell_size_m,
         };
-        // SAFETY: `info` is non-NULL.
-        unsafe { write_out(info, i) };
+        // SAFETY: `info` holds the bytes it declared.
+        unsafe { write_info(info, info_bytes, i) };
         Ok(())
     })
 }
@@ -290,10 +321,8 @@ pub extern "C" fn ocean_nav_policy_observe(
 #[no_mangle]
 pub extern "C" fn ocean_nav_policy_free(policy: *mut OceanNavPolicy) {
     let _ = guard("ocean_nav_policy_free", || {
-        if !policy.is_null() {
-            // SAFETY: `policy` came from `ocean_nav_policy_load` and is released once.
-            drop(unsafe { Box::from_raw(policy) });
-        }
+        // SAFETY: `policy` is NULL or came from `ocean_nav_policy_load`, released once.
+        unsafe { free_box(policy) };
         Ok(())
     });
 }
@@ -303,11 +332,8 @@ pub extern "C" fn ocean_nav_policy_free(policy: *mut OceanNavPolicy) {
 #[no_mangle]
 pub extern "C" fn ocean_nav_agent_options_default(out: *mut OceanNavAgentOptions) -> OceanNavStatus {
     guard("ocean_nav_agent_options_default", || {
-        require_out(out, "out")?;
-        let o = OceanNavAgentOptions { selection: OceanNavActionSelection::Greedy as i32, vehicle_count: 1, seed: 0, speed_mps: 0.0 };
-        // SAFETY: `out` is non-NULL.
-        unsafe { write_out(out, o) };
-        Ok(())
+        // SAFETY: `out` points to caller storage of the struct (or of the size it declares).
+        unsafe { write_default(out, OceanNavAgentOptions::default()) }
     })
 }
 
@@ -325,15 +351,16 @@ pub extern "C" fn ocean_nav_agent_new(
         // SAFETY: valid handle or NULL.
         let policy = unsafe { borrow(policy, "policy") }?;
         require_out(out, "out")?;
-        // SAFETY: valid pointer or NULL.
-        let options = match unsafe { options.as_ref() } {
-            Some(o) => o.to_rust()?,
-            None => AgentOptions::default(),
+        let options = if options.is_null() {
+            AgentOptions::default()
+        } else {
+            // SAFETY: non-NULL, valid for the size it declares.
+            unsafe { read_options(options, "options") }?.to_rust()?
         };
         let agent = Agent::new(Arc::clone(&policy.inner), options)?;
         let decisions = vec![Decision { action_index: 0, turn_rate_radps: 0.0 }; options.vehicles];
         // SAFETY: `out` is non-NULL.
-        unsafe { write_out(out, Box::into_raw(Box::new(OceanNavAgent { inner: agent, decisions }))) };
+        unsafe { write_out(out, to_boxed_mut_ptr(OceanNavAgent { inner: agent, decisions })) };
         Ok(())
     })
 }
@@ -344,7 +371,7 @@ pub extern "C" fn ocean_nav_agent_new(
 pub extern "C" fn ocean_nav_agent_reset(agent: *mut OceanNavAgent) -> OceanNavStatus {
     guard("ocean_nav_agent_reset", || {
         // SAFETY: valid handle or NULL, used by one thread at a time.
-        let agent = unsafe { agent.as_mut() }.ok_or(Error::NullPointer("agent"))?;
+        let agent = unsafe { borrow_mut(agent, "agent") }?;
         agent.inner.reset();
         Ok(())
     })
@@ -374,7 +401,7 @@ pub extern "C" fn ocean_nav_agent_act(
 ) -> OceanNavStatus {
     guard("ocean_nav_agent_act", || {
         // SAFETY: valid handle or NULL, used by one thread at a time.
-        let agent = unsafe { agent.as_mut() }.ok_or(Error::NullPointer("agent"))?;
+        let agent = unsafe { borrow_mut(agent, "agent") }?;
         // SAFETY: valid handle or NULL.
         let field = unsafe { borrow(field, "field") }?;
         // SAFETY: valid pointer or NULL.
@@ -418,7 +445,7 @@ pub extern "C" fn ocean_nav_agent_act_batch(
 ) -> OceanNavStatus {
     guard("ocean_nav_agent_act_batch", || {
         // SAFETY: valid handle or NULL, used by one thread at a time.
-        let agent = unsafe { agent.as_mut() }.ok_or(Error::NullPointer("agent"))?;
+        let agent = unsafe { borrow_mut(agent, "agent") }?;
         // SAFETY: valid handle or NULL.
         let field = unsafe { borrow(field, "field") }?;
         let n = agent.decisions.len();
@@ -480,10 +507,8 @@ unsafe fn write_probabilities(probs: &[f32], out: *mut f64, capacity: usize) {
 #[no_mangle]
 pub extern "C" fn ocean_nav_agent_free(agent: *mut OceanNavAgent) {
     let _ = guard("ocean_nav_agent_free", || {
-        if !agent.is_null() {
-            // SAFETY: `agent` came from `ocean_nav_agent_new` and is released once.
-            drop(unsafe { Box::from_raw(agent) });
-        }
+        // SAFETY: `agent` is NULL or came from `ocean_nav_agent_new`, released once.
+        unsafe { free_box(agent) };
         Ok(())
     });
 }

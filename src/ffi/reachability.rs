@@ -1,5 +1,6 @@
 //! C API for the physical limit: the minimum travel time and the time-optimal path.
 
+use super::abi::{info_size, read_options, size_u32, versioned, write_default, write_info};
 use super::field::OceanNavField;
 use super::status::{guard, OceanNavStatus};
 use super::{borrow, require_out, write_out};
@@ -11,6 +12,8 @@ use crate::error::{Error, Result};
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct OceanNavMinTravelTimeOptions {
+    /// `sizeof(OceanNavMinTravelTimeOptions)`, set by `ocean_nav_min_travel_time_options_default`.
+    pub struct_size: u32,
     /// Grid node spacing (m); 0 chooses it: the field's cell size, refined so that the shorter
     /// side of the domain has at least 100 cells.
     pub cell_size_m: f64,
@@ -40,6 +43,7 @@ impl From<MinTimeOptions> for OceanNavMinTravelTimeOptions {
     fn from(o: MinTimeOptions) -> Self {
         let b = o.bounds.unwrap_or([0.0; 4]);
         OceanNavMinTravelTimeOptions {
+            struct_size: size_u32::<Self>(),
             cell_size_m: o.cell_size_m,
             horizon_s: o.horizon_s,
             goal_radius_m: o.goal_radius_m,
@@ -91,8 +95,10 @@ pub struct OceanNavPathPoint {
 
 /// Details of a minimum-travel-time solve.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OceanNavMinTravelTimeInfo {
+    /// `sizeof(OceanNavMinTravelTimeInfo)`: set it before calling `ocean_nav_min_travel_time`.
+    pub struct_size: u32,
     /// Arrival time at the goal circle (seconds from the field's start): start time + T*.
     pub arrival_time_s: f64,
     /// Where the time-optimal path first touches the goal circle (the goal for radius 0).
@@ -113,16 +119,36 @@ pub struct OceanNavMinTravelTimeInfo {
     pub reinitialisations: u64,
 }
 
+impl Default for OceanNavMinTravelTimeInfo {
+    /// Zeros, with `struct_size` set (ready to pass to `ocean_nav_min_travel_time`).
+    fn default() -> Self {
+        OceanNavMinTravelTimeInfo {
+            struct_size: size_u32::<Self>(),
+            arrival_time_s: 0.0,
+            contact_x_m: 0.0,
+            contact_y_m: 0.0,
+            closure_error_m: 0.0,
+            cell_size_x_m: 0.0,
+            cell_size_y_m: 0.0,
+            grid_nx: 0,
+            grid_ny: 0,
+            steps: 0,
+            reinitialisations: 0,
+        }
+    }
+}
+
+versioned!(OceanNavMinTravelTimeOptions, MinTimeOptions::default().into());
+versioned!(OceanNavMinTravelTimeInfo, OceanNavMinTravelTimeInfo::default());
+
 /// Fills `out` with the default options: automatic grid over the field's extent, a one-day
 /// horizon, point goal (radius 0), CFL 0.5, TVD-RK2, current slices every 60 s, path points
 /// every 10 s.
 #[no_mangle]
 pub extern "C" fn ocean_nav_min_travel_time_options_default(out: *mut OceanNavMinTravelTimeOptions) -> OceanNavStatus {
     guard("ocean_nav_min_travel_time_options_default", || {
-        require_out(out, "out")?;
-        // SAFETY: `out` is non-NULL and points to caller storage.
-        unsafe { write_out(out, MinTimeOptions::default().into()) };
-        Ok(())
+        // SAFETY: `out` points to caller storage of the struct (or of the size it declares).
+        unsafe { write_default(out, MinTimeOptions::default().into()) }
     })
 }
 
@@ -177,9 +203,11 @@ pub extern "C" fn ocean_nav_min_travel_time(
         // SAFETY: valid pointers or NULL.
         let field = unsafe { borrow(field, "field") }?;
         // SAFETY: as above.
-        let options = unsafe { borrow(options, "options") }?.to_rust()?;
+        let options = unsafe { read_options(options, "options") }?.to_rust()?;
         require_out(t_star_s, "t_star_s")?;
         require_out(needed, "needed")?;
+        // SAFETY: NULL or caller storage of the declared size.
+        let info_bytes = if info.is_null() { 0 } else { unsafe { info_size(info, "info") }? };
         if path.is_null() && capacity > 0 {
             return Err(Error::NullPointer("path"));
         }
@@ -203,6 +231,7 @@ pub extern "C" fn ocean_nav_min_travel_time(
         if !info.is_null() {
             let s = &solution.stats;
             let details = OceanNavMinTravelTimeInfo {
+                struct_size: size_u32::<OceanNavMinTravelTimeInfo>(),
                 arrival_time_s: solution.arrival_time_s(),
                 contact_x_m: solution.contact_in_world[0],
                 contact_y_m: solution.contact_in_world[1],
@@ -214,8 +243,8 @@ pub extern "C" fn ocean_nav_min_travel_time(
                 steps: s.steps as u64,
                 reinitialisations: s.reinitialisations as u64,
             };
-            // SAFETY: `info` is non-NULL.
-            unsafe { write_out(info, details) };
+            // SAFETY: `info` holds the bytes it declared.
+            unsafe { write_info(info, info_bytes, details) };
         }
         Ok(())
     })

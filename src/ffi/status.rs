@@ -49,13 +49,16 @@ pub enum OceanNavStatus {
     InferenceFailed = 17,
     /// An internal invariant failed (a bug).
     Internal = 18,
+    /// The request would need more memory or work than a documented limit allows (the memory
+    /// limit of `ocean_nav_set_memory_limit`, or a count limit named in the message).
+    TooLarge = 19,
 }
 
 impl OceanNavStatus {
     /// Every status, for tests and tables.
     ///
     /// cbindgen:ignore
-    pub const ALL: [OceanNavStatus; 19] = [
+    pub const ALL: [OceanNavStatus; 20] = [
         OceanNavStatus::Ok,
         OceanNavStatus::NullPointer,
         OceanNavStatus::InvalidArgument,
@@ -75,6 +78,7 @@ impl OceanNavStatus {
         OceanNavStatus::ModelContract,
         OceanNavStatus::InferenceFailed,
         OceanNavStatus::Internal,
+        OceanNavStatus::TooLarge,
     ];
 
     /// The status an error maps to.
@@ -97,6 +101,7 @@ impl OceanNavStatus {
             Error::ModelContract(_) => OceanNavStatus::ModelContract,
             Error::Inference(_) => OceanNavStatus::InferenceFailed,
             Error::Internal(_) => OceanNavStatus::Internal,
+            Error::TooLarge(_) => OceanNavStatus::TooLarge,
         }
     }
 
@@ -122,6 +127,7 @@ impl OceanNavStatus {
             OceanNavStatus::ModelContract => c"model does not match the ocean-nav policy contract",
             OceanNavStatus::InferenceFailed => c"inference failed",
             OceanNavStatus::Internal => c"internal error",
+            OceanNavStatus::TooLarge => c"request exceeds a documented size or memory limit",
         }
     }
 }
@@ -224,6 +230,12 @@ mod tests {
 
     #[test]
     fn status_codes_never_move() {
+        // Published values: appended, never renumbered.
+        let published =
+            [(OceanNavStatus::Ok, 0), (OceanNavStatus::ModelContract, 16), (OceanNavStatus::Internal, 18), (OceanNavStatus::TooLarge, 19)];
+        for (s, code) in published {
+            assert_eq!(s as i32, code);
+        }
         for (i, s) in OceanNavStatus::ALL.iter().enumerate() {
             assert_eq!(*s as i32, i as i32);
             assert!(!s.description().to_bytes().is_empty());

@@ -118,18 +118,41 @@ impl AnalyticOptions {
         }
     }
 
+    /// Checks every parameter against its documented range: lengths in
+    /// [`MIN_LENGTH_M`, `MAX_LENGTH_M`], speeds up to `MAX_CURRENT_MPS`, so that no pattern's
+    /// velocity or Jacobian (≈ peak / length scale) can overflow.
     fn validate(&self) -> Result<()> {
-        ensure_positive("width_m", self.width_m)?;
-        ensure_positive("height_m", self.height_m)?;
-        ensure_positive("cell_size_m", self.cell_size_m)?;
-        ensure_finite("peak_speed_mps", self.peak_speed_mps)?;
-        if self.peak_speed_mps < 0.0 {
-            return Err(Error::invalid(format!("peak_speed_mps must be >= 0, got {}", self.peak_speed_mps)));
+        use crate::limits::{MAX_CURRENT_MPS, MAX_LENGTH_M, MIN_LENGTH_M};
+        for (name, v) in [
+            ("width_m", self.width_m),
+            ("height_m", self.height_m),
+            ("cell_size_m", self.cell_size_m),
+            ("length_scale_m", self.length_scale_m),
+        ] {
+            ensure_positive(name, v)?;
+            if !(MIN_LENGTH_M..=MAX_LENGTH_M).contains(&v) {
+                return Err(Error::invalid(format!("{name} must lie in [{MIN_LENGTH_M}, {MAX_LENGTH_M:e}] m, got {v}")));
+            }
         }
-        ensure_positive("length_scale_m", self.length_scale_m)?;
+        ensure_finite("peak_speed_mps", self.peak_speed_mps)?;
+        if !(0.0..=MAX_CURRENT_MPS).contains(&self.peak_speed_mps) {
+            return Err(Error::invalid(format!("peak_speed_mps must lie in [0, {MAX_CURRENT_MPS}], got {}", self.peak_speed_mps)));
+        }
         ensure_positive("period_s", self.period_s)?;
+        if !(1e-3..=1e12).contains(&self.period_s) {
+            return Err(Error::invalid(format!("period_s must lie in [1e-3, 1e12] s, got {}", self.period_s)));
+        }
         ensure_finite("direction_rad", self.direction_rad)?;
         ensure_finite("perturbation", self.perturbation)?;
+        if self.perturbation.abs() > 1e3 {
+            return Err(Error::invalid(format!("|perturbation| must be at most 1000, got {}", self.perturbation)));
+        }
+        if self.width_m.max(self.height_m) / self.cell_size_m > 1e6 {
+            return Err(Error::invalid(format!(
+                "cell_size_m {} makes more than a million cells across the {} m x {} m domain",
+                self.cell_size_m, self.width_m, self.height_m
+            )));
+        }
         if self.kind == PatternKind::DoubleGyre && !(0.0..0.5).contains(&self.perturbation.abs()) {
             return Err(Error::invalid("double gyre perturbation ε must satisfy |ε| < 0.5"));
         }
@@ -329,7 +352,9 @@ impl AnalyticField {
     /// Builds the pattern the options describe, after checking every parameter.
     pub fn new(options: AnalyticOptions, obstacles: Obstacles) -> Result<Self> {
         options.validate()?;
-        Ok(AnalyticField { pattern: Pattern::from_options(&options), options, obstacles })
+        let field = AnalyticField { pattern: Pattern::from_options(&options), options, obstacles };
+        field.check_finite()?;
+        Ok(field)
     }
 
     /// The paper pattern `kind` with default parameters and no obstacles.
@@ -339,6 +364,32 @@ impl AnalyticField {
 
     pub fn options(&self) -> &AnalyticOptions {
         &self.options
+    }
+
+    /// Refuses parameters whose combination still overflows (the ranges bound each alone):
+    /// the velocity and Jacobian must be finite on a 17 × 17 lattice over the domain, at the
+    /// length scale around the pattern's centres, over one period.
+    fn check_finite(&self) -> Result<()> {
+        let o = &self.options;
+        let n = 16;
+        for k in 0..4 {
+            let t = o.period_s * k as f64 / 4.0;
+            for i in 0..=n {
+                for j in 0..=n {
+                    let (x, y) = (o.width_m * i as f64 / n as f64, o.height_m * j as f64 / n as f64);
+                    for (px, py) in [(x, y), ((x + 0.5 * o.length_scale_m).min(o.width_m), y)] {
+                        let (v, jac) = self.pattern.evaluate(px, py, t);
+                        if !v.iter().chain(jac.iter().flatten()).all(|c| c.is_finite()) {
+                            return Err(Error::invalid(format!(
+                                "these parameters give a non-finite current at ({px}, {py}) m, t = {t} s: {}",
+                                self.describe()
+                            )));
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 
     pub fn pattern(&self) -> &Pattern {

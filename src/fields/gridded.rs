@@ -152,8 +152,14 @@ impl GriddedField {
                         continue;
                     }
                     let (u, v) = (u_mps[[k, j, i]], v_mps[[k, j, i]]);
-                    if !u.is_finite() || !v.is_finite() {
-                        return Err(Error::invalid(format!("non-finite current ({u}, {v}) at water node (k {k}, j {j}, i {i})")));
+                    // Every loaded or gridded field passes here once: a current that is not
+                    // finite, or faster than any ocean current (e.g. after a wrong scale_factor),
+                    // is refused rather than stored (an f32 would overflow to infinity).
+                    if !(u.abs() <= crate::limits::MAX_CURRENT_MPS && v.abs() <= crate::limits::MAX_CURRENT_MPS) {
+                        return Err(Error::invalid(format!(
+                            "current ({u}, {v}) m/s at water node (k {k}, j {j}, i {i}) is not finite or exceeds {} m/s",
+                            crate::limits::MAX_CURRENT_MPS
+                        )));
                     }
                     uv[(k * ny + j) * nx + i] = [u as f32, v as f32];
                 }

@@ -110,6 +110,7 @@ def ocean_nav_solve(nodes, field_sample_interval_s=60.0):
     t_star = FFI.new("double *")
     needed = FFI.new("size_t *")
     info = FFI.new("OceanNavMinTravelTimeInfo *")
+    info.struct_size = FFI.sizeof("OceanNavMinTravelTimeInfo")
     wall, cpu = time.perf_counter(), time.process_time()
     check(LIB.ocean_nav_min_travel_time(field, START[0], START[1], 0.0, GOAL[0], GOAL[1], SPEED_MPS, options, t_star, FFI.NULL, 0, needed, info), "solve")
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu

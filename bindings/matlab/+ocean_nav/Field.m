@@ -80,7 +80,7 @@ classdef Field < handle
         function info = info(obj)
             %INFO Extent (m, and degrees when geographic), resolution, time span, time steps,
             %start time (Unix s) and reference point (ocean_nav_field_info).
-            out = libstruct('OceanNavFieldInfo');
+            out = libstruct('OceanNavFieldInfo', struct('struct_size', ocean_nav.struct_size('OceanNavFieldInfo')));
             status = calllib('ocean_nav', 'ocean_nav_field_info', obj.Pointer, out);
             ocean_nav.check(status, 'ocean_nav_field_info');
             info = get(out);

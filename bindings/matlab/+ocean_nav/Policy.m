@@ -39,7 +39,7 @@ classdef Policy < handle
             status = calllib('ocean_nav', 'ocean_nav_policy_load', char(path), options, handle);
             ocean_nav.check(status, 'ocean_nav_policy_load');
             obj.Pointer = handle.Value;
-            info = libstruct('OceanNavPolicyInfo');
+            info = libstruct('OceanNavPolicyInfo', struct('struct_size', ocean_nav.struct_size('OceanNavPolicyInfo')));
             needed = libpointer('uint64Ptr', uint64(0));
             status = calllib('ocean_nav', 'ocean_nav_policy_info', obj.Pointer, info, [], uint64(0), needed);
             if status ~= 3                                   % BUFFER_TOO_SMALL: K is known now

@@ -15,7 +15,7 @@ template = struct('t_s', 0, 'x_m', 0, 'y_m', 0, 'heading_rad', 0);
 points = ocean_nav.struct_buffer('OceanNavPathPoint', template, capacity);
 t_star = libpointer('doublePtr', 0);
 needed = libpointer('uint64Ptr', uint64(0));
-out = libstruct('OceanNavMinTravelTimeInfo');
+out = libstruct('OceanNavMinTravelTimeInfo', struct('struct_size', ocean_nav.struct_size('OceanNavMinTravelTimeInfo')));
 status = calllib('ocean_nav', 'ocean_nav_min_travel_time', field.Pointer, start(1), start(2), start_time_s, ...
     goal(1), goal(2), speed_mps, options, t_star, points, uint64(capacity), needed, out);
 ocean_nav.check(status, 'ocean_nav_min_travel_time');

@@ -16,7 +16,10 @@ from ctypes import POINTER, c_char, c_char_p, c_double, c_float, c_int32, c_int6
 from pathlib import Path
 
 # The ABI this binding was written for: the library's MAJOR.MINOR must match (0.x minors may
-# change the ABI); the patch level may differ.
+# change the ABI); the patch level may differ. ABI evolution (the header's conventions): option
+# and info structs start with `struct_size` and grow only by appending fields, each growth bumps
+# the minor version; at load every versioned struct's ctypes size is checked against the
+# library's own (`ocean_nav_struct_size`), so a binding of another layout fails at import.
 ABI_VERSION = (0, 1)
 
 # ---------------------------------------------------------------------------------------------
@@ -45,6 +48,7 @@ class Status(enum.IntEnum):
     MODEL_CONTRACT = 16
     INFERENCE_FAILED = 17
     INTERNAL = 18
+    TOO_LARGE = 19
 
 
 class PatternKind(enum.IntEnum):
@@ -187,8 +191,15 @@ ENUMS = {
 class _Struct(ctypes.Structure):
     """A C struct with keyword construction, a readable repr and conversion to a dict."""
 
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # Versioned (option and info) structs carry their size first: set it, so that outputs
+        # are accepted and options made here (not by their _default()) too.
+        if self._fields_ and self._fields_[0][0] == "struct_size" and "struct_size" not in kwargs:
+            self.struct_size = ctypes.sizeof(self)
+
     def to_dict(self) -> dict:
-        return {name: getattr(self, name) for name, _ in self._fields_ if name != "reserved"}
+        return {name: getattr(self, name) for name, _ in self._fields_ if name not in ("reserved", "struct_size")}
 
     def __repr__(self) -> str:
         fields = ", ".join(f"{k}={v!r}" for k, v in self.to_dict().items())
@@ -201,7 +212,7 @@ class _Struct(ctypes.Structure):
 
 
 class OceanNavAnalyticOptions(_Struct):
-    _fields_ = [
+    _fields_ = [("struct_size", c_uint32), 
         ("kind", c_int32),
         ("reserved", c_int32),
         ("width_m", c_double),
@@ -243,7 +254,7 @@ class OceanNavCurrentSample(_Struct):
 
 
 class OceanNavGliderParams(_Struct):
-    _fields_ = [
+    _fields_ = [("struct_size", c_uint32), 
         ("speed_mps", c_double),
         ("max_turn_rate_radps", c_double),
         ("integrator", c_int32),
@@ -256,7 +267,7 @@ class OceanNavState(_Struct):
 
 
 class OceanNavMissionOptions(_Struct):
-    _fields_ = [
+    _fields_ = [("struct_size", c_uint32), 
         ("start_x_m", c_double),
         ("start_y_m", c_double),
         ("start_heading_rad", c_double),
@@ -300,7 +311,7 @@ class OceanNavRolloutSummary(_Struct):
 
 
 class OceanNavPlanOptions(_Struct):
-    _fields_ = [
+    _fields_ = [("struct_size", c_uint32), 
         ("speed_mps", c_double),
         ("max_turn_rate_radps", c_double),
         ("dt_s", c_double),
@@ -377,7 +388,7 @@ NETCDF_NAME_LEN = 64  # OCEAN_NAV_NETCDF_NAME_LEN
 
 
 class OceanNavNetcdfOptions(_Struct):
-    _fields_ = [
+    _fields_ = [("struct_size", c_uint32), 
         ("convention", c_int32),
         ("vertical", c_int32),
         ("level", c_int32),
@@ -400,7 +411,7 @@ class OceanNavNetcdfOptions(_Struct):
 
 
 class OceanNavFieldInfo(_Struct):
-    _fields_ = [
+    _fields_ = [("struct_size", c_uint32), 
         ("x_min_m", c_double),
         ("x_max_m", c_double),
         ("y_min_m", c_double),
@@ -424,11 +435,11 @@ class OceanNavFieldInfo(_Struct):
 
 
 class OceanNavPolicyOptions(_Struct):
-    _fields_ = [("runtime_library_path", c_char_p), ("intra_op_threads", c_int32), ("backend", c_int32)]
+    _fields_ = [("struct_size", c_uint32), ("runtime_library_path", c_char_p), ("intra_op_threads", c_int32), ("backend", c_int32)]
 
 
 class OceanNavPolicyInfo(_Struct):
-    _fields_ = [
+    _fields_ = [("struct_size", c_uint32), 
         ("patch_size", c_uint32),
         ("num_actions", c_uint32),
         ("history_length", c_uint32),
@@ -441,11 +452,11 @@ class OceanNavPolicyInfo(_Struct):
 
 
 class OceanNavAgentOptions(_Struct):
-    _fields_ = [("selection", c_int32), ("vehicle_count", c_uint32), ("seed", c_uint64), ("speed_mps", c_double)]
+    _fields_ = [("struct_size", c_uint32), ("selection", c_int32), ("vehicle_count", c_uint32), ("seed", c_uint64), ("speed_mps", c_double)]
 
 
 class OceanNavMinTravelTimeOptions(_Struct):
-    _fields_ = [
+    _fields_ = [("struct_size", c_uint32), 
         ("cell_size_m", c_double),
         ("horizon_s", c_double),
         ("goal_radius_m", c_double),
@@ -466,7 +477,7 @@ class OceanNavPathPoint(_Struct):
 
 
 class OceanNavMinTravelTimeInfo(_Struct):
-    _fields_ = [
+    _fields_ = [("struct_size", c_uint32), 
         ("arrival_time_s", c_double),
         ("contact_x_m", c_double),
         ("contact_y_m", c_double),
@@ -479,6 +490,21 @@ class OceanNavMinTravelTimeInfo(_Struct):
         ("reinitialisations", c_uint64),
     ]
 
+
+# The option and info structs that start with `struct_size` (checked against the library at load).
+VERSIONED_STRUCTS = (
+    "OceanNavAnalyticOptions",
+    "OceanNavFieldInfo",
+    "OceanNavGliderParams",
+    "OceanNavMissionOptions",
+    "OceanNavPlanOptions",
+    "OceanNavNetcdfOptions",
+    "OceanNavPolicyOptions",
+    "OceanNavPolicyInfo",
+    "OceanNavAgentOptions",
+    "OceanNavMinTravelTimeOptions",
+    "OceanNavMinTravelTimeInfo",
+)
 
 STRUCTS = {
     cls.__name__: cls
@@ -535,6 +561,9 @@ P = POINTER
 FUNCTIONS: dict[str, tuple[object, list[tuple[str, object]]]] = {
     "ocean_nav_version": (c_char_p, []),
     "ocean_nav_status_str": (c_char_p, [("status", c_int32)]),
+    "ocean_nav_struct_size": (status_t, [("type_name", c_char_p), ("size", P(c_uint32))]),
+    "ocean_nav_set_memory_limit": (status_t, [("bytes", c_uint64)]),
+    "ocean_nav_memory_limit": (status_t, [("bytes", P(c_uint64))]),
     "ocean_nav_last_error": (status_t, [("buf", P(c_char)), ("len", c_size_t), ("needed", P(c_size_t))]),
     "ocean_nav_analytic_options_default": (status_t, [("kind", c_int32), ("out", P(OceanNavAnalyticOptions))]),
     "ocean_nav_field_new_analytic": (
@@ -827,6 +856,14 @@ def _open() -> _Functions:
         raise LibraryNotFound(
             f"{path} is ocean-nav {version}; this binding needs {ABI_VERSION[0]}.{ABI_VERSION[1]}.x (set OCEAN_NAV_LIB to a matching build)"
         )
+    for name in VERSIONED_STRUCTS:
+        size = c_uint32(0)
+        status = functions.ocean_nav_struct_size(name.encode(), ctypes.byref(size))
+        if status != Status.OK or size.value != ctypes.sizeof(STRUCTS[name]):
+            raise LibraryNotFound(
+                f"{path}: {name} is {size.value} bytes in the library and {ctypes.sizeof(STRUCTS[name])} in this binding (status {status}): "
+                "the binding and the library were written for different layouts"
+            )
     return functions
 
 

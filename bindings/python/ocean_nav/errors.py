@@ -104,6 +104,12 @@ class InternalError(OceanNavError, RuntimeError):
     status = Status.INTERNAL
 
 
+class TooLargeError(OceanNavError, ValueError):
+    """The request exceeds a documented size or memory limit (``ocean_nav_set_memory_limit``)."""
+
+    status = Status.TOO_LARGE
+
+
 # Status code -> exception class; codes a newer library may add fall back to OceanNavError.
 ERRORS: dict[int, type[OceanNavError]] = {
     cls.status: cls for cls in OceanNavError.__subclasses__() if cls.status is not Status.OK

@@ -12,7 +12,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::controllers::{ControlContext, Controller};
-use crate::error::{ensure_positive, Error, Result};
+use crate::error::{Error, Result};
 use crate::fields::CurrentField;
 use crate::missions::Mission;
 use crate::vehicle::GliderState;
@@ -69,14 +69,22 @@ pub struct Agent {
 impl Agent {
     /// An agent for `options.vehicles` vehicles, with empty histories.
     pub fn new(policy: Arc<Policy>, options: AgentOptions) -> Result<Agent> {
-        if options.vehicles == 0 || options.vehicles > 1_000_000 {
-            return Err(Error::invalid(format!("an agent steers 1 to 1 000 000 vehicles, {} asked", options.vehicles)));
+        use crate::limits::{check_memory, ensure_positive_at_most, MAX_SPEED_MPS, MAX_VEHICLE_COUNT};
+        if options.vehicles == 0 || options.vehicles > MAX_VEHICLE_COUNT {
+            return Err(Error::invalid(format!("an agent steers 1 to {MAX_VEHICLE_COUNT} vehicles, {} asked", options.vehicles)));
         }
         if let Some(speed) = options.speed_mps {
-            ensure_positive("agent speed_mps", speed)?;
+            ensure_positive_at_most("agent speed_mps", speed, MAX_SPEED_MPS)?;
         }
         let n = options.vehicles;
         let spec = policy.contract().network.clone();
+        // Histories and batch inputs (two copies of each observation window), probabilities, and
+        // the first convolution's activations for the whole batch during inference.
+        let widest = spec.rcl_channels.iter().copied().max().unwrap_or(1) as f64;
+        let per_vehicle = 2.0 * (spec.field_len() + spec.vehicle_len()) as f64
+            + spec.num_actions as f64
+            + spec.history_length as f64 * widest * (spec.patch_size as f64).powi(2);
+        check_memory(&format!("an agent of {n} vehicles"), 4.0 * n as f64 * per_vehicle)?;
         let histories = (0..n).map(|_| ObservationHistory::new(policy.observation_builder())).collect();
         Ok(Agent {
             rng: ChaCha8Rng::seed_from_u64(seed_of(options.selection)),

@@ -388,6 +388,37 @@ impl PolicyContract {
                 return bad(format!("{name} must be finite and > 0, got {v}"));
             }
         }
+        // Upper bounds (both backends read the contract through here, so they accept the same
+        // metadata): a model trained for an absurd vehicle or interval, or one whose sizes
+        // would make every agent allocate gigabytes, is refused at load, not at the first act.
+        use crate::limits::{MAX_SPEED_MPS, MAX_TURN_RATE_RADPS};
+        let at_most = [
+            ("speed_mps", self.speed_mps, MAX_SPEED_MPS),
+            ("max_turn_rate_radps", self.max_turn_rate_radps, MAX_TURN_RATE_RADPS),
+            ("dt_s", self.dt_s, 86_400.0),
+            ("cell_size_m", self.cell_size_m, 1e6),
+            ("normalisation.current_scale_mps", self.normalisation.current_scale_mps, 1e3),
+            ("normalisation.velocity_scale_mps", self.normalisation.velocity_scale_mps, 1e3),
+            ("normalisation.goal_distance_clip", self.normalisation.goal_distance_clip, 1e9),
+        ];
+        for (name, v, max) in at_most {
+            if v > max {
+                return bad(format!("{name} must be at most {max}, got {v}"));
+            }
+        }
+        if self.dt_s < 1e-3 {
+            return bad(format!("dt_s must be at least 1e-3 s, got {}", self.dt_s));
+        }
+        let widths = n.rcl_channels.iter().chain(n.vehicle_hidden.iter()).chain(std::iter::once(&n.head_hidden));
+        if let Some(w) = widths.copied().find(|&w| w > 4096) {
+            return bad(format!("layer width {w} exceeds 4096"));
+        }
+        if n.num_actions > 1024 || n.vehicle_features > 64 || self.patch_size > 256 {
+            return bad(format!(
+                "num_actions {} (at most 1024), vehicle_features {} (at most 64) or patch_size {} (at most 256) is too large",
+                n.num_actions, n.vehicle_features, self.patch_size
+            ));
+        }
         let limit = self.max_turn_rate_radps * (1.0 + 1e-9);
         if let Some(u) = self.actions.turn_rates_radps.iter().find(|u| !u.is_finite() || u.abs() > limit) {
             return bad(format!("turn rate {u} rad/s is not finite or exceeds max_turn_rate_radps {}", self.max_turn_rate_radps));

@@ -31,6 +31,7 @@
 //! [`Error::EmptySelection`] (a window or box that selects nothing, all values fill).
 
 pub mod cf;
+mod limits;
 mod reader;
 pub mod regrid;
 pub mod roms;
@@ -321,7 +322,9 @@ fn build_field(nc: &NcFile, options: &NetcdfOptions, source: Source) -> Result<G
         start_unix_s: t0,
         description,
     };
-    Ok(GriddedField::new(spec)?.with_time_outside(options.time_outside))
+    // A value the field refuses (non-finite or absurd after unpacking) is the file's fault.
+    let field = GriddedField::new(spec).map_err(|e| if let Error::InvalidArgument(m) = e { nc.format_error(m) } else { e })?;
+    Ok(field.with_time_outside(options.time_outside))
 }
 
 /// Centre of the finite points' latitude/longitude range (longitudes unwrapped about the first).

@@ -42,6 +42,7 @@ impl NcFile {
         }
         // Read access is checked here so that permission problems are not reported as format ones.
         std::fs::File::open(path).map_err(|e| Error::FileNotFound { path: path.to_path_buf(), message: e.to_string() })?;
+        super::limits::check_signature(path)?;
         silence_hdf5_error_printing();
         let file = ::netcdf::open(path)
             .map_err(|e| Error::Format { path: path.to_path_buf(), message: format!("not a readable NetCDF file ({e})") })?;
@@ -127,6 +128,7 @@ impl NcFile {
                 return Err(Error::Internal(format!("{var}: range {r:?} outside dimension {} of length {}", d.name(), d.len())));
             }
         }
+        super::limits::check_read(&self.path, var, v.vartype().size(), ranges)?;
         let extents: Vec<::netcdf::Extent> = ranges.iter().map(|r| ::netcdf::Extent::from(r.clone())).collect();
         if ranges.is_empty() {
             return v.get_values::<f64, _>(..).map_err(|e| self.format_error(format!("cannot read variable `{var}` ({e})")));

@@ -119,6 +119,14 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions) -> Result<Source> {
         Some(info) => return Err(nc.mismatch(format!("`angle` has shape {:?}; the rho grid is {mp} x {lp}", info.shape()))),
         None => None,
     };
+    // A NaN or infinite rotation angle at a located water point is a broken file, said as such
+    // (not hidden as "all values are fill").
+    if let Some(a) = &angle {
+        let wet = |p: usize| lat[p].is_finite() && lon[p].is_finite() && mask_rho.as_ref().is_none_or(|m| m[p] != 0.0);
+        if let Some(p) = (0..a.len()).find(|&p| !a[p].is_finite() && wet(p)) {
+            return Err(nc.format_error(format!("`angle` is {} at water rho point (j {}, i {})", a[p], p / lp, p % lp)));
+        }
+    }
 
     // Interior rho-points inside the box (plus one around it).
     let (mut j0, mut j1, mut i0, mut i1) = (1, mp - 2, 1, lp - 2);
