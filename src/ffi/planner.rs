@@ -136,6 +136,23 @@ impl OceanNavPlanOptions {
         .validated()?;
         ensure_positive("dt_s", self.dt_s)?;
         ensure_positive("goal_radius_m", self.goal_radius_m)?;
+        // Weights beyond 1e15 overflow the cost (a weight times a squared distance of up to
+        // 1e14 m²) before any tolerance can act: refused here, not reported as a solver failure.
+        for (name, w) in [
+            ("running_weight_x_per_m2", self.running_weight_x_per_m2),
+            ("running_weight_y_per_m2", self.running_weight_y_per_m2),
+            ("running_weight_heading_per_rad2", self.running_weight_heading_per_rad2),
+            ("final_weight_x_per_m2", self.final_weight_x_per_m2),
+            ("final_weight_y_per_m2", self.final_weight_y_per_m2),
+            ("final_weight_heading_per_rad2", self.final_weight_heading_per_rad2),
+            ("control_weight_s2_per_rad2", self.control_weight_s2_per_rad2),
+            ("domain_weight_relative", self.domain_weight_relative),
+            ("land_weight_relative", self.land_weight_relative),
+        ] {
+            if w.abs() > 1e15 {
+                return Err(Error::invalid(format!("{name} must be at most 1e15 in magnitude, got {w}")));
+            }
+        }
         if !matches!(self.feedback, 0 | 1) {
             return Err(Error::invalid(format!("feedback must be 0 or 1, got {}", self.feedback)));
         }

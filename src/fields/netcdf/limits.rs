@@ -58,7 +58,7 @@ pub(crate) fn check_signature(path: &Path) -> Result<Container> {
         offset *= 2;
     }
     Err(not_netcdf(format!(
-        "not a NetCDF file: it starts with {:02x?}, neither \"CDF\\x01/\\x02/\\x05\" (classic, 64-bit offset, CDF5) nor the HDF5 signature (netCDF-4)",
+        "not a readable NetCDF file: it starts with {:02x?}, neither \"CDF\\x01/\\x02/\\x05\" (classic, 64-bit offset, CDF5) nor the HDF5 signature (netCDF-4)",
         &head[..n]
     )))
 }
