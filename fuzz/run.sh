@@ -1,18 +1,39 @@
 #!/usr/bin/env bash
-# Fuzzes the NetCDF loader: builds seed files from seeds/*.cdl (classic and netCDF-4, with
-# ncgen) plus the real files in ../shared/data/ocean, then runs cargo-fuzz for SECONDS (default
-# 60; real files from $OCEAN_DATA, default ../../shared/data/ocean). Needs a nightly toolchain and `cargo install cargo-fuzz`. Not part of CI.
+# Fuzzes the loaders and the C API's option structs with cargo-fuzz (libFuzzer + ASan).
+#
+#   fuzz/run.sh [SECONDS] [TARGET...]   # default: 60 s each for load_netcdf, load_policy, option_structs
+#   fuzz/run.sh 60                      # CI-sized run: a minute each
+#   fuzz/run.sh 600                     # the longer run: ten minutes each
+#
+# Seeds: NetCDF files built from seeds/*.cdl (classic and netCDF-4, with ncgen) plus the real
+# files in $OCEAN_DATA (default ../../shared/data/ocean); the shipped ONNX policy and the test
+# fixtures for load_policy. Needs cargo-fuzz (`cargo install cargo-fuzz`); on a stable toolchain
+# the nightly flags cargo-fuzz passes (-Zsanitizer) are enabled with RUSTC_BOOTSTRAP=1 (set here
+# unless a nightly is the default). Crashes land in fuzz/artifacts/TARGET/; the summary line of
+# each run (executions, crashes) is printed at the end.
 set -euo pipefail
 cd "$(dirname "$0")"
 seconds="${1:-60}"
-corpus=corpus/load_netcdf
-mkdir -p "$corpus"
+shift || true
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(load_netcdf load_policy option_structs)
+if ! rustc --version | grep -q nightly; then
+  export RUSTC_BOOTSTRAP=1
+fi
+mkdir -p corpus/load_netcdf corpus/load_policy corpus/option_structs
 for cdl in seeds/*.cdl; do
   name=$(basename "${cdl%.cdl}")
-  ncgen -k classic -o "$corpus/$name.classic.nc" "$cdl"
-  ncgen -k netCDF-4 -o "$corpus/$name.nc4.nc" "$cdl"
+  ncgen -k classic -o "corpus/load_netcdf/$name.classic.nc" "$cdl"
+  ncgen -k netCDF-4 -o "corpus/load_netcdf/$name.nc4.nc" "$cdl"
 done
 for f in "${OCEAN_DATA:-../../shared/data/ocean}"/*.nc; do
-  [ -f "$f" ] && cp "$f" "$corpus/" || true
+  [ -f "$f" ] && cp "$f" corpus/load_netcdf/ || true
 done
-exec cargo +nightly fuzz run load_netcdf "$corpus" -- -max_total_time="$seconds" -max_len=600000 -rss_limit_mb=4096
+cp ../models/policy.onnx corpus/load_policy/ 2>/dev/null || true
+find ../tests/data/policy_fixture -name '*.onnx' -exec cp {} corpus/load_policy/ \; 2>/dev/null || true
+head -c 2048 /dev/zero > corpus/option_structs/zeros
+for target in "${targets[@]}"; do
+  echo "== $target: $seconds s"
+  cargo fuzz run "$target" "corpus/$target" -- -max_total_time="$seconds" -max_len=600000 -rss_limit_mb=4096 -timeout=60 \
+    2>&1 | tee "fuzz-$target.log" | grep -E "^#[0-9]+ +(DONE|pulse)|SUMMARY|crash-|Done [0-9]+ runs" || true
+done

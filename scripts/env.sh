@@ -6,3 +6,8 @@ if [ -f .venv/onnxruntime-path ] && [ -z "${ORT_DYLIB_PATH:-}" ]; then
 fi
 # Tests and benchmarks share the release profile, so one build serves both.
 export CARGO_TERM_COLOR=never
+# The static NetCDF/HDF5 build (netcdf-src, hdf5-metno-src) needs CMake >= 3.26: the pinned
+# PyPI cmake (requirements-dev.txt), which the `cmake` crate finds through CMAKE.
+if [ -x "$PWD/.venv/bin/cmake" ] && [ -z "${CMAKE:-}" ]; then
+  export CMAKE="$PWD/.venv/bin/cmake"
+fi

@@ -603,3 +603,43 @@ fn c_tests_under_valgrind() {
         assert!(String::from_utf8_lossy(&out.stdout).contains("0 failures"));
     }
 }
+
+/// Damaged copies of the real ROMS file (bytes flipped in its first 64 kB, where the NetCDF and
+/// HDF5 metadata live, and truncations), each loaded in its own child process: none may crash the
+/// process, hang, panic or fail without a message.
+#[test]
+fn damaged_netcdf_files_never_crash_the_process() {
+    let original = std::fs::read(root().join("../shared/data/ocean/WCOFS_subset.nc")).expect("WCOFS_subset.nc");
+    let dir = scratch("damaged_files");
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut random = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let mut files = Vec::new();
+    for k in 0..60 {
+        let mut bytes = original.clone();
+        let flips = 1 + (random() % 16) as usize;
+        for _ in 0..flips {
+            let at = (random() as usize) % bytes.len().min(65_536);
+            bytes[at] ^= 1 << (random() % 8);
+        }
+        let path = dir.join(format!("flipped_{k}.nc"));
+        std::fs::write(&path, bytes).unwrap();
+        files.push(path);
+    }
+    for k in 0..20 {
+        let len = (random() as usize) % original.len();
+        let path = dir.join(format!("truncated_{k}.nc"));
+        std::fs::write(&path, &original[..len]).unwrap();
+        files.push(path);
+    }
+    let exe = build_c("load_files", &[root().join("tests/c/load_files.c")]);
+    let out = Command::new(&exe).args(&files).current_dir(root()).env_remove("LD_LIBRARY_PATH").output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    println!("damaged files: {}", stdout.lines().last().unwrap_or_default());
+    let problems: Vec<&str> = stdout.lines().filter(|l| !l.starts_with("ok ") && l.contains(" -> ")).collect();
+    assert!(out.status.success() && problems.is_empty(), "{} damaged files misbehaved:\n{}", problems.len(), problems.join("\n"));
+}

@@ -214,7 +214,16 @@ pub extern "C" fn ocean_nav_netcdf_options_default(out: *mut OceanNavNetcdfOptio
 /// `FILE_NOT_FOUND`, `MALFORMED_FILE` (not NetCDF, truncated, degenerate coordinates, bad
 /// dates), `MISSING_VARIABLE`, `GRID_MISMATCH` (u/v shapes that do not fit the rho grid),
 /// `UNSUPPORTED` (calendar, time unit, area too large for one plane), `EMPTY_SELECTION` (a
-/// window or box that selects nothing, all values fill), `INVALID_ARGUMENT` (bad options).
+/// window or box that selects nothing, all values fill), `INVALID_ARGUMENT` (bad options),
+/// `TOO_LARGE` (the data to read or the grid to build exceed the memory limit of
+/// `ocean_nav_set_memory_limit`).
+///
+/// Before the file reaches libnetcdf/HDF5 its signature is checked, and before each read the
+/// declared size of what is read is checked against the file's size (a small file declaring
+/// gigabytes is `MALFORMED_FILE`, not read) and the memory limit. Values that are not finite or
+/// exceed 1000 m/s after unpacking (e.g. a wrong `scale_factor`) make the file `MALFORMED_FILE`.
+/// libnetcdf and HDF5 still parse the rest, and these C libraries have crashed on crafted or
+/// damaged files: load files from untrusted sources in a separate process.
 #[no_mangle]
 pub extern "C" fn ocean_nav_field_load_netcdf(
     path: *const c_char,
