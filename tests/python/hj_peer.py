@@ -117,6 +117,7 @@ def ocean_nav_solve(nodes, field_sample_interval_s=60.0, peak_mps=PEAK_MPS, star
     t_star = FFI.new("double *")
     needed = FFI.new("size_t *")
     info = FFI.new("OceanNavMinTravelTimeInfo *")
+    info.struct_size = FFI.sizeof("OceanNavMinTravelTimeInfo")
     wall, cpu = time.perf_counter(), time.process_time()
     check(LIB.ocean_nav_min_travel_time(field, start[0], start[1], 0.0, GOAL[0], GOAL[1], SPEED_MPS, options, t_star, FFI.NULL, 0, needed, info), "solve")
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
