@@ -79,6 +79,7 @@ fn main() {
         "kind": "roms",
         "reference": field.geo_reference(),
         "grid": field.grid(),
+        "subdivision": field.mask_subdivision(),
         "points_file": points_file,
         "answer_file": answer_file,
         "repeats": REPEATS,

@@ -39,6 +39,11 @@
  */
 #define MAX_HALF_WIDTH_M 2000000.0
 
+/**
+ * Largest number of sub-cells per cell side of a [`CellMask`].
+ */
+#define MAX_MASK_SUBDIVISION 16
+
 
 
 /**
@@ -60,6 +65,11 @@
  * Capacity of the variable-name fields of `OceanNavNetcdfOptions`, NUL included.
  */
 #define OCEAN_NAV_NETCDF_NAME_LEN 64
+
+/**
+ * Capacity of the file-name fields of `OceanNavNetcdfOptions` (`grid_file`), NUL included.
+ */
+#define OCEAN_NAV_NETCDF_PATH_LEN 1024
 
 /**
  * Result of every fallible function. 0 is success; values are never renumbered.
@@ -881,6 +891,18 @@ typedef struct {
   char time_variable[OCEAN_NAV_NETCDF_NAME_LEN];
   char lon_variable[OCEAN_NAV_NETCDF_NAME_LEN];
   char lat_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  /**
+   * Unix time (s) of the model's initialisation, for files whose time has no reference
+   * date (CROCO `units = "second"`). NaN (the default): such times count from the artificial
+   * epoch 1970-01-01 00:00 UTC (Unix 0) and `OceanNavFieldInfo.times_are_relative` is 1.
+   * Refused (`INVALID_ARGUMENT`) for files whose time units name a date.
+   */
+  double time_reference_unix_s;
+  /**
+   * A separate ROMS/CROCO grid file (`croco_grd.nc`), NUL-terminated, that supplies the
+   * rho-point coordinates, `angle` and the masks; empty (the default) for none.
+   */
+  char grid_file[OCEAN_NAV_NETCDF_PATH_LEN];
 } OceanNavNetcdfOptions;
 
 /**
@@ -938,6 +960,16 @@ typedef struct {
   double lat_max_deg;
   double lon_min_deg;
   double lon_max_deg;
+  /**
+   * 1 when the file's times had no reference date and none was given: `start_unix_s`
+   * then counts from the artificial epoch 1970-01-01 (seconds since the model's
+   * initialisation), not a real date; else 0.
+   */
+  int32_t times_are_relative;
+  /**
+   * Unused; 0.
+   */
+  int32_t reserved_2;
 } OceanNavFieldInfo;
 
 /**
@@ -1476,12 +1508,16 @@ OceanNavStatus ocean_nav_netcdf_options_default(OceanNavNetcdfOptions *out);
  * Reads native ROMS/CROCO output (curvilinear C-grid: `u`/`v` averaged to rho-points and
  * rotated by `angle`; surface `u_sur`/`v_sur`, a level of 3-D `u`/`v`, or `ubar`/`vbar`) and
  * regular CF latitude/longitude products (Copernicus `uo`/`vo`, HYCOM `water_u`/`water_v`, or
- * `standard_name` eastward/northward_sea_water_velocity). Masks, fill values and NaN become
- * land; packed values are unpacked; times follow the CF `units` (standard, gregorian or
- * proleptic_gregorian calendar). The data are regridded onto a regular grid in a local
- * east-north plane (metres, transverse Mercator about the reference point; see
- * `ocean_nav_field_info`), bilinear in space and linear in time. Only the selected slice is
- * read.
+ * `standard_name` eastward/northward_sea_water_velocity); a separate CROCO grid file may
+ * supply coordinates, angle and masks (`grid_file`). Masks, fill values and NaN become land,
+ * and the coastline stays where the model has it: each source point's model cell is water or
+ * land in the field (to a quarter of a source cell), and near the coast the current
+ * interpolates water values only. Packed values are unpacked; times follow the CF `units`
+ * (standard, gregorian, proleptic_gregorian, julian, noleap/365_day, all_leap/366_day or
+ * 360_day calendar; CROCO's time since initialisation from `time_reference_unix_s` or an
+ * artificial epoch). The data are regridded onto a regular grid in a local east-north plane
+ * (metres, transverse Mercator about the reference point; see `ocean_nav_field_info`),
+ * bilinear in space and linear in time. Only the selected slice is read.
  *
  * `path` is a NUL-terminated file name; `options` may be NULL for the defaults. On success
  * `*out` receives a new field, to release with `ocean_nav_field_free`. A loaded field is

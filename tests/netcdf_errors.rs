@@ -105,14 +105,14 @@ fn make_cases(dir: &Path) -> Vec<Case> {
         ),
         (
             "calendar",
-            write("noleap.nc", RomsFile { calendar: Some("noleap"), ..Default::default() }),
+            write("no_calendar.nc", RomsFile { calendar: Some("none"), ..Default::default() }),
             Opt::Default,
             OceanNavStatus::Unsupported,
-            "calendar `noleap`",
+            "calendar `none`",
         ),
         (
             "no reference date",
-            write("no_epoch.nc", RomsFile { time_units: "second", ..Default::default() }),
+            write("no_epoch.nc", RomsFile { time_units: "fortnights", ..Default::default() }),
             Opt::Default,
             OceanNavStatus::Unsupported,
             "no reference date",

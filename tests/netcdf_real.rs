@@ -42,6 +42,7 @@ fn compare_with_reference(tag: &str, name: &str, kind: &str, options: NetcdfOpti
         "time_window_unix_s": options.time_window_unix_s,
         "reference": reference,
         "grid": grid,
+        "subdivision": field.mask_subdivision(),
         "points": points,
     });
     let dir = scratch(&format!("real_{tag}"));
@@ -55,16 +56,22 @@ fn compare_with_reference(tag: &str, name: &str, kind: &str, options: NetcdfOpti
     }
 
     let classes = answer["node_classes"].as_array().unwrap();
-    let mut class_mismatch = 0;
+    let mut mismatches = Vec::new();
     for j in 0..grid.ny {
         for i in 0..grid.nx {
             let py = classes[j * grid.nx + i].as_i64().unwrap();
-            if field.node_class(i, j).unwrap() as i64 != py {
-                class_mismatch += 1;
+            let ours = field.node_class(i, j).unwrap() as i64;
+            if ours != py {
+                mismatches.push((i, j, ours, py));
             }
         }
     }
-    assert_eq!(class_mismatch, 0, "{class_mismatch} node classes differ from the reference");
+    assert!(
+        mismatches.is_empty(),
+        "{} node classes differ from the reference (i, j, Rust, Python): {:?}",
+        mismatches.len(),
+        &mismatches[..mismatches.len().min(12)]
+    );
 
     let (mut water, mut worst) = (0, 0f64);
     for (k, p) in points.iter().enumerate() {
@@ -122,29 +129,46 @@ fn cmems_matches_the_python_reference() {
     assert_eq!(field.times_s(), &[0.0, 432000.0, 864000.0, 1296000.0, 1728000.0, 2160000.0]);
 }
 
-/// Every rho-point that `mask_rho` calls land is land (or, at the rim, outside) in the field.
+/// Coasts as the model has them: every rho-point that `mask_rho` calls land is land (or, at
+/// the rim, outside) in the field, and at least 99 % of the interior rho-points the model calls
+/// water, with valid faces, are water, at the native resolution and at finer cells.
 #[test]
-fn wcofs_land_is_where_the_file_says() {
+fn wcofs_land_and_water_are_where_the_model_says() {
     let path = ocean_data("WCOFS_subset.nc");
-    let field = load_netcdf(&path, &NetcdfOptions::default()).unwrap();
     let file = netcdf::open(&path).unwrap();
     let read = |n: &str| file.variable(n).unwrap().get_values::<f64, _>(..).unwrap();
     let (lon, lat, mask) = (read("lon_rho"), read("lat_rho"), read("mask_rho"));
-    let (mut land, mut water_ok, mut water) = (0, 0, 0);
-    for k in 0..mask.len() {
-        let (x, y) = field.latlon_to_xy(LatLon { lat_deg: lat[k], lon_deg: lon[k] }).unwrap();
-        let m = field.medium(x, y, 0.0);
-        if mask[k] == 0.0 {
-            land += 1;
-            assert_ne!(m, Medium::Water, "land rho-point {k} ({}, {}) is water in the field", lat[k], lon[k]);
-        } else {
-            water += 1;
-            water_ok += usize::from(m == Medium::Water);
+    let (mask_u, mask_v) = (read("mask_u"), read("mask_v"));
+    let shape: Vec<usize> = file.variable("lon_rho").unwrap().dimensions().iter().map(|d| d.len()).collect();
+    let (mp, lp) = (shape[0], shape[1]);
+    // Faces at every step: a face is valid when the mask calls it land or it holds a value.
+    let u = file.variable("u_sur").unwrap().get_values::<f32, _>(..).unwrap();
+    let v = file.variable("v_sur").unwrap().get_values::<f32, _>(..).unwrap();
+    let nt = u.len() / (mp * (lp - 1));
+    let fill = |x: f32| !x.is_finite() || x.abs() > 1e30;
+    let u_ok = |j: usize, i: usize| mask_u[j * (lp - 1) + i] == 0.0 || (0..nt).all(|k| !fill(u[(k * mp + j) * (lp - 1) + i]));
+    let v_ok = |j: usize, i: usize| mask_v[j * lp + i] == 0.0 || (0..nt).all(|k| !fill(v[(k * (mp - 1) + j) * lp + i]));
+    for cell in [None, Some(1500.0)] {
+        let field = load_netcdf(&path, &NetcdfOptions { cell_size_m: cell, ..Default::default() }).unwrap();
+        let (mut land, mut water_ok, mut water) = (0, 0, 0);
+        for j in 1..mp - 1 {
+            for i in 1..lp - 1 {
+                let k = j * lp + i;
+                let (x, y) = field.latlon_to_xy(LatLon { lat_deg: lat[k], lon_deg: lon[k] }).unwrap();
+                let m = field.medium(x, y, 0.0);
+                if mask[k] == 0.0 {
+                    land += 1;
+                    assert_ne!(m, Medium::Water, "land rho-point ({j}, {i}) ({}, {}) is water in the field", lat[k], lon[k]);
+                } else if u_ok(j, i - 1) && u_ok(j, i) && v_ok(j - 1, i) && v_ok(j, i) {
+                    water += 1;
+                    water_ok += usize::from(m == Medium::Water);
+                }
+            }
         }
+        eprintln!("cell {:?}: {water_ok} of {water} water rho-points are water; {land} land", field.grid().cell_size_m);
+        assert!(land > 100, "{land}");
+        assert!(water_ok as f64 >= 0.99 * water as f64, "cell {cell:?}: {water_ok} of {water}");
     }
-    assert!(land > 100, "{land}");
-    // Most water stays water (the coastline and the rim are lost, by design).
-    assert!(water_ok as f64 > 0.75 * water as f64, "{water_ok} of {water}");
 }
 
 /// Every NaN (land) point of the Copernicus file inside the box is land in the field.
@@ -157,7 +181,7 @@ fn cmems_land_is_where_the_file_says() {
     let lat = file.variable("latitude").unwrap().get_values::<f64, _>(..).unwrap();
     let lon = file.variable("longitude").unwrap().get_values::<f64, _>(..).unwrap();
     let uo = file.variable("uo").unwrap().get_values::<f32, _>((0, .., ..)).unwrap();
-    let mut land = 0;
+    let (mut land, mut water, mut water_ok) = (0, 0, 0);
     for (j, la) in lat.iter().enumerate() {
         for (i, lo) in lon.iter().enumerate() {
             if !(*la > 26.0 && *la < 44.0 && *lo > -79.0 && *lo < -56.0) {
@@ -168,8 +192,13 @@ fn cmems_land_is_where_the_file_says() {
             if uo[j * lon.len() + i].is_nan() {
                 land += 1;
                 assert_eq!(m, Medium::Land, "NaN point ({la}, {lo}) is {m:?}");
+            } else {
+                water += 1;
+                water_ok += usize::from(m == Medium::Water);
             }
         }
     }
     assert!(land > 20, "{land}");
+    // Every step's water point is water (the first step is where this file has land).
+    assert!(water_ok as f64 >= 0.99 * water as f64, "{water_ok} of {water} water points are water");
 }

@@ -15,6 +15,9 @@ use crate::geo::LatLonBox;
 /// Capacity of the variable-name fields of `OceanNavNetcdfOptions`, NUL included.
 pub const OCEAN_NAV_NETCDF_NAME_LEN: usize = 64;
 
+/// Capacity of the file-name fields of `OceanNavNetcdfOptions` (`grid_file`), NUL included.
+pub const OCEAN_NAV_NETCDF_PATH_LEN: usize = 1024;
+
 /// Which kind of NetCDF file to expect (`OceanNavNetcdfOptions.convention`).
 #[repr(i32)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -84,6 +87,14 @@ pub struct OceanNavNetcdfOptions {
     pub time_variable: [c_char; OCEAN_NAV_NETCDF_NAME_LEN],
     pub lon_variable: [c_char; OCEAN_NAV_NETCDF_NAME_LEN],
     pub lat_variable: [c_char; OCEAN_NAV_NETCDF_NAME_LEN],
+    /// Unix time (s) of the model's initialisation, for files whose time has no reference
+    /// date (CROCO `units = "second"`). NaN (the default): such times count from the artificial
+    /// epoch 1970-01-01 00:00 UTC (Unix 0) and `OceanNavFieldInfo.times_are_relative` is 1.
+    /// Refused (`INVALID_ARGUMENT`) for files whose time units name a date.
+    pub time_reference_unix_s: f64,
+    /// A separate ROMS/CROCO grid file (`croco_grd.nc`), NUL-terminated, that supplies the
+    /// rho-point coordinates, `angle` and the masks; empty (the default) for none.
+    pub grid_file: [c_char; OCEAN_NAV_NETCDF_PATH_LEN],
 }
 
 impl Default for OceanNavNetcdfOptions {
@@ -107,6 +118,8 @@ impl Default for OceanNavNetcdfOptions {
             time_variable: [0; OCEAN_NAV_NETCDF_NAME_LEN],
             lon_variable: [0; OCEAN_NAV_NETCDF_NAME_LEN],
             lat_variable: [0; OCEAN_NAV_NETCDF_NAME_LEN],
+            time_reference_unix_s: f64::NAN,
+            grid_file: [0; OCEAN_NAV_NETCDF_PATH_LEN],
         }
     }
 }
@@ -160,12 +173,28 @@ impl OceanNavNetcdfOptions {
             lon: name(&self.lon_variable, "lon_variable")?,
             lat: name(&self.lat_variable, "lat_variable")?,
         };
-        Ok(NetcdfOptions { convention, variables, vertical, time_window_unix_s, area, cell_size_m, reference, time_outside })
+        let time_reference_unix_s = match self.time_reference_unix_s {
+            t if t.is_nan() => None,
+            t => Some(ensure_finite("time_reference_unix_s", t)?),
+        };
+        let grid_file = name(&self.grid_file, "grid_file")?.map(std::path::PathBuf::from);
+        Ok(NetcdfOptions {
+            convention,
+            variables,
+            vertical,
+            time_window_unix_s,
+            area,
+            cell_size_m,
+            reference,
+            time_outside,
+            time_reference_unix_s,
+            grid_file,
+        })
     }
 }
 
 /// A NUL-terminated name in a fixed buffer; empty is `None`.
-fn name(buf: &[c_char; OCEAN_NAV_NETCDF_NAME_LEN], field: &str) -> Result<Option<String>> {
+fn name(buf: &[c_char], field: &str) -> Result<Option<String>> {
     let bytes: Vec<u8> = buf.iter().map(|&c| c as u8).collect();
     let end = bytes.iter().position(|&b| b == 0).ok_or_else(|| Error::invalid(format!("{field} is not NUL-terminated")))?;
     let text = std::str::from_utf8(&bytes[..end]).map_err(|_| Error::invalid(format!("{field} is not UTF-8")))?;
@@ -207,6 +236,12 @@ pub struct OceanNavFieldInfo {
     pub lat_max_deg: f64,
     pub lon_min_deg: f64,
     pub lon_max_deg: f64,
+    /// 1 when the file's times had no reference date and none was given: `start_unix_s`
+    /// then counts from the artificial epoch 1970-01-01 (seconds since the model's
+    /// initialisation), not a real date; else 0.
+    pub times_are_relative: i32,
+    /// Unused; 0.
+    pub reserved_2: i32,
 }
 
 /// Gridded fields this API loaded, so that `ocean_nav_field_info` can report their steps and
@@ -245,12 +280,16 @@ pub extern "C" fn ocean_nav_netcdf_options_default(out: *mut OceanNavNetcdfOptio
 /// Reads native ROMS/CROCO output (curvilinear C-grid: `u`/`v` averaged to rho-points and
 /// rotated by `angle`; surface `u_sur`/`v_sur`, a level of 3-D `u`/`v`, or `ubar`/`vbar`) and
 /// regular CF latitude/longitude products (Copernicus `uo`/`vo`, HYCOM `water_u`/`water_v`, or
-/// `standard_name` eastward/northward_sea_water_velocity). Masks, fill values and NaN become
-/// land; packed values are unpacked; times follow the CF `units` (standard, gregorian or
-/// proleptic_gregorian calendar). The data are regridded onto a regular grid in a local
-/// east-north plane (metres, transverse Mercator about the reference point; see
-/// `ocean_nav_field_info`), bilinear in space and linear in time. Only the selected slice is
-/// read.
+/// `standard_name` eastward/northward_sea_water_velocity); a separate CROCO grid file may
+/// supply coordinates, angle and masks (`grid_file`). Masks, fill values and NaN become land,
+/// and the coastline stays where the model has it: each source point's model cell is water or
+/// land in the field (to a quarter of a source cell), and near the coast the current
+/// interpolates water values only. Packed values are unpacked; times follow the CF `units`
+/// (standard, gregorian, proleptic_gregorian, julian, noleap/365_day, all_leap/366_day or
+/// 360_day calendar; CROCO's time since initialisation from `time_reference_unix_s` or an
+/// artificial epoch). The data are regridded onto a regular grid in a local east-north plane
+/// (metres, transverse Mercator about the reference point; see `ocean_nav_field_info`),
+/// bilinear in space and linear in time. Only the selected slice is read.
 ///
 /// `path` is a NUL-terminated file name; `options` may be NULL for the defaults. On success
 /// `*out` receives a new field, to release with `ocean_nav_field_free`. A loaded field is
@@ -299,7 +338,9 @@ pub extern "C" fn ocean_nav_field_info(field: *const OceanNavField, out: *mut Oc
         require_out(out, "out")?;
         let f = &handle.inner;
         let e = f.extent();
-        let (time_steps, nx, ny) = gridded(handle).map_or((0, 0, 0), |g| (g.time_steps() as u64, g.grid().nx as u64, g.grid().ny as u64));
+        let loaded = gridded(handle);
+        let (time_steps, nx, ny) = loaded.as_ref().map_or((0, 0, 0), |g| (g.time_steps() as u64, g.grid().nx as u64, g.grid().ny as u64));
+        let times_are_relative = i32::from(loaded.as_ref().is_some_and(|g| g.times_are_relative()));
         let nan = f64::NAN;
         let mut info = OceanNavFieldInfo {
             x_min_m: e.x_min_m,
@@ -321,6 +362,8 @@ pub extern "C" fn ocean_nav_field_info(field: *const OceanNavField, out: *mut Oc
             lat_max_deg: nan,
             lon_min_deg: nan,
             lon_max_deg: nan,
+            times_are_relative,
+            reserved_2: 0,
         };
         if let Some(r) = f.geo_reference() {
             info.is_geographic = 1;
@@ -447,6 +490,17 @@ mod tests {
         assert!(bad.to_rust().is_err());
         let bad = OceanNavNetcdfOptions { cell_size_m: -1.0, ..Default::default() };
         assert!(bad.to_rust().is_err());
+        let bad = OceanNavNetcdfOptions { time_reference_unix_s: f64::INFINITY, ..Default::default() };
+        assert!(bad.to_rust().is_err());
+        let mut o = OceanNavNetcdfOptions { time_reference_unix_s: 1.7e9, ..Default::default() };
+        for (k, b) in b"/data/croco_grd.nc\0".iter().enumerate() {
+            o.grid_file[k] = *b as c_char;
+        }
+        let r = o.to_rust().unwrap();
+        assert_eq!(r.time_reference_unix_s, Some(1.7e9));
+        assert_eq!(r.grid_file.as_deref(), Some(std::path::Path::new("/data/croco_grd.nc")));
+        o.grid_file = [b'a' as c_char; OCEAN_NAV_NETCDF_PATH_LEN];
+        assert!(o.to_rust().is_err(), "an unterminated grid file name is refused");
     }
 
     #[test]

@@ -4,9 +4,14 @@
 //! times. Sampling is bilinear in space and linear in time, and the Jacobian is the exact
 //! derivative of that interpolant (one-sided on cell edges, like the interpolant itself).
 //!
-//! Each node is water, land, or "no data" (outside what the source covered). A point is water
-//! only when all four nodes of its cell are water, so the field never interpolates from land;
-//! a cell with a no-data node is outside the domain; otherwise a cell with a land node is land.
+//! Each node is water, land, or "no data" (outside what the source covered). By default a point
+//! is water only when all four nodes of its cell are water, so the field never interpolates
+//! from land; a cell with a no-data node is outside the domain; otherwise a cell with a land
+//! node is land. A field built with a [`CellMask`] ([`GriddedField::with_mask`]) instead says
+//! where water ends inside the cells: each cell is split into `s × s` sub-cells with their own
+//! class, so a coastline (or a channel one source cell wide) keeps its place at any cell size.
+//! A water sub-cell's cell always has four water nodes, so the current stays the bilinear
+//! interpolant of water values, with its exact Jacobian, right up to the coast.
 //! Times outside the data span are [`Medium::OutsideTime`] unless the caller chose
 //! [`TimeOutside::HoldEnds`]. Values are stored as `f32` (relative rounding 6e-8).
 
@@ -77,6 +82,20 @@ pub enum TimeOutside {
     HoldEnds,
 }
 
+/// Largest number of sub-cells per cell side of a [`CellMask`].
+pub const MAX_MASK_SUBDIVISION: usize = 16;
+
+/// Where water ends inside the cells of a [`GriddedField`]: each cell is split into
+/// `subdivision × subdivision` sub-cells, each with its own class.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellMask {
+    /// Sub-cells per cell side, `1..=MAX_MASK_SUBDIVISION`.
+    pub subdivision: usize,
+    /// Class of each sub-cell, shape `[(ny-1)·subdivision, (nx-1)·subdivision]`, row 0 in the
+    /// south. A water sub-cell needs its cell's four nodes to be water.
+    pub classes: Array2<NodeClass>,
+}
+
 /// Everything a [`GriddedField`] is made of.
 #[derive(Debug, Clone)]
 pub struct GriddedSpec {
@@ -109,8 +128,13 @@ pub struct GriddedField {
     uv: Vec<[f32; 2]>,
     /// Class of node `(i, j)`, index `j·nx + i`.
     nodes: Vec<NodeClass>,
-    /// Worst class over each cell's four nodes, index `j·(nx-1) + i`.
+    /// Class of each sub-cell: `mask_subdivision²` per cell, index
+    /// `(j·s + sj)·(nx-1)·s + i·s + si` (`s = 1`: the worst class over the cell's four nodes).
     cells: Vec<NodeClass>,
+    /// Sub-cells per cell side `s`.
+    mask_subdivision: usize,
+    /// The times count from an artificial epoch, not a real date.
+    relative_time: bool,
     frame: Option<LocalFrame>,
     start_unix_s: f64,
     time_outside: TimeOutside,
@@ -162,7 +186,39 @@ impl GriddedField {
         let nodes: Vec<NodeClass> = (0..ny).flat_map(|j| (0..nx).map(move |i| (j, i))).map(|(j, i)| nodes[[j, i]]).collect();
         let t0 = times_s[0];
         let times_s: Vec<f64> = times_s.iter().map(|t| t - t0).collect();
-        Ok(Self::assemble(grid, times_s, uv, nodes, frame, start_unix_s + t0, TimeOutside::Strict, description))
+        Ok(Self::assemble(grid, times_s, uv, nodes, None, frame, start_unix_s + t0, TimeOutside::Strict, description))
+    }
+
+    /// Builds the field with a sub-cell land mask (see the module documentation), checking
+    /// its shape and that every water sub-cell lies in a cell of four water nodes.
+    pub fn with_mask(spec: GriddedSpec, mask: CellMask) -> Result<Self> {
+        let field = Self::new(spec)?;
+        let (nx, ny) = (field.grid.nx, field.grid.ny);
+        let s = mask.subdivision;
+        if !(1..=MAX_MASK_SUBDIVISION).contains(&s) {
+            return Err(Error::invalid(format!("mask subdivision {s} must be 1 to {MAX_MASK_SUBDIVISION}")));
+        }
+        let shape = [(ny - 1) * s, (nx - 1) * s];
+        if mask.classes.shape() != shape {
+            return Err(Error::invalid(format!("cell mask has shape {:?}, expected {shape:?}", mask.classes.shape())));
+        }
+        for ((r, c), class) in mask.classes.indexed_iter() {
+            if *class != NodeClass::Water {
+                continue;
+            }
+            let (i, j) = (c / s, r / s);
+            let n = &field.nodes;
+            if [n[j * nx + i], n[j * nx + i + 1], n[(j + 1) * nx + i], n[(j + 1) * nx + i + 1]].iter().any(|c| *c != NodeClass::Water) {
+                return Err(Error::invalid(format!("water sub-cell ({r}, {c}) lies in cell (i {i}, j {j}) whose nodes are not all water")));
+            }
+        }
+        let cells = mask.classes.iter().copied().collect();
+        Ok(GriddedField { cells, mask_subdivision: s, ..field })
+    }
+
+    /// Sub-cells per cell side of the land mask (1 unless built [`GriddedField::with_mask`]).
+    pub fn mask_subdivision(&self) -> usize {
+        self.mask_subdivision
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -171,32 +227,64 @@ impl GriddedField {
         times_s: Vec<f64>,
         uv: Vec<[f32; 2]>,
         nodes: Vec<NodeClass>,
+        mask: Option<(usize, Vec<NodeClass>)>,
         frame: Option<LocalFrame>,
         start_unix_s: f64,
         time_outside: TimeOutside,
         description: String,
     ) -> Self {
         let (nx, ny) = (grid.nx, grid.ny);
-        let mut cells = Vec::with_capacity((nx - 1) * (ny - 1));
-        for j in 0..ny - 1 {
-            for i in 0..nx - 1 {
-                let c = nodes[j * nx + i].max(nodes[j * nx + i + 1]).max(nodes[(j + 1) * nx + i]).max(nodes[(j + 1) * nx + i + 1]);
-                cells.push(c);
+        let (mask_subdivision, cells) = match mask {
+            Some(m) => m,
+            None => {
+                let mut cells = Vec::with_capacity((nx - 1) * (ny - 1));
+                for j in 0..ny - 1 {
+                    for i in 0..nx - 1 {
+                        let c = nodes[j * nx + i].max(nodes[j * nx + i + 1]).max(nodes[(j + 1) * nx + i]).max(nodes[(j + 1) * nx + i + 1]);
+                        cells.push(c);
+                    }
+                }
+                (1, cells)
             }
-        }
+        };
         let uniform_dt_s = if times_s.len() >= 2 {
             let dt = (times_s[times_s.len() - 1] - times_s[0]) / (times_s.len() - 1) as f64;
             times_s.iter().enumerate().all(|(k, t)| (t - k as f64 * dt).abs() <= 1e-9 * dt.max(1.0)).then_some(dt)
         } else {
             None
         };
-        GriddedField { grid, times_s, uniform_dt_s, uv, nodes, cells, frame, start_unix_s, time_outside, description }
+        GriddedField {
+            grid,
+            times_s,
+            uniform_dt_s,
+            uv,
+            nodes,
+            cells,
+            mask_subdivision,
+            relative_time: false,
+            frame,
+            start_unix_s,
+            time_outside,
+            description,
+        }
     }
 
     /// The same field with another choice for times outside the data span.
     pub fn with_time_outside(mut self, policy: TimeOutside) -> Self {
         self.time_outside = policy;
         self
+    }
+
+    /// The same field, saying whether its Unix times are real dates (`false`) or count from an
+    /// artificial epoch (a model's time since initialisation without a reference date).
+    pub fn with_relative_time(mut self, relative: bool) -> Self {
+        self.relative_time = relative;
+        self
+    }
+
+    /// Whether the field's Unix times count from an artificial epoch rather than real dates.
+    pub fn times_are_relative(&self) -> bool {
+        self.relative_time
     }
 
     /// The choice for times outside the data span.
@@ -313,16 +401,21 @@ impl GriddedField {
             }
         }
         let nodes = (j0..=j1).flat_map(|j| self.nodes[j * g.nx + i0..=j * g.nx + i1].iter().copied()).collect();
+        let s = self.mask_subdivision;
+        let row = (g.nx - 1) * s;
+        let cells = (j0 * s..j1 * s).flat_map(|r| self.cells[r * row + i0 * s..r * row + i1 * s].iter().copied()).collect();
         Ok(Self::assemble(
             grid,
             self.times_s.clone(),
             uv,
             nodes,
+            Some((s, cells)),
             self.frame,
             self.start_unix_s,
             self.time_outside,
             self.description.clone(),
-        ))
+        )
+        .with_relative_time(self.relative_time))
     }
 
     /// The part of the field that covers a latitude/longitude box: the plane rectangle that
@@ -372,11 +465,13 @@ impl GriddedField {
             times_s,
             uv,
             self.nodes.clone(),
+            Some((self.mask_subdivision, self.cells.clone())),
             self.frame,
             self.start_unix_s + t0,
             self.time_outside,
             self.description.clone(),
-        ))
+        )
+        .with_relative_time(self.relative_time))
     }
 
     /// Time bracket for `t_s`: `(k, k+1, weight of k+1)`, or `None` when outside in strict mode.
@@ -417,9 +512,12 @@ impl GriddedField {
         Some((i, j, gx - i as f64, gy - j as f64))
     }
 
+    /// The medium at fraction `(fx, fy)` of cell `(i, j)`.
     #[inline]
-    fn cell_medium(&self, i: usize, j: usize) -> Medium {
-        match self.cells[j * (self.grid.nx - 1) + i] {
+    fn cell_medium(&self, i: usize, j: usize, fx: f64, fy: f64) -> Medium {
+        let s = self.mask_subdivision;
+        let (si, sj) = (((fx * s as f64) as usize).min(s - 1), ((fy * s as f64) as usize).min(s - 1));
+        match self.cells[(j * s + sj) * (self.grid.nx - 1) * s + i * s + si] {
             NodeClass::Water => Medium::Water,
             NodeClass::Land => Medium::Land,
             NodeClass::NoData => Medium::OutsideDomain,
@@ -447,7 +545,7 @@ impl CurrentField for GriddedField {
         let Some((ka, kb, w)) = self.time_bracket(t_s) else {
             return CurrentSample::still(Medium::OutsideTime);
         };
-        let medium = self.cell_medium(i, j);
+        let medium = self.cell_medium(i, j, fx, fy);
         if medium != Medium::Water {
             return CurrentSample::still(medium);
         }
@@ -474,13 +572,13 @@ impl CurrentField for GriddedField {
     }
 
     fn medium(&self, x_m: f64, y_m: f64, t_s: f64) -> Medium {
-        let Some((i, j, _, _)) = self.locate(x_m, y_m) else {
+        let Some((i, j, fx, fy)) = self.locate(x_m, y_m) else {
             return Medium::OutsideDomain;
         };
         if self.time_bracket(t_s).is_none() {
             return Medium::OutsideTime;
         }
-        self.cell_medium(i, j)
+        self.cell_medium(i, j, fx, fy)
     }
 
     fn extent(&self) -> FieldExtent {

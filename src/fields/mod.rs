@@ -12,7 +12,7 @@ pub mod obstacles;
 
 pub use self::netcdf::{load_netcdf, Convention, NetcdfOptions, VariableNames, Vertical};
 pub use analytic::{AnalyticField, AnalyticOptions, Pattern, PatternKind};
-pub use gridded::{GriddedField, GriddedSpec, NodeClass, RegularGrid, TimeOutside};
+pub use gridded::{CellMask, GriddedField, GriddedSpec, NodeClass, RegularGrid, TimeOutside};
 pub use obstacles::{Obstacle, Obstacles};
 
 /// What lies at a point: the vehicle may only be in [`Medium::Water`].

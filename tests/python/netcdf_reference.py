@@ -7,14 +7,19 @@ with scipy:
 
 - ROMS: u/v faces averaged to rho-points (faces masked as land are walls with zero flow; a
   fill value on a face the mask calls water makes the rho-point land), the outer ring of
-  rho-points dropped, rotation by `angle` to east/north;
+  rho-points kept as geometry without data, rotation by `angle` to east/north;
 - CF: NaN/fill is land, the level nearest the surface;
 - a point is water only if it is water at every kept step;
 - projection: PROJ's transverse Mercator on WGS84 about the reference point (pyproj), and the
   east/north current rotated at each node by the meridian convergence, which is measured here
   by differentiating PROJ's own forward map;
 - curvilinear cells are inverted in closed form (a quadratic), not by Newton's method as in Rust;
-- the final field is sampled with scipy's RegularGridInterpolator (linear in t, y, x).
+- coasts (src/fields/netcdf/coast.rs): a node takes the class of its nearest source corner; a
+  cell whose nodes disagree is split into `subdivision`^2 sub-cells classed by the corner
+  nearest their centres; nodes of cells with water interpolate the water corners only
+  (renormalised weights) or, without any, average their neighbouring nodes that have some;
+- the final field is sampled with scipy's RegularGridInterpolator (linear in t, y, x), its
+  medium looked up in the sub-cell mask.
 
 The grid to lay (origin, cell, size) and the reference point are inputs: they are what the Rust
 field reports. Usage:
@@ -101,6 +106,7 @@ def roms_source(path, area, window):
         j0, j1 = max(js.min() - 1, 1), min(js.max() + 1, mp - 2)
         i0, i1 = max(is_.min() - 1, 1), min(is_.max() + 1, lp - 2)
     J, I = np.meshgrid(np.arange(j0, j1 + 1), np.arange(i0, i1 + 1), indexing="ij")
+    GJ, GI = np.meshgrid(np.arange(j0 - 1, j1 + 2), np.arange(i0 - 1, i1 + 2), indexing="ij")
 
     def faces(values, mask, jsel, isel):
         val = values[:, jsel, isel]
@@ -127,7 +133,12 @@ def roms_source(path, area, window):
     a = angle[J, I]
     east = np.where(water, ubar * np.cos(a) - vbar * np.sin(a), 0.0)
     north = np.where(water, ubar * np.sin(a) + vbar * np.cos(a), 0.0)
-    return dict(kind="curvilinear", lat=lat[J, I], lon=lon[J, I], water=water, east=east, north=north, times=times[k0 : k1 + 1])
+    # The ring around the selection: geometry, no data.
+    pad = lambda x, v: np.pad(x, [(0, 0)] * (x.ndim - 2) + [(1, 1), (1, 1)], constant_values=v)
+    cls = pad(np.where(water, WATER, LAND), NODATA)
+    return dict(
+        kind="curvilinear", lat=lat[GJ, GI], lon=lon[GJ, GI], cls=cls, east=pad(east, 0.0), north=pad(north, 0.0), times=times[k0 : k1 + 1]
+    )
 
 
 def cf_source(path, area, window):
@@ -168,7 +179,7 @@ def cf_source(path, area, window):
         kind="regular",
         lat1=lat[ls],
         lon1=lon[os_],
-        water=water,
+        cls=np.where(water, WATER, LAND),
         east=np.where(water, uu, 0.0),
         north=np.where(water, vv, 0.0),
         times=times[k0 : k1 + 1],
@@ -237,50 +248,106 @@ def convergence_rad(proj, lon, lat):
     return np.arctan2(-(np.asarray(xn) - xs), np.asarray(yn) - ys)
 
 
-def regrid(src, ref, grid):
+def bracket(v, x):
+    """Index k and fraction f with x = (1-f) v[k] + f v[k+1] for monotonic v; `ok` where inside."""
+    v = np.asarray(v, float)
+    if v[-1] < v[0]:
+        v, x = -v, -np.asarray(x)
+    k = np.clip(np.searchsorted(v, x, side="right") - 1, 0, len(v) - 2)
+    ok = (x >= v[0]) & (x <= v[-1])
+    with np.errstate(invalid="ignore"):
+        f = np.clip((x - v[k]) / (v[k + 1] - v[k]), 0.0, 1.0)
+    return k, np.where(ok, f, 0.0), ok
+
+
+def stencils(src, proj, px, py):
+    """Source corners (flat indices, order 00 10 01 11), bilinear weights, inside flag, for plane points."""
+    px, py = np.ravel(px), np.ravel(py)
+    if src["kind"] == "curvilinear":
+        xs, ys = proj(src["lon"], src["lat"])
+        idx, w = node_stencils_curvilinear(np.asarray(xs), np.asarray(ys), px, py)
+        return idx, w, idx[:, 0] >= 0
+    lat1, lon1 = src["lat1"], src["lon1"]
+    lon_p, lat_p = proj(px, py, inverse=True)
+    lonq = lon1[0] + np.mod(np.asarray(lon_p) - lon1[0], 360.0)
+    i, fx, oki = bracket(lon1, lonq)
+    j, fy, okj = bracket(lat1, np.asarray(lat_p))
+    ni = len(lon1)
+    idx = np.stack([j * ni + i, j * ni + i + 1, (j + 1) * ni + i, (j + 1) * ni + i + 1], axis=1)
+    w = np.stack([(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy], axis=1)
+    return idx, w, oki & okj
+
+
+def nearest_class(cls, idx, w, inside):
+    q = np.argmax(w, axis=1)  # the first of equal weights, as in Rust
+    safe = np.where(inside[:, None], idx, 0)
+    return np.where(inside, cls[safe[np.arange(len(q)), q]], NODATA)
+
+
+def regrid(src, ref, grid, sub):
     proj = tmerc(ref["lat_deg"], ref["lon_deg"])
     nx, ny, h = grid["nx"], grid["ny"], grid["cell_size_m"]
-    xn = grid["x0_m"] + h * np.arange(nx)
-    yn = grid["y0_m"] + h * np.arange(ny)
+    x0, y0 = grid["x0_m"], grid["y0_m"]
+    xn = x0 + h * np.arange(nx)
+    yn = y0 + h * np.arange(ny)
     X, Y = np.meshgrid(xn, yn)
     lon_n, lat_n = proj(X, Y, inverse=True)
     nt = len(src["times"])
-    water = src["water"].ravel()
+    cls_src = src["cls"].ravel()
     east = src["east"].reshape(nt, -1)
     north = src["north"].reshape(nt, -1)
-    if src["kind"] == "curvilinear":
-        xs, ys = proj(src["lon"], src["lat"])
-        idx, w = node_stencils_curvilinear(np.asarray(xs), np.asarray(ys), X, Y)
-        inside = idx[:, 0] >= 0
-        safe = np.where(inside[:, None], idx, 0)
-        cls = np.where(inside, np.where(water[safe].all(axis=1), WATER, LAND), NODATA)
-        E = np.einsum("nk,tnk->tn", w, east[:, safe])
-        N = np.einsum("nk,tnk->tn", w, north[:, safe])
-    else:
-        lat1, lon1 = src["lat1"], src["lon1"]
-        flip = lat1[0] > lat1[-1]
-        if flip:
-            lat1 = lat1[::-1]
-        W = src["water"][::-1] if flip else src["water"]
-        Es = src["east"][:, ::-1] if flip else src["east"]
-        Ns = src["north"][:, ::-1] if flip else src["north"]
-        lonq = lon1[0] + np.mod(lon_n.ravel() - lon1[0], 360.0)
-        latq = lat_n.ravel()
-        inside = (latq >= lat1[0]) & (latq <= lat1[-1]) & (lonq >= lon1[0]) & (lonq <= lon1[-1])
-        j = np.clip(np.searchsorted(lat1, latq, side="right") - 1, 0, len(lat1) - 2)
-        i = np.clip(np.searchsorted(lon1, lonq, side="right") - 1, 0, len(lon1) - 2)
-        allw = W[j, i] & W[j + 1, i] & W[j, i + 1] & W[j + 1, i + 1]
-        cls = np.where(inside, np.where(allw, WATER, LAND), NODATA)
-        pts = np.stack([np.where(inside, latq, lat1[0]), np.where(inside, lonq, lon1[0])], axis=1)
-        E = np.stack([RegularGridInterpolator((lat1, lon1), Es[k])(pts) for k in range(nt)])
-        N = np.stack([RegularGridInterpolator((lat1, lon1), Ns[k])(pts) for k in range(nt)])
-    gamma = convergence_rad(proj, lon_n.ravel(), lat_n.ravel())
-    U = np.cos(gamma) * E - np.sin(gamma) * N
-    V = np.sin(gamma) * E + np.cos(gamma) * N
-    water_n = cls == WATER
-    U = np.where(water_n, U, 0.0).reshape(nt, ny, nx)
-    V = np.where(water_n, V, 0.0).reshape(nt, ny, nx)
-    return dict(x=xn, y=yn, t=src["times"] - src["times"][0], cls=cls.reshape(ny, nx), U=U, V=V, start_unix=src["times"][0])
+    idx, w, inside = stencils(src, proj, X, Y)
+    near = nearest_class(cls_src, idx, w, inside).reshape(ny, nx)
+    # Cells: uniform ones take their nodes' class, mixed ones are sampled per sub-cell.
+    c00, c10, c01, c11 = near[:-1, :-1], near[:-1, 1:], near[1:, :-1], near[1:, 1:]
+    uniform = (c00 == c10) & (c00 == c01) & (c00 == c11) & (c00 != NODATA)
+    up = lambda a: np.repeat(np.repeat(a, sub, axis=0), sub, axis=1)
+    cells = up(c00).copy()
+    r, c = np.nonzero(~up(uniform))
+    if len(r):
+        i2, w2, in2 = stencils(src, proj, x0 + (c + 0.5) * h / sub, y0 + (r + 0.5) * h / sub)
+        cells[r, c] = nearest_class(cls_src, i2, w2, in2)
+    cy, cx = ny - 1, nx - 1
+    cell_water = (cells == WATER).reshape(cy, sub, cx, sub).any(axis=(1, 3))
+    needed = np.zeros((ny, nx), bool)
+    for dj in (0, 1):
+        for di in (0, 1):
+            needed[dj : dj + cy, di : di + cx] |= cell_water
+    # Currents from water corners only.
+    safe = np.where(inside[:, None], idx, 0)
+    wet = np.where(inside[:, None] & (cls_src[safe] == WATER), w, 0.0)
+    total = wet.sum(axis=1)
+    primary = needed.ravel() & (total > 0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        E = np.where(primary, np.einsum("nk,tnk->tn", wet, east[:, safe]) / total, 0.0).reshape(nt, ny, nx)
+        N = np.where(primary, np.einsum("nk,tnk->tn", wet, north[:, safe]) / total, 0.0).reshape(nt, ny, nx)
+    primary = primary.reshape(ny, nx)
+    # Nodes without a water corner: the mean of their neighbouring nodes that have one.
+    P = np.pad(primary, 1)
+    Ep, Np = np.pad(E, [(0, 0), (1, 1), (1, 1)]), np.pad(N, [(0, 0), (1, 1), (1, 1)])
+    count = np.zeros((ny, nx))
+    se, sn = np.zeros((nt, ny, nx)), np.zeros((nt, ny, nx))
+    for dj in (-1, 0, 1):
+        for di in (-1, 0, 1):
+            if (di, dj) == (0, 0):
+                continue
+            m = P[1 + dj : 1 + dj + ny, 1 + di : 1 + di + nx]
+            count += m
+            se += np.where(m, Ep[:, 1 + dj : 1 + dj + ny, 1 + di : 1 + di + nx], 0.0)
+            sn += np.where(m, Np[:, 1 + dj : 1 + dj + ny, 1 + di : 1 + di + nx], 0.0)
+    ghost = needed & ~primary & (count > 0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        E = np.where(ghost, se / count, E)
+        N = np.where(ghost, sn / count, N)
+    failed = needed & ~primary & (count == 0)
+    cell_failed = failed[:-1, :-1] | failed[:-1, 1:] | failed[1:, :-1] | failed[1:, 1:]
+    cells = np.where(up(cell_failed) & (cells == WATER), LAND, cells)
+    valued = primary | ghost
+    cls = np.where(valued, WATER, np.where(near == NODATA, NODATA, LAND))
+    gamma = convergence_rad(proj, lon_n, lat_n)
+    U = np.where(valued, np.cos(gamma) * E - np.sin(gamma) * N, 0.0)
+    V = np.where(valued, np.sin(gamma) * E + np.cos(gamma) * N, 0.0)
+    return dict(x=xn, y=yn, t=src["times"] - src["times"][0], cls=cls, cells=cells, sub=sub, U=U, V=V, start_unix=src["times"][0])
 
 
 # --------------------------------------------------------------------------- sampling
@@ -296,7 +363,10 @@ def sample(field, pts):
     in_time = (t >= 0) & (t <= tn[-1])
     i = np.clip(np.floor(np.where(in_dom, gx, 0)).astype(int), 0, nx - 2)
     j = np.clip(np.floor(np.where(in_dom, gy, 0)).astype(int), 0, ny - 2)
-    c = np.maximum.reduce([cls[j, i], cls[j, i + 1], cls[j + 1, i], cls[j + 1, i + 1]])
+    sub = field["sub"]
+    si = np.minimum((np.where(in_dom, gx, 0) - i) * sub, sub - 1).astype(int)
+    sj = np.minimum((np.where(in_dom, gy, 0) - j) * sub, sub - 1).astype(int)
+    c = field["cells"][j * sub + sj, i * sub + si]
     medium = np.where(~in_dom, M_OUTSIDE_DOMAIN, np.where(~in_time, M_OUTSIDE_TIME, np.where(c == NODATA, M_OUTSIDE_DOMAIN, c)))
     water = medium == M_WATER
     q = np.stack([np.where(water, t, 0), np.where(water, y, yn[0]), np.where(water, x, xn[0])], axis=1)
@@ -312,7 +382,7 @@ def sample(field, pts):
 def build(req):
     window = req.get("time_window_unix_s")
     src = (roms_source if req["kind"] == "roms" else cf_source)(req["file"], req.get("area"), window)
-    return regrid(src, req["reference"], req["grid"])
+    return regrid(src, req["reference"], req["grid"], int(req.get("subdivision", 1)))
 
 
 def main(argv):

@@ -50,4 +50,4 @@ def test_real_file_times_follow_their_units():
     assert cmems["times"][0] == 1704240000.0  # 2024-01-03, from `units`, not `unit_long`
     assert np.all(np.diff(cmems["times"]) == 5 * 86400.0)
     # NaN in the file is land.
-    assert (~cmems["water"]).sum() > 20
+    assert (cmems["cls"] == ref.LAND).sum() > 20

@@ -374,6 +374,7 @@ class OceanNavMpcStats(_Struct):
 
 
 NETCDF_NAME_LEN = 64  # OCEAN_NAV_NETCDF_NAME_LEN
+NETCDF_PATH_LEN = 1024  # OCEAN_NAV_NETCDF_PATH_LEN
 
 
 class OceanNavNetcdfOptions(_Struct):
@@ -396,6 +397,8 @@ class OceanNavNetcdfOptions(_Struct):
         ("time_variable", c_char * NETCDF_NAME_LEN),
         ("lon_variable", c_char * NETCDF_NAME_LEN),
         ("lat_variable", c_char * NETCDF_NAME_LEN),
+        ("time_reference_unix_s", c_double),
+        ("grid_file", c_char * NETCDF_PATH_LEN),
     ]
 
 
@@ -420,6 +423,8 @@ class OceanNavFieldInfo(_Struct):
         ("lat_max_deg", c_double),
         ("lon_min_deg", c_double),
         ("lon_max_deg", c_double),
+        ("times_are_relative", c_int32),
+        ("reserved_2", c_int32),
     ]
 
 

@@ -32,19 +32,24 @@ def analytic_options(kind="vortex", **overrides) -> AnalyticOptions:
 def netcdf_options(base: NetcdfOptions | None = None, **overrides) -> NetcdfOptions:
     """The library's default NetCDF options (auto-detected convention and variables, the
     surface, the whole file, native resolution, strict time span), or a copy of ``base``, with
-    ``overrides``; the variable-name fields (``u_variable``, ...) take str."""
+    ``overrides``; the variable-name fields (``u_variable``, ...) and ``grid_file`` (a separate
+    CROCO grid file) take str (or a path); ``time_reference_unix_s`` is the model's
+    initialisation time for files whose times have no reference date (NaN: an artificial
+    epoch, Unix 0, and ``info().times_are_relative`` is 1)."""
     out = NetcdfOptions()
     if base is None:
         check(lib.ocean_nav_netcdf_options_default(ctypes.byref(out)), "ocean_nav_netcdf_options_default")
     else:
         out = NetcdfOptions.from_buffer_copy(bytes(base))
-    names = {k for k, t in NetcdfOptions._fields_ if isinstance(t, type) and issubclass(t, ctypes.Array)}
+    names = {k: t._length_ for k, t in NetcdfOptions._fields_ if isinstance(t, type) and issubclass(t, ctypes.Array)}
     converted = {}
     for key, value in overrides.items():
+        if key in names and isinstance(value, os.PathLike):
+            value = os.fspath(value)
         if key in names and isinstance(value, str):
             value = value.encode("utf-8")
-            if len(value) >= N.NETCDF_NAME_LEN:
-                raise ValueError(f"{key} {value!r} is longer than {N.NETCDF_NAME_LEN - 1} bytes")
+            if len(value) >= names[key]:
+                raise ValueError(f"{key} {value!r} is longer than {names[key] - 1} bytes")
         converted[key] = value
     return struct_with(NetcdfOptions, out, converted)
 

@@ -33,7 +33,8 @@ def test_default_netcdf_options():
 
 def test_roms_file_info(wcofs):
     i = wcofs.info()
-    assert i.is_geographic == 1 and i.time_steps == 4 and (i.nx, i.ny) == (51, 71)
+    # The rho grid with its outer ring (which bounds the model cells of the points inside it).
+    assert i.is_geographic == 1 and i.time_steps == 4 and (i.nx, i.ny) == (54, 75)
     assert i.start_unix_s == 1729126800.0  # 2024-10-17 01:00 UTC
     assert (i.t_min_s, i.t_max_s) == (0.0, 3 * 3600.0)
     assert 43.5 <= i.lat_min_deg < i.lat_max_deg <= 46.1 and -125.8 <= i.lon_min_deg < i.lon_max_deg <= -123.1
@@ -133,3 +134,16 @@ def test_environment_over_a_loaded_field(wcofs):
     assert info["steps"] == 5 and np.isfinite(reward)
     env.close()
     assert not wcofs.closed
+
+
+def test_croco_options_and_relative_time_flag(wcofs, tmp_path):
+    o = on.netcdf_options(grid_file=tmp_path / "croco_grd.nc", time_reference_unix_s=1.7e9)
+    assert o.grid_file == str(tmp_path / "croco_grd.nc").encode() and o.time_reference_unix_s == 1.7e9
+    assert math.isnan(on.netcdf_options().time_reference_unix_s) and on.netcdf_options().grid_file == b""
+    with pytest.raises(ValueError, match="longer"):
+        on.netcdf_options(grid_file="x" * 1024)
+    # WCOFS times have a reference date: they are real, not relative.
+    assert wcofs.info().times_are_relative == 0
+    # A grid file that does not exist is named in the error.
+    with pytest.raises(on.OceanNavError, match="no_grd.nc"):
+        on.Field.load_netcdf(ocean_data("WCOFS_subset.nc"), grid_file=str(tmp_path / "no_grd.nc"))

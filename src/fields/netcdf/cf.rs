@@ -9,8 +9,9 @@
 
 use std::ops::Range;
 
+use super::options::{NetcdfOptions, Vertical};
 use super::reader::{NcFile, VarInfo};
-use super::{select_time, Layout, NetcdfOptions, Source, Vertical};
+use super::source::{select_time_relative, Layout, Source};
 use crate::error::{Error, Result};
 use crate::fields::gridded::NodeClass;
 use crate::fields::LatLon;
@@ -23,7 +24,7 @@ const U_NAMES: &[&str] = &["uo", "water_u", "u", "ucur", "uvel", "u_surf"];
 const V_NAMES: &[&str] = &["vo", "water_v", "v", "vcur", "vvel", "v_surf"];
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Axis {
+pub(crate) enum Axis {
     Lat,
     Lon,
     Time,
@@ -78,62 +79,25 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions) -> Result<Source> {
     }
 
     // Time: the time dimension's coordinate, or a scalar time for a single snapshot.
-    let (k0, times_unix_s) = match time_dims.first() {
+    let (k0, times_unix_s, times_relative) = match time_dims.first() {
         Some(&td) => {
             let t = coordinate_name(&u_info, td, names.time.as_deref());
             if !nc.has_var(&t) {
                 return Err(nc.missing(format!("time dimension `{}` has no coordinate variable", u_info.dims[td].0)));
             }
-            select_time(nc, &t, options.time_window_unix_s)?
+            select_time_relative(nc, &t, options.time_window_unix_s, options.time_reference_unix_s)?
         }
         None => {
             let t = names.time.clone().unwrap_or_else(|| "time".into());
             if !nc.var_info(&t).is_some_and(|v| v.dims.is_empty() || v.shape() == [1]) {
                 return Err(nc.missing(format!("`{u_name}` has no time dimension and the file no scalar `{t}` variable")));
             }
-            select_time(nc, &t, options.time_window_unix_s)?
+            select_time_relative(nc, &t, options.time_window_unix_s, options.time_reference_unix_s)?
         }
     };
 
     // Vertical level.
-    let level = match (z_dims.first(), options.vertical) {
-        (_, Vertical::DepthAverage) => {
-            return Err(nc.unsupported("a depth average is only available from ROMS ubar/vbar; choose the surface or a level"))
-        }
-        (None, Vertical::Level(k)) if k > 0 => {
-            return Err(Error::invalid(format!("{}: level {k} requested but `{u_name}` has no vertical dimension", nc.path.display())))
-        }
-        (None, _) => None,
-        (Some(&zd), Vertical::Level(k)) => {
-            let n = u_info.dims[zd].1;
-            if k >= n {
-                return Err(Error::invalid(format!(
-                    "{}: level {k} requested but `{}` has {n} levels",
-                    nc.path.display(),
-                    u_info.dims[zd].0
-                )));
-            }
-            Some((zd, k))
-        }
-        (Some(&zd), Vertical::Surface) => {
-            let z = coordinate_name(&u_info, zd, None);
-            if !nc.has_var(&z) {
-                return Err(nc.missing(format!(
-                    "vertical dimension `{}` has no coordinate variable to find the surface; choose a level",
-                    u_info.dims[zd].0
-                )));
-            }
-            let depth = nc.read_all(&z)?;
-            let k = depth
-                .iter()
-                .enumerate()
-                .filter(|(_, d)| d.is_finite())
-                .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
-                .map(|(k, _)| k)
-                .ok_or_else(|| nc.format_error(format!("vertical coordinate `{z}` holds no finite value")))?;
-            Some((zd, k))
-        }
-    };
+    let level = choose_level(nc, &u_info, z_dims.first().copied(), options.vertical)?;
 
     // Box: latitude and longitude index ranges, one more on each side.
     let (lat_range, lon_range) = match &options.area {
@@ -210,13 +174,14 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions) -> Result<Source> {
         class,
         east_north,
         times_unix_s,
+        times_relative,
         layout: Layout::Regular { lat: lat_sel, lon: lon_sel },
         description: format!("CF {file_name} ({u_name}/{v_name}, {level_text})"),
     })
 }
 
 /// The velocity variable: the caller's, else by `standard_name`, else by the usual names.
-fn velocity(nc: &NcFile, chosen: Option<&str>, standard: &[&str], names: &[&str], what: &str) -> Result<String> {
+pub(crate) fn velocity(nc: &NcFile, chosen: Option<&str>, standard: &[&str], names: &[&str], what: &str) -> Result<String> {
     if let Some(name) = chosen {
         return if nc.has_var(name) {
             Ok(name.to_string())
@@ -237,11 +202,11 @@ fn velocity(nc: &NcFile, chosen: Option<&str>, standard: &[&str], names: &[&str]
 }
 
 /// The coordinate variable of a dimension: the chosen name, or the variable named like it.
-fn coordinate_name(info: &VarInfo, dim: usize, chosen: Option<&str>) -> String {
+pub(crate) fn coordinate_name(info: &VarInfo, dim: usize, chosen: Option<&str>) -> String {
     chosen.map(str::to_string).unwrap_or_else(|| info.dims[dim].0.clone())
 }
 
-fn classify(nc: &NcFile, dim: &str, options: &NetcdfOptions) -> Axis {
+pub(crate) fn classify(nc: &NcFile, dim: &str, options: &NetcdfOptions) -> Axis {
     let names = &options.variables;
     if names.lat.as_deref() == Some(dim) {
         return Axis::Lat;
@@ -301,4 +266,47 @@ fn monotonic(nc: &NcFile, v: &[f64], name: &str, increasing_only: bool) -> Resul
         )));
     }
     Ok(())
+}
+
+/// The vertical level to read: `(dimension, index)`, or `None` without a vertical dimension.
+pub(crate) fn choose_level(nc: &NcFile, u_info: &VarInfo, z_dim: Option<usize>, vertical: Vertical) -> Result<Option<(usize, usize)>> {
+    let u_name = &u_info.name;
+    Ok(match (z_dim.as_ref(), vertical) {
+        (_, Vertical::DepthAverage) => {
+            return Err(nc.unsupported("a depth average is only available from ROMS ubar/vbar; choose the surface or a level"))
+        }
+        (None, Vertical::Level(k)) if k > 0 => {
+            return Err(Error::invalid(format!("{}: level {k} requested but `{u_name}` has no vertical dimension", nc.path.display())))
+        }
+        (None, _) => None,
+        (Some(&zd), Vertical::Level(k)) => {
+            let n = u_info.dims[zd].1;
+            if k >= n {
+                return Err(Error::invalid(format!(
+                    "{}: level {k} requested but `{}` has {n} levels",
+                    nc.path.display(),
+                    u_info.dims[zd].0
+                )));
+            }
+            Some((zd, k))
+        }
+        (Some(&zd), Vertical::Surface) => {
+            let z = coordinate_name(u_info, zd, None);
+            if !nc.has_var(&z) {
+                return Err(nc.missing(format!(
+                    "vertical dimension `{}` has no coordinate variable to find the surface; choose a level",
+                    u_info.dims[zd].0
+                )));
+            }
+            let depth = nc.read_all(&z)?;
+            let k = depth
+                .iter()
+                .enumerate()
+                .filter(|(_, d)| d.is_finite())
+                .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+                .map(|(k, _)| k)
+                .ok_or_else(|| nc.format_error(format!("vertical coordinate `{z}` holds no finite value")))?;
+            Some((zd, k))
+        }
+    })
 }

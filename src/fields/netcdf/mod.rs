@@ -7,6 +7,9 @@
 //! - **Regular CF latitude/longitude products** ([`cf`]): Copernicus `uo/vo`, HYCOM
 //!   `water_u/water_v`, or any variables with `standard_name` `eastward_sea_water_velocity` /
 //!   `northward_sea_water_velocity`, on 1-D `latitude`/`longitude`.
+//! - **Projected CF products** ([`projected`]): a polar-stereographic, Lambert, transverse
+//!   Mercator or rotated-pole `grid_mapping` with 2-D `latitude`/`longitude`; velocities east/
+//!   north or along the grid (`x_`/`y_sea_water_velocity`, turned by the grid's local angle).
 //!
 //! What every load does, in this order:
 //! 1. decode the time axis (CF units and calendar, [`time`]) and keep the steps covering the
@@ -20,10 +23,11 @@
 //! 5. lay a regular grid over the projected data (clipped to the box) with nodes on multiples
 //!    of the cell size, which is the native resolution (median spacing of neighbouring
 //!    source points along the finer grid direction) unless the caller asks for another;
-//! 6. interpolate each node from its source cell (see [`regrid`]): a node is water only if all
-//!    four source corners are, land if any is land, no data outside the source grid; then
-//!    rotate the east/north current at the node by the frame's meridian convergence into
-//!    plane components.
+//! 6. keep the coastline where the model has it ([`coast`]): each source point stands for its
+//!    model cell, the field's sub-cell land mask follows those cells, and each node of a cell
+//!    with water takes the bilinear interpolant of the water corners of its source cell only
+//!    (see [`regrid`] for the cells); then rotate the east/north current at the node by the
+//!    frame's meridian convergence into plane components.
 //!
 //! Errors name the file and the problem: [`Error::FileNotFound`], [`Error::Format`] (not
 //! NetCDF, truncated, unreadable or degenerate coordinates, bad dates), [`Error::MissingVariable`],
@@ -31,100 +35,30 @@
 //! [`Error::EmptySelection`] (a window or box that selects nothing, all values fill).
 
 pub mod cf;
+mod coast;
+mod options;
+mod projected;
 mod reader;
 pub mod regrid;
 pub mod roms;
+mod source;
 pub(crate) mod time;
+
+pub use options::{Convention, NetcdfOptions, VariableNames, Vertical};
+#[allow(unused_imports)]
+pub(crate) use source::{select_time, select_time_relative, Layout, Source};
 
 use std::path::Path;
 
-use ndarray::{Array2, Array3};
+use ndarray::Array3;
 
 use crate::error::{Error, Result};
-use crate::fields::gridded::{select_steps, GriddedField, GriddedSpec, NodeClass, TimeOutside};
+use crate::fields::gridded::{GriddedField, GriddedSpec, NodeClass};
 use crate::fields::LatLon;
-use crate::geo::{wrap_lon_deg, LatLonBox, LocalFrame, MAX_HALF_WIDTH_M};
+use crate::geo::{wrap_lon_deg, LocalFrame, MAX_HALF_WIDTH_M};
 
 use reader::NcFile;
 use regrid::Stencil;
-
-/// Which kind of file to expect.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Convention {
-    /// ROMS/CROCO when the file has `lon_rho`/`lat_rho` (or `nav_lon_rho`), regular CF
-    /// otherwise.
-    #[default]
-    Auto,
-    /// ROMS or CROCO native curvilinear C-grid output.
-    Roms,
-    /// A regular latitude/longitude CF product.
-    CfRegular,
-}
-
-/// Which vertical level to load.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Vertical {
-    /// The surface: ROMS `u_sur`/`v_sur` when present, else the last `s_rho` level of `u`/`v`;
-    /// for CF products the level whose depth is nearest zero.
-    #[default]
-    Surface,
-    /// This index of the vertical dimension, as in the file (ROMS: 0 = bottom).
-    Level(usize),
-    /// ROMS depth-averaged `ubar`/`vbar`.
-    DepthAverage,
-}
-
-/// Variable names that replace auto-detection (`None`: detect).
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
-pub struct VariableNames {
-    /// Eastward (CF) or ξ-direction (ROMS) velocity.
-    pub u: Option<String>,
-    /// Northward (CF) or η-direction (ROMS) velocity.
-    pub v: Option<String>,
-    pub time: Option<String>,
-    /// Longitude: the 1-D coordinate (CF) or the rho-point 2-D one (ROMS).
-    pub lon: Option<String>,
-    pub lat: Option<String>,
-}
-
-/// What to load from a NetCDF file, and how. `Default` loads the surface current of the whole
-/// file at its native resolution.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct NetcdfOptions {
-    pub convention: Convention,
-    pub variables: VariableNames,
-    pub vertical: Vertical,
-    /// Time window `[start, end]` (Unix seconds); `None` keeps every step.
-    pub time_window_unix_s: Option<(f64, f64)>,
-    /// Bounding box; `None` keeps the whole file.
-    pub area: Option<LatLonBox>,
-    /// Grid cell (m); `None` for the native resolution.
-    pub cell_size_m: Option<f64>,
-    /// Origin of the local plane; `None` for the centre of the box (or of the data).
-    pub reference: Option<LatLon>,
-    /// What the field answers outside its time span.
-    pub time_outside: TimeOutside,
-}
-
-impl NetcdfOptions {
-    fn validate(&self) -> Result<()> {
-        if let Some((a, b)) = self.time_window_unix_s {
-            if a.is_nan() || b.is_nan() || a > b {
-                return Err(Error::invalid(format!("time window [{a}, {b}] must satisfy start <= end")));
-            }
-        }
-        if let Some(area) = &self.area {
-            area.validate()?;
-        }
-        if let Some(h) = self.cell_size_m {
-            crate::error::ensure_positive("cell_size_m", h)?;
-        }
-        if let Some(r) = self.reference {
-            LocalFrame::new(r)?;
-        }
-        Ok(())
-    }
-}
 
 /// Largest number of stored values (nodes × steps) a load may produce.
 const MAX_VALUES: usize = 200_000_000;
@@ -133,13 +67,18 @@ const MAX_VALUES: usize = 200_000_000;
 pub fn load_netcdf(path: impl AsRef<Path>, options: &NetcdfOptions) -> Result<GriddedField> {
     options.validate()?;
     let nc = NcFile::open(path.as_ref())?;
+    let grid_nc = options.grid_file.as_deref().map(NcFile::open).transpose()?;
     let convention = match options.convention {
         Convention::Auto => {
             let lon = options.variables.lon.as_deref();
-            let roms_lon = match lon {
-                Some(name) => nc.var_info(name).is_some_and(|v| v.dims.len() == 2),
-                None => nc.first_var(roms::LON_NAMES).is_some(),
-            };
+            let coords = grid_nc.as_ref().unwrap_or(&nc);
+            let roms_lon = grid_nc.is_some()
+                || match lon {
+                    Some(name) => coords.var_info(name).is_some_and(|v| v.dims.len() == 2),
+                    None => coords.first_var(roms::LON_NAMES).is_some(),
+                }
+                // A C-grid history file without its coordinates (CROCO's come apart).
+                || roms::STAGGERED_DIMS.iter().any(|d| nc.has_dimension(d));
             if roms_lon {
                 Convention::Roms
             } else {
@@ -149,67 +88,24 @@ pub fn load_netcdf(path: impl AsRef<Path>, options: &NetcdfOptions) -> Result<Gr
         c => c,
     };
     let source = match convention {
-        Convention::Roms => roms::read(&nc, options)?,
-        _ => cf::read(&nc, options)?,
+        Convention::Roms => roms::read(&nc, grid_nc.as_ref(), options)?,
+        _ if grid_nc.is_some() => {
+            return Err(Error::invalid(format!(
+                "{}: a grid file is for ROMS/CROCO files; this one is read as a regular CF product",
+                nc.path.display()
+            )))
+        }
+        _ => match projected::detect(&nc, options)? {
+            Some(p) => projected::read(&nc, options, &p)?,
+            None => cf::read(&nc, options)?,
+        },
     };
     build_field(&nc, options, source)
 }
 
-/// Source data, as the convention readers deliver it: points on an `nj × ni` grid
-/// (row-major), their class, true east/north currents per kept step.
-pub(crate) struct Source {
-    pub nj: usize,
-    pub ni: usize,
-    pub latlon: Vec<LatLon>,
-    pub class: Vec<NodeClass>,
-    /// `east_north[k][p]`, m/s; zero where the point is not water.
-    pub east_north: Vec<Vec<[f64; 2]>>,
-    pub times_unix_s: Vec<f64>,
-    pub layout: Layout,
-    pub description: String,
-}
-
-/// How nodes find their source cell.
-pub(crate) enum Layout {
-    /// Curvilinear grid: cells are quadrilaterals of neighbouring points.
-    Curvilinear,
-    /// Regular grid with these 1-D coordinates (`nj = lat.len()`, `ni = lon.len()`).
-    Regular { lat: Vec<f64>, lon: Vec<f64> },
-}
-
-/// Decodes a 1-D time variable and picks the steps inside the window: `(first index, Unix
-/// times of the kept steps)`.
-pub(crate) fn select_time(nc: &NcFile, var: &str, window: Option<(f64, f64)>) -> Result<(usize, Vec<f64>)> {
-    let units = nc.attr_string(var, "units").ok_or_else(|| nc.format_error(format!("time variable `{var}` has no `units` attribute")))?;
-    let calendar = nc.attr_string(var, "calendar");
-    let axis = time::CfTime::parse(&units, calendar.as_deref()).map_err(|e| match e {
-        time::TimeError::Unsupported(m) => nc.unsupported(format!("time variable `{var}`: {m}")),
-        time::TimeError::Format(m) => nc.format_error(format!("time variable `{var}`: {m}")),
-    })?;
-    let raw = nc.read_all(var)?;
-    let times: Vec<f64> = raw.iter().map(|&v| axis.to_unix_s(v)).collect();
-    if times.iter().any(|t| !t.is_finite()) {
-        return Err(nc.format_error(format!("time variable `{var}` holds missing or non-finite values")));
-    }
-    if times.windows(2).any(|w| !(w[1] > w[0])) {
-        return Err(nc.format_error(format!("time variable `{var}` is not strictly increasing")));
-    }
-    let (k0, k1) = match window {
-        None => (0, times.len() - 1),
-        Some((a, b)) => select_steps(&times, a, b).ok_or_else(|| {
-            nc.empty(format!(
-                "time window [{a}, {b}] (Unix s) does not overlap the file's time span [{}, {}]",
-                times[0],
-                times[times.len() - 1]
-            ))
-        })?,
-    };
-    Ok((k0, times[k0..=k1].to_vec()))
-}
-
 /// Steps 4-6 of the module documentation: project, lay the grid, interpolate, rotate.
 fn build_field(nc: &NcFile, options: &NetcdfOptions, source: Source) -> Result<GriddedField> {
-    let Source { nj, ni, latlon, class, east_north, times_unix_s, layout, description } = source;
+    let Source { nj, ni, latlon, class, east_north, times_unix_s, times_relative, layout, description } = source;
     if !class.iter().any(|c| *c == NodeClass::Water) {
         return Err(nc.empty("all values are fill, NaN or masked as land in the selection"));
     }
@@ -221,8 +117,10 @@ fn build_field(nc: &NcFile, options: &NetcdfOptions, source: Source) -> Result<G
     let frame = LocalFrame::new(reference)?;
     let mut xy = Vec::with_capacity(latlon.len());
     let mut worst_x: f64 = 0.0;
-    for (p, c) in latlon.iter().zip(&class) {
-        if *c == NodeClass::NoData {
+    // Every point with coordinates keeps its place, data or not: it bounds its neighbours'
+    // model cells.
+    for p in &latlon {
+        if !(p.lat_deg.is_finite() && p.lon_deg.is_finite()) {
             xy.push((f64::NAN, f64::NAN));
             continue;
         }
@@ -245,11 +143,9 @@ fn build_field(nc: &NcFile, options: &NetcdfOptions, source: Source) -> Result<G
             MAX_HALF_WIDTH_M / 1e3
         )));
     }
-    let cell_size_m = match options.cell_size_m {
-        Some(h) => h,
-        None => regrid::native_spacing_m(&xy, nj, ni)
-            .ok_or_else(|| nc.format_error("the grid coordinates do not separate the points (all equal?): no usable grid"))?,
-    };
+    let native_m = regrid::native_spacing_m(&xy, nj, ni)
+        .ok_or_else(|| nc.format_error("the grid coordinates do not separate the points (all equal?): no usable grid"))?;
+    let cell_size_m = options.cell_size_m.unwrap_or(native_m);
     // The rectangle: the projected data, clipped to the projected box.
     let (mut x0, mut x1, mut y0, mut y1) = bounds(xy.iter().copied());
     if let Some(area) = &options.area {
@@ -268,7 +164,10 @@ fn build_field(nc: &NcFile, options: &NetcdfOptions, source: Source) -> Result<G
         ))
     })?;
     let nt = times_unix_s.len();
-    if grid.nx.saturating_mul(grid.ny).saturating_mul(nt) > MAX_VALUES {
+    let sub = coast::subdivision(cell_size_m, native_m);
+    let values = grid.nx.saturating_mul(grid.ny).saturating_mul(nt);
+    let mask_cells = grid.nx.saturating_mul(grid.ny).saturating_mul(sub * sub);
+    if values > MAX_VALUES || mask_cells > MAX_VALUES {
         return Err(Error::invalid(format!(
             "{}: a {} x {} grid of {} steps is too large; choose a larger cell size, a box or a time window",
             nc.path.display(),
@@ -281,34 +180,27 @@ fn build_field(nc: &NcFile, options: &NetcdfOptions, source: Source) -> Result<G
         Layout::Curvilinear => regrid::curvilinear_stencils(&grid, &xy, nj, ni),
         Layout::Regular { lat, lon } => regrid::latlon_stencils(&grid, &frame, lat, lon),
     };
+    let points = coast::SourcePoints { xy: &xy, nj, ni, class: &class, east_north: &east_north, layout: &layout };
+    let coast::Regridded { nodes, east, north, mask } = coast::regrid(&grid, &frame, &points, &stencils, sub);
     let (nx, ny) = (grid.nx, grid.ny);
-    let mut nodes = Array2::from_elem((ny, nx), NodeClass::NoData);
     let mut u = Array3::<f64>::zeros((nt, ny, nx));
     let mut v = Array3::<f64>::zeros((nt, ny, nx));
     for tj in 0..ny {
         for ti in 0..nx {
-            let Some((idx, w)) = stencils[tj * nx + ti] else { continue };
-            let c = idx.iter().map(|&p| class[p]).max().unwrap_or(NodeClass::NoData);
-            nodes[[tj, ti]] = c;
-            if c != NodeClass::Water {
+            if nodes[[tj, ti]] != NodeClass::Water {
                 continue;
             }
             let (x, y) = grid.node_xy(ti, tj);
             let (s, co) = frame.to_latlon(x, y).and_then(|p| frame.convergence_rad(p)).unwrap_or(0.0).sin_cos();
             for k in 0..nt {
-                let mut en = [0.0; 2];
-                for q in 0..4 {
-                    let val = east_north[k][idx[q]];
-                    en[0] += w[q] * val[0];
-                    en[1] += w[q] * val[1];
-                }
+                let en = [east[[k, tj, ti]], north[[k, tj, ti]]];
                 u[[k, tj, ti]] = co * en[0] - s * en[1];
                 v[[k, tj, ti]] = s * en[0] + co * en[1];
             }
         }
     }
-    if !nodes.iter().any(|c| *c == NodeClass::Water) {
-        return Err(nc.empty("no water remains on the regular grid (the selection holds no whole water cell)"));
+    if !mask.classes.iter().any(|c| *c == NodeClass::Water) {
+        return Err(nc.empty("no water remains on the regular grid (the selection holds no water cell)"));
     }
     let t0 = times_unix_s[0];
     let spec = GriddedSpec {
@@ -321,7 +213,7 @@ fn build_field(nc: &NcFile, options: &NetcdfOptions, source: Source) -> Result<G
         start_unix_s: t0,
         description,
     };
-    Ok(GriddedField::new(spec)?.with_time_outside(options.time_outside))
+    Ok(GriddedField::with_mask(spec, mask)?.with_time_outside(options.time_outside).with_relative_time(times_relative))
 }
 
 /// Centre of the finite points' latitude/longitude range (longitudes unwrapped about the first).
@@ -351,6 +243,7 @@ pub(crate) mod tests {
     use super::*;
     use crate::fields::testing::max_jacobian_error;
     use crate::fields::{CurrentField, Medium};
+    use crate::geo::LatLonBox;
     use std::path::PathBuf;
 
     /// The shared real-data folder: `<root>/../shared/data/ocean`, else `/work/shared/data/ocean`.

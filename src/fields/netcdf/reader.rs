@@ -68,6 +68,11 @@ impl NcFile {
         Error::EmptySelection(format!("{}: {message}", self.path.display()))
     }
 
+    /// Whether the file has a dimension of this name.
+    pub fn has_dimension(&self, name: &str) -> bool {
+        self.file.dimension(name).is_some()
+    }
+
     pub fn has_var(&self, name: &str) -> bool {
         self.file.variable(name).is_some()
     }

@@ -66,6 +66,21 @@ pub(crate) fn native_spacing_m(xy: &[(f64, f64)], nj: usize, ni: usize) -> Optio
 /// points at plane positions `xy` (non-finite positions are holes).
 pub(crate) fn curvilinear_stencils(grid: &RegularGrid, xy: &[(f64, f64)], nj: usize, ni: usize) -> Vec<Option<Stencil>> {
     let mut out: Vec<Option<Stencil>> = vec![None; grid.nx * grid.ny];
+    curvilinear_visit(grid, xy, nj, ni, |_| true, |k, st| out[k] = Some(st));
+    out
+}
+
+/// Calls `found(k, stencil)` once for each lattice point `k` (row-major) with `want(k)` that
+/// lies in a cell of the curvilinear source grid (the first such cell in row-major order).
+pub(crate) fn curvilinear_visit(
+    grid: &RegularGrid,
+    xy: &[(f64, f64)],
+    nj: usize,
+    ni: usize,
+    want: impl Fn(usize) -> bool,
+    mut found: impl FnMut(usize, Stencil),
+) {
+    let mut done = vec![false; grid.nx * grid.ny];
     let h = grid.cell_size_m;
     for j in 0..nj.saturating_sub(1) {
         for i in 0..ni.saturating_sub(1) {
@@ -85,19 +100,31 @@ pub(crate) fn curvilinear_stencils(grid: &RegularGrid, xy: &[(f64, f64)], nj: us
             }
             for tj in ja as usize..=jb as usize {
                 for ti in ia as usize..=ib as usize {
-                    let slot = &mut out[tj * grid.nx + ti];
-                    if slot.is_some() {
+                    let k = tj * grid.nx + ti;
+                    if done[k] || !want(k) {
                         continue;
                     }
                     let p = grid.node_xy(ti, tj);
                     if let Some((s, t)) = inverse_bilinear(a, b, c, d, p) {
-                        *slot = Some((idx, [(1.0 - s) * (1.0 - t), s * (1.0 - t), (1.0 - s) * t, s * t]));
+                        done[k] = true;
+                        found(k, (idx, [(1.0 - s) * (1.0 - t), s * (1.0 - t), (1.0 - s) * t, s * t]));
                     }
                 }
             }
         }
     }
-    out
+}
+
+/// Index (0..4) of the stencil corner nearest the point in the cell's own coordinates: the
+/// one of largest weight (the first of equals). The source point whose model cell holds it.
+pub(crate) fn nearest_corner(w: &[f64; 4]) -> usize {
+    let mut best = 0;
+    for q in 1..4 {
+        if w[q] > w[best] {
+            best = q;
+        }
+    }
+    best
 }
 
 /// `(s, t)` in the unit square with `P = (1-s)(1-t)A + s(1-t)B + s·t·C + (1-s)·t·D`, or `None`
@@ -158,24 +185,28 @@ pub(crate) fn bracket(v: &[f64], x: f64) -> Option<(usize, f64)> {
 /// row-major by latitude): bilinear in longitude and latitude. Node longitudes are taken
 /// modulo 360 into the source's range.
 pub(crate) fn latlon_stencils(grid: &RegularGrid, frame: &LocalFrame, lat: &[f64], lon: &[f64]) -> Vec<Option<Stencil>> {
-    let ni = lon.len();
     let mut out = Vec::with_capacity(grid.nx * grid.ny);
     for tj in 0..grid.ny {
         for ti in 0..grid.nx {
             let (x, y) = grid.node_xy(ti, tj);
-            let stencil = frame.to_latlon(x, y).and_then(|p: LatLon| {
-                let lon_p = lon[0] + (p.lon_deg - lon[0]).rem_euclid(360.0);
-                let (i, fx) = bracket(lon, lon_p)?;
-                let (j, fy) = bracket(lat, p.lat_deg)?;
-                Some((
-                    [j * ni + i, j * ni + i + 1, (j + 1) * ni + i, (j + 1) * ni + i + 1],
-                    [(1.0 - fx) * (1.0 - fy), fx * (1.0 - fy), (1.0 - fx) * fy, fx * fy],
-                ))
-            });
-            out.push(stencil);
+            out.push(latlon_stencil(frame, lat, lon, x, y));
         }
     }
     out
+}
+
+/// The stencil of one plane point on a regular lat/lon source grid.
+pub(crate) fn latlon_stencil(frame: &LocalFrame, lat: &[f64], lon: &[f64], x: f64, y: f64) -> Option<Stencil> {
+    let ni = lon.len();
+    frame.to_latlon(x, y).and_then(|p: LatLon| {
+        let lon_p = lon[0] + (p.lon_deg - lon[0]).rem_euclid(360.0);
+        let (i, fx) = bracket(lon, lon_p)?;
+        let (j, fy) = bracket(lat, p.lat_deg)?;
+        Some((
+            [j * ni + i, j * ni + i + 1, (j + 1) * ni + i, (j + 1) * ni + i + 1],
+            [(1.0 - fx) * (1.0 - fy), fx * (1.0 - fy), (1.0 - fx) * fy, fx * fy],
+        ))
+    })
 }
 
 #[cfg(test)]

@@ -9,7 +9,8 @@
 //! holding a fill value counts as such a wall when the file has no face mask, and makes the
 //! rho-point land when the mask says the face is water (missing data). A rho-point is land
 //! where `mask_rho` is 0 (or, without `mask_rho`, where all four faces are walls). The outer
-//! ring of rho-points has only one u (or v) neighbour in the file and is not used.
+//! ring of rho-points has only one u (or v) neighbour in the file: it carries no current (no
+//! data) but bounds the model cells of the points inside it (see [`super::coast`]).
 //!
 //! The `(ξ, η)` components are rotated by `angle` (radians from east to the ξ-axis) to
 //! east/north. Without an `angle` variable the angle is taken from the grid itself (the
@@ -20,8 +21,9 @@
 //! carry `u_sur/v_sur` (ROMS) or `u_surf/v_surf` (CROCO/XIOS). Time is `ocean_time` (ROMS) or
 //! `time`/`scrum_time`/`time_counter` (CROCO).
 
+use super::options::{NetcdfOptions, Vertical};
 use super::reader::{NcFile, VarInfo};
-use super::{select_time, Layout, NetcdfOptions, Source, Vertical};
+use super::source::{select_time_relative, Layout, Source};
 use crate::error::{Error, Result};
 use crate::fields::gridded::NodeClass;
 use crate::fields::LatLon;
@@ -30,18 +32,30 @@ use crate::geo::{wrap_lon_deg, WGS84_A_M, WGS84_F};
 /// Names of the rho-point longitude, in order of preference.
 pub(crate) const LON_NAMES: &[&str] = &["lon_rho", "nav_lon_rho"];
 const LAT_NAMES: &[&str] = &["lat_rho", "nav_lat_rho"];
+/// Dimensions only ROMS/CROCO C-grid files have.
+pub(crate) const STAGGERED_DIMS: &[&str] = &["xi_rho", "eta_rho", "xi_u", "eta_v"];
 const TIME_NAMES: &[&str] = &["ocean_time", "time", "scrum_time", "time_counter"];
 
-/// Reads the selection from a ROMS/CROCO file.
-pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions) -> Result<Source> {
+/// Reads the selection from a ROMS/CROCO file; `grid` is the separate grid file when there is
+/// one (coordinates, `angle` and masks come from it first, then from the data file).
+pub(crate) fn read(nc: &NcFile, grid: Option<&NcFile>, options: &NetcdfOptions) -> Result<Source> {
     let names = &options.variables;
-    let lon_name = pick(nc, names.lon.as_deref(), LON_NAMES, "rho-point longitude (lon_rho)")?;
-    let lat_name = pick(nc, names.lat.as_deref(), LAT_NAMES, "rho-point latitude (lat_rho)")?;
+    let g = grid.unwrap_or(nc);
+    // The file that holds a grid variable: the grid file when it has it.
+    let holder = |name: &str| if g.has_var(name) { g } else { nc };
+    let lon_name = pick(g, names.lon.as_deref(), LON_NAMES, "rho-point longitude (lon_rho)").map_err(|e| match (e, grid) {
+        (Error::MissingVariable { path, message }, None) => Error::MissingVariable {
+            path,
+            message: format!("{message}; a CROCO history file without coordinates needs its grid file (the grid_file option)"),
+        },
+        (e, _) => e,
+    })?;
+    let lat_name = pick(g, names.lat.as_deref(), LAT_NAMES, "rho-point latitude (lat_rho)")?;
     let (u_name, v_name) = velocity_names(nc, options)?;
-    let lon_info = var(nc, &lon_name)?;
-    let lat_info = var(nc, &lat_name)?;
+    let lon_info = var(g, &lon_name)?;
+    let lat_info = var(g, &lat_name)?;
     if lon_info.dims.len() != 2 || lat_info.shape() != lon_info.shape() {
-        return Err(nc.mismatch(format!(
+        return Err(g.mismatch(format!(
             "`{lon_name}` {:?} and `{lat_name}` {:?} must be 2-D arrays of the same shape",
             lon_info.shape(),
             lat_info.shape()
@@ -49,7 +63,7 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions) -> Result<Source> {
     }
     let (mp, lp) = (lon_info.dims[0].1, lon_info.dims[1].1);
     if mp < 3 || lp < 3 {
-        return Err(nc.mismatch(format!("the rho grid `{lon_name}` is {mp} x {lp}; at least 3 x 3 points are needed")));
+        return Err(g.mismatch(format!("the rho grid `{lon_name}` is {mp} x {lp}; at least 3 x 3 points are needed")));
     }
     let u_info = var(nc, &u_name)?;
     let v_info = var(nc, &v_name)?;
@@ -104,19 +118,21 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions) -> Result<Source> {
     if var(nc, &time_name)?.dims.first() != Some(time_dim) {
         return Err(nc.mismatch(format!("time variable `{time_name}` is not along `{}`, the first dimension of `{u_name}`", time_dim.0)));
     }
-    let (k0, times_unix_s) = select_time(nc, &time_name, options.time_window_unix_s)?;
+    let (k0, times_unix_s, times_relative) =
+        select_time_relative(nc, &time_name, options.time_window_unix_s, options.time_reference_unix_s)?;
     let nt = times_unix_s.len();
 
     // Coordinates and masks of the whole rho grid (2-D, small next to the data).
-    let lon = nc.read_all(&lon_name)?;
-    let lat = nc.read_all(&lat_name)?;
-    check_coordinates(nc, &lon, &lat, &lon_name, &lat_name)?;
-    let mask_rho = read_mask(nc, "mask_rho", (mp, lp))?;
-    let mask_u = read_mask(nc, "mask_u", (mp, lp - 1))?;
-    let mask_v = read_mask(nc, "mask_v", (mp - 1, lp))?;
-    let angle = match nc.var_info("angle") {
-        Some(info) if info.shape() == [mp, lp] => Some(nc.read_all("angle")?),
-        Some(info) => return Err(nc.mismatch(format!("`angle` has shape {:?}; the rho grid is {mp} x {lp}", info.shape()))),
+    let lon = g.read_all(&lon_name)?;
+    let lat = g.read_all(&lat_name)?;
+    check_coordinates(g, &lon, &lat, &lon_name, &lat_name)?;
+    let mask_rho = read_mask(holder("mask_rho"), "mask_rho", (mp, lp))?;
+    let mask_u = read_mask(holder("mask_u"), "mask_u", (mp, lp - 1))?;
+    let mask_v = read_mask(holder("mask_v"), "mask_v", (mp - 1, lp))?;
+    let a_file = holder("angle");
+    let angle = match a_file.var_info("angle") {
+        Some(info) if info.shape() == [mp, lp] => Some(a_file.read_all("angle")?),
+        Some(info) => return Err(a_file.mismatch(format!("`angle` has shape {:?}; the rho grid is {mp} x {lp}", info.shape()))),
         None => None,
     };
 
@@ -137,7 +153,11 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions) -> Result<Source> {
         }
         (j0, j1, i0, i1) = (a.saturating_sub(1).max(1), (b + 1).min(mp - 2), c.saturating_sub(1).max(1), (d + 1).min(lp - 2));
     }
-    let (nj, ni) = (j1 - j0 + 1, i1 - i0 + 1);
+    // The source points: the interior ones selected, and the ring around them as geometry
+    // only (class no data), so that the selected points' own model cells are whole.
+    let (gj0, gi0) = (j0 - 1, i0 - 1);
+    let (nj, ni) = (j1 - j0 + 3, i1 - i0 + 3);
+    let (rows, cols) = (j1 - j0 + 1, i1 - i0 + 1);
 
     // The hyperslabs: u faces i0-1 ..= i1, v faces j0-1 ..= j1.
     let slab = |rows: std::ops::Range<usize>, cols: std::ops::Range<usize>| {
@@ -149,19 +169,20 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions) -> Result<Source> {
         r.push(cols);
         r
     };
-    let (nu_cols, nv_rows) = (ni + 1, nj + 1);
+    let (nu_cols, nv_rows) = (cols + 1, rows + 1);
     let u = nc.read(&u_name, &slab(j0..j1 + 1, i0 - 1..i1 + 1))?;
     let v = nc.read(&v_name, &slab(j0 - 1..j1 + 1, i0..i1 + 1))?;
 
     let ang = angle.unwrap_or_else(|| grid_angle(&lon, &lat, mp, lp));
     let mut latlon = Vec::with_capacity(nj * ni);
     let mut class = vec![NodeClass::Water; nj * ni];
-    for j in j0..=j1 {
-        for i in i0..=i1 {
+    for j in gj0..=j1 + 1 {
+        for i in gi0..=i1 + 1 {
             let p = j * lp + i;
             latlon.push(LatLon { lat_deg: lat[p], lon_deg: lon[p] });
-            let c = &mut class[(j - j0) * ni + (i - i0)];
-            if !lat[p].is_finite() || !lon[p].is_finite() || !ang[p].is_finite() {
+            let c = &mut class[(j - gj0) * ni + (i - gi0)];
+            let ring = j < j0 || j > j1 || i < i0 || i > i1;
+            if ring || !lat[p].is_finite() || !lon[p].is_finite() || !ang[p].is_finite() {
                 *c = NodeClass::NoData;
             } else if mask_rho.as_ref().is_some_and(|m| m[p] == 0.0) {
                 *c = NodeClass::Land;
@@ -172,15 +193,15 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions) -> Result<Source> {
     for k in 0..nt {
         for j in j0..=j1 {
             for i in i0..=i1 {
-                let q = (j - j0) * ni + (i - i0);
+                let q = (j - gj0) * ni + (i - gi0);
                 if class[q] != NodeClass::Water {
                     continue;
                 }
                 // Faces: u west (i-1), u east (i), v south (j-1), v north (j).
-                let uw = face(u[(k * nj + (j - j0)) * nu_cols + (i - i0)], mask_u.as_ref().map(|m| m[j * (lp - 1) + i - 1]));
-                let ue = face(u[(k * nj + (j - j0)) * nu_cols + (i - i0) + 1], mask_u.as_ref().map(|m| m[j * (lp - 1) + i]));
-                let vs = face(v[(k * nv_rows + (j - j0)) * ni + (i - i0)], mask_v.as_ref().map(|m| m[(j - 1) * lp + i]));
-                let vn = face(v[(k * nv_rows + (j - j0) + 1) * ni + (i - i0)], mask_v.as_ref().map(|m| m[j * lp + i]));
+                let uw = face(u[(k * rows + (j - j0)) * nu_cols + (i - i0)], mask_u.as_ref().map(|m| m[j * (lp - 1) + i - 1]));
+                let ue = face(u[(k * rows + (j - j0)) * nu_cols + (i - i0) + 1], mask_u.as_ref().map(|m| m[j * (lp - 1) + i]));
+                let vs = face(v[(k * nv_rows + (j - j0)) * cols + (i - i0)], mask_v.as_ref().map(|m| m[(j - 1) * lp + i]));
+                let vn = face(v[(k * nv_rows + (j - j0) + 1) * cols + (i - i0)], mask_v.as_ref().map(|m| m[j * lp + i]));
                 let faces = [uw, ue, vs, vn];
                 let missing = faces.iter().any(|f| matches!(f, Face::Missing));
                 let all_walls = faces.iter().all(|f| matches!(f, Face::Wall));
@@ -215,6 +236,7 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions) -> Result<Source> {
         class,
         east_north,
         times_unix_s,
+        times_relative,
         layout: Layout::Curvilinear,
         description: format!("ROMS {file_name} ({u_name}/{v_name}, {level_text})"),
     })
@@ -294,7 +316,7 @@ fn check_staggering(nc: &NcFile, info: &VarInfo, want: (usize, usize), place: &s
     Ok(())
 }
 
-fn check_coordinates(nc: &NcFile, lon: &[f64], lat: &[f64], lon_name: &str, lat_name: &str) -> Result<()> {
+pub(crate) fn check_coordinates(nc: &NcFile, lon: &[f64], lat: &[f64], lon_name: &str, lat_name: &str) -> Result<()> {
     let finite: Vec<(f64, f64)> = lon.iter().zip(lat).filter(|(a, b)| a.is_finite() && b.is_finite()).map(|(a, b)| (*a, *b)).collect();
     if finite.is_empty() {
         return Err(nc.format_error(format!("`{lon_name}`/`{lat_name}` hold no finite coordinates")));
@@ -320,7 +342,7 @@ fn read_mask(nc: &NcFile, name: &str, shape: (usize, usize)) -> Result<Option<Ve
 
 /// The ξ-axis direction (radians from east) at each rho-point, from the grid coordinates on
 /// the WGS84 ellipsoid (meridional and prime-vertical radii), by central differences.
-fn grid_angle(lon: &[f64], lat: &[f64], mp: usize, lp: usize) -> Vec<f64> {
+pub(crate) fn grid_angle(lon: &[f64], lat: &[f64], mp: usize, lp: usize) -> Vec<f64> {
     let e2 = WGS84_F * (2.0 - WGS84_F);
     let mut out = vec![f64::NAN; mp * lp];
     for j in 0..mp {
