@@ -7,88 +7,9 @@ mod netcdf_common;
 use netcdf_common::*;
 use ocean_nav::fields::{load_netcdf, CurrentField, GriddedField, LatLon, Medium, NetcdfOptions};
 use ocean_nav::geo::LatLonBox;
-use serde_json::json;
 
-/// Points spread over the field's rectangle (and a little beyond) and its time span (and a
-/// little beyond).
-fn query_points(field: &GriddedField, n: usize, seed: u64) -> Vec<[f64; 3]> {
-    let e = field.extent();
-    let mut rng = Lcg(seed);
-    (0..n)
-        .map(|_| {
-            let x = e.x_min_m - 0.02 * e.width_m() + 1.04 * e.width_m() * rng.next();
-            let y = e.y_min_m - 0.02 * e.height_m() + 1.04 * e.height_m() * rng.next();
-            let t = -0.02 * e.t_max_s + 1.04 * e.t_max_s * rng.next();
-            [x, y, t]
-        })
-        .collect()
-}
-
-fn medium_code(m: Medium) -> i64 {
-    m as i64
-}
-
-/// Loads with Rust, asks Python for the same thing, compares node classes, times and samples.
 fn compare_with_reference(tag: &str, name: &str, kind: &str, options: NetcdfOptions, area: Option<LatLonBox>) -> GriddedField {
-    let path = ocean_data(name);
-    let field = load_netcdf(&path, &options).unwrap();
-    let grid = field.grid();
-    let reference = field.geo_reference().unwrap();
-    let points = query_points(&field, 3000, 7);
-    let request = json!({
-        "file": path,
-        "kind": kind,
-        "area": area,
-        "time_window_unix_s": options.time_window_unix_s,
-        "reference": reference,
-        "grid": grid,
-        "subdivision": field.mask_subdivision(),
-        "points": points,
-    });
-    let dir = scratch(&format!("real_{tag}"));
-    let answer = run_reference(&dir, &request);
-
-    let times: Vec<f64> = answer["times_unix_s"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
-    let ours: Vec<f64> = field.times_s().iter().map(|t| t + field.start_unix_s()).collect();
-    assert_eq!(times.len(), ours.len());
-    for (a, b) in times.iter().zip(&ours) {
-        assert!((a - b).abs() < 1e-3, "time {a} (Python) vs {b} (Rust)");
-    }
-
-    let classes = answer["node_classes"].as_array().unwrap();
-    let mut mismatches = Vec::new();
-    for j in 0..grid.ny {
-        for i in 0..grid.nx {
-            let py = classes[j * grid.nx + i].as_i64().unwrap();
-            let ours = field.node_class(i, j).unwrap() as i64;
-            if ours != py {
-                mismatches.push((i, j, ours, py));
-            }
-        }
-    }
-    assert!(
-        mismatches.is_empty(),
-        "{} node classes differ from the reference (i, j, Rust, Python): {:?}",
-        mismatches.len(),
-        &mismatches[..mismatches.len().min(12)]
-    );
-
-    let (mut water, mut worst) = (0, 0f64);
-    for (k, p) in points.iter().enumerate() {
-        let s = field.sample(p[0], p[1], p[2]);
-        let medium = answer["medium"][k].as_i64().unwrap();
-        assert_eq!(medium_code(s.medium), medium, "medium at {p:?}");
-        if s.medium == Medium::Water {
-            water += 1;
-            let u = answer["u"][k].as_f64().unwrap();
-            let v = answer["v"][k].as_f64().unwrap();
-            worst = worst.max((s.velocity_mps[0] - u).abs()).max((s.velocity_mps[1] - v).abs());
-        }
-    }
-    assert!(water > 500, "only {water} water points");
-    assert!(worst < 1e-6, "largest difference from the reference {worst} m/s");
-    eprintln!("{name}: {water} water points, largest difference {worst:e} m/s");
-    field
+    netcdf_common::compare_with_reference(tag, &ocean_data(name), kind, options, area, 1e-6)
 }
 
 #[test]

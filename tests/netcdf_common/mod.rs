@@ -4,8 +4,9 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use ocean_nav::fields::LatLon;
-use ocean_nav::geo::LocalFrame;
+use ocean_nav::fields::{load_netcdf, CurrentField, GriddedField, LatLon, Medium, NetcdfOptions};
+use ocean_nav::geo::{LatLonBox, LocalFrame};
+use serde_json::json;
 
 /// The project root.
 pub fn root() -> PathBuf {
@@ -330,4 +331,93 @@ pub fn write_standard_names(path: &Path) {
         var.put_attribute("standard_name", std).unwrap();
         var.put_values(&values, ..).unwrap();
     }
+}
+
+/// Points spread over the field's rectangle (and a little beyond) and its time span (and a
+/// little beyond).
+pub fn query_points(field: &GriddedField, n: usize, seed: u64) -> Vec<[f64; 3]> {
+    let e = field.extent();
+    let mut rng = Lcg(seed);
+    (0..n)
+        .map(|_| {
+            let x = e.x_min_m - 0.02 * e.width_m() + 1.04 * e.width_m() * rng.next();
+            let y = e.y_min_m - 0.02 * e.height_m() + 1.04 * e.height_m() * rng.next();
+            let t = -0.02 * e.t_max_s + 1.04 * e.t_max_s * rng.next();
+            [x, y, t]
+        })
+        .collect()
+}
+
+fn medium_code(m: Medium) -> i64 {
+    m as i64
+}
+
+/// Loads with Rust, asks Python (tests/python/netcdf_reference.py) for the same thing, compares node classes, times and samples.
+pub fn compare_with_reference(
+    tag: &str,
+    path: &Path,
+    kind: &str,
+    options: NetcdfOptions,
+    area: Option<LatLonBox>,
+    tolerance_mps: f64,
+) -> GriddedField {
+    let name = path.display();
+    let field = load_netcdf(path, &options).unwrap();
+    let grid = field.grid();
+    let reference = field.geo_reference().unwrap();
+    let points = query_points(&field, 3000, 7);
+    let request = json!({
+        "file": path,
+        "kind": kind,
+        "area": area,
+        "time_window_unix_s": options.time_window_unix_s,
+        "reference": reference,
+        "grid": grid,
+        "subdivision": field.mask_subdivision(),
+        "points": points,
+    });
+    let dir = scratch(&format!("real_{tag}"));
+    let answer = run_reference(&dir, &request);
+
+    let times: Vec<f64> = answer["times_unix_s"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let ours: Vec<f64> = field.times_s().iter().map(|t| t + field.start_unix_s()).collect();
+    assert_eq!(times.len(), ours.len());
+    for (a, b) in times.iter().zip(&ours) {
+        assert!((a - b).abs() < 1e-3, "time {a} (Python) vs {b} (Rust)");
+    }
+
+    let classes = answer["node_classes"].as_array().unwrap();
+    let mut mismatches = Vec::new();
+    for j in 0..grid.ny {
+        for i in 0..grid.nx {
+            let py = classes[j * grid.nx + i].as_i64().unwrap();
+            let ours = field.node_class(i, j).unwrap() as i64;
+            if ours != py {
+                mismatches.push((i, j, ours, py));
+            }
+        }
+    }
+    assert!(
+        mismatches.is_empty(),
+        "{} node classes differ from the reference (i, j, Rust, Python): {:?}",
+        mismatches.len(),
+        &mismatches[..mismatches.len().min(12)]
+    );
+
+    let (mut water, mut worst) = (0, 0f64);
+    for (k, p) in points.iter().enumerate() {
+        let s = field.sample(p[0], p[1], p[2]);
+        let medium = answer["medium"][k].as_i64().unwrap();
+        assert_eq!(medium_code(s.medium), medium, "medium at {p:?}");
+        if s.medium == Medium::Water {
+            water += 1;
+            let u = answer["u"][k].as_f64().unwrap();
+            let v = answer["v"][k].as_f64().unwrap();
+            worst = worst.max((s.velocity_mps[0] - u).abs()).max((s.velocity_mps[1] - v).abs());
+        }
+    }
+    assert!(water > 500, "only {water} water points");
+    assert!(worst < tolerance_mps, "largest difference from the reference {worst} m/s");
+    eprintln!("{name}: {water} water points, largest difference {worst:e} m/s");
+    field
 }

@@ -25,6 +25,7 @@ The grid to lay (origin, cell, size) and the reference point are inputs: they ar
 field reports. Usage:
 
     netcdf_reference.py request.json answer.json     # JSON in, JSON out (tests)
+    netcdf_reference.py --write-projected out.nc MAPPING   # a synthetic projected product
     netcdf_reference.py --bench request.json          # timing run (benchmark), see bench()
 """
 
@@ -184,6 +185,122 @@ def cf_source(path, area, window):
         north=np.where(water, vv, 0.0),
         times=times[k0 : k1 + 1],
     )
+
+
+def x_axis_angle(crs, lon, lat):
+    """Angle (radians, counter-clockwise from east) of the projection's +x axis at each point,
+    from the Jacobian of PROJ's forward map (east/north steps scaled by the WGS84 radii)."""
+    fwd = pyproj.Transformer.from_crs(crs.geodetic_crs, crs, always_xy=True)
+    lon, lat = np.asarray(lon, float), np.asarray(lat, float)
+    d = 1e-5
+    phi = np.radians(lat)
+    a, f = 6378137.0, 1 / 298.257223563
+    e2 = f * (2 - f)
+    w = np.sqrt(1 - e2 * np.sin(phi) ** 2)
+    m_rad, n_rad = a * (1 - e2) / w**3, a / w
+    xe1, ye1 = fwd.transform(lon + d, lat)
+    xe0, ye0 = fwd.transform(lon - d, lat)
+    xn1, yn1 = fwd.transform(lon, lat + d)
+    xn0, yn0 = fwd.transform(lon, lat - d)
+    de = 2 * np.radians(d) * n_rad * np.cos(phi)
+    dn = 2 * np.radians(d) * m_rad
+    j00, j01 = (np.asarray(xe1) - xe0) / de, (np.asarray(xn1) - xn0) / dn
+    j10, j11 = (np.asarray(ye1) - ye0) / de, (np.asarray(yn1) - yn0) / dn
+    # The east/north step that the map sends along +x: J^-1 (1, 0) = (j11, -j10) / det.
+    sign = np.sign(j00 * j11 - j01 * j10)
+    return np.arctan2(-j10 * sign, j11 * sign)
+
+
+def projected_source(path, area, window):
+    """A projected CF product: x/y (or east/north) velocities on 2-D latitude/longitude; x/y
+    turned to east/north by PROJ's own map (pyproj.CRS.from_cf of the grid mapping)."""
+    ds = xr.open_dataset(path)
+    u, v = ds["u"], ds["v"]
+    tdim = u.dims[0]
+    times = unix_seconds(ds[tdim].values)
+    k0, k1 = select_steps(times, window)
+    uu = u.isel({tdim: slice(k0, k1 + 1)}).values.astype(float)
+    vv = v.isel({tdim: slice(k0, k1 + 1)}).values.astype(float)
+    lat = ds["latitude"].values.astype(float)
+    lon = ds["longitude"].values.astype(float)
+    if u.attrs.get("standard_name") == "x_sea_water_velocity":
+        alpha = x_axis_angle(pyproj.CRS.from_cf(ds[u.attrs["grid_mapping"]].attrs), lon, lat)
+    else:
+        alpha = np.zeros_like(lat)
+    water = np.isfinite(uu).all(axis=0) & np.isfinite(vv).all(axis=0)
+    c, s = np.cos(alpha), np.sin(alpha)
+    east = np.where(water, c * uu - s * vv, 0.0)
+    north = np.where(water, s * uu + c * vv, 0.0)
+    return dict(kind="curvilinear", lat=lat, lon=lon, cls=np.where(water, WATER, LAND), east=east, north=north, times=times[k0 : k1 + 1])
+
+
+PROJECTED = {
+    # name: (grid mapping attributes, centre lon/lat, spacing in projected units, x descending, y descending)
+    "polar_stereographic": (
+        dict(grid_mapping_name="polar_stereographic", straight_vertical_longitude_from_pole=70.0, latitude_of_projection_origin=90.0,
+             standard_parallel=60.0, false_easting=0.0, false_northing=0.0, semi_major_axis=6378137.0, inverse_flattening=298.257223563),
+        (15.0, 72.0), 4000.0, False, True),
+    "lambert_conformal_conic": (
+        dict(grid_mapping_name="lambert_conformal_conic", standard_parallel=[30.0, 60.0], longitude_of_central_meridian=-30.0,
+             latitude_of_projection_origin=45.0, false_easting=0.0, false_northing=0.0, semi_major_axis=6378137.0,
+             inverse_flattening=298.257223563),
+        (-12.0, 52.0), 3000.0, False, False),
+    "transverse_mercator": (
+        dict(grid_mapping_name="transverse_mercator", scale_factor_at_central_meridian=0.9996, longitude_of_central_meridian=9.0,
+             latitude_of_projection_origin=0.0, false_easting=500000.0, false_northing=0.0, semi_major_axis=6378137.0,
+             inverse_flattening=298.257223563),
+        (13.5, 60.0), 2500.0, True, False),
+    "rotated_latitude_longitude": (
+        dict(grid_mapping_name="rotated_latitude_longitude", grid_north_pole_latitude=40.0, grid_north_pole_longitude=-170.0),
+        (8.0, 55.0), 0.03, False, False),
+    "lambert_azimuthal_equal_area": (
+        dict(grid_mapping_name="lambert_azimuthal_equal_area", longitude_of_projection_origin=10.0, latitude_of_projection_origin=52.0,
+             false_easting=0.0, false_northing=0.0, semi_major_axis=6378137.0, inverse_flattening=298.257223563),
+        (5.0, 55.0), 3000.0, False, False),
+}
+
+
+def write_projected(path, mapping):
+    """A synthetic projected product: 28 x 22 points of grid `mapping` (PROJECTED), x/y
+    velocities along the grid axes of a known smooth east/north current, two hourly steps, a
+    block of NaN land."""
+    attrs, (lon_c, lat_c), h, x_desc, y_desc = PROJECTED[mapping]
+    crs = pyproj.CRS.from_cf(attrs)
+    fwd = pyproj.Transformer.from_crs(crs.geodetic_crs, crs, always_xy=True)
+    x0, y0 = fwd.transform(lon_c, lat_c)
+    nx, ny = 28, 22
+    x = x0 + h * (np.arange(nx) - nx / 2)
+    y = y0 + h * (np.arange(ny) - ny / 2)
+    x, y = (x[::-1] if x_desc else x), (y[::-1] if y_desc else y)
+    X, Y = np.meshgrid(x, y)
+    lon, lat = fwd.transform(X, Y, direction="INVERSE")
+    alpha = x_axis_angle(crs, lon, lat)
+    east = 0.3 * np.cos(np.radians(lat - lat_c) * 20) + 0.05
+    north = 0.15 + 0.1 * np.sin(np.radians(lon - lon_c) * 15)
+    c, s = np.cos(alpha), np.sin(alpha)
+    vx, vy = c * east + s * north, -s * east + c * north
+    u = np.stack([vx, 1.1 * vx]).astype("f4")
+    v = np.stack([vy, 1.1 * vy]).astype("f4")
+    u[:, 8:11, 12:15] = np.nan
+    v[:, 8:11, 12:15] = np.nan
+    rotated = mapping == "rotated_latitude_longitude"
+    xd, yd = ("rlon", "rlat") if rotated else ("x", "y")
+    xunits = "degrees" if rotated else "m"
+    ds = xr.Dataset(
+        {
+            "u": (("time", yd, xd), u, dict(standard_name="x_sea_water_velocity", units="m s-1", grid_mapping="crs", coordinates="latitude longitude")),
+            "v": (("time", yd, xd), v, dict(standard_name="y_sea_water_velocity", units="m s-1", grid_mapping="crs", coordinates="latitude longitude")),
+            "latitude": ((yd, xd), lat, dict(standard_name="latitude", units="degrees_north")),
+            "longitude": ((yd, xd), lon, dict(standard_name="longitude", units="degrees_east")),
+            "crs": ((), np.int32(0), attrs),
+        },
+        coords={
+            "time": ("time", [0.0, 1.0], dict(units="hours since 2024-01-01 00:00:00", calendar="standard", standard_name="time")),
+            xd: (xd, x, dict(units=xunits, standard_name="grid_longitude" if rotated else "projection_x_coordinate")),
+            yd: (yd, y, dict(units=xunits, standard_name="grid_latitude" if rotated else "projection_y_coordinate")),
+        },
+    )
+    ds.to_netcdf(path, encoding={"time": {"dtype": "f8"}, "u": {"_FillValue": np.float32(np.nan)}, "v": {"_FillValue": np.float32(np.nan)}})
 
 
 # --------------------------------------------------------------------------- regridding
@@ -381,13 +498,17 @@ def sample(field, pts):
 
 def build(req):
     window = req.get("time_window_unix_s")
-    src = (roms_source if req["kind"] == "roms" else cf_source)(req["file"], req.get("area"), window)
+    source = {"roms": roms_source, "cf": cf_source, "projected": projected_source}[req["kind"]]
+    src = source(req["file"], req.get("area"), window)
     return regrid(src, req["reference"], req["grid"], int(req.get("subdivision", 1)))
 
 
 def main(argv):
     if argv[1] == "--bench":
         return bench(argv[2])
+    if argv[1] == "--write-projected":
+        write_projected(argv[2], argv[3])
+        return 0
     req = json.load(open(argv[1]))
     field = build(req)
     pts = np.asarray(req["points"], float).reshape(-1, 3)

@@ -341,19 +341,41 @@ fn read_mask(nc: &NcFile, name: &str, shape: (usize, usize)) -> Result<Option<Ve
 }
 
 /// The ξ-axis direction (radians from east) at each rho-point, from the grid coordinates on
-/// the WGS84 ellipsoid (meridional and prime-vertical radii), by central differences.
+/// the WGS84 ellipsoid (meridional and prime-vertical radii), by central differences inside
+/// and second-order one-sided ones on the first and last columns.
 pub(crate) fn grid_angle(lon: &[f64], lat: &[f64], mp: usize, lp: usize) -> Vec<f64> {
     let e2 = WGS84_F * (2.0 - WGS84_F);
     let mut out = vec![f64::NAN; mp * lp];
     for j in 0..mp {
+        let row = j * lp;
+        // d/di of (lon, lat) at column i, with longitude differences taken about column i.
+        let diff = |i: usize| -> (f64, f64) {
+            let at = |k: usize| (wrap_lon_deg(lon[row + k] - lon[row + i]), lat[row + k] - lat[row + i]);
+            if lp < 3 {
+                let (a, b) = (at(0), at(lp - 1));
+                return (b.0 - a.0, b.1 - a.1);
+            }
+            match i {
+                0 => {
+                    let (p1, p2) = (at(1), at(2));
+                    (0.5 * (4.0 * p1.0 - p2.0), 0.5 * (4.0 * p1.1 - p2.1))
+                }
+                i if i == lp - 1 => {
+                    let (m1, m2) = (at(i - 1), at(i - 2));
+                    (0.5 * (m2.0 - 4.0 * m1.0), 0.5 * (m2.1 - 4.0 * m1.1))
+                }
+                i => {
+                    let (m, p) = (at(i - 1), at(i + 1));
+                    (0.5 * (p.0 - m.0), 0.5 * (p.1 - m.1))
+                }
+            }
+        };
         for i in 0..lp {
-            let (a, b) = (j * lp + i.saturating_sub(1), j * lp + (i + 1).min(lp - 1));
-            let phi = lat[j * lp + i].to_radians();
+            let phi = lat[row + i].to_radians();
             let w = (1.0 - e2 * phi.sin().powi(2)).sqrt();
             let (m, n) = (WGS84_A_M * (1.0 - e2) / (w * w * w), WGS84_A_M / w);
-            let dlon = wrap_lon_deg(lon[b] - lon[a]).to_radians();
-            let dlat = (lat[b] - lat[a]).to_radians();
-            out[j * lp + i] = (m * dlat).atan2(n * phi.cos() * dlon);
+            let (dlon, dlat) = diff(i);
+            out[row + i] = (m * dlat.to_radians()).atan2(n * phi.cos() * dlon.to_radians());
         }
     }
     out
