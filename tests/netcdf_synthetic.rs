@@ -178,3 +178,22 @@ fn standard_names_descending_latitude_and_a_single_step() {
     let held = load_netcdf(&path, &NetcdfOptions { time_outside: TimeOutside::HoldEnds, ..Default::default() }).unwrap();
     assert_eq!(held.sample(x, y, 86_400.0).medium, Medium::Water);
 }
+
+/// A model calendar: 365 noleap days after 2000-01-01 is 2001-01-01 (the standard calendar
+/// would say 2000-12-31), and the steps keep their spacing.
+#[test]
+fn noleap_times_follow_the_model_calendar() {
+    let dir = scratch("noleap");
+    let path = dir.join("noleap.nc");
+    let spec = RomsFile {
+        times: vec![365.0, 365.25, 365.5],
+        time_units: "days since 2000-01-01 00:00:00",
+        calendar: Some("noleap"),
+        ..Default::default()
+    };
+    spec.write(&path);
+    let field = load_netcdf(&path, &NetcdfOptions::default()).unwrap();
+    assert_eq!(field.start_unix_s(), 978_307_200.0);
+    assert_eq!(field.times_s(), &[0.0, 21600.0, 43200.0]);
+    assert!(!field.times_are_relative());
+}

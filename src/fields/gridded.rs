@@ -767,6 +767,49 @@ mod tests {
     }
 
     #[test]
+    fn a_cell_mask_places_water_inside_cells() {
+        // Land at node (5, 4) only: by default the whole corner cell is land; with a 4 x 4 mask
+        // that calls only its north-east quarter land, the rest of it is water.
+        let mut s = spec();
+        s.nodes[[4, 5]] = NodeClass::Water;
+        s.nodes[[0, 0]] = NodeClass::Water;
+        let sub = 4;
+        let mut classes = Array2::from_elem((4 * sub, 5 * sub), NodeClass::Water);
+        for r in 3 * sub + 2..4 * sub {
+            for c in 4 * sub + 2..5 * sub {
+                classes[[r, c]] = NodeClass::Land;
+            }
+        }
+        classes[[0, 0]] = NodeClass::NoData;
+        let field = GriddedField::with_mask(s.clone(), CellMask { subdivision: sub, classes: classes.clone() }).unwrap();
+        assert_eq!(field.mask_subdivision(), 4);
+        let (x, y) = s.grid.node_xy(4, 3);
+        assert_eq!(field.medium(x + 30.0, y + 30.0, 0.0), Medium::Water);
+        assert_eq!(field.medium(x + 80.0, y + 30.0, 0.0), Medium::Water);
+        assert_eq!(field.medium(x + 80.0, y + 80.0, 0.0), Medium::Land);
+        assert_eq!(field.sample(x + 80.0, y + 80.0, 0.0).velocity_mps, [0.0, 0.0]);
+        let (x0, y0) = s.grid.node_xy(0, 0);
+        assert_eq!(field.medium(x0 + 10.0, y0 + 10.0, 0.0), Medium::OutsideDomain);
+        assert_eq!(field.medium(x0 + 40.0, y0 + 10.0, 0.0), Medium::Water);
+        // Water sub-cells are the bilinear interpolant of the nodes, Jacobian included.
+        let plain = GriddedField::new(s.clone()).unwrap();
+        assert_close(field.sample(x + 30.0, y + 30.0, 700.0), plain.sample(x + 30.0, y + 30.0, 700.0));
+        let points: Vec<(f64, f64, f64)> = (0..40).map(|k| (x + 3.0 + 1.9 * k as f64, y + 2.0 + 1.3 * k as f64, 300.0)).collect();
+        assert!(max_jacobian_error(&field, &points, 1e-3) < 1e-7);
+        // Crops keep the mask in place.
+        let c = field.crop_xy(x - 10.0, x + 100.0, y - 10.0, y + 100.0).unwrap();
+        for (dx, dy) in [(30.0, 30.0), (80.0, 80.0), (80.0, 30.0)] {
+            assert_eq!(c.medium(x + dx, y + dy, 0.0), field.medium(x + dx, y + dy, 0.0), "{dx} {dy}");
+        }
+        // A water sub-cell whose cell has a land node is refused, as are bad shapes.
+        let mut land_node = s.clone();
+        land_node.nodes[[4, 5]] = NodeClass::Land;
+        assert!(GriddedField::with_mask(land_node, CellMask { subdivision: sub, classes: classes.clone() }).is_err());
+        assert!(GriddedField::with_mask(s.clone(), CellMask { subdivision: 3, classes: classes.clone() }).is_err());
+        assert!(GriddedField::with_mask(s, CellMask { subdivision: 0, classes }).is_err());
+    }
+
+    #[test]
     fn bad_specs_are_refused() {
         let mut s = spec();
         s.times_s = vec![0.0, 0.0, 1.0];
