@@ -20,18 +20,22 @@ pub struct OceanNavField {
     /// Time steps and grid nodes (east-west, south-north) of a gridded field, so that
     /// `ocean_nav_field_info` reports them; `None` for analytic fields.
     grid_shape: Option<[u64; 3]>,
+    /// Whether the field's times count from an artificial epoch (a file without a reference
+    /// date), so that `ocean_nav_field_info` says so.
+    times_are_relative: bool,
 }
 
 impl OceanNavField {
     /// Wraps a Rust field into a handle for C (no grid shape to report).
     pub fn boxed(field: Arc<dyn CurrentField>) -> *mut OceanNavField {
-        to_boxed_mut_ptr(OceanNavField { inner: field, grid_shape: None })
+        to_boxed_mut_ptr(OceanNavField { inner: field, grid_shape: None, times_are_relative: false })
     }
 
     /// Wraps a gridded field into a handle for C; the handle remembers its grid's shape.
     pub fn boxed_gridded(field: Arc<GriddedField>) -> *mut OceanNavField {
         let grid_shape = Some([field.time_steps() as u64, field.grid().nx as u64, field.grid().ny as u64]);
-        to_boxed_mut_ptr(OceanNavField { inner: field, grid_shape })
+        let times_are_relative = field.times_are_relative();
+        to_boxed_mut_ptr(OceanNavField { inner: field, grid_shape, times_are_relative })
     }
 }
 
@@ -127,6 +131,8 @@ impl OceanNavFieldInfo {
             lat_max_deg: nan,
             lon_min_deg: nan,
             lon_max_deg: nan,
+            times_are_relative: 0,
+            reserved_2: 0,
         }
     }
 }
@@ -227,6 +233,12 @@ pub struct OceanNavFieldInfo {
     pub lat_max_deg: f64,
     pub lon_min_deg: f64,
     pub lon_max_deg: f64,
+    /// 1 when the file's times had no reference date and none was given: `start_unix_s`
+    /// then counts from the artificial epoch 1970-01-01 (seconds since the model's
+    /// initialisation), not a real date; else 0.
+    pub times_are_relative: i32,
+    /// Unused; 0.
+    pub reserved_2: i32,
 }
 
 /// Fills `out` with the default options of analytic pattern `kind` (one of
@@ -353,6 +365,8 @@ pub extern "C" fn ocean_nav_field_info(field: *const OceanNavField, out: *mut Oc
             lat_max_deg: nan,
             lon_min_deg: nan,
             lon_max_deg: nan,
+            times_are_relative: i32::from(handle.times_are_relative),
+            reserved_2: 0,
         };
         if let Some(r) = f.geo_reference() {
             info.is_geographic = 1;
