@@ -3,7 +3,7 @@
 //!
 //! The modules follow the flow of data:
 //! [`fields`] (what the water does) → [`vehicle`] (how the glider moves in it) →
-//! [`controllers`] (which way to turn) → [`missions`] (fly a controller to a goal and measure it)
+//! [`task`] (the plain mission description) → [`controllers`] (which way to turn) → [`missions`] (fly a controller to a goal and measure it)
 //! → `evaluation` (feature `eval`: seeded suites, the paper's tables, pictures)
 //! → [`ffi`] (the C ABI, a thin skin over all of the above).
 //!
@@ -14,6 +14,7 @@ pub mod error;
 pub mod geo;
 pub mod fields;
 pub mod vehicle;
+pub mod task;
 pub mod controllers;
 pub mod missions;
 #[cfg(feature = "eval")]

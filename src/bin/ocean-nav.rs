@@ -8,7 +8,8 @@ use std::sync::Arc;
 use clap::{Parser, Subcommand};
 use ocean_nav::evaluation::methods::{methods_by_name, MinTimeReference};
 use ocean_nav::evaluation::{self, plots, report, MissionTemplate, ReferenceTime, RunOptions, Suite};
-use ocean_nav::fields::{load_netcdf, AnalyticField, AnalyticOptions, CurrentField, NetcdfOptions, Obstacles, PatternKind};
+use ocean_nav::fields::netcdf::load_netcdf_spec;
+use ocean_nav::fields::{AnalyticField, AnalyticOptions, CurrentField, ForecastOptions, NetcdfOptions, Obstacles, PatternKind};
 use ocean_nav::geo::LatLonBox;
 use ocean_nav::vehicle::Glider;
 use ocean_nav::{Error, Result};
@@ -39,7 +40,8 @@ struct EvalArgs {
     /// Trials per artificial pattern (the paper: 50).
     #[arg(long, default_value_t = 50)]
     trials: usize,
-    /// ROMS file whose three crops make the real-data suites (Table III); `none` to skip.
+    /// ROMS file whose three crops make the real-data suites (Table III); `none` to skip. Several
+    /// files of one time series: comma-separated paths or a glob (`days/wcofs_*.nc`).
     #[arg(long, default_value = "../shared/data/ocean/WCOFS_subset.nc")]
     real: String,
     /// Trials per real-data area (the paper: 15).
@@ -73,6 +75,12 @@ struct EvalArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Also fly every suite with the methods deciding on a forecast while the trials fly the
+    /// truth (T* stays the truth's), as suites `NAME+KIND`: `persistence`, `lag[:LAG_S]`,
+    /// `smoothed[:SCALE_M]`, `eddies[:AMPLITUDE_MPS[:LENGTH_SCALE_M]]` (defaults: 6 h lag,
+    /// 50 km smoothing, 0.1 m/s eddies 50 km across; each trial's seed seeds its eddies).
+    #[arg(long, value_delimiter = ',')]
+    forecast: Vec<String>,
 }
 
 fn artificial_suite(name: &str, peak_speed_mps: f64, trials: usize, seed: u64) -> Result<Suite> {
@@ -96,7 +104,7 @@ const REAL_AREAS: [(&str, LatLonBox); 3] = [
 ];
 
 fn real_suites(path: &Path, trials: usize, speed_mps: f64, seed: u64) -> Result<Vec<Suite>> {
-    let whole = load_netcdf(path, &NetcdfOptions::default())?;
+    let whole = load_netcdf_spec(&path.to_string_lossy(), &NetcdfOptions::default())?;
     REAL_AREAS
         .iter()
         .enumerate()
@@ -143,6 +151,17 @@ fn eval(args: &EvalArgs) -> Result<()> {
         .collect::<Result<Vec<_>>>()?;
     if args.real != "none" {
         suites.extend(real_suites(Path::new(&args.real), args.real_trials, args.real_speed, args.seed)?);
+    }
+    let truths = suites.clone();
+    for spec in args.forecast.iter().filter(|s| !s.is_empty()) {
+        let forecast = ForecastOptions::parse(spec)?;
+        for suite in &truths {
+            let mut s = suite.clone();
+            s.name = format!("{}+{spec}", suite.name);
+            s.template.forecast = Some(forecast);
+            s.note = format!("{} Methods decide on a forecast: {spec}.", suite.note).trim().to_string();
+            suites.push(s);
+        }
     }
     let wants_policy = args.methods.iter().any(|m| m == "policy");
     let methods = methods_by_name(&args.methods, wants_policy.then_some(args.model.as_path()))?;

@@ -18,11 +18,12 @@ pub use time_optimal::{min_travel_time, MinTimeOptions, MinTimeSolution, TimeOpt
 
 use crate::error::Result;
 use crate::fields::CurrentField;
-use crate::missions::Mission;
+use crate::task::Mission;
 use crate::vehicle::{Glider, GliderState};
 
-/// What a controller sees at each step. The current is assumed known (predictable) over the
-/// near horizon, as in the paper, so controllers may query the field.
+/// What a controller sees at each step. Controllers may query `field` over the near horizon, as
+/// in the paper; it is the truth the glider flies in, or a forecast of it
+/// ([`crate::missions::rollout_with_forecast`]): the controller cannot tell which.
 #[derive(Clone, Copy)]
 pub struct ControlContext<'a> {
     pub field: &'a dyn CurrentField,
@@ -40,7 +41,8 @@ pub trait Controller: Send {
     /// Short name for tables and plots ("straight", "ilqr-mpc", "policy", ...).
     fn name(&self) -> &str;
 
-    /// Called once before a mission starts; stateful controllers clear their memory here.
+    /// Called once before a mission starts with the field the controller decides on (the truth
+    /// or a forecast); stateful controllers clear their memory and planners plan here.
     fn reset(&mut self, _field: &dyn CurrentField, _mission: &Mission) -> Result<()> {
         Ok(())
     }

@@ -17,7 +17,7 @@ use super::ilqr::{available_horizon, Ilqr, IlqrOptions, Problem, SolveReport};
 use super::{ControlContext, Controller};
 use crate::error::{Error, Result};
 use crate::fields::CurrentField;
-use crate::missions::Mission;
+use crate::task::Mission;
 use crate::vehicle::Glider;
 
 /// Receding-horizon settings.

@@ -16,8 +16,8 @@ use rayon::prelude::*;
 
 use crate::controllers::Controller;
 use crate::error::{Error, Result};
-use crate::fields::CurrentField;
-use crate::missions::{rollout, Metrics, Mission, Outcome, TrajectoryPoint};
+use crate::fields::{CurrentField, ForecastField, ForecastOptions};
+use crate::missions::{rollout_with_forecast, Metrics, Mission, Outcome, TrajectoryPoint};
 
 pub use report::{summarise, Summary};
 pub use trials::{generate_trials, MissionTemplate, Suite, Trial};
@@ -159,8 +159,23 @@ fn fly(suite: &Suite, trial: &Trial, method: &dyn Method, keep: bool) -> TrialRe
     if let Some(dt_s) = method.control_interval_s() {
         mission.dt_s = dt_s;
     }
-    let outcome =
-        method.controller(&suite.field, trial).and_then(|mut controller| rollout(suite.field.as_ref(), &mission, controller.as_mut()));
+    // The forecast the method decides on, issued at the trial's start and seeded by it; the
+    // rollout flies the truth (and the reference T* is the truth's).
+    let forecast = suite.template.forecast.map(|o| {
+        let o = ForecastOptions {
+            issue_time_s: mission.start_time_s,
+            seed: trial.seed,
+            horizon_s: o.horizon_s.min(mission.time_limit_s + mission.dt_s),
+            ..o
+        };
+        ForecastField::new(Arc::clone(&suite.field), o).map(|f| Arc::new(f) as Arc<dyn CurrentField>)
+    });
+    let outcome = forecast.transpose().and_then(|forecast| {
+        let seen = forecast.as_ref().unwrap_or(&suite.field);
+        method
+            .controller(seen, trial)
+            .and_then(|mut controller| rollout_with_forecast(suite.field.as_ref(), forecast.as_deref(), &mission, controller.as_mut()))
+    });
     let (outcome, error, metrics, trajectory) = match outcome {
         Ok(r) => (Some(r.outcome), None, r.metrics, if keep { r.trajectory } else { Vec::new() }),
         Err(e) => (None, Some(e.to_string()), Metrics::default(), Vec::new()),

@@ -25,6 +25,10 @@ pub struct MissionTemplate {
     pub max_separation_m: f64,
     /// Start times are drawn uniformly from `[0, start_time_spread_s]`.
     pub start_time_spread_s: f64,
+    /// The forecast the methods decide on while the trials fly the truth (`None`: the truth);
+    /// each trial's is issued at its start time and seeded with its seed (see `evaluation::fly`).
+    #[serde(default)]
+    pub forecast: Option<crate::fields::ForecastOptions>,
 }
 
 impl MissionTemplate {
@@ -42,6 +46,7 @@ impl MissionTemplate {
             min_separation_m: 0.4 * side,
             max_separation_m: 0.8 * side,
             start_time_spread_s: 0.0,
+            forecast: None,
         }
     }
 }

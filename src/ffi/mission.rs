@@ -5,7 +5,7 @@ use super::status::{guard, OceanNavStatus};
 use super::{borrow, fill_buffer, require_out, write_out};
 use crate::controllers::{Controller, CurrentCompensating, IlqrMpc, MinTimeOptions, StraightToGoal, TimeOptimal};
 use crate::error::{Error, Result};
-use crate::missions::{rollout, Mission};
+use crate::missions::{rollout_with_forecast, Mission};
 use crate::vehicle::{Glider, GliderState, Integrator};
 
 /// Built-in controllers for `ocean_nav_rollout`.
@@ -142,6 +142,7 @@ pub extern "C" fn ocean_nav_mission_options_default(out: *mut OceanNavMissionOpt
 
 /// Flies the built-in `controller` (one of `OceanNavControllerKind`) on `mission` through `field`
 /// until the goal is reached, the vehicle grounds or leaves the domain, or time runs out.
+/// (`ocean_nav_rollout_forecast` lets the controller decide on a forecast instead.)
 ///
 /// The trajectory (every step's state, and the final one) goes into `points` (`capacity`
 /// elements; NULL when 0); `needed` receives its length. When it does not fit, the status is
@@ -161,53 +162,105 @@ pub extern "C" fn ocean_nav_rollout(
     summary: *mut OceanNavRolloutSummary,
 ) -> OceanNavStatus {
     guard("ocean_nav_rollout", || {
-        // SAFETY: valid pointers or NULL.
-        let field = unsafe { borrow(field, "field") }?;
-        // SAFETY: as above.
-        let mission = unsafe { borrow(mission, "mission") }?.to_rust()?;
-        require_out(needed, "needed")?;
-        require_out(summary, "summary")?;
-        let mut chosen: Box<dyn Controller> = match controller {
-            0 => Box::new(StraightToGoal),
-            1 => Box::new(CurrentCompensating),
-            2 => Box::new(IlqrMpc::default()),
-            3 => Box::new(TimeOptimal::new(MinTimeOptions::default())),
-            other => {
-                return Err(Error::invalid(format!(
-                    "unknown controller {other} (0 = straight, 1 = compensating, 2 = iLQR MPC, 3 = time-optimal)"
-                )))
-            }
-        };
-        let result = rollout(field.inner.as_ref(), &mission, chosen.as_mut())?;
-        let track: Vec<OceanNavTrajectoryPoint> = result
-            .trajectory
-            .iter()
-            .map(|p| OceanNavTrajectoryPoint {
-                t_s: p.t_s,
-                x_m: p.state.x_m,
-                y_m: p.state.y_m,
-                heading_rad: p.state.heading_rad,
-                turn_rate_radps: p.turn_rate_radps,
-                current_u_mps: p.current_mps[0],
-                current_v_mps: p.current_mps[1],
-            })
-            .collect();
-        // SAFETY: the caller provides `capacity` writable points and a valid `needed`.
-        unsafe { fill_buffer(&track, points, capacity, needed, "points") }?;
-        let m = result.metrics;
-        let s = OceanNavRolloutSummary {
-            outcome: result.outcome as i32,
-            reserved: 0,
-            time_cost_s: m.time_cost_s,
-            step_cost: m.step_cost,
-            steps: m.steps,
-            path_length_m: m.path_length_m,
-            control_effort: m.control_effort,
-            final_distance_m: m.final_distance_m,
-            min_distance_m: m.min_distance_m,
-        };
-        // SAFETY: `summary` is non-NULL.
-        unsafe { write_out(summary, s) };
-        Ok(())
+        // SAFETY: the caller's pointers, passed on unchanged.
+        unsafe { fly(field, std::ptr::null(), mission, controller, points, capacity, needed, summary) }
     })
+}
+
+/// As `ocean_nav_rollout`, but the controller decides on `forecast` (its planning and every
+/// step's currents) while the glider is stepped, and the track's currents, outcome and costs
+/// measured, in the truth `field`. `forecast` is borrowed for the call; NULL means the truth
+/// itself. It is a forecast made by `ocean_nav_field_new_forecast`, or any other field on the
+/// same local frame (a forecast file loaded with the same bounding box; its clock is shifted
+/// onto the truth's by the two fields' start times).
+///
+/// Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` when the forecast's local frame is not the
+/// truth's, and otherwise what `ocean_nav_rollout` returns.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub extern "C" fn ocean_nav_rollout_forecast(
+    field: *const OceanNavField,
+    forecast: *const OceanNavField,
+    mission: *const OceanNavMissionOptions,
+    controller: i32,
+    points: *mut OceanNavTrajectoryPoint,
+    capacity: usize,
+    needed: *mut usize,
+    summary: *mut OceanNavRolloutSummary,
+) -> OceanNavStatus {
+    guard("ocean_nav_rollout_forecast", || {
+        // SAFETY: the caller's pointers, passed on unchanged.
+        unsafe { fly(field, forecast, mission, controller, points, capacity, needed, summary) }
+    })
+}
+
+/// The body of both rollout exports.
+///
+/// # Safety
+/// Every pointer is NULL or valid as the exports document; `forecast` may be NULL.
+#[allow(clippy::too_many_arguments)]
+unsafe fn fly(
+    field: *const OceanNavField,
+    forecast: *const OceanNavField,
+    mission: *const OceanNavMissionOptions,
+    controller: i32,
+    points: *mut OceanNavTrajectoryPoint,
+    capacity: usize,
+    needed: *mut usize,
+    summary: *mut OceanNavRolloutSummary,
+) -> Result<()> {
+    // SAFETY: valid pointers or NULL.
+    let field = unsafe { borrow(field, "field") }?;
+    // SAFETY: as above.
+    let mission = unsafe { borrow(mission, "mission") }?.to_rust()?;
+    let forecast = if forecast.is_null() {
+        None
+    } else {
+        // SAFETY: a non-NULL `forecast` is a live field handle, borrowed for this call.
+        Some(unsafe { borrow(forecast, "forecast") }?.inner.as_ref())
+    };
+    require_out(needed, "needed")?;
+    require_out(summary, "summary")?;
+    let mut chosen: Box<dyn Controller> = match controller {
+        0 => Box::new(StraightToGoal),
+        1 => Box::new(CurrentCompensating),
+        2 => Box::new(IlqrMpc::default()),
+        3 => Box::new(TimeOptimal::new(MinTimeOptions::default())),
+        other => {
+            return Err(Error::invalid(format!(
+                "unknown controller {other} (0 = straight, 1 = compensating, 2 = iLQR MPC, 3 = time-optimal)"
+            )))
+        }
+    };
+    let result = rollout_with_forecast(field.inner.as_ref(), forecast, &mission, chosen.as_mut())?;
+    let track: Vec<OceanNavTrajectoryPoint> = result
+        .trajectory
+        .iter()
+        .map(|p| OceanNavTrajectoryPoint {
+            t_s: p.t_s,
+            x_m: p.state.x_m,
+            y_m: p.state.y_m,
+            heading_rad: p.state.heading_rad,
+            turn_rate_radps: p.turn_rate_radps,
+            current_u_mps: p.current_mps[0],
+            current_v_mps: p.current_mps[1],
+        })
+        .collect();
+    // SAFETY: the caller provides `capacity` writable points and a valid `needed`.
+    unsafe { fill_buffer(&track, points, capacity, needed, "points") }?;
+    let m = result.metrics;
+    let s = OceanNavRolloutSummary {
+        outcome: result.outcome as i32,
+        reserved: 0,
+        time_cost_s: m.time_cost_s,
+        step_cost: m.step_cost,
+        steps: m.steps,
+        path_length_m: m.path_length_m,
+        control_effort: m.control_effort,
+        final_distance_m: m.final_distance_m,
+        min_distance_m: m.min_distance_m,
+    };
+    // SAFETY: `summary` is non-NULL.
+    unsafe { write_out(summary, s) };
+    Ok(())
 }

@@ -6,6 +6,7 @@
 //! `(pointer, length)` pairs; every export runs behind one panic boundary ([`status::guard`]).
 
 pub mod field;
+pub mod forecast;
 pub mod glider;
 pub mod mission;
 pub mod netcdf;
@@ -17,6 +18,7 @@ pub mod status;
 use std::ffi::c_char;
 
 pub use field::*;
+pub use forecast::*;
 pub use glider::*;
 pub use mission::*;
 pub use netcdf::*;

@@ -289,6 +289,51 @@ pub extern "C" fn ocean_nav_field_load_netcdf(
     })
 }
 
+/// Loads several NetCDF files that form one time series (daily files of a model, say) into one
+/// new field, as `ocean_nav_field_load_netcdf` loads one.
+///
+/// `paths` is a NUL-terminated list of file names separated by newlines (`'\n'`), in time
+/// order; an entry whose file name (last component) holds `*`, `?` or `[set]` stands for the
+/// matching files of its directory, sorted by name. The files must share one grid and their
+/// times ascend strictly from file to file. `options` (NULL for the defaults) apply as to one
+/// file; the time window selects on the joined time axis, and files with no selected step are
+/// not read beyond their time axis.
+///
+/// Errors name the file that does not fit: `GRID_MISMATCH` (another grid, or times that overlap
+/// or descend), `MISSING_VARIABLE`, `FILE_NOT_FOUND` (also a pattern that matches nothing),
+/// `EMPTY_SELECTION` (a window outside the series), and the single-file errors.
+#[no_mangle]
+pub extern "C" fn ocean_nav_field_load_netcdf_series(
+    paths: *const c_char,
+    options: *const OceanNavNetcdfOptions,
+    out: *mut *mut OceanNavField,
+) -> OceanNavStatus {
+    guard("ocean_nav_field_load_netcdf_series", || {
+        if paths.is_null() {
+            return Err(Error::NullPointer("paths"));
+        }
+        require_out(out, "out")?;
+        // SAFETY: `paths` is non-NULL and NUL-terminated, as the caller promises.
+        let bytes = unsafe { CStr::from_ptr(paths) }.to_bytes();
+        let mut files = Vec::new();
+        for entry in bytes.split(|&b| b == b'\n').filter(|e| !e.is_empty()) {
+            let pattern = std::path::PathBuf::from(<std::ffi::OsStr as std::os::unix::ffi::OsStrExt>::from_bytes(entry));
+            files.extend(crate::fields::netcdf::expand_glob(&pattern)?);
+        }
+        let options = if options.is_null() {
+            NetcdfOptions::default()
+        } else {
+            // SAFETY: non-NULL, valid for reads as the caller promises.
+            unsafe { borrow(options, "options") }?.to_rust()?
+        };
+        let field = Arc::new(crate::fields::netcdf::load_netcdf_series(&files, &options)?);
+        register(&field);
+        // SAFETY: `out` is non-NULL.
+        unsafe { write_out(out, OceanNavField::boxed(field)) };
+        Ok(())
+    })
+}
+
 /// Describes a field: its extent in metres (and, when geographic, in degrees), resolution,
 /// time span, number of time steps, start time and reference point.
 #[no_mangle]

@@ -6,12 +6,14 @@
 //! obstacles that count as land in [`obstacles`].
 
 pub mod analytic;
+pub mod forecast;
 pub mod gridded;
 pub mod netcdf;
 pub mod obstacles;
 
-pub use self::netcdf::{load_netcdf, Convention, NetcdfOptions, VariableNames, Vertical};
+pub use self::netcdf::{load_netcdf, load_netcdf_series, Convention, NetcdfOptions, VariableNames, Vertical};
 pub use analytic::{AnalyticField, AnalyticOptions, Pattern, PatternKind};
+pub use forecast::{align_forecast, ForecastField, ForecastKind, ForecastOptions};
 pub use gridded::{GriddedField, GriddedSpec, NodeClass, RegularGrid, TimeOutside};
 pub use obstacles::{Obstacle, Obstacles};
 

@@ -1,76 +1,11 @@
 //! Missions: fly a controller from a start to a goal through a field, and measure how it went.
 
 use crate::controllers::{ControlContext, Controller};
-use crate::error::{ensure_finite, ensure_positive, Error, Result};
+use crate::error::{Error, Result};
 use crate::fields::{CurrentField, Medium};
-use crate::vehicle::{Glider, GliderState};
+use crate::vehicle::GliderState;
 
-/// Everything that defines one trial except the field and the controller.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Mission {
-    pub start: GliderState,
-    /// Time of the start, seconds from the field's `t = 0`.
-    pub start_time_s: f64,
-    pub goal_in_world: [f64; 2],
-    /// The goal counts as reached once the track comes within this distance (m).
-    pub goal_radius_m: f64,
-    pub glider: Glider,
-    /// Control and integration interval (s).
-    pub dt_s: f64,
-    /// Longest duration of the mission (s) before it counts as timed out.
-    pub time_limit_s: f64,
-}
-
-impl Mission {
-    /// A mission with the library's defaults: 100 m goal radius, 20 s steps, 300 steps (6000 s),
-    /// as in the paper's episodes.
-    pub fn new(start: GliderState, goal_in_world: [f64; 2]) -> Self {
-        Mission {
-            start,
-            start_time_s: 0.0,
-            goal_in_world,
-            goal_radius_m: 100.0,
-            glider: Glider::default(),
-            dt_s: 20.0,
-            time_limit_s: 6000.0,
-        }
-    }
-
-    /// Most steps the mission can take.
-    pub fn max_steps(&self) -> usize {
-        (self.time_limit_s / self.dt_s).ceil() as usize
-    }
-
-    /// Checks every number, and that start and goal lie in water at the start time.
-    pub fn validate(&self, field: &dyn CurrentField) -> Result<()> {
-        self.start.validated()?;
-        ensure_finite("start_time_s", self.start_time_s)?;
-        ensure_finite("goal x", self.goal_in_world[0])?;
-        ensure_finite("goal y", self.goal_in_world[1])?;
-        ensure_positive("goal_radius_m", self.goal_radius_m)?;
-        ensure_positive("dt_s", self.dt_s)?;
-        ensure_positive("time_limit_s", self.time_limit_s)?;
-        self.glider.validated()?;
-        if self.max_steps() > 10_000_000 {
-            return Err(Error::invalid(format!("time_limit_s / dt_s = {} steps is more than 10 million", self.max_steps())));
-        }
-        let at = |what: &str, x: f64, y: f64| -> Result<()> {
-            match field.medium(x, y, self.start_time_s) {
-                Medium::Water => Ok(()),
-                Medium::Land => Err(Error::OnLand(format!("{what} ({x:.1} m, {y:.1} m) is on land or inside an obstacle"))),
-                Medium::OutsideDomain => Err(Error::OutsideDomain(format!("{what} ({x:.1} m, {y:.1} m) lies outside the field's domain"))),
-                Medium::OutsideTime => Err(Error::OutsideDomain(format!(
-                    "start time {} s lies outside the field's time span [{}, {}] s",
-                    self.start_time_s,
-                    field.extent().t_min_s,
-                    field.extent().t_max_s
-                ))),
-            }
-        };
-        at("start", self.start.x_m, self.start.y_m)?;
-        at("goal", self.goal_in_world[0], self.goal_in_world[1])
-    }
-}
+pub use crate::task::Mission;
 
 /// How a rollout ended (stable numbering, shared with the C API).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -167,13 +102,38 @@ fn segment_distance(p0: [f64; 2], p1: [f64; 2], goal: [f64; 2]) -> f64 {
     (p0[0] + alpha * d[0] - goal[0]).hypot(p0[1] + alpha * d[1] - goal[1])
 }
 
-/// Flies `controller` on `mission` through `field` until an [`Outcome`].
+/// Flies `controller` on `mission` through `field` until an [`Outcome`]; the controller sees
+/// the same field it flies in (a perfect forecast).
 ///
 /// Fails (without a rollout) when the mission is invalid (start or goal on land or outside the
 /// domain, bad numbers) or when the controller reports an error or a non-finite command.
 pub fn rollout(field: &dyn CurrentField, mission: &Mission, controller: &mut dyn Controller) -> Result<Rollout> {
+    fly(field, field, mission, controller)
+}
+
+/// Flies `controller` on `mission` through `truth` while the controller decides on `forecast`
+/// (its `reset` and every [`ControlContext::field`]); `None` is the truth itself. The glider is
+/// stepped, and the trajectory's currents and the outcome are measured, in the truth only.
+///
+/// A forecast from a separate file is put on the truth's clock with
+/// [`align_forecast`](crate::fields::align_forecast), which refuses a forecast on another local
+/// frame. Fails as [`rollout`] does.
+pub fn rollout_with_forecast(
+    truth: &dyn CurrentField,
+    forecast: Option<&dyn CurrentField>,
+    mission: &Mission,
+    controller: &mut dyn Controller,
+) -> Result<Rollout> {
+    match forecast {
+        None => fly(truth, truth, mission, controller),
+        Some(forecast) => crate::fields::align_forecast(truth, forecast, |seen| fly(truth, seen, mission, controller)),
+    }
+}
+
+/// The one simulator: steps the glider in `field` while the controller sees `seen`.
+fn fly(field: &dyn CurrentField, seen: &dyn CurrentField, mission: &Mission, controller: &mut dyn Controller) -> Result<Rollout> {
     mission.validate(field)?;
-    controller.reset(field, mission)?;
+    controller.reset(seen, mission)?;
     let extent = field.extent();
     let glider = mission.glider;
     let goal = mission.goal_in_world;
@@ -189,7 +149,7 @@ pub fn rollout(field: &dyn CurrentField, mission: &Mission, controller: &mut dyn
         let mut outcome = Outcome::TimedOut;
         for k in 0..mission.max_steps() {
             let ctx = ControlContext {
-                field,
+                field: seen,
                 glider: &glider,
                 state,
                 t_s: t,
@@ -293,6 +253,37 @@ mod tests {
         let expected = 3900.0 / 0.75f64.sqrt();
         assert!((comp.metrics.time_cost_s - expected).abs() < 30.0, "{} vs {}", comp.metrics.time_cost_s, expected);
         assert!(straight.outcome != Outcome::Reached || straight.metrics.time_cost_s >= comp.metrics.time_cost_s);
+    }
+
+    #[test]
+    fn a_controller_deciding_on_a_forecast_flies_in_the_truth() {
+        // Truth: 0.5 m/s northward. Forecast: still water. The compensating controller, believing
+        // there is no current, points its bow at the goal and drifts north like the straight one.
+        let mut o = AnalyticOptions::new(PatternKind::Uniform);
+        o.peak_speed_mps = 0.5;
+        o.direction_rad = std::f64::consts::FRAC_PI_2;
+        o.perturbation = 0.0;
+        let truth = AnalyticField::new(o, Obstacles::none()).unwrap();
+        let forecast = still_water();
+        let mut mission = Mission::new(GliderState::new(500.0, 1000.0, 0.0), [4500.0, 1000.0]);
+        mission.time_limit_s = 400.0;
+        let fooled = rollout_with_forecast(&truth, Some(&forecast), &mission, &mut CurrentCompensating).unwrap();
+        let straight = rollout(&truth, &mission, &mut StraightToGoal).unwrap();
+        let informed = rollout_with_forecast(&truth, None, &mission, &mut CurrentCompensating).unwrap();
+        assert_eq!(fooled.trajectory.len(), straight.trajectory.len());
+        for (a, b) in fooled.trajectory.iter().zip(&straight.trajectory) {
+            assert!((a.state.x_m - b.state.x_m).abs() < 1e-6 && (a.state.y_m - b.state.y_m).abs() < 1e-6, "{a:?} vs {b:?}");
+        }
+        // First step: 20 s at 1 m/s east, plus 20 s × 0.5 m/s of drift north.
+        let p1 = fooled.trajectory[1].state;
+        assert!((p1.x_m - 520.0).abs() < 1e-6 && (p1.y_m - 1010.0).abs() < 1e-6, "{p1:?}");
+        // The recorded currents are the truth's, not the forecast's.
+        assert!(fooled.trajectory.iter().all(|p| (p.current_mps[1] - 0.5).abs() < 1e-12));
+        // Knowing the truth, the compensating controller holds the line y = 1000.
+        assert!(informed.trajectory.iter().all(|p| (p.state.y_m - 1000.0).abs() < 20.0));
+        assert!(fooled.trajectory.last().unwrap().state.y_m > 1150.0);
+        // The truth as its own forecast changes nothing.
+        assert_eq!(rollout_with_forecast(&truth, Some(&truth), &mission, &mut CurrentCompensating).unwrap(), informed);
     }
 
     #[test]

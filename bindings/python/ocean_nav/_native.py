@@ -161,6 +161,15 @@ class PlanStatus(enum.IntEnum):
     UNREACHABLE = 2
 
 
+class ForecastKind(enum.IntEnum):
+    """``OceanNavForecastKind``: how a forecast is derived from the truth."""
+
+    PERSISTENCE = 0
+    LAG = 1
+    SMOOTHED = 2
+    EDDIES = 3
+
+
 # Each Python enum and the C enum (header name, value prefix) it mirrors.
 ENUMS = {
     "OceanNavStatus": (Status, "OCEAN_NAV_STATUS_"),
@@ -178,6 +187,7 @@ ENUMS = {
     "OceanNavTimeOutside": (TimeOutside, "OCEAN_NAV_TIME_OUTSIDE_"),
     "OceanNavActionSelection": (ActionSelection, "OCEAN_NAV_ACTION_SELECTION_"),
     "OceanNavPolicyBackend": (PolicyBackend, "OCEAN_NAV_POLICY_BACKEND_"),
+    "OceanNavForecastKind": (ForecastKind, "OCEAN_NAV_FORECAST_KIND_"),
 }
 
 # ---------------------------------------------------------------------------------------------
@@ -480,6 +490,22 @@ class OceanNavMinTravelTimeInfo(_Struct):
     ]
 
 
+class OceanNavForecastOptions(_Struct):
+    _fields_ = [
+        ("kind", c_int32),
+        ("eddy_modes", c_uint32),
+        ("seed", c_uint64),
+        ("issue_time_s", c_double),
+        ("lag_s", c_double),
+        ("smoothing_scale_m", c_double),
+        ("smoothing_time_step_s", c_double),
+        ("horizon_s", c_double),
+        ("eddy_amplitude_mps", c_double),
+        ("eddy_length_scale_m", c_double),
+        ("eddy_period_s", c_double),
+    ]
+
+
 STRUCTS = {
     cls.__name__: cls
     for cls in (
@@ -503,6 +529,7 @@ STRUCTS = {
         OceanNavMinTravelTimeOptions,
         OceanNavPathPoint,
         OceanNavMinTravelTimeInfo,
+        OceanNavForecastOptions,
     )
 }
 
@@ -727,6 +754,28 @@ FUNCTIONS: dict[str, tuple[object, list[tuple[str, object]]]] = {
             ("capacity", c_size_t),
             ("needed", P(c_size_t)),
             ("info", P(OceanNavMinTravelTimeInfo)),
+        ],
+    ),
+    "ocean_nav_field_load_netcdf_series": (
+        status_t,
+        [("paths", c_char_p), ("options", P(OceanNavNetcdfOptions)), ("out", P(P(OceanNavField)))],
+    ),
+    "ocean_nav_forecast_options_default": (status_t, [("out", P(OceanNavForecastOptions))]),
+    "ocean_nav_field_new_forecast": (
+        status_t,
+        [("truth", P(OceanNavField)), ("options", P(OceanNavForecastOptions)), ("out", P(P(OceanNavField)))],
+    ),
+    "ocean_nav_rollout_forecast": (
+        status_t,
+        [
+            ("field", P(OceanNavField)),
+            ("forecast", P(OceanNavField)),
+            ("mission", P(OceanNavMissionOptions)),
+            ("controller", c_int32),
+            ("points", P(OceanNavTrajectoryPoint)),
+            ("capacity", c_size_t),
+            ("needed", P(c_size_t)),
+            ("summary", P(OceanNavRolloutSummary)),
         ],
     ),
 }

@@ -19,6 +19,7 @@ AnalyticOptions = N.OceanNavAnalyticOptions
 Obstacle = N.OceanNavObstacle
 NetcdfOptions = N.OceanNavNetcdfOptions
 FieldInfo = N.OceanNavFieldInfo
+ForecastOptions = N.OceanNavForecastOptions
 
 
 def analytic_options(kind="vortex", **overrides) -> AnalyticOptions:
@@ -47,6 +48,15 @@ def netcdf_options(base: NetcdfOptions | None = None, **overrides) -> NetcdfOpti
                 raise ValueError(f"{key} {value!r} is longer than {N.NETCDF_NAME_LEN - 1} bytes")
         converted[key] = value
     return struct_with(NetcdfOptions, out, converted)
+
+
+def forecast_options(kind="persistence", **overrides) -> ForecastOptions:
+    """The library's default forecast options (``ocean_nav_forecast_options_default``) for
+    ``kind`` (a :class:`~ocean_nav._native.ForecastKind`, its name or code), with ``overrides``
+    (``seed``, ``issue_time_s``, ``lag_s``, ``smoothing_scale_m``, ``eddy_amplitude_mps``, ...)."""
+    out = ForecastOptions()
+    check(lib.ocean_nav_forecast_options_default(ctypes.byref(out)), "ocean_nav_forecast_options_default")
+    return struct_with(ForecastOptions, out, {"kind": enum_code(N.ForecastKind, kind), **overrides})
 
 
 def circle(center_x_m: float, center_y_m: float, radius_m: float) -> Obstacle:
@@ -117,6 +127,36 @@ class Field(Handle):
         check(lib.ocean_nav_field_load_netcdf(os.fsencode(path), ctypes.byref(opts), ctypes.byref(out)), "ocean_nav_field_load_netcdf")
         field = cls(out)
         field.path = os.fspath(path)
+        return field
+
+    @classmethod
+    def load_netcdf_series(cls, paths, options: NetcdfOptions | None = None, **overrides) -> "Field":
+        """Loads several NetCDF files forming one time series (same grid, times ascending from
+        file to file) into one field (``ocean_nav_field_load_netcdf_series``). ``paths`` is a
+        list of paths in time order, or one path whose file name holds ``*``/``?``/``[set]`` (the
+        matching files sorted by name). Options as for :meth:`load_netcdf`; errors name the file
+        that does not fit (``GridMismatchError``, ``MissingVariableError``, ...)."""
+        entries = [paths] if isinstance(paths, (str, bytes, os.PathLike)) else list(paths)
+        encoded = [os.fsencode(p) for p in entries]
+        if any(b"\n" in e for e in encoded):
+            raise ValueError("paths must not contain newlines")
+        opts = netcdf_options(options, **overrides)
+        out = ctypes.POINTER(N.OceanNavField)()
+        check(lib.ocean_nav_field_load_netcdf_series(b"\n".join(encoded), ctypes.byref(opts), ctypes.byref(out)), "ocean_nav_field_load_netcdf_series")
+        field = cls(out)
+        field.paths = tuple(os.fspath(p) for p in entries)
+        return field
+
+    def forecast(self, kind="persistence", options: ForecastOptions | None = None, **overrides) -> "Field":
+        """A forecast derived from this field, the truth (``ocean_nav_field_new_forecast``):
+        persistence of the snapshot at ``issue_time_s``, a lag of ``lag_s``, Gaussian smoothing
+        over ``smoothing_scale_m``, or added random eddies (``eddy_amplitude_mps``,
+        ``eddy_length_scale_m``, ``seed``). Give it to :func:`ocean_nav.rollout` as ``forecast``."""
+        opts = struct_with(ForecastOptions, options, overrides) if options is not None else forecast_options(kind, **overrides)
+        out = ctypes.POINTER(N.OceanNavField)()
+        check(lib.ocean_nav_field_new_forecast(self.pointer, ctypes.byref(opts), ctypes.byref(out)), "ocean_nav_field_new_forecast")
+        field = Field(out)
+        field.options = opts
         return field
 
     def info(self) -> FieldInfo:

@@ -53,10 +53,13 @@ class Rollout:
     summary: RolloutSummary
 
 
-def rollout(field: Field, mission: MissionOptions, controller="compensating") -> Rollout:
+def rollout(field: Field, mission: MissionOptions, controller="compensating", forecast: Field | None = None) -> Rollout:
     """Flies the built-in ``controller`` (a :class:`ControllerKind`, its name or code) on
     ``mission`` through ``field`` until the goal, a grounding, leaving the domain, or the time
-    limit. A start or goal on land raises :class:`~ocean_nav.errors.OnLandError`."""
+    limit. A start or goal on land raises :class:`~ocean_nav.errors.OnLandError`.
+
+    With ``forecast`` (a :class:`Field`, e.g. from :meth:`Field.forecast`) the controller decides
+    on it while the glider flies, and is measured, in ``field`` (``ocean_nav_rollout_forecast``)."""
     code = enum_code(ControllerKind, controller)
     pointer = field.pointer
     summary = RolloutSummary()
@@ -66,9 +69,14 @@ def rollout(field: Field, mission: MissionOptions, controller="compensating") ->
     for _ in range(2):
         track = np.zeros(capacity, dtype=TRAJECTORY_DTYPE)
         points = track.ctypes.data_as(point_p) if capacity else None
-        status = lib.ocean_nav_rollout(pointer, ctypes.byref(mission), code, points, capacity, ctypes.byref(needed), ctypes.byref(summary))
+        if forecast is None:
+            status = lib.ocean_nav_rollout(pointer, ctypes.byref(mission), code, points, capacity, ctypes.byref(needed), ctypes.byref(summary))
+        else:
+            status = lib.ocean_nav_rollout_forecast(
+                pointer, forecast.pointer, ctypes.byref(mission), code, points, capacity, ctypes.byref(needed), ctypes.byref(summary)
+            )
         if status != N.Status.BUFFER_TOO_SMALL:
             break
         capacity = needed.value
-    check(status, "ocean_nav_rollout")
+    check(status, "ocean_nav_rollout" if forecast is None else "ocean_nav_rollout_forecast")
     return Rollout(Outcome(summary.outcome), track[: needed.value].copy(), summary)

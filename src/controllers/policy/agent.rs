@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::controllers::{ControlContext, Controller};
 use crate::error::{ensure_positive, Error, Result};
 use crate::fields::CurrentField;
-use crate::missions::Mission;
+use crate::task::Mission;
 use crate::vehicle::GliderState;
 
 use super::observation::ObservationHistory;

@@ -6,7 +6,7 @@ use crate::controllers::baseline::{turn_toward, CurrentCompensating};
 use crate::controllers::{ControlContext, Controller};
 use crate::error::{Error, Result};
 use crate::fields::CurrentField;
-use crate::missions::Mission;
+use crate::task::Mission;
 
 /// Flies the time-optimal path of the mission.
 ///

@@ -25,6 +25,8 @@
 //!    rotate the east/north current at the node by the frame's meridian convergence into
 //!    plane components.
 //!
+//! Several files forming one time series load through the same steps ([`series`]).
+//!
 //! Errors name the file and the problem: [`Error::FileNotFound`], [`Error::Format`] (not
 //! NetCDF, truncated, unreadable or degenerate coordinates, bad dates), [`Error::MissingVariable`],
 //! [`Error::GridMismatch`], [`Error::Unsupported`] (calendars, units, too large an area),
@@ -34,7 +36,10 @@ pub mod cf;
 mod reader;
 pub mod regrid;
 pub mod roms;
+pub mod series;
 pub(crate) mod time;
+
+pub use series::{expand_glob, load_netcdf_series, load_netcdf_spec};
 
 use std::path::Path;
 
@@ -133,6 +138,12 @@ const MAX_VALUES: usize = 200_000_000;
 pub fn load_netcdf(path: impl AsRef<Path>, options: &NetcdfOptions) -> Result<GriddedField> {
     options.validate()?;
     let nc = NcFile::open(path.as_ref())?;
+    let source = read_source(&nc, options)?;
+    build_field(&nc, options, source)
+}
+
+/// Steps 1-3 of the module documentation with the convention's reader.
+fn read_source(nc: &NcFile, options: &NetcdfOptions) -> Result<Source> {
     let convention = match options.convention {
         Convention::Auto => {
             let lon = options.variables.lon.as_deref();
@@ -148,11 +159,10 @@ pub fn load_netcdf(path: impl AsRef<Path>, options: &NetcdfOptions) -> Result<Gr
         }
         c => c,
     };
-    let source = match convention {
-        Convention::Roms => roms::read(&nc, options)?,
-        _ => cf::read(&nc, options)?,
-    };
-    build_field(&nc, options, source)
+    match convention {
+        Convention::Roms => roms::read(nc, options),
+        _ => cf::read(nc, options),
+    }
 }
 
 /// Source data, as the convention readers deliver it: points on an `nj × ni` grid
