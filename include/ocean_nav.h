@@ -557,6 +557,39 @@ typedef int32_t OceanNavPolicyBackend;
 #endif // __cplusplus
 
 /**
+ * How a forecast is derived from the truth (stable numbering, shared with the C API).
+ */
+enum OceanNavForecastKind
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * The truth at `issue_time_s`, held for all times.
+   */
+  OCEAN_NAV_FORECAST_KIND_PERSISTENCE = 0,
+  /**
+   * The truth `lag_s` earlier.
+   */
+  OCEAN_NAV_FORECAST_KIND_LAG = 1,
+  /**
+   * The truth smoothed by a Gaussian of standard deviation `smoothing_scale_m`.
+   */
+  OCEAN_NAV_FORECAST_KIND_SMOOTHED = 2,
+  /**
+   * The truth plus random divergence-free eddies.
+   */
+  OCEAN_NAV_FORECAST_KIND_EDDIES = 3,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum OceanNavForecastKind OceanNavForecastKind;
+#else
+typedef int32_t OceanNavForecastKind;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * One agent: the observation history of the vehicle(s) it steers, and its action choice.
  *
  * Mutable: use an agent from one thread at a time (different agents may run on different
@@ -694,6 +727,59 @@ typedef struct {
    */
   double dv_dy_per_s;
 } OceanNavCurrentSample;
+
+/**
+ * Parameters of a derived forecast. Initialise with `ocean_nav_forecast_options_default`;
+ * only the members of the chosen kind are read.
+ */
+typedef struct {
+  /**
+   * One of `OceanNavForecastKind`.
+   */
+  int32_t kind;
+  /**
+   * Number of plane-wave modes of the eddies (1 to 1024).
+   */
+  uint32_t eddy_modes;
+  /**
+   * Seed of the random eddies (the same seed gives the same eddies).
+   */
+  uint64_t seed;
+  /**
+   * When the forecast is issued (s, the truth's clock): persistence's snapshot, the start of
+   * the smoothed forecast's window.
+   */
+  double issue_time_s;
+  /**
+   * How far the lagged forecast lags behind the truth (s; negative looks ahead).
+   */
+  double lag_s;
+  /**
+   * Standard deviation of the smoothing Gaussian (m).
+   */
+  double smoothing_scale_m;
+  /**
+   * Time between the smoothed forecast's snapshots (s).
+   */
+  double smoothing_time_step_s;
+  /**
+   * How long after `issue_time_s` the smoothed forecast is computed (s); INFINITY = up to
+   * the truth's end, which must then be finite.
+   */
+  double horizon_s;
+  /**
+   * RMS speed of the added eddies (m/s).
+   */
+  double eddy_amplitude_mps;
+  /**
+   * Diameter of the eddies (m); every mode has wavelength twice this.
+   */
+  double eddy_length_scale_m;
+  /**
+   * Period with which each mode's phase turns (s); INFINITY = frozen eddies.
+   */
+  double eddy_period_s;
+} OceanNavForecastOptions;
 
 /**
  * Vehicle parameters. Initialise with `ocean_nav_glider_params_default`.
@@ -1410,6 +1496,27 @@ OceanNavStatus ocean_nav_field_sample(const OceanNavField *field,
 void ocean_nav_field_free(OceanNavField *field);
 
 /**
+ * Fills `out` with the default forecast options: persistence issued at t = 0; 6 h lag; 50 km
+ * smoothing with hourly snapshots up to the truth's end; 0.1 m/s eddies 50 km across, 16
+ * modes turning over 5 days, seed 0.
+ */
+OceanNavStatus ocean_nav_forecast_options_default(OceanNavForecastOptions *out);
+
+/**
+ * Makes in `*out` a forecast derived from `truth` as `options` says, for a controller to decide
+ * on (`ocean_nav_rollout_forecast`, or any planner or agent given a field) while
+ * `ocean_nav_rollout` flies the truth. It has the truth's extent, land and frame, and keeps a
+ * reference to the truth (free both, in any order, with `ocean_nav_field_free`).
+ *
+ * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for an unknown kind or bad numbers of the chosen
+ * kind (a smoothed forecast of a truth without an end needs a finite `horizon_s`; one that
+ * would hold more than ten million node-snapshots is refused).
+ */
+OceanNavStatus ocean_nav_field_new_forecast(const OceanNavField *truth,
+                                            const OceanNavForecastOptions *options,
+                                            OceanNavField **out);
+
+/**
  * Fills `out` with the default vehicle: 1 m/s, 0.02 rad/s turn-rate limit, RK4.
  */
 OceanNavStatus ocean_nav_glider_params_default(OceanNavGliderParams *out);
@@ -1447,6 +1554,7 @@ OceanNavStatus ocean_nav_mission_options_default(OceanNavMissionOptions *out);
 /**
  * Flies the built-in `controller` (one of `OceanNavControllerKind`) on `mission` through `field`
  * until the goal is reached, the vehicle grounds or leaves the domain, or time runs out.
+ * (`ocean_nav_rollout_forecast` lets the controller decide on a forecast instead.)
  *
  * The trajectory (every step's state, and the final one) goes into `points` (`capacity`
  * elements; NULL when 0); `needed` receives its length. When it does not fit, the status is
@@ -1463,6 +1571,26 @@ OceanNavStatus ocean_nav_rollout(const OceanNavField *field,
                                  size_t capacity,
                                  size_t *needed,
                                  OceanNavRolloutSummary *summary);
+
+/**
+ * As `ocean_nav_rollout`, but the controller decides on `forecast` (its planning and every
+ * step's currents) while the glider is stepped, and the track's currents, outcome and costs
+ * measured, in the truth `field`. `forecast` is borrowed for the call; NULL means the truth
+ * itself. It is a forecast made by `ocean_nav_field_new_forecast`, or any other field on the
+ * same local frame (a forecast file loaded with the same bounding box; its clock is shifted
+ * onto the truth's by the two fields' start times).
+ *
+ * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` when the forecast's local frame is not the
+ * truth's, and otherwise what `ocean_nav_rollout` returns.
+ */
+OceanNavStatus ocean_nav_rollout_forecast(const OceanNavField *field,
+                                          const OceanNavField *forecast,
+                                          const OceanNavMissionOptions *mission,
+                                          int32_t controller,
+                                          OceanNavTrajectoryPoint *points,
+                                          size_t capacity,
+                                          size_t *needed,
+                                          OceanNavRolloutSummary *summary);
 
 /**
  * Fills `out` with the default NetCDF options: auto-detected convention and variables, the
@@ -1496,6 +1624,25 @@ OceanNavStatus ocean_nav_netcdf_options_default(OceanNavNetcdfOptions *out);
 OceanNavStatus ocean_nav_field_load_netcdf(const char *path,
                                            const OceanNavNetcdfOptions *options,
                                            OceanNavField **out);
+
+/**
+ * Loads several NetCDF files that form one time series (daily files of a model, say) into one
+ * new field, as `ocean_nav_field_load_netcdf` loads one.
+ *
+ * `paths` is a NUL-terminated list of file names separated by newlines (`'\n'`), in time
+ * order; an entry whose file name (last component) holds `*`, `?` or `[set]` stands for the
+ * matching files of its directory, sorted by name. The files must share one grid and their
+ * times ascend strictly from file to file. `options` (NULL for the defaults) apply as to one
+ * file; the time window selects on the joined time axis, and files with no selected step are
+ * not read beyond their time axis.
+ *
+ * Errors name the file that does not fit: `GRID_MISMATCH` (another grid, or times that overlap
+ * or descend), `MISSING_VARIABLE`, `FILE_NOT_FOUND` (also a pattern that matches nothing),
+ * `EMPTY_SELECTION` (a window outside the series), and the single-file errors.
+ */
+OceanNavStatus ocean_nav_field_load_netcdf_series(const char *paths,
+                                                  const OceanNavNetcdfOptions *options,
+                                                  OceanNavField **out);
 
 /**
  * Describes a field: its extent in metres (and, when geographic, in degrees), resolution,

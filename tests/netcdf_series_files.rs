@@ -94,7 +94,7 @@ fn files_that_do_not_fit_are_refused_by_name() {
     RomsFile { times: hours(&[2.0]), mp: 5, lp: 6, ..Default::default() }.write(&other_grid);
     let e = load_netcdf_series(&[parts[0].clone(), other_grid.clone(), parts[2].clone()], &NetcdfOptions::default()).unwrap_err();
     assert!(matches!(e, Error::GridMismatch { .. }), "{e}");
-    assert!(names(&e, &other_grid).contains("5 x 6"), "{e}");
+    assert!(names(&e, &other_grid).contains("points in the selection"), "{e}");
     // The same shape shifted in space.
     let shifted = dir.join("shifted.nc");
     RomsFile { times: hours(&[2.0]), origin: LatLon { lat_deg: 0.6, lon_deg: 10.0 }, ..Default::default() }.write(&shifted);

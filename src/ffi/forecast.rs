@@ -8,21 +8,6 @@ use super::{borrow, require_out, write_out};
 use crate::error::{Error, Result};
 use crate::fields::{ForecastField, ForecastKind, ForecastOptions};
 
-/// How `ocean_nav_field_new_forecast` derives a forecast from the truth.
-#[repr(i32)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum OceanNavForecastKind {
-    /// The truth's snapshot at `issue_time_s`, held for all times.
-    Persistence = 0,
-    /// The truth `lag_s` earlier (clamped into its time span).
-    Lag = 1,
-    /// The truth convolved with a Gaussian of standard deviation `smoothing_scale_m`.
-    Smoothed = 2,
-    /// The truth plus random divergence-free eddies (RMS `eddy_amplitude_mps`, diameter
-    /// `eddy_length_scale_m`).
-    Eddies = 3,
-}
-
 /// Parameters of a derived forecast. Initialise with `ocean_nav_forecast_options_default`;
 /// only the members of the chosen kind are read.
 #[repr(C)]
@@ -104,7 +89,7 @@ pub extern "C" fn ocean_nav_forecast_options_default(out: *mut OceanNavForecastO
 }
 
 /// Makes in `*out` a forecast derived from `truth` as `options` says, for a controller to decide
-/// on (`OceanNavMissionOptions.forecast`, or any planner or agent given a field) while
+/// on (`ocean_nav_rollout_forecast`, or any planner or agent given a field) while
 /// `ocean_nav_rollout` flies the truth. It has the truth's extent, land and frame, and keeps a
 /// reference to the truth (free both, in any order, with `ocean_nav_field_free`).
 ///

@@ -44,12 +44,17 @@ pub enum ForecastKind {
     Eddies = 3,
 }
 
+/// Every kind, in code order.
+const KINDS: [ForecastKind; 4] = [ForecastKind::Persistence, ForecastKind::Lag, ForecastKind::Smoothed, ForecastKind::Eddies];
+
 impl ForecastKind {
     /// Every kind, in code order.
-    pub const ALL: [ForecastKind; 4] = [ForecastKind::Persistence, ForecastKind::Lag, ForecastKind::Smoothed, ForecastKind::Eddies];
+    pub fn all() -> [ForecastKind; 4] {
+        KINDS
+    }
 
     pub fn from_code(code: i32) -> Result<Self> {
-        Self::ALL
+        KINDS
             .into_iter()
             .find(|k| *k as i32 == code)
             .ok_or_else(|| Error::invalid(format!("unknown forecast kind {code} (0 = persistence, 1 = lag, 2 = smoothed, 3 = eddies)")))
@@ -190,7 +195,7 @@ impl ForecastOptions {
 }
 
 /// Most `nodes × snapshots` a smoothed forecast may hold (each costs 8 bytes).
-pub const MAX_SMOOTHED_NODE_STEPS: usize = 10_000_000;
+pub(crate) const MAX_SMOOTHED_NODE_STEPS: usize = 10_000_000;
 
 /// One plane-wave mode of the eddies' stream function `ψ = a cos(k·x + ω t + φ)`.
 #[derive(Debug, Clone, Copy)]
@@ -227,7 +232,7 @@ impl std::fmt::Debug for ForecastField {
 
 impl ForecastField {
     /// Derives the forecast from `truth`. The smoothed kind computes its snapshots here (bounded
-    /// by [`MAX_SMOOTHED_NODE_STEPS`]); the others are evaluated on the fly.
+    /// by `MAX_SMOOTHED_NODE_STEPS` (ten million)); the others are evaluated on the fly.
     pub fn new(truth: Arc<dyn CurrentField>, options: ForecastOptions) -> Result<Self> {
         options.validate()?;
         let derivation = match options.kind {
@@ -674,7 +679,7 @@ mod tests {
         to.peak_speed_mps = 1.0;
         let obstacles = Obstacles::new(vec![Obstacle::Circle { center_x_m: 2500.0, center_y_m: 2500.0, radius_m: 400.0 }], None).unwrap();
         let t: Arc<dyn CurrentField> = Arc::new(AnalyticField::new(to, obstacles).unwrap());
-        for kind in ForecastKind::ALL {
+        for kind in ForecastKind::all() {
             let mut o = ForecastOptions::new(kind);
             o.lag_s = 300.0;
             o.smoothing_scale_m = 300.0;

@@ -24,7 +24,7 @@ use crate::error::{Error, Result};
 use crate::fields::gridded::{select_steps, GriddedField};
 
 /// Most files one series may join.
-pub const MAX_SERIES_FILES: usize = 100_000;
+pub(crate) const MAX_SERIES_FILES: usize = 100_000;
 
 /// Names tried, in order, for a file's time axis when the options name none.
 const TIME_NAMES: &[&str] = &["ocean_time", "time", "scrum_time", "time_counter", "t"];
@@ -120,7 +120,10 @@ fn same_grid(first: &Source, first_path: &Path, next: &Source, path: &Path) -> R
         message: format!("does not fit the series: {what} (the first file is {})", first_path.display()),
     };
     if (first.nj, first.ni) != (next.nj, next.ni) {
-        return Err(mismatch(format!("its grid has {} x {} points, the first file's {} x {}", next.nj, next.ni, first.nj, first.ni)));
+        return Err(mismatch(format!(
+            "its grid has {} x {} points in the selection, the first file's {} x {}",
+            next.nj, next.ni, first.nj, first.ni
+        )));
     }
     let layouts_agree = match (&first.layout, &next.layout) {
         (Layout::Curvilinear, Layout::Curvilinear) => true,
