@@ -78,7 +78,8 @@ struct EvalArgs {
     /// Also fly every suite with the methods deciding on a forecast while the trials fly the
     /// truth (T* stays the truth's), as suites `NAME+KIND`: `persistence`, `lag[:LAG_S]`,
     /// `smoothed[:SCALE_M]`, `eddies[:AMPLITUDE_MPS[:LENGTH_SCALE_M]]` (defaults: 6 h lag,
-    /// 50 km smoothing, 0.1 m/s eddies 50 km across; each trial's seed seeds its eddies).
+    /// 50 km smoothing, 0.1 m/s eddies 50 km across; each trial's seed seeds its eddies; the
+    /// parameters are in the suite's note). Each kind at most once.
     #[arg(long, value_delimiter = ',')]
     forecast: Vec<String>,
 }
@@ -153,11 +154,17 @@ fn eval(args: &EvalArgs) -> Result<()> {
         suites.extend(real_suites(Path::new(&args.real), args.real_trials, args.real_speed, args.seed)?);
     }
     let truths = suites.clone();
+    let mut kinds = Vec::new();
     for spec in args.forecast.iter().filter(|s| !s.is_empty()) {
         let forecast = ForecastOptions::parse(spec)?;
+        let kind = forecast.kind.name();
+        if kinds.contains(&kind) {
+            return Err(Error::invalid(format!("--forecast names `{kind}` twice: give each kind once")));
+        }
+        kinds.push(kind);
         for suite in &truths {
             let mut s = suite.clone();
-            s.name = format!("{}+{spec}", suite.name);
+            s.name = format!("{}+{kind}", suite.name);
             s.template.forecast = Some(forecast);
             s.note = format!("{} Methods decide on a forecast: {spec}.", suite.note).trim().to_string();
             suites.push(s);
