@@ -14,6 +14,7 @@
 
 pub mod abi;
 pub mod field;
+pub mod forecast;
 pub mod glider;
 pub mod handle;
 pub mod limits;
@@ -28,6 +29,7 @@ use std::ffi::c_char;
 
 pub use abi::ocean_nav_struct_size;
 pub use field::*;
+pub use forecast::*;
 pub use glider::*;
 pub use limits::*;
 pub use mission::*;

@@ -280,6 +280,46 @@ pub extern "C" fn ocean_nav_field_load_netcdf(
     })
 }
 
+/// Loads several NetCDF files that form one time series (daily files of a model, say) into one
+/// new field, as `ocean_nav_field_load_netcdf` loads one.
+///
+/// `paths` is a NUL-terminated list of file names separated by newlines (`'\n'`), in time
+/// order; an entry whose file name (last component) holds `*`, `?` or `[set]` stands for the
+/// matching files of its directory, sorted by name. The files must share one grid and their
+/// times ascend strictly from file to file. `options` (NULL for the defaults) apply as to one
+/// file; the time window selects on the joined time axis, and files with no selected step are
+/// not read beyond their time axis.
+///
+/// Errors name the file that does not fit: `GRID_MISMATCH` (another grid, or times that overlap
+/// or descend), `MISSING_VARIABLE`, `FILE_NOT_FOUND` (also a pattern that matches nothing),
+/// `EMPTY_SELECTION` (a window outside the series), and the single-file errors.
+#[no_mangle]
+pub extern "C" fn ocean_nav_field_load_netcdf_series(
+    paths: *const c_char,
+    options: *const OceanNavNetcdfOptions,
+    out: *mut *mut OceanNavField,
+) -> OceanNavStatus {
+    guard("ocean_nav_field_load_netcdf_series", || {
+        // SAFETY: the caller passes a NUL-terminated string or NULL.
+        let list = unsafe { path_from_c(paths, "paths") }?;
+        require_out(out, "out")?;
+        let mut files = Vec::new();
+        for entry in list.to_string_lossy().split('\n').filter(|e| !e.is_empty()) {
+            files.extend(crate::fields::netcdf::expand_glob(std::path::Path::new(entry))?);
+        }
+        let options = if options.is_null() {
+            NetcdfOptions::default()
+        } else {
+            // SAFETY: non-NULL, valid for reads as the caller promises.
+            unsafe { read_options(options, "options") }?.to_rust()?
+        };
+        let field = Arc::new(crate::fields::netcdf::load_netcdf_series(&files, &options)?);
+        // SAFETY: `out` is non-NULL.
+        unsafe { write_out(out, OceanNavField::boxed_gridded(field)) };
+        Ok(())
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -172,6 +172,15 @@ class PlanStatus(enum.IntEnum):
     UNREACHABLE = 2
 
 
+class ForecastKind(enum.IntEnum):
+    """``OceanNavForecastKind``: how a forecast is derived from the truth."""
+
+    PERSISTENCE = 0
+    LAG = 1
+    SMOOTHED = 2
+    EDDIES = 3
+
+
 # Each Python enum and the C enum (header name, value prefix) it mirrors.
 ENUMS = {
     "OceanNavStatus": (Status, "OCEAN_NAV_STATUS_"),
@@ -190,6 +199,7 @@ ENUMS = {
     "OceanNavActionSelection": (ActionSelection, "OCEAN_NAV_ACTION_SELECTION_"),
     "OceanNavPolicyBackend": (PolicyBackend, "OCEAN_NAV_POLICY_BACKEND_"),
     "OceanNavInitialGuess": (InitialGuess, "OCEAN_NAV_INITIAL_GUESS_"),
+    "OceanNavForecastKind": (ForecastKind, "OCEAN_NAV_FORECAST_KIND_"),
 }
 
 # ---------------------------------------------------------------------------------------------
@@ -523,6 +533,21 @@ VERSIONED_STRUCTS = (
     "OceanNavMinTravelTimeOptions",
     "OceanNavMinTravelTimeInfo",
 )
+class OceanNavForecastOptions(_Struct):
+    _fields_ = [
+        ("kind", c_int32),
+        ("eddy_modes", c_uint32),
+        ("seed", c_uint64),
+        ("issue_time_s", c_double),
+        ("lag_s", c_double),
+        ("smoothing_scale_m", c_double),
+        ("smoothing_time_step_s", c_double),
+        ("horizon_s", c_double),
+        ("eddy_amplitude_mps", c_double),
+        ("eddy_length_scale_m", c_double),
+        ("eddy_period_s", c_double),
+    ]
+
 
 STRUCTS = {
     cls.__name__: cls
@@ -547,6 +572,7 @@ STRUCTS = {
         OceanNavMinTravelTimeOptions,
         OceanNavPathPoint,
         OceanNavMinTravelTimeInfo,
+        OceanNavForecastOptions,
     )
 }
 
@@ -774,6 +800,28 @@ FUNCTIONS: dict[str, tuple[object, list[tuple[str, object]]]] = {
             ("capacity", c_size_t),
             ("needed", P(c_size_t)),
             ("info", P(OceanNavMinTravelTimeInfo)),
+        ],
+    ),
+    "ocean_nav_field_load_netcdf_series": (
+        status_t,
+        [("paths", c_char_p), ("options", P(OceanNavNetcdfOptions)), ("out", P(P(OceanNavField)))],
+    ),
+    "ocean_nav_forecast_options_default": (status_t, [("out", P(OceanNavForecastOptions))]),
+    "ocean_nav_field_new_forecast": (
+        status_t,
+        [("truth", P(OceanNavField)), ("options", P(OceanNavForecastOptions)), ("out", P(P(OceanNavField)))],
+    ),
+    "ocean_nav_rollout_forecast": (
+        status_t,
+        [
+            ("field", P(OceanNavField)),
+            ("forecast", P(OceanNavField)),
+            ("mission", P(OceanNavMissionOptions)),
+            ("controller", c_int32),
+            ("points", P(OceanNavTrajectoryPoint)),
+            ("capacity", c_size_t),
+            ("needed", P(c_size_t)),
+            ("summary", P(OceanNavRolloutSummary)),
         ],
     ),
 }

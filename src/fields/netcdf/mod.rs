@@ -29,6 +29,8 @@
 //!    (see [`regrid`] for the cells); then rotate the east/north current at the node by the
 //!    frame's meridian convergence into plane components.
 //!
+//! Several files forming one time series load through the same steps ([`series`]).
+//!
 //! Errors name the file and the problem: [`Error::FileNotFound`], [`Error::Format`] (not
 //! NetCDF, truncated, unreadable or degenerate coordinates, bad dates), [`Error::MissingVariable`],
 //! [`Error::GridMismatch`], [`Error::Unsupported`] (calendars, units, too large an area),
@@ -43,9 +45,11 @@ mod reader;
 pub mod regrid;
 pub mod roms;
 mod source;
+pub mod series;
 pub(crate) mod time;
 
 pub use options::{Convention, NetcdfOptions, VariableNames, Vertical};
+pub use series::{expand_glob, load_netcdf_series, load_netcdf_spec};
 #[allow(unused_imports)]
 pub(crate) use source::{select_time, select_time_relative, Layout, Source};
 
@@ -68,11 +72,17 @@ const MAX_VALUES: usize = 200_000_000;
 pub fn load_netcdf(path: impl AsRef<Path>, options: &NetcdfOptions) -> Result<GriddedField> {
     options.validate()?;
     let nc = NcFile::open(path.as_ref())?;
+    let source = read_source(&nc, options)?;
+    build_field(&nc, options, source)
+}
+
+/// Steps 1-3 of the module documentation with the convention's reader.
+fn read_source(nc: &NcFile, options: &NetcdfOptions) -> Result<Source> {
     let grid_nc = options.grid_file.as_deref().map(NcFile::open).transpose()?;
     let convention = match options.convention {
         Convention::Auto => {
             let lon = options.variables.lon.as_deref();
-            let coords = grid_nc.as_ref().unwrap_or(&nc);
+            let coords = grid_nc.as_ref().unwrap_or(nc);
             let roms_lon = grid_nc.is_some()
                 || match lon {
                     Some(name) => coords.var_info(name).is_some_and(|v| v.dims.len() == 2),
@@ -88,20 +98,17 @@ pub fn load_netcdf(path: impl AsRef<Path>, options: &NetcdfOptions) -> Result<Gr
         }
         c => c,
     };
-    let source = match convention {
-        Convention::Roms => roms::read(&nc, grid_nc.as_ref(), options)?,
-        _ if grid_nc.is_some() => {
-            return Err(Error::invalid(format!(
-                "{}: a grid file is for ROMS/CROCO files; this one is read as a regular CF product",
-                nc.path.display()
-            )))
-        }
-        _ => match projected::detect(&nc, options)? {
-            Some(p) => projected::read(&nc, options, &p)?,
-            None => cf::read(&nc, options)?,
+    match convention {
+        Convention::Roms => roms::read(nc, grid_nc.as_ref(), options),
+        _ if grid_nc.is_some() => Err(Error::invalid(format!(
+            "{}: a grid file is for ROMS/CROCO files; this one is read as a regular CF product",
+            nc.path.display()
+        ))),
+        _ => match projected::detect(nc, options)? {
+            Some(p) => projected::read(nc, options, &p),
+            None => cf::read(nc, options),
         },
-    };
-    build_field(&nc, options, source)
+    }
 }
 
 /// Steps 4-6 of the module documentation: project, lay the grid, interpolate, rotate.
