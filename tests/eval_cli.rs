@@ -21,21 +21,51 @@ fn scratch(name: &str) -> std::path::PathBuf {
     std::env::temp_dir().join(format!("ocean-nav-eval-{name}-{}", std::process::id()))
 }
 
+/// Every trial is counted: all-trials figures over every trial, reachable-goals figures over the
+/// trials T* calls reachable, and reachable + unreachable + T* failed = all.
 fn check_summaries(json: &serde_json::Value, suites: usize, methods: usize, trials: u64) {
     let summaries = json["summaries"].as_array().unwrap();
     assert_eq!(summaries.len(), suites * methods);
     for s in summaries {
-        let counted = s["trials"].as_u64().unwrap();
+        let all = s["trials"].as_u64().unwrap();
         let successes = s["successes"].as_u64().unwrap();
         let outcomes: u64 = s["outcomes"].as_array().unwrap().iter().map(|o| o[1].as_u64().unwrap()).sum();
-        assert_eq!(counted + s["unreachable"].as_u64().unwrap(), trials);
-        assert_eq!(outcomes, counted);
-        assert!(successes <= counted);
-        if counted > 0 {
-            let rate = s["success_rate"].as_f64().unwrap();
-            assert!((rate - successes as f64 / counted as f64).abs() < 1e-12);
+        assert_eq!(all, trials, "{s}");
+        assert_eq!(outcomes, all);
+        assert!(successes <= all);
+        let rate = s["success_rate"].as_f64().unwrap();
+        assert!((rate - successes as f64 / all as f64).abs() < 1e-12);
+        if json["reference"] == true {
+            let reachable = s["reachable"].as_u64().unwrap();
+            assert_eq!(reachable + s["unreachable"].as_u64().unwrap() + s["t_star_failed"].as_u64().unwrap(), all, "{s}");
+            let ok = s["successes_on_reachable"].as_u64().unwrap();
+            assert!(ok <= reachable && ok <= successes);
+        } else {
+            assert!(s["reachable"].is_null());
         }
     }
+}
+
+fn run_fail(cwd: &Path, args: &[&str], env: &[(&str, &str)]) -> String {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_ocean-nav"));
+    command.current_dir(cwd).args(args);
+    for (k, v) in env {
+        command.env(k, v);
+    }
+    let output = command.output().expect("run ocean-nav");
+    assert!(!output.status.success(), "ocean-nav {args:?} should fail:\n{}", String::from_utf8_lossy(&output.stdout));
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+fn read_csv(path: &Path) -> (csv::StringRecord, Vec<csv::StringRecord>) {
+    let mut reader = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let headers = reader.headers().unwrap().clone();
+    let rows = reader.records().map(|r| r.unwrap()).collect();
+    (headers, rows)
+}
+
+fn column(headers: &csv::StringRecord, name: &str) -> usize {
+    headers.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name} in {headers:?}"))
 }
 
 #[test]
@@ -45,7 +75,7 @@ fn baselines_end_to_end_independent_of_threads() {
     let common = ["--trials", "3", "--patterns", "vortex,spin", "--methods", "straight,compensating", "--real", "none", "--no-reference"];
     let stdout = run_eval(&one, &[&common[..], &["--threads", "1"]].concat());
     run_eval(&two, &[&common[..], &["--threads", "2"]].concat());
-    assert!(stdout.contains("### Success rate"), "{stdout}");
+    assert!(stdout.contains("### Success rate over all trials"), "{stdout}");
     let csv1 = std::fs::read_to_string(one.join("trials.csv")).unwrap();
     let csv2 = std::fs::read_to_string(two.join("trials.csv")).unwrap();
     assert_eq!(csv1, csv2, "results depend on the number of threads");
@@ -80,5 +110,210 @@ fn no_method_beats_the_minimum_travel_time() {
         }
     }
     assert!(compared >= 3, "too few successful trials to compare: {compared}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn invalid_counts_are_refused_with_a_clear_message() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for (flag, value, expected) in [
+        ("--trials", "0", "must be at least 1, got 0"),
+        ("--trials", "-3", "must be at least 1, got -3"),
+        ("--real-trials", "0", "must be at least 1, got 0"),
+        ("--threads", "-1", "must be at least 1, got -1"),
+        ("--trials", "many", "`many` is not a whole number"),
+        ("--peak-speed", "-1", "must be a positive number"),
+    ] {
+        let stderr = run_fail(root, &["eval", flag, value], &[]);
+        assert!(stderr.contains(flag) && stderr.contains(expected), "{flag} {value}: {stderr}");
+    }
+    let stderr = run_fail(root, &["eval", "--real", "none", "--area", "gs=-70,40,-75,45", "--patterns", "none"], &[]);
+    assert!(stderr.contains("--area `gs=-70,40,-75,45`"), "{stderr}");
+    let stderr = run_fail(root, &["eval", "--real", "reef", "--patterns", "none"], &[]);
+    assert!(stderr.contains("unknown real-data preset `reef`"), "{stderr}");
+}
+
+#[test]
+fn defaults_are_found_from_the_installation_or_the_environment() {
+    // From another directory: the model and the data are found relative to the executable's
+    // source tree, or through OCEAN_NAV_POLICY / OCEAN_NAV_DATA_DIR.
+    let elsewhere = scratch("elsewhere");
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    let out = elsewhere.join("out");
+    let out_s = out.to_str().unwrap();
+    let args = [
+        "eval",
+        "--quiet",
+        "--out",
+        out_s,
+        "--patterns",
+        "vortex",
+        "--trials",
+        "1",
+        "--methods",
+        "policy",
+        "--no-reference",
+        "--real",
+        "none",
+        "--pictures",
+        "0",
+    ];
+    let output = Command::new(env!("CARGO_BIN_EXE_ocean-nav")).current_dir(&elsewhere).args(args).output().unwrap();
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    // Without a usable ONNX Runtime the built-in backend flies the policy, with a notice.
+    let output = Command::new(env!("CARGO_BIN_EXE_ocean-nav"))
+        .current_dir(&elsewhere)
+        .args(args)
+        .env("ORT_DYLIB_PATH", "/nonexistent/libonnxruntime.so")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    assert!(stderr.contains("notice") && stderr.contains("built-in backend"), "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    assert_eq!(json["trials"][0]["method"], "policy");
+    assert!(json["trials"][0]["error"].is_null(), "{}", json["trials"][0]);
+    // A variable naming a missing file is an error that names it.
+    let stderr = run_fail(&elsewhere, &args, &[("OCEAN_NAV_POLICY", "/nonexistent/policy.onnx")]);
+    assert!(stderr.contains("/nonexistent/policy.onnx") && stderr.contains("OCEAN_NAV_POLICY"), "{stderr}");
+    let stderr = run_fail(
+        &elsewhere,
+        &["eval", "--quiet", "--out", out_s, "--patterns", "none", "--real", "shelf", "--methods", "straight"],
+        &[("OCEAN_NAV_DATA_DIR", "/nonexistent/data")],
+    );
+    assert!(stderr.contains("/nonexistent/data") && stderr.contains("OCEAN_NAV_DATA_DIR"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&elsewhere);
+}
+
+/// The shelf preset end to end on one trial per area: T* for every trial, every method's
+/// trajectory in CSV and GeoJSON (parsed back and checked against the results), pictures in
+/// longitude/latitude with the date.
+#[test]
+fn real_shelf_trajectories_parse_back() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ocean");
+    if !data.join("WCOFS_subset.nc").exists() {
+        eprintln!("skipped: no shared ocean data at {}", data.display());
+        return;
+    }
+    let dir = scratch("shelf");
+    let data_s = data.to_str().unwrap();
+    run_eval(
+        &dir,
+        &[
+            "--patterns",
+            "none",
+            "--real",
+            "shelf",
+            "--real-trials",
+            "2",
+            "--methods",
+            "straight,compensating,time-optimal",
+            "--data-dir",
+            data_s,
+        ],
+    );
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("results.json")).unwrap()).unwrap();
+    check_summaries(&json, 3, 3, 2);
+    let (headers, rows) = read_csv(&dir.join("trials.csv"));
+    assert_eq!(rows.len(), 3 * 3 * 2);
+    let speed = column(&headers, "speed_mps");
+    assert!(rows.iter().all(|r| &r[speed] == "0.5"), "the shelf glider flies at 0.5 m/s");
+    let status = column(&headers, "t_star_status");
+    assert!(rows.iter().all(|r| ["reachable", "unreachable", "failed"].contains(&&r[status])), "T* for every trial");
+    for suite in ["shelf_south", "shelf_central", "shelf_north"] {
+        for trial in 0..2 {
+            let results: Vec<&serde_json::Value> =
+                json["trials"].as_array().unwrap().iter().filter(|t| t["suite"] == suite && t["trial"] == trial).collect();
+            let base = dir.join("trajectories").join(suite).join(format!("trial{trial}"));
+            let (headers, points) = read_csv(&base.with_extension("csv"));
+            let (m, t, x, y, lon, lat, utc) = (
+                column(&headers, "method"),
+                column(&headers, "t_s"),
+                column(&headers, "x_m"),
+                column(&headers, "y_m"),
+                column(&headers, "lon_deg"),
+                column(&headers, "lat_deg"),
+                column(&headers, "utc"),
+            );
+            let geojson: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(base.with_extension("geojson")).unwrap()).unwrap();
+            assert_eq!(geojson["type"], "FeatureCollection");
+            let lines: Vec<&serde_json::Value> =
+                geojson["features"].as_array().unwrap().iter().filter(|f| f["geometry"]["type"] == "LineString").collect();
+            assert_eq!(lines.len(), 3, "one line per method");
+            for r in &results {
+                let method = r["method"].as_str().unwrap();
+                let mine: Vec<&csv::StringRecord> = points.iter().filter(|p| &p[m] == method).collect();
+                assert!(mine.len() >= 2, "{suite} {trial} {method}: {} points", mine.len());
+                // The first point is the mission's start, times increase, positions are on the shelf.
+                let start = &r["mission"]["start"];
+                assert!((mine[0][x].parse::<f64>().unwrap() - start["x_m"].as_f64().unwrap()).abs() < 1e-6);
+                assert!((mine[0][y].parse::<f64>().unwrap() - start["y_m"].as_f64().unwrap()).abs() < 1e-6);
+                assert!(mine.windows(2).all(|w| w[1][t].parse::<f64>().unwrap() > w[0][t].parse::<f64>().unwrap()));
+                assert!(mine[0][utc].starts_with("2024-10-17"), "{}", &mine[0][utc]);
+                let last_t: f64 = mine[mine.len() - 1][t].parse().unwrap();
+                assert!(last_t <= r["mission"]["start_time_s"].as_f64().unwrap() + r["mission"]["time_limit_s"].as_f64().unwrap() + 1e-6);
+                let line = lines.iter().find(|l| l["properties"]["method"] == method).expect("method's line");
+                assert_eq!(line["properties"]["outcome"], r["outcome"]);
+                let coords = line["geometry"]["coordinates"].as_array().unwrap();
+                assert_eq!(coords.len(), mine.len());
+                for (c, p) in coords.iter().zip(&mine) {
+                    let (lo, la) = (c[0].as_f64().unwrap(), c[1].as_f64().unwrap());
+                    assert!((lo - p[lon].parse::<f64>().unwrap()).abs() < 2e-6 && (la - p[lat].parse::<f64>().unwrap()).abs() < 2e-6);
+                    assert!((-125.3..-124.4).contains(&lo) && (43.9..45.9).contains(&la), "{lo}, {la}");
+                }
+            }
+        }
+    }
+    let svg = std::fs::read_to_string(dir.join("pictures").join("shelf_south_trial0.svg")).unwrap();
+    for text in ["longitude", "latitude", "2024-10-17", "current speed (m/s)", " m/s"] {
+        assert!(svg.contains(text), "the map lacks `{text}`");
+    }
+    let costs = std::fs::read_to_string(dir.join("pictures").join("shelf_south_costs.svg")).unwrap();
+    assert!(costs.contains("time / T*") && costs.contains("time-optimal ("), "the box plot names every method");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The basin preset on one trial per area: loads (under the loader's limit), trials placed in
+/// water at the asked distances, T* over the 25 days with a reported status for every trial.
+#[test]
+fn real_basin_suites_fit_a_glider() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ocean");
+    if !data.join("cmems_glo_cur_2024-01_1deg_5day.nc").exists() {
+        eprintln!("skipped: no shared ocean data at {}", data.display());
+        return;
+    }
+    let dir = scratch("basin");
+    let stdout = run_eval(
+        &dir,
+        &[
+            "--patterns",
+            "none",
+            "--real",
+            "basin",
+            "--real-trials",
+            "1",
+            "--methods",
+            "straight,time-optimal",
+            "--data-dir",
+            data.to_str().unwrap(),
+        ],
+    );
+    assert!(stdout.contains("gulf_stream") && stdout.contains("equatorial_pacific") && stdout.contains("acc_indian"), "{stdout}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("results.json")).unwrap()).unwrap();
+    check_summaries(&json, 3, 2, 1);
+    for t in json["trials"].as_array().unwrap() {
+        let m = &t["mission"];
+        let d = (m["goal_in_world"][0].as_f64().unwrap() - m["start"]["x_m"].as_f64().unwrap())
+            .hypot(m["goal_in_world"][1].as_f64().unwrap() - m["start"]["y_m"].as_f64().unwrap());
+        assert!((300e3..=800e3).contains(&d), "{d} m");
+        assert_eq!(m["glider"]["speed_mps"], 0.4);
+        assert!((m["time_limit_s"].as_f64().unwrap() - 25.0 * 86400.0).abs() < 1.0);
+        if let Some(t_star) = t["t_star_s"].as_f64() {
+            // Longer than a day: the horizon followed the mission.
+            assert!(t_star > 86400.0 && t_star <= 25.0 * 86400.0, "{t_star}");
+        }
+    }
+    assert!(dir.join("trajectories/gulf_stream/trial0.geojson").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }

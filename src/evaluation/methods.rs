@@ -4,11 +4,24 @@ use std::path::Path;
 use std::sync::Arc;
 
 use super::{baseline_methods, FnMethod, Method, ReferenceTime};
-use crate::controllers::policy::{ActionSelection, Policy, PolicyController, RuntimeOptions};
+use crate::controllers::policy::{ActionSelection, Backend, Policy, PolicyController, RuntimeOptions};
 use crate::controllers::{min_travel_time, Controller, IlqrMpc, MinTimeOptions, TimeOptimal};
 use crate::error::{Error, Result};
 use crate::fields::CurrentField;
 use crate::missions::Mission;
+
+/// Solver options that follow the mission: its goal radius, its time limit as the horizon (the
+/// field's time span also ends the search), and current slices no closer in time than the
+/// mission's control interval (on a 25-day mission at 30 min steps, slices every 60 s would
+/// sample the field 30 times per solver step for nothing).
+pub fn mission_options(base: &MinTimeOptions, mission: &Mission) -> MinTimeOptions {
+    MinTimeOptions {
+        goal_radius_m: mission.goal_radius_m,
+        horizon_s: mission.time_limit_s,
+        field_sample_interval_s: if base.field_sample_interval_s > 0.0 { base.field_sample_interval_s.max(mission.dt_s) } else { 0.0 },
+        ..base.clone()
+    }
+}
 
 /// The minimum travel time T* from the level-set solver, with the mission's goal radius and speed
 /// and its time limit as the horizon (a goal T* cannot reach within the limit is unreachable).
@@ -19,7 +32,7 @@ pub struct MinTimeReference {
 
 impl ReferenceTime for MinTimeReference {
     fn min_travel_time_s(&self, field: &dyn CurrentField, mission: &Mission) -> Result<Option<f64>> {
-        let options = MinTimeOptions { goal_radius_m: mission.goal_radius_m, horizon_s: mission.time_limit_s, ..self.options.clone() };
+        let options = mission_options(&self.options, mission);
         let start = [mission.start.x_m, mission.start.y_m];
         match min_travel_time(field, start, mission.start_time_s, mission.goal_in_world, mission.glider.speed_mps, &options) {
             Ok(solution) => Ok(Some(solution.travel_time_s)),
@@ -35,13 +48,28 @@ impl ReferenceTime for MinTimeReference {
     }
 }
 
+/// Loads the policy with ONNX Runtime, or, when ONNX Runtime cannot be found or loaded, with
+/// the built-in backend (with a notice on stderr).
+pub fn load_policy(path: &Path) -> Result<Policy> {
+    match Policy::load(path, &RuntimeOptions::default()) {
+        Err(Error::RuntimeUnavailable(why)) => {
+            eprintln!("ocean-nav: notice: ONNX Runtime unavailable ({why}); running the policy with the built-in backend");
+            Policy::load(path, &RuntimeOptions { backend: Backend::Builtin, ..RuntimeOptions::default() })
+        }
+        other => other,
+    }
+}
+
 /// Every method by name: the baselines, receding-horizon iLQR, the time-optimal reference and,
 /// when `policy_model` is given, the learned policy (loaded once, shared by all trials).
 pub fn methods_by_name(names: &[String], policy_model: Option<&Path>) -> Result<Vec<Arc<dyn Method>>> {
     let mut available = baseline_methods();
     available.push(Arc::new(FnMethod::new("ilqr-mpc", |_, _| Ok(Box::new(IlqrMpc::default()) as Box<dyn Controller>))));
-    available.push(Arc::new(FnMethod::new("time-optimal", |_, _| {
-        Ok(Box::new(TimeOptimal::new(MinTimeOptions::default())) as Box<dyn Controller>)
+    // The horizon follows the mission (its time limit; the field's span also ends the search),
+    // so multi-day missions are solved over their whole length, not a fixed day.
+    available.push(Arc::new(FnMethod::new("time-optimal", |_, trial: &super::Trial| {
+        let options = mission_options(&MinTimeOptions::default(), &trial.mission);
+        Ok(Box::new(TimeOptimal::new(options)) as Box<dyn Controller>)
     })));
     let mut policy: Option<Arc<Policy>> = None;
     names
@@ -52,7 +80,7 @@ pub fn methods_by_name(names: &[String], policy_model: Option<&Path>) -> Result<
                 let loaded = match &policy {
                     Some(p) => p.clone(),
                     None => {
-                        let p = Arc::new(Policy::load(path, &RuntimeOptions::default())?);
+                        let p = Arc::new(load_policy(path)?);
                         policy = Some(p.clone());
                         p
                     }

@@ -7,7 +7,9 @@
 
 pub mod methods;
 pub mod plots;
+pub mod real;
 pub mod report;
+pub mod tracks;
 pub mod trials;
 
 use std::sync::Arc;
@@ -103,8 +105,12 @@ pub struct TrialResult {
     pub metrics: Metrics,
     /// Minimum travel time of the trial, when a reference was computed and the goal is reachable.
     pub t_star_s: Option<f64>,
-    /// The reference found the goal unreachable: the trial does not count against the method.
+    /// The reference found the goal unreachable within the horizon (the trial still counts in
+    /// the all-trials success rate; the reachable-goals rate leaves it out).
     pub unreachable: bool,
+    /// The reference failed on this trial (its error): a reported outcome, never a dropped trial.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub t_star_error: Option<String>,
     /// The flown trajectory (kept only when asked, for pictures).
     #[serde(skip_serializing_if = "Vec::is_empty", default)]
     pub trajectory: Vec<TrajectoryPoint>,
@@ -113,6 +119,20 @@ pub struct TrialResult {
 impl TrialResult {
     pub fn succeeded(&self) -> bool {
         self.outcome == Some(Outcome::Reached)
+    }
+
+    /// What the reference said of the trial: `reachable`, `unreachable`, `failed` or `none`
+    /// (no reference computed).
+    pub fn reference_status(&self) -> &'static str {
+        if self.t_star_error.is_some() {
+            "failed"
+        } else if self.unreachable {
+            "unreachable"
+        } else if self.t_star_s.is_some() {
+            "reachable"
+        } else {
+            "none"
+        }
     }
 }
 
@@ -142,6 +162,13 @@ pub struct Evaluation {
     pub results: Vec<TrialResult>,
     /// Relative tolerance of the reference times (0 when none was used).
     pub reference_tolerance: f64,
+    /// Whether a reference T* was computed for every trial.
+    #[serde(default)]
+    pub reference: bool,
+    /// Per suite, the random draws of start and goal rejected (land, separation) while placing
+    /// its trials.
+    #[serde(default)]
+    pub rejected_draws: Vec<(String, usize)>,
 }
 
 enum Job<'a> {
@@ -176,6 +203,7 @@ fn fly(suite: &Suite, trial: &Trial, method: &dyn Method, keep: bool) -> TrialRe
         metrics,
         t_star_s: None,
         unreachable: false,
+        t_star_error: None,
         trajectory,
     }
 }
@@ -227,7 +255,8 @@ pub fn run(
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
-    // Attach each trial's reference to the method results that follow it.
+    // Attach each trial's reference to the method results that follow it; a reference that
+    // failed is recorded on the trial (reported in every table), never fatal and never dropped.
     let mut results = Vec::new();
     let mut current: Option<Result<Option<f64>>> = None;
     for out in outputs {
@@ -237,7 +266,7 @@ pub fn run(
                 match &current {
                     Some(Ok(Some(t))) => result.t_star_s = Some(*t),
                     Some(Ok(None)) => result.unreachable = true,
-                    Some(Err(e)) => return Err(Error::Internal(format!("reference time of {} trial {}: {e}", result.suite, result.trial))),
+                    Some(Err(e)) => result.t_star_error = Some(e.to_string()),
                     None => {}
                 }
                 results.push(result);
@@ -250,6 +279,8 @@ pub fn run(
         notes: suites.iter().filter(|s| !s.note.is_empty()).map(|s| (s.name.clone(), s.note.clone())).collect(),
         results,
         reference_tolerance: reference.map_or(0.0, |r| r.tolerance()),
+        reference: reference.is_some(),
+        rejected_draws: suites.iter().map(|s| (s.name.clone(), s.rejected_draws)).collect(),
     })
 }
 
@@ -272,7 +303,7 @@ mod tests {
         let field: Arc<dyn CurrentField> = Arc::new(AnalyticField::with_defaults(kind).unwrap());
         let template = MissionTemplate::for_domain(5000.0, 5000.0);
         let trials = generate_trials(field.as_ref(), &template, count, 11).unwrap();
-        Suite { name: kind.name().into(), field, template, trials, note: String::new() }
+        Suite { name: kind.name().into(), field, template, trials, note: String::new(), rejected_draws: 0 }
     }
 
     #[test]
@@ -313,5 +344,81 @@ mod tests {
             let ratio = b.metrics.steps as f64 / a.metrics.steps as f64;
             assert!((ratio - 4.0).abs() < 0.5, "{} vs {} steps", b.metrics.steps, a.metrics.steps);
         }
+    }
+
+    /// T* keyed on the trial's start: fails for the first trial, unreachable for the second,
+    /// reachable otherwise.
+    struct Keyed(Vec<[f64; 2]>);
+    impl ReferenceTime for Keyed {
+        fn min_travel_time_s(&self, _field: &dyn CurrentField, mission: &Mission) -> Result<Option<f64>> {
+            let start = [mission.start.x_m, mission.start.y_m];
+            match self.0.iter().position(|s| *s == start) {
+                Some(0) => Err(Error::Internal("solver blew up, badly".into())),
+                Some(1) => Ok(None),
+                _ => Ok(Some(1000.0)),
+            }
+        }
+        fn tolerance(&self) -> f64 {
+            0.03
+        }
+    }
+
+    #[test]
+    fn a_failed_reference_is_a_reported_outcome_and_every_trial_counts() {
+        let suites = vec![small_suite(PatternKind::Vortex, 5)];
+        let starts = suites[0].trials.iter().map(|t| [t.mission.start.x_m, t.mission.start.y_m]).collect();
+        let reference = Keyed(starts);
+        let methods = baseline_methods();
+        let eval = run(&suites, &methods, Some(&reference), RunOptions { threads: 2, ..RunOptions::default() }).unwrap();
+        assert_eq!(eval.results.len(), 5 * 2, "no trial is dropped");
+        for r in &eval.results {
+            let expected = match r.trial {
+                0 => "failed",
+                1 => "unreachable",
+                _ => "reachable",
+            };
+            assert_eq!(r.reference_status(), expected, "trial {}", r.trial);
+        }
+        assert_eq!(eval.results[0].t_star_error.as_deref(), Some("internal error: solver blew up, badly"));
+        for s in summarise(&eval) {
+            assert_eq!(s.trials, 5);
+            assert_eq!((s.reachable, s.unreachable, s.t_star_failed), (Some(3), 1, 1));
+            assert_eq!(s.outcomes.iter().map(|(_, c)| c).sum::<usize>(), 5);
+            assert!((s.success_rate - s.successes as f64 / 5.0).abs() < 1e-12);
+            let ok_reachable = s.successes_on_reachable.unwrap();
+            assert!(ok_reachable <= s.successes && ok_reachable <= 3);
+            assert!((s.success_rate_on_reachable.unwrap() - ok_reachable as f64 / 3.0).abs() < 1e-12);
+        }
+        let md = report::markdown(&eval);
+        assert!(md.contains("| suite | trials | T* reachable | T* unreachable | T* failed |"), "{md}");
+        assert!(md.contains("| vortex | 5 | 3 | 1 | 1 |"), "{md}");
+        assert!(md.contains("successes / all trials") && md.contains("successes / reachable trials"), "{md}");
+        // The CSV carries every trial with its status, and the message keeps its comma.
+        let text = report::csv(&eval).unwrap();
+        let mut reader = ::csv::Reader::from_reader(text.as_bytes());
+        let headers = reader.headers().unwrap().clone();
+        let status = headers.iter().position(|h| h == "t_star_status").unwrap();
+        let error = headers.iter().position(|h| h == "t_star_error").unwrap();
+        let rows: Vec<::csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+        assert_eq!(rows.len(), 10);
+        assert_eq!(rows.iter().filter(|r| &r[status] == "failed").count(), 2);
+        assert_eq!(rows.iter().filter(|r| &r[status] == "unreachable").count(), 2);
+        assert!(rows.iter().any(|r| &r[error] == "internal error: solver blew up, badly"));
+        // JSON round trip keeps the failure.
+        let back: Evaluation = serde_json::from_str(&serde_json::to_string(&eval).unwrap()).unwrap();
+        assert_eq!(back, eval);
+    }
+
+    #[test]
+    fn method_errors_with_commas_and_quotes_survive_the_csv() {
+        let suites = vec![small_suite(PatternKind::Spin, 1)];
+        let broken: Arc<dyn Method> = Arc::new(FnMethod::new("broken", |_, _| Err(Error::invalid("no model, at \"x\"\nsecond line"))));
+        let eval = run(&suites, &[broken], None, RunOptions { threads: 1, ..RunOptions::default() }).unwrap();
+        let text = report::csv(&eval).unwrap();
+        let mut reader = ::csv::Reader::from_reader(text.as_bytes());
+        let error = reader.headers().unwrap().iter().position(|h| h == "error").unwrap();
+        let row = reader.records().next().unwrap().unwrap();
+        assert_eq!(&row[error], "invalid argument: no model, at \"x\"\nsecond line");
+        assert_eq!(row.len(), report::CSV_HEADER.len());
     }
 }

@@ -63,6 +63,9 @@ pub struct Suite {
     pub trials: Vec<Trial>,
     /// Free text for reports (e.g. "robot speed not scaled to the map").
     pub note: String,
+    /// Random draws of start and goal rejected while placing the trials (on land, too close,
+    /// too far): reported beside the tables, so a suite that is mostly land shows it.
+    pub rejected_draws: usize,
 }
 
 /// Seed of trial `index` of a suite whose base seed is `base_seed`: independent streams per trial
@@ -79,13 +82,25 @@ pub fn trial_seed(base_seed: u64, index: usize) -> u64 {
 ///
 /// Fails with [`Error::EmptySelection`] when the field has too little water to place them.
 pub fn generate_trials(field: &dyn CurrentField, template: &MissionTemplate, count: usize, base_seed: u64) -> Result<Vec<Trial>> {
+    generate_trials_counted(field, template, count, base_seed).map(|(trials, _)| trials)
+}
+
+/// [`generate_trials`], also returning how many draws were rejected (start or goal not in
+/// water, separation out of range) on the way.
+pub fn generate_trials_counted(
+    field: &dyn CurrentField,
+    template: &MissionTemplate,
+    count: usize,
+    base_seed: u64,
+) -> Result<(Vec<Trial>, usize)> {
     let extent = field.extent();
     let (x0, x1) = (extent.x_min_m + template.margin_m, extent.x_max_m - template.margin_m);
     let (y0, y1) = (extent.y_min_m + template.margin_m, extent.y_max_m - template.margin_m);
     if !(x1 > x0 && y1 > y0) {
         return Err(Error::invalid(format!("margin {} m leaves no room in the domain", template.margin_m)));
     }
-    (0..count)
+    let mut rejected = 0usize;
+    let trials = (0..count)
         .map(|index| {
             let seed = trial_seed(base_seed, index);
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -97,10 +112,12 @@ pub fn generate_trials(field: &dyn CurrentField, template: &MissionTemplate, cou
                 let heading_rad = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
                 let separation = (goal[0] - start[0]).hypot(goal[1] - start[1]);
                 if separation < template.min_separation_m || separation > template.max_separation_m {
+                    rejected += 1;
                     continue;
                 }
                 let water = |p: [f64; 2]| field.medium(p[0], p[1], start_time_s) == Medium::Water;
                 if !(water(start) && water(goal)) {
+                    rejected += 1;
                     continue;
                 }
                 let mission = Mission {
@@ -119,7 +136,8 @@ pub fn generate_trials(field: &dyn CurrentField, template: &MissionTemplate, cou
                 field.describe()
             )))
         })
-        .collect()
+        .collect::<Result<Vec<_>>>()?;
+    Ok((trials, rejected))
 }
 
 #[cfg(test)]
