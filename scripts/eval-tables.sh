@@ -10,7 +10,8 @@
 #
 # Usage: scripts/eval-tables.sh [extra ocean-nav eval arguments, e.g. --threads 2]
 # Environment: OUT (default out/eval-tables), CARGO_FLAGS (default "--release --features eval";
-# the development tree uses "--release --all-features" to share its warm build), SEED (2024).
+# the development tree uses "--release --all-features" to share its warm build), SEED (2024),
+# NO_BUILD=1 to use target/release/ocean-nav as it is.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [[ -f scripts/env.sh ]]; then
@@ -20,7 +21,9 @@ fi
 OUT=${OUT:-out/eval-tables}
 SEED=${SEED:-2024}
 read -r -a cargo_flags <<<"${CARGO_FLAGS:---release --features eval}"
-cargo build "${cargo_flags[@]}" --bin ocean-nav
+if [[ -z "${NO_BUILD:-}" ]]; then
+    cargo build "${cargo_flags[@]}" --bin ocean-nav
+fi
 BIN=target/release/ocean-nav
 mkdir -p "$OUT"
 summary="$OUT/tables.md"

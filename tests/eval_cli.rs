@@ -218,6 +218,8 @@ fn real_shelf_trajectories_parse_back() {
     assert_eq!(rows.len(), 3 * 3 * 2);
     let speed = column(&headers, "speed_mps");
     assert!(rows.iter().all(|r| &r[speed] == "0.5"), "the shelf glider flies at 0.5 m/s");
+    let (suite_col, method_col, trial_col, outcome_col) =
+        (column(&headers, "suite"), column(&headers, "method"), column(&headers, "trial"), column(&headers, "outcome"));
     let status = column(&headers, "t_star_status");
     assert!(rows.iter().all(|r| ["reachable", "unreachable", "failed"].contains(&&r[status])), "T* for every trial");
     for suite in ["shelf_south", "shelf_central", "shelf_north"] {
@@ -254,7 +256,12 @@ fn real_shelf_trajectories_parse_back() {
                 let last_t: f64 = mine[mine.len() - 1][t].parse().unwrap();
                 assert!(last_t <= r["mission"]["start_time_s"].as_f64().unwrap() + r["mission"]["time_limit_s"].as_f64().unwrap() + 1e-6);
                 let line = lines.iter().find(|l| l["properties"]["method"] == method).expect("method's line");
-                assert_eq!(line["properties"]["outcome"], r["outcome"]);
+                let outcome = rows
+                    .iter()
+                    .find(|row| &row[suite_col] == suite && &row[method_col] == method && row[trial_col] == trial.to_string())
+                    .map(|row| row[outcome_col].to_string())
+                    .expect("the trial's row");
+                assert_eq!(line["properties"]["outcome"], outcome.as_str());
                 let coords = line["geometry"]["coordinates"].as_array().unwrap();
                 assert_eq!(coords.len(), mine.len());
                 for (c, p) in coords.iter().zip(&mine) {

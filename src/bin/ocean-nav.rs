@@ -60,7 +60,7 @@ struct EvalArgs {
     #[arg(long, value_delimiter = ',', default_value = "vortex,meander,spin,centripetal")]
     patterns: Vec<String>,
     /// Peak current speed of the artificial patterns (m/s); their vehicle's speed is 1 m/s.
-    #[arg(long, default_value_t = 0.9, value_parser = positive)]
+    #[arg(long, default_value_t = 0.9, value_parser = positive, allow_negative_numbers = true)]
     peak_speed: f64,
     /// Trials per artificial pattern (the paper: 50).
     #[arg(long, default_value_t = 50, value_parser = count, allow_negative_numbers = true)]
@@ -90,16 +90,16 @@ struct EvalArgs {
     #[arg(long, default_value_t = 15, value_parser = count, allow_negative_numbers = true)]
     real_trials: usize,
     /// Glider speed in every real-data area (m/s), instead of each preset's.
-    #[arg(long, value_parser = positive)]
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
     real_speed: Option<f64>,
     /// Start–goal distance range in every real-data area, `MIN,MAX` (km).
     #[arg(long)]
     real_distance_km: Option<String>,
     /// Mission time limit in every real-data area (hours; default: the data's span).
-    #[arg(long, value_parser = positive)]
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
     real_time_limit_h: Option<f64>,
     /// Control interval in every real-data area (s).
-    #[arg(long, value_parser = positive)]
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
     real_dt: Option<f64>,
     /// Methods to fly: straight, compensating, ilqr-mpc, time-optimal, policy.
     #[arg(long, value_delimiter = ',', default_value = "policy,ilqr-mpc,time-optimal,straight,compensating")]

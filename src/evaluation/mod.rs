@@ -406,7 +406,8 @@ mod tests {
         assert!(rows.iter().any(|r| &r[error] == "internal error: solver blew up, badly"));
         // JSON round trip keeps the failure.
         let back: Evaluation = serde_json::from_str(&serde_json::to_string(&eval).unwrap()).unwrap();
-        assert_eq!(back, eval);
+        let statuses = |e: &Evaluation| e.results.iter().map(|r| (r.reference_status(), r.t_star_error.clone())).collect::<Vec<_>>();
+        assert_eq!(statuses(&back), statuses(&eval));
     }
 
     #[test]

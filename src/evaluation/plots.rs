@@ -112,9 +112,9 @@ impl Projection<'_> {
     }
 }
 
-/// A speed a little under `peak` that reads well on a key (1, 2 or 5 × a power of ten).
+/// A speed at most `peak` that reads well on a key (1, 2 or 5 × a power of ten).
 fn round_speed(peak: f64) -> f64 {
-    let target = 0.5 * peak.max(1e-9);
+    let target = peak.max(1e-9);
     let p = 10f64.powf(target.log10().floor());
     [5.0, 2.0, 1.0].into_iter().map(|m| m * p).find(|v| *v <= target).unwrap_or(p)
 }
@@ -185,10 +185,12 @@ where
             Polygon::new(vec![at(x0, y0), at(x0 + dx, y0), at(x0 + dx, y0 + dy), at(x0, y0 + dy)], colour.filled())
         }))
         .map_err(plot_err("speed"))?;
-    // Arrows on a coarser grid, length proportional to speed.
-    let m = 16usize;
-    let (ax, ay) = (e.width_m() / m as f64, e.height_m() / m as f64);
-    let scale = 0.45 * ax.min(ay) / peak;
+    // Arrows on a coarser grid of square cells (about 300 of them), length proportional to
+    // speed: the peak speed spans 0.9 of a cell.
+    let spacing = (e.width_m() * e.height_m() / 300.0).sqrt();
+    let (mx, my) = ((e.width_m() / spacing).round().max(1.0) as usize, (e.height_m() / spacing).round().max(1.0) as usize);
+    let (ax, ay) = (e.width_m() / mx as f64, e.height_m() / my as f64);
+    let scale = 0.9 * ax.min(ay) / peak;
     let arrow = |x: f64, y: f64, u: f64, v: f64| -> [Vec<(f64, f64)>; 2] {
         let tip = (x + u, y + v);
         let (hx, hy) = (-0.3 * u, -0.3 * v);
@@ -197,8 +199,8 @@ where
         [vec![at(x, y), at(tip.0, tip.1)], vec![at(left.0, left.1), at(tip.0, tip.1), at(right.0, right.1)]]
     };
     let mut arrows = Vec::new();
-    for j in 0..m {
-        for i in 0..m {
+    for j in 0..my {
+        for i in 0..mx {
             let (x, y) = (e.x_min_m + (i as f64 + 0.5) * ax, e.y_min_m + (j as f64 + 0.5) * ay);
             let s = field.sample(x, y, time_s);
             if s.medium != Medium::Water || s.speed_mps() < 1e-6 * peak {
@@ -269,6 +271,8 @@ where
         .disable_y_mesh()
         .y_desc("current speed (m/s)")
         .y_labels(6)
+        .y_label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 14))
         .draw()
         .map_err(plot_err("colour bar"))?;
     let steps = 64;
@@ -368,6 +372,12 @@ where
                 Text::new(format!("{m} ({}/{n})", v.len()), (idx as f64, lo - 1.8 * pad), style)
             }))
             .map_err(plot_err("labels"))?;
+        if label == "time / T*" && (y0..y1).contains(&1.0) {
+            let n = methods.len() as f64;
+            chart
+                .draw_series(std::iter::once(PathElement::new(vec![(-0.5, 1.0), (n - 0.5, 1.0)], BLACK.mix(0.5).stroke_width(1))))
+                .map_err(plot_err("T* line"))?;
+        }
         for (idx, values) in per_method.iter().enumerate() {
             if values.is_empty() {
                 continue;
