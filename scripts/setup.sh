@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-debian_packages=(libnetcdf-dev netcdf-bin pkg-config cmake g++ make fonts-dejavu-core protobuf-compiler)
+debian_packages=(libnetcdf-dev netcdf-bin pkg-config cmake g++ make fonts-dejavu-core protobuf-compiler octave liboctave-dev)
 missing=()
 for p in "${debian_packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,6 +1,7 @@
 % Flies a glider across the paper's vortex pattern with both built-in controllers and shows how
-% errors come back. Run from bindings/matlab (or add it to the path) after `cargo build --release`.
-ocean_nav.load();
+% errors come back. Run from bindings/matlab (or add it to the path) after building the MEX gateway
+% (ocean_nav.build_mex; see README.md).
+ocean_nav.init();
 fprintf('ocean-nav %s\n', ocean_nav.version());
 
 field = ocean_nav.Field.analytic('vortex', 'peak_speed_mps', 0.6, ...
@@ -49,10 +50,15 @@ end
 clear field   % releases the field (ocean_nav_field_free)
 
 % The learned policy, closed loop (models/policy.onnx once trained; here the test fixture works
-% too). ONNX Runtime comes from ORT_DYLIB_PATH, or use 'backend', 'builtin'.
+% too). ONNX Runtime comes from ORT_DYLIB_PATH; without it the built-in backend runs the model.
 model = fullfile(fileparts(mfilename('fullpath')), '..', '..', 'models', 'policy.onnx');
 if isfile(model)
-    policy = ocean_nav.Policy(model);
+    if isempty(getenv('ORT_DYLIB_PATH'))
+        fprintf('ORT_DYLIB_PATH not set: the policy runs on the built-in backend\n');
+        policy = ocean_nav.Policy(model, 'backend', 'builtin');
+    else
+        policy = ocean_nav.Policy(model);
+    end
     agent = ocean_nav.Agent(policy);
     field = ocean_nav.Field.analytic('vortex');
     state = [800 900 0];
@@ -67,7 +73,10 @@ if isfile(model)
 end
 
 % Real ocean data: NOAA's WCOFS ROMS output off Oregon (lat/lon <-> plane metres).
-data = fullfile(fileparts(mfilename('fullpath')), '..', '..', '..', 'shared', 'data', 'ocean', 'WCOFS_subset.nc');
+data = getenv('OCEAN_NAV_WCOFS');
+if isempty(data)
+    data = fullfile(fileparts(mfilename('fullpath')), '..', '..', '..', 'shared', 'data', 'ocean', 'WCOFS_subset.nc');
+end
 if isfile(data)
     field = ocean_nav.Field.load_netcdf(data);
     info = field.info();

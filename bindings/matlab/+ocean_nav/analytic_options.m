@@ -3,7 +3,7 @@ function options = analytic_options(kind, varargin)
 %   options = ocean_nav.analytic_options('vortex', 'peak_speed_mps', 0.6)
 %   KIND is 'uniform', 'double_gyre', 'vortex', 'meander', 'spin', 'centripetal' or its code
 %   (OceanNavPatternKind). Defaults: 5 km square, 100 m cells, 0.5 m/s peak, 1 km scale, 2 h period.
-ocean_nav.load();
+ocean_nav.init();
 kinds = {'uniform', 'double_gyre', 'vortex', 'meander', 'spin', 'centripetal'};
 if ischar(kind) || isstring(kind)
     code = find(strcmpi(strrep(char(kind), '-', '_'), kinds)) - 1;
@@ -13,8 +13,5 @@ if ischar(kind) || isstring(kind)
 else
     code = kind;
 end
-out = libstruct('OceanNavAnalyticOptions');
-status = calllib('ocean_nav', 'ocean_nav_analytic_options_default', int32(code), out);
-ocean_nav.check(status, 'ocean_nav_analytic_options_default');
-options = ocean_nav.set_fields(get(out), varargin{:});
+options = ocean_nav.set_fields(ocean_nav_mex('analytic_options_default', code), varargin{:});
 end

@@ -1,15 +1,6 @@
 function message = last_error()
-%OCEAN_NAV.LAST_ERROR The calling thread's last error message (ocean_nav_last_error).
-ocean_nav.load();
-needed = libpointer('uint64Ptr', uint64(0));
-calllib('ocean_nav', 'ocean_nav_last_error', [], uint64(0), needed);   % asks for the size
-n = double(needed.Value);
-if n <= 1
-    message = '';
-    return
-end
-[status, message] = calllib('ocean_nav', 'ocean_nav_last_error', blanks(n), uint64(n), needed);
-if status ~= 0
-    message = '';
-end
+%OCEAN_NAV.LAST_ERROR The calling thread's last error message (ocean_nav_last_error). Failing
+%calls raise it already, as the message of an 'ocean_nav:<STATUS>' error.
+ocean_nav.init();
+message = ocean_nav_mex('last_error');
 end

@@ -7,19 +7,8 @@ function [t_star_s, path, info] = min_travel_time(field, start, goal, speed_mps,
 if nargin < 5 || isempty(start_time_s)
     start_time_s = 0;
 end
-if nargin < 6 || isempty(options)
-    options = ocean_nav.min_travel_time_options();
+if nargin < 6
+    options = [];
 end
-capacity = floor(options.horizon_s / options.path_interval_s) + 3;
-template = struct('t_s', 0, 'x_m', 0, 'y_m', 0, 'heading_rad', 0);
-points = ocean_nav.struct_buffer('OceanNavPathPoint', template, capacity);
-t_star = libpointer('doublePtr', 0);
-needed = libpointer('uint64Ptr', uint64(0));
-out = libstruct('OceanNavMinTravelTimeInfo');
-status = calllib('ocean_nav', 'ocean_nav_min_travel_time', field.Pointer, start(1), start(2), start_time_s, ...
-    goal(1), goal(2), speed_mps, options, t_star, points, uint64(capacity), needed, out);
-ocean_nav.check(status, 'ocean_nav_min_travel_time');
-t_star_s = t_star.Value;
-path = ocean_nav.read_struct_buffer(points, double(needed.Value), fieldnames(template));
-info = get(out);
+[t_star_s, path, info] = ocean_nav_mex('min_travel_time', field.Handle, start, start_time_s, goal, speed_mps, options);
 end

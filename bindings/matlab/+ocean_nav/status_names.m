@@ -1,8 +1,6 @@
 function names = status_names()
-%OCEAN_NAV.STATUS_NAMES Names of the OceanNavStatus codes: names{code + 1}.
-%   They form the error identifiers 'ocean_nav:NAME' raised by ocean_nav.check.
-names = {'OK', 'NULL_POINTER', 'INVALID_ARGUMENT', 'BUFFER_TOO_SMALL', 'PANIC', 'FILE_NOT_FOUND', ...
-    'MALFORMED_FILE', 'MISSING_VARIABLE', 'GRID_MISMATCH', 'UNSUPPORTED', 'EMPTY_SELECTION', ...
-    'OUTSIDE_DOMAIN', 'ON_LAND', 'NOT_CONVERGED', 'UNREACHABLE', 'RUNTIME_UNAVAILABLE', ...
-    'MODEL_CONTRACT', 'INFERENCE_FAILED', 'INTERNAL'};
+%OCEAN_NAV.STATUS_NAMES Names of the OceanNavStatus codes: names{code + 1}. They form the
+%error identifiers 'ocean_nav:NAME' of failing calls (e.g. 'ocean_nav:ON_LAND').
+ocean_nav.init();
+names = ocean_nav_mex('status_names');
 end

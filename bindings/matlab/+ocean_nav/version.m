@@ -1,5 +1,5 @@
 function v = version()
-%OCEAN_NAV.VERSION The loaded library's version, 'MAJOR.MINOR.PATCH' (ocean_nav_version).
-ocean_nav.load();
-v = calllib('ocean_nav', 'ocean_nav_version');
+%OCEAN_NAV.VERSION The library's version, 'MAJOR.MINOR.PATCH' (ocean_nav_version).
+ocean_nav.init();
+v = ocean_nav_mex('version');
 end

@@ -131,6 +131,9 @@ class _Builder:
         self.aliases: dict[str, CType] = {}
         self.problems: list[str] = []
         self.functions: dict[str, Function] = {}
+        # The header writes each enumeration as `typedef int32_t Name;` followed by an anonymous
+        # `enum { ... };` of its constants: the enum is recorded under that typedef's name.
+        self.last_typedef: str | None = None
 
     # Types ---------------------------------------------------------------------------------
 
@@ -188,12 +191,15 @@ class _Builder:
         for e in node.values.enumerators:
             last = int(e.value.value, 0) if e.value is not None else last + 1
             values[e.name] = last
-        self.enums[node.name or f"<anonymous {len(self.enums)}>"] = values
+        name = node.name or self.last_typedef or f"<anonymous {len(self.enums)}>"
+        self.last_typedef = None
+        self.enums[name] = values
 
     # Declarations --------------------------------------------------------------------------
 
     def typedef(self, node: c_ast.Typedef) -> None:
         t = node.type
+        self.last_typedef = node.name
         if isinstance(t, c_ast.TypeDecl) and isinstance(t.type, c_ast.Struct):
             s = t.type
             if s.name is None:  # typedef struct { ... } Name;
@@ -208,6 +214,8 @@ class _Builder:
         self.aliases[node.name] = self.ctype(t, node.name)
 
     def decl(self, node: c_ast.Decl) -> None:
+        if not isinstance(node.type, c_ast.Enum):
+            self.last_typedef = None
         if isinstance(node.type, c_ast.FuncDecl):
             f = node.type
             params: list[tuple[str, CType]] = []

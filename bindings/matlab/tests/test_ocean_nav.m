@@ -1,0 +1,247 @@
+function test_ocean_nav()
+%TEST_OCEAN_NAV The +ocean_nav package's tests (GNU Octave and MATLAB). Run from any folder with
+%bindings/matlab and the MEX gateway on the path; raises an error on the first failure.
+%   Environment: OCEAN_NAV_WCOFS (path of WCOFS_subset.nc; NetCDF tests skipped when unset),
+%   OCEAN_NAV_POLICY (an ONNX policy; default models/policy.onnx), ORT_DYLIB_PATH (ONNX Runtime:
+%   the policy is also run through it when set; the built-in backend always).
+tests = {@version_and_statuses, @uniform_field_sampling, @options_are_checked, @obstacles_are_land, ...
+    @glider_step_closed_form_and_jacobian, @rollout_reaches, @plan_waypoints, @planner_receding_horizon, ...
+    @min_travel_time_closed_form, @errors_and_handles, @netcdf_wcofs, @policy_and_agent};
+baseline = ocean_nav_mex('live_handles');
+for k = 1:numel(tests)
+    name = func2str(tests{k});
+    tests{k}();
+    live = ocean_nav_mex('live_handles');
+    check(live == baseline, sprintf('%s leaked %d handles', name, live - baseline));
+    fprintf('ok %s\n', name);
+end
+fprintf('all %d MATLAB binding tests passed\n', numel(tests));
+end
+
+function check(condition, message)
+if ~condition
+    error('ocean_nav_test:failed', '%s', message);
+end
+end
+
+function check_error(fn, identifier)
+try
+    fn();
+catch err
+    check(strcmp(err.identifier, identifier), sprintf('expected %s, got %s: %s', identifier, err.identifier, err.message));
+    return
+end
+error('ocean_nav_test:failed', 'expected an error %s, none raised', identifier);
+end
+
+function version_and_statuses()
+v = ocean_nav.version();
+parts = sscanf(v, '%d.%d.%d');
+check(numel(parts) == 3 && all(parts(1:2)' == ocean_nav.abi_version()), ['version ' v]);
+names = ocean_nav.status_names();
+check(numel(names) == 19 && strcmp(names{1}, 'OK') && strcmp(names{13}, 'ON_LAND') && strcmp(names{15}, 'UNREACHABLE'), 'status names');
+check(~isempty(ocean_nav_mex('status_str', 12)), 'status_str');
+end
+
+function uniform_field_sampling()
+% A uniform current of 0.3 m/s towards 30 degrees: the same everywhere, no gradient.
+field = ocean_nav.Field.analytic('uniform', 'peak_speed_mps', 0.3, 'direction_rad', pi / 6, 'perturbation', 0);
+x = [100 2500; 4000 4900];
+s = field.sample(x, x', 600);
+check(isequal(size(s.u_mps), [2 2]) && isequal(size(s.jacobian_per_s), [2 2 4]), 'sample shapes');
+check(all(abs(s.u_mps(:) - 0.3 * cos(pi / 6)) < 1e-12) && all(abs(s.v_mps(:) - 0.3 * sin(pi / 6)) < 1e-12), 'uniform current');
+check(all(s.medium(:) == 0) && all(abs(s.jacobian_per_s(:)) < 1e-12), 'water, no gradient');
+s = field.sample(-10, 100, 0);
+check(s.medium == 2, 'outside the domain is medium 2');
+% A vortex: the Jacobian agrees with central differences of the sampled current.
+vortex = ocean_nav.Field.analytic('vortex');
+h = 0.5;
+c = vortex.sample(2100, 2700, 300);
+e = vortex.sample([2100 + h, 2100 - h, 2100, 2100], [2700, 2700, 2700 + h, 2700 - h], 300);
+fd = [(e.u_mps(1) - e.u_mps(2)) / (2 * h), (e.u_mps(3) - e.u_mps(4)) / (2 * h); ...
+      (e.v_mps(1) - e.v_mps(2)) / (2 * h), (e.v_mps(3) - e.v_mps(4)) / (2 * h)];
+check(max(abs(fd(:) - reshape(c.jacobian_per_s, [], 1))) < 1e-6, 'vortex Jacobian = finite differences');
+check(field.info().is_geographic == 0 && isinf(field.info().t_max_s), 'analytic info');
+end
+
+function options_are_checked()
+check_error(@() ocean_nav.plan_options('horizon_step', 3), 'ocean_nav:INVALID_ARGUMENT');
+check_error(@() ocean_nav_mex('plan_options_default', 1), 'ocean_nav:INVALID_ARGUMENT');
+o = ocean_nav.plan_options('horizon_steps', 12);
+o.not_a_field = 1;
+field = ocean_nav.Field.analytic('uniform');
+check_error(@() ocean_nav.plan(field, [500 500 0], [4500 4200], 0, o), 'ocean_nav:INVALID_ARGUMENT');
+check_error(@() ocean_nav.plan(field, [500 500 0], [4500 4200], 0, ocean_nav.plan_options('horizon_steps', -1)), 'ocean_nav:INVALID_ARGUMENT');
+check_error(@() ocean_nav.plan(field, [500 500 0], [4500 4200], 0, ocean_nav.plan_options('horizon_steps', 2.5)), 'ocean_nav:INVALID_ARGUMENT');
+check_error(@() ocean_nav.Field.load_netcdf('/nonexistent.nc', 'u_variable', repmat('u', 1, 64)), 'ocean_nav:INVALID_ARGUMENT');
+n = ocean_nav.netcdf_options('u_variable', 'u_sur');
+check(strcmp(n.u_variable, 'u_sur') && isnan(n.south_deg), 'netcdf options');
+end
+
+function obstacles_are_land()
+field = ocean_nav.Field.analytic('vortex', 'obstacles', [ocean_nav.obstacle('circle', 3800, 1200, 250), ...
+    ocean_nav.obstacle('rectangle', 0, 0, 300, 300)]);
+s = field.sample([3800 3800 150 1000], [1200 1600 150 1000], 0);
+check(isequal(double(s.medium(:))', [1 0 1 0]), 'circle and rectangle are land');
+end
+
+function glider_step_closed_form_and_jacobian()
+u0 = 0.3;
+field = ocean_nav.Field.analytic('uniform', 'peak_speed_mps', u0, 'direction_rad', 0, 'perturbation', 0);
+params = ocean_nav.glider_params();
+[next, A, B, medium] = ocean_nav.glider_step(field, [1000 1000 pi / 2], 0, 0, 20);
+V = params.speed_mps;
+check(max(abs(next - [1000 + u0 * 20, 1000 + V * 20, pi / 2])) < 1e-9 && medium == 0, 'straight step in a uniform current');
+% Jacobians against central differences, in the vortex.
+vortex = ocean_nav.Field.analytic('vortex');
+x = [2000 1500 0.7];
+u = 0.004;
+[~, A, B] = ocean_nav.glider_step(vortex, x, u, 100, 20);
+fd = zeros(3);
+for j = 1:3
+    d = zeros(1, 3);
+    d(j) = 1e-4 * max(1, abs(x(j)));
+    fd(:, j) = (ocean_nav.glider_step(vortex, x + d, u, 100, 20) - ocean_nav.glider_step(vortex, x - d, u, 100, 20))' / (2 * d(j));
+end
+fb = (ocean_nav.glider_step(vortex, x, u + 1e-6, 100, 20) - ocean_nav.glider_step(vortex, x, u - 1e-6, 100, 20))' / 2e-6;
+check(max(abs(A(:) - fd(:))) < 1e-5 && max(abs(B - fb)) < 1e-3, 'step Jacobians = finite differences');
+end
+
+function rollout_reaches()
+field = ocean_nav.Field.analytic('vortex', 'peak_speed_mps', 0.6);
+mission = ocean_nav.mission_options('start_x_m', 500, 'start_y_m', 500, 'goal_x_m', 4500, 'goal_y_m', 4200);
+[track, summary] = ocean_nav.rollout(field, mission, 'compensating');
+check(summary.outcome == 0, sprintf('compensating outcome %d', summary.outcome));
+check(numel(track.t_s) == double(summary.steps) + 1, 'one point per step plus the start');
+check(hypot(track.x_m(end) - 4500, track.y_m(end) - 4200) <= mission.goal_radius_m + mission.speed_mps * mission.dt_s * 2, 'ends at the goal');
+check(abs(track.t_s(1) - 0) < 1e-12 && all(diff(track.t_s) > 0), 'times increase');
+check_error(@() ocean_nav.rollout(field, mission, 'sideways'), 'ocean_nav:INVALID_ARGUMENT');
+end
+
+function plan_waypoints()
+field = ocean_nav.Field.analytic('vortex', 'peak_speed_mps', 0.6);
+options = ocean_nav.plan_options();
+[w, summary, status] = ocean_nav.plan(field, [500 500 0], [4500 4200], 0, options);
+check(status == 0 && summary.plan_status == 0, sprintf('plan status %d', status));
+n = numel(w.t_s);
+check(n == double(summary.waypoint_count) && isfield(w, 'lat_deg') && isequal(size(w.x_m), [n 1]), 'waypoint columns');
+check(all(w.heading_rad > -pi & w.heading_rad <= pi), 'headings wrapped to (-pi, pi]');
+check(all(abs(w.turn_rate_radps) <= options.max_turn_rate_radps + 1e-12), 'turn rates within the limit');
+k = double(summary.arrival_index) + 1;
+check(hypot(w.x_m(k) - 4500, w.y_m(k) - 4200) <= options.goal_radius_m, 'arrival waypoint inside the goal radius');
+check(abs(w.t_s(k) - summary.arrival_time_s) < 1e-9 && all(isnan(w.lat_deg)), 'arrival time; not geographic');
+end
+
+function planner_receding_horizon()
+field = ocean_nav.Field.analytic('vortex', 'peak_speed_mps', 0.6);
+planner = ocean_nav.Planner(field, ocean_nav.plan_options('horizon_steps', 150));
+[w, summary, status] = planner.solve([500 500 0], [4500 4200], 0);
+check(any(status == [0 13 14]) && numel(w.t_s) == double(summary.waypoint_count), 'solve');
+state = [500 500 0];
+t = 0;
+while hypot(state(1) - 4500, state(2) - 4200) > 100 && t < 6000
+    u = planner.next_control(state, t, [4500 4200]);
+    state = ocean_nav.glider_step(field, state, u, t, 20);
+    t = t + 20;
+end
+check(hypot(state(1) - 4500, state(2) - 4200) <= 100, 'receding horizon reaches the goal');
+stats = planner.mpc_stats();
+check(stats.solves >= 2 && stats.iterations > 0, 'mpc stats count solves');
+planner.reset();
+check(planner.mpc_stats().solves == 0, 'reset clears the counters');
+end
+
+function min_travel_time_closed_form()
+% Uniform current u0 along the start-goal line: T* = d / (V + u0).
+u0 = 0.2;
+V = 0.5;
+field = ocean_nav.Field.analytic('uniform', 'peak_speed_mps', u0, 'direction_rad', 0, 'perturbation', 0);
+[t_star, path, info] = ocean_nav.min_travel_time(field, [500 2500], [4500 2500], V, 0);
+expected = 4000 / (V + u0);
+check(abs(t_star - expected) / expected < 0.02, sprintf('T* %.1f s, closed form %.1f s', t_star, expected));
+check(abs(path.x_m(1) - 500) < info.cell_size_x_m && abs(path.x_m(end) - 4500) < 2 * info.cell_size_x_m, 'path from start to goal');
+end
+
+function errors_and_handles()
+field = ocean_nav.Field.analytic('vortex', 'obstacles', ocean_nav.obstacle('circle', 3800, 1200, 250));
+try
+    ocean_nav.rollout(field, ocean_nav.mission_options('start_x_m', 3800, 'start_y_m', 1200, 'goal_x_m', 4500, 'goal_y_m', 4200));
+    error('ocean_nav_test:failed', 'start on land accepted');
+catch err
+    check(strcmp(err.identifier, 'ocean_nav:ON_LAND') && ~isempty(strfind(err.message, 'status 12')), err.message);
+end
+check(~isempty(ocean_nav.last_error()), 'last_error keeps the message');
+h = field.Handle;
+before = ocean_nav_mex('live_handles');
+clear field                                          % the destructor frees the handle
+check(ocean_nav_mex('live_handles') == before - 1, 'clearing a Field frees its handle');
+check_error(@() ocean_nav_mex('field_info', h), 'ocean_nav:INVALID_ARGUMENT');       % freed
+ocean_nav_mex('field_free', h);                                                       % twice: harmless
+check_error(@() ocean_nav_mex('field_info', uint64(12345)), 'ocean_nav:INVALID_ARGUMENT');
+check_error(@() ocean_nav_mex('field_info', 1), 'ocean_nav:INVALID_ARGUMENT');
+field = ocean_nav.Field.analytic('uniform');
+planner = ocean_nav.Planner(field);
+check_error(@() ocean_nav_mex('field_info', planner.Handle), 'ocean_nav:INVALID_ARGUMENT'); % wrong kind
+check_error(@() ocean_nav_mex('no_such_command'), 'ocean_nav:INVALID_ARGUMENT');
+check_error(@() ocean_nav_mex('field_sample', field.Handle, [1 2], [1 2 3], 0), 'ocean_nav:INVALID_ARGUMENT');
+check_error(@() ocean_nav.Field.load_netcdf('/nonexistent/file.nc'), 'ocean_nav:FILE_NOT_FOUND');
+end
+
+function netcdf_wcofs()
+path = getenv('OCEAN_NAV_WCOFS');
+if isempty(path)
+    fprintf('   (OCEAN_NAV_WCOFS not set: NetCDF test skipped)\n');
+    return
+end
+field = ocean_nav.Field.load_netcdf(path);
+info = field.info();
+check(info.is_geographic == 1 && info.nx > 0 && info.time_steps > 0 && info.start_unix_s > 1e9, 'WCOFS info');
+lon = linspace(info.lon_min_deg + 0.1, info.lon_max_deg - 0.1, 5);
+lat = linspace(info.lat_min_deg + 0.1, info.lat_max_deg - 0.1, 5);
+[x, y] = field.lonlat_to_xy(lon, lat);
+[lon2, lat2] = field.xy_to_lonlat(x, y);
+check(max(abs([lon2 - lon, lat2 - lat])) < 1e-9, 'lon/lat -> x/y -> lon/lat round trip');
+[x0, y0] = field.lonlat_to_xy(info.reference_lon_deg, info.reference_lat_deg);
+check(hypot(x0, y0) < 1e-6, 'the reference point is the origin');
+% East of the reference by 0.1 degree: x > 0, y about 0.
+[xe, ye] = field.lonlat_to_xy(info.reference_lon_deg + 0.1, info.reference_lat_deg);
+expected = 0.1 * pi / 180 * 6378137 * cos(info.reference_lat_deg * pi / 180);
+check(abs(xe - expected) / expected < 0.01 && abs(ye) < 100, 'an eastward offset');
+s = field.sample(x, y, info.t_min_s);
+water = s.medium == 0;
+check(any(water) && all(isfinite(s.u_mps(water))) && all(abs(s.u_mps(water)) < 5), 'finite currents in water');
+sub = ocean_nav.Field.load_netcdf(path, 'cell_size_m', 5000);
+check(abs(sub.info().cell_size_m - 5000) < 1, 'resampled resolution');
+end
+
+function policy_and_agent()
+model = getenv('OCEAN_NAV_POLICY');
+if isempty(model)
+    model = fullfile(fileparts(mfilename('fullpath')), '..', '..', '..', 'models', 'policy.onnx');
+end
+backends = {'builtin'};
+if ~isempty(getenv('ORT_DYLIB_PATH'))
+    backends{end + 1} = 'onnx_runtime';
+end
+field = ocean_nav.Field.analytic('vortex');
+decisions = {};
+for b = 1:numel(backends)
+    policy = ocean_nav.Policy(model, 'backend', backends{b});
+    K = double(policy.Info.num_actions);
+    check(numel(policy.TurnRates) == K && policy.Info.dt_s > 0, 'policy info');
+    [patch, vehicle] = policy.observe(field, [800 900 0], [4200 4000], 0);
+    p = double(policy.Info.patch_size);
+    check(isequal(size(patch), [3 p p]) && numel(vehicle) == double(policy.Info.vehicle_features) && isa(patch, 'single'), 'observation shapes');
+    agent = ocean_nav.Agent(policy);
+    [u, probabilities] = agent.act(field, [800 900 0], [4200 4000], 0);
+    check(abs(sum(probabilities) - 1) < 1e-5 && any(abs(policy.TurnRates - u) < 1e-12), 'greedy action is one of the turn rates');
+    decisions{end + 1} = probabilities; %#ok<AGROW>
+    batch = ocean_nav.Agent(policy, 'vehicle_count', 2);
+    [us, ps] = batch.act_batch(field, [800 900 0; 800 900 0], [4200 4000; 4200 4000], 0);
+    check(isequal(size(us), [2 1]) && isequal(size(ps), [2 K]) && max(abs(ps(1, :) - probabilities)) < 1e-5, 'batch = single');
+    clear agent batch policy
+end
+if numel(decisions) == 2
+    check(max(abs(decisions{1} - decisions{2})) < 1e-4, 'built-in and ONNX Runtime agree');
+end
+end
