@@ -3,12 +3,16 @@
 //! 1. Compiles the vendored ONNX schema (`proto/onnx.proto`) into Rust types with prost-build, for
 //!    the policy's ONNX exporter. Needs `protoc` (Debian: protobuf-compiler; `scripts/setup.sh`
 //!    installs it) or the `PROTOC` environment variable pointing at one.
-//! 2. Gives the shared library a versioned soname, `libocean_nav.so.MAJOR`, on ELF platforms, so
-//!    an installed copy follows the usual `libocean_nav.so -> libocean_nav.so.MAJOR ->
-//!    libocean_nav.so.MAJOR.MINOR.PATCH` scheme and programs record the major version they were
-//!    linked against (`scripts/install.sh` lays the files out; `tests/packaging.rs` checks it).
-//!    Programs linked against the library inside `target/` then need a `libocean_nav.so.MAJOR`
-//!    beside it at run time; `tests/common` and `scripts/demo.sh` create that link.
+//! 2. Gives the shared library a versioned soname on ELF platforms, by the versioning policy:
+//!    the soname names the versions that share an ABI. From 1.0 a minor release only adds to
+//!    the ABI, so the soname is `libocean_nav.so.MAJOR`; before 1.0 any minor release may break
+//!    it (Cargo's semver rule for 0.x), so the soname is `libocean_nav.so.0.MINOR` and a program
+//!    linked against 0.1 never loads 0.2. Patch releases keep the ABI. An install follows
+//!    `libocean_nav.so -> SONAME -> libocean_nav.so.MAJOR.MINOR.PATCH` (`scripts/install.sh`
+//!    lays the files out; `tests/packaging.rs` checks it). The soname is also handed to the
+//!    crate's own targets as `OCEAN_NAV_SONAME` (the tests use it). Programs linked against the
+//!    library inside `target/` need a link of that name beside it at run time; `tests/common`
+//!    and `scripts/demo.sh` create it.
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
@@ -31,11 +35,23 @@ fn compile_onnx_schema() {
     }
 }
 
+/// `libocean_nav.so.MAJOR`, or `libocean_nav.so.0.MINOR` before 1.0.
+fn soname() -> String {
+    let major = std::env::var("CARGO_PKG_VERSION_MAJOR").unwrap_or_else(|_| "0".into());
+    let minor = std::env::var("CARGO_PKG_VERSION_MINOR").unwrap_or_else(|_| "0".into());
+    if major == "0" {
+        format!("libocean_nav.so.0.{minor}")
+    } else {
+        format!("libocean_nav.so.{major}")
+    }
+}
+
 fn set_soname() {
+    let soname = soname();
+    println!("cargo:rustc-env=OCEAN_NAV_SONAME={soname}");
     let os = std::env::var("CARGO_CFG_TARGET_OS").unwrap_or_default();
     let elf = matches!(os.as_str(), "linux" | "android" | "freebsd" | "netbsd" | "openbsd" | "dragonfly" | "illumos" | "solaris");
     if elf {
-        let major = std::env::var("CARGO_PKG_VERSION_MAJOR").unwrap_or_else(|_| "0".into());
-        println!("cargo:rustc-cdylib-link-arg=-Wl,-soname,libocean_nav.so.{major}");
+        println!("cargo:rustc-cdylib-link-arg=-Wl,-soname,{soname}");
     }
 }

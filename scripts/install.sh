@@ -1,27 +1,46 @@
 #!/usr/bin/env bash
-# Installs ocean-nav for C and C++ users, the way cargo-c would:
-#   PREFIX/include/ocean_nav.h
-#   PREFIX/LIBDIR/libocean_nav.so.X.Y.Z  (soname libocean_nav.so.X, set by build.rs)
-#   PREFIX/LIBDIR/libocean_nav.so.X -> libocean_nav.so.X.Y.Z,  libocean_nav.so -> libocean_nav.so.X
-#   PREFIX/LIBDIR/libocean_nav.a
-#   PREFIX/LIBDIR/pkgconfig/ocean_nav.pc                  (pkg-config --cflags --libs ocean_nav)
-#   PREFIX/LIBDIR/cmake/ocean_nav/ocean_navConfig.cmake   (find_package(ocean_nav) -> ocean_nav::ocean_nav,
-#   PREFIX/LIBDIR/cmake/ocean_nav/ocean_navConfigVersion.cmake                      ocean_nav::ocean_nav_static)
-#
-# Usage: scripts/install.sh --prefix DIR [--libdir lib] [--from DIR] [--extra-static-libs FLAGS]
-#   --prefix DIR  where to install (required)
-#   --libdir DIR  library directory relative to the prefix (default: lib; e.g. lib/x86_64-linux-gnu)
-#   --from DIR    take the already built libocean_nav.so and libocean_nav.a from DIR instead of
-#                 running `cargo build --release` (the tests use this; cargo must not run inside cargo test)
-#   --extra-static-libs FLAGS  more `-LDIR`/`-lNAME` flags that programs linking the static library
-#                 need: for a library built with non-default features whose dependencies link
-#                 system libraries; the built-in list is that of the default features
-# DESTDIR, when set, is prepended to every path written (staged installs); the files' contents
-# refer to PREFIX.
+# Installs ocean-nav for C and C++ users, the way cargo-c would (usage: scripts/install.sh --help).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 
-prefix="" libdir="lib" from="" extra_static=""
+usage() {
+  cat <<'USAGE'
+Usage: scripts/install.sh --prefix DIR [--libdir lib] [--from DIR] [--extra-static-libs FLAGS] [--no-strip]
+
+Installs ocean-nav for C and C++ users:
+  PREFIX/include/ocean_nav.h
+  PREFIX/LIBDIR/libocean_nav.so.X.Y.Z         the shared library, stripped
+  PREFIX/LIBDIR/.debug/libocean_nav.so.X.Y.Z.debug   its debug info (found by gdb through
+                                              the library's .gnu_debuglink)
+  PREFIX/LIBDIR/SONAME -> libocean_nav.so.X.Y.Z,  libocean_nav.so -> SONAME
+  PREFIX/LIBDIR/libocean_nav.a                the static library (debug info stripped)
+  PREFIX/LIBDIR/pkgconfig/ocean_nav.pc        pkg-config --cflags --libs ocean_nav
+  PREFIX/LIBDIR/cmake/ocean_nav/ocean_navConfig.cmake, ocean_navConfigVersion.cmake
+                                              find_package(ocean_nav) -> ocean_nav::ocean_nav,
+                                              ocean_nav::ocean_nav_static
+
+Versioning: SONAME is libocean_nav.so.MAJOR from 1.0 on; before 1.0 every minor release may
+break the ABI, so it is libocean_nav.so.0.MINOR (set by build.rs). Patch releases keep the ABI.
+
+Options:
+  --prefix DIR   where to install (required)
+  --libdir DIR   library directory relative to the prefix (default: lib; e.g. lib/x86_64-linux-gnu)
+  --from DIR     take the already built libocean_nav.so and libocean_nav.a from DIR instead of
+                 running `cargo build --release` (the tests use this; cargo must not run inside
+                 cargo test)
+  --extra-static-libs FLAGS
+                 more -LDIR/-lNAME flags that programs linking the static library need: for a
+                 library built with non-default features whose dependencies link system
+                 libraries; the built-in list is that of the default features
+  --no-strip     install the libraries as built, debug info included
+  -h, --help     this text
+
+DESTDIR, when set, is prepended to every path written (staged installs); the files' contents
+refer to PREFIX.
+USAGE
+}
+
+prefix="" libdir="lib" from="" extra_static="" strip=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --prefix) prefix="${2:?--prefix needs a directory}"; shift 2 ;;
@@ -32,7 +51,8 @@ while [ $# -gt 0 ]; do
     --from=*) from="${1#*=}"; shift ;;
     --extra-static-libs) extra_static="${2?--extra-static-libs needs flags}"; shift 2 ;;
     --extra-static-libs=*) extra_static="${1#*=}"; shift ;;
-    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
+    --no-strip) strip=0; shift ;;
+    -h|--help) usage; exit 0 ;;
     *) echo "install.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -48,7 +68,8 @@ version=$(sed -n 's/^version *= *"\([0-9][0-9.]*\)".*/\1/p' "$root/Cargo.toml" |
 major="${version%%.*}"
 minor_patch="${version#*.}"
 minor="${minor_patch%%.*}"
-soname="libocean_nav.so.$major"
+# The soname policy (build.rs sets it; see --help).
+if [ "$major" = "0" ]; then soname="libocean_nav.so.0.$minor"; else soname="libocean_nav.so.$major"; fi
 
 if [ -z "$from" ]; then
   (cd "$root" && cargo build --release --lib --quiet)
@@ -85,10 +106,28 @@ native_static_dirs=$(echo $native_static_dirs)  # one space between flags
 dest="${DESTDIR:-}$prefix"
 install -d "$dest/include" "$dest/$libdir/pkgconfig" "$dest/$libdir/cmake/ocean_nav"
 install -m 644 "$root/include/ocean_nav.h" "$dest/include/ocean_nav.h"
-install -m 755 "$from/libocean_nav.so" "$dest/$libdir/libocean_nav.so.$version"
+real="$dest/$libdir/libocean_nav.so.$version"
+if [ "$strip" = 1 ]; then
+  # Debug info split off (objcopy --only-keep-debug), the library stripped of it and of the
+  # symbols not needed for dynamic linking, and linked to its debug file (.gnu_debuglink, which
+  # gdb follows to LIBDIR/.debug/).
+  command -v objcopy > /dev/null || { echo "install.sh: objcopy (binutils) is needed to strip; or use --no-strip" >&2; exit 1; }
+  install -d "$dest/$libdir/.debug"
+  debug="$dest/$libdir/.debug/libocean_nav.so.$version.debug"
+  objcopy --only-keep-debug "$from/libocean_nav.so" "$debug"
+  chmod 644 "$debug"
+  objcopy --strip-debug --strip-unneeded --add-gnu-debuglink="$debug" "$from/libocean_nav.so" "$real.tmp"
+  chmod 755 "$real.tmp"
+  mv -f "$real.tmp" "$real"
+  objcopy --strip-debug "$from/libocean_nav.a" "$dest/$libdir/libocean_nav.a.tmp"
+  chmod 644 "$dest/$libdir/libocean_nav.a.tmp"
+  mv -f "$dest/$libdir/libocean_nav.a.tmp" "$dest/$libdir/libocean_nav.a"
+else
+  install -m 755 "$from/libocean_nav.so" "$real"
+  install -m 644 "$from/libocean_nav.a" "$dest/$libdir/libocean_nav.a"
+fi
 ln -sfn "libocean_nav.so.$version" "$dest/$libdir/$soname"
 ln -sfn "$soname" "$dest/$libdir/libocean_nav.so"
-install -m 644 "$from/libocean_nav.a" "$dest/$libdir/libocean_nav.a"
 
 cat > "$dest/$libdir/pkgconfig/ocean_nav.pc" <<EOF
 prefix=$prefix

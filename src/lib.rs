@@ -19,6 +19,7 @@ pub mod missions;
 #[cfg(feature = "eval")]
 pub mod evaluation;
 pub mod ffi;
+pub mod export;
 #[cfg(feature = "train")]
 pub mod training;
 

@@ -24,7 +24,12 @@ fn quoted(path: &Path) -> String {
 /// Runs Octave on CODE (after putting the package and the gateway on the path); returns stdout.
 fn octave(code: &str) -> String {
     let gateway = gateway_dir();
-    let script = format!("addpath({}); addpath({}); addpath({}); {code}", quoted(&matlab_dir()), quoted(&matlab_dir().join("tests")), quoted(gateway));
+    let script = format!(
+        "addpath({}); addpath({}); addpath({}); {code}",
+        quoted(&matlab_dir()),
+        quoted(&matlab_dir().join("tests")),
+        quoted(gateway)
+    );
     let out = run_ok(
         Command::new("octave")
             .args(["--no-gui", "--norc", "--no-history", "--quiet", "--eval", &script])

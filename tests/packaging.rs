@@ -245,3 +245,66 @@ fn cmake_package_checks_the_version_asked_for() {
         assert!(log.contains(&format!("case {i}: {found}")), "find_package(ocean_nav {version}) should give {found}:\n{log}");
     }
 }
+
+/// The versioning policy (build.rs): `libocean_nav.so.MAJOR`, and `libocean_nav.so.0.MINOR`
+/// before 1.0, where a minor release may break the ABI.
+#[test]
+fn soname_follows_the_versioning_policy() {
+    let (major, minor) = (env!("CARGO_PKG_VERSION_MAJOR"), env!("CARGO_PKG_VERSION_MINOR"));
+    let expected = if major == "0" { format!("libocean_nav.so.0.{minor}") } else { format!("libocean_nav.so.{major}") };
+    assert_eq!(SONAME, expected);
+    let installed = prefix().join("lib").join(format!("libocean_nav.so.{VERSION}"));
+    assert!(readelf_dynamic(&installed).contains(&format!("Library soname: [{expected}]")));
+}
+
+fn section_names(path: &Path) -> Vec<String> {
+    let out = run_ok(Command::new("readelf").arg("-S").arg("-W").arg(path));
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| l.split_once(']').map(|(_, rest)| rest.split_whitespace().next().unwrap_or("").to_owned()))
+        .collect()
+}
+
+/// The installed shared library is stripped; its debug info lives in `lib/.debug/`, linked by
+/// `.gnu_debuglink`; the static library has no debug sections either.
+#[test]
+fn installed_libraries_are_stripped_with_the_debug_info_split_off() {
+    let lib = prefix().join("lib");
+    let installed = lib.join(format!("libocean_nav.so.{VERSION}"));
+    let sections = section_names(&installed);
+    assert!(!sections.iter().any(|s| s.starts_with(".debug_")), "installed library keeps debug sections: {sections:?}");
+    assert!(sections.iter().any(|s| s == ".gnu_debuglink"), "no .gnu_debuglink: {sections:?}");
+    let debug = lib.join(".debug").join(format!("libocean_nav.so.{VERSION}.debug"));
+    assert!(section_names(&debug).iter().any(|s| s == ".debug_line"), "the debug file lacks the line tables");
+    let link = run_ok(Command::new("readelf").arg("--string-dump=.gnu_debuglink").arg(&installed));
+    assert!(String::from_utf8_lossy(&link.stdout).contains(&format!("libocean_nav.so.{VERSION}.debug")));
+    let (built, stripped) = (std::fs::metadata(shared_library()).unwrap().len(), std::fs::metadata(&installed).unwrap().len());
+    assert!(stripped * 2 < built, "stripping saved little: {built} -> {stripped} bytes");
+    let archive = run_ok(Command::new("readelf").arg("-S").arg("-W").arg(lib.join("libocean_nav.a")));
+    assert!(!String::from_utf8_lossy(&archive.stdout).contains(".debug_info"), "the static library keeps debug info");
+}
+
+/// Every macro of the header is `OCEAN_NAV_`-prefixed (no `WGS84_A_M` leaking from Rust).
+#[test]
+fn every_header_macro_is_prefixed() {
+    let header = std::fs::read_to_string(root().join("include/ocean_nav.h")).unwrap();
+    let macros: Vec<&str> =
+        header.lines().filter_map(|l| l.trim_start().strip_prefix("#define ")).filter_map(|r| r.split_whitespace().next()).collect();
+    assert!(macros.len() >= 4, "{macros:?}");
+    for m in macros {
+        assert!(m.starts_with("OCEAN_NAV_"), "unprefixed macro {m} in include/ocean_nav.h");
+    }
+}
+
+#[test]
+fn install_help_is_a_usage_text() {
+    let out = run_ok(Command::new("bash").arg(root().join("scripts/install.sh")).arg("--help"));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.starts_with("Usage: scripts/install.sh --prefix DIR"), "{text}");
+    assert!(!text.lines().any(|l| l.starts_with('#') || l.contains("set -euo")), "{text}");
+    for option in ["--prefix", "--libdir", "--from", "--extra-static-libs", "--no-strip", "SONAME"] {
+        assert!(text.contains(option), "--help does not mention {option}");
+    }
+    let bad = Command::new("bash").arg(root().join("scripts/install.sh")).arg("--bogus").output().unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+}

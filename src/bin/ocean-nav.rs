@@ -24,6 +24,8 @@ struct Cli {
 enum Command {
     /// Run the seeded evaluation suites (the paper's Tables I–III) and write tables and pictures.
     Eval(EvalArgs),
+    /// Plan a glider route through an ocean-model file; write GeoJSON, CSV or a Slocum goto list.
+    Plan(ocean_nav::export::cli::PlanArgs),
 }
 
 #[derive(clap::Args)]
@@ -193,6 +195,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let outcome = match &cli.command {
         Command::Eval(args) => eval(args),
+        Command::Plan(args) => ocean_nav::export::cli::run(args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

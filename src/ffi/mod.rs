@@ -13,9 +13,11 @@ pub mod planner;
 pub mod policy;
 pub mod reachability;
 pub mod status;
+pub mod export;
 
 use std::ffi::c_char;
 
+pub use export::*;
 pub use field::*;
 pub use glider::*;
 pub use mission::*;

@@ -172,7 +172,7 @@ pub struct OceanNavWaypoint {
     /// Position in the local east-north frame (m).
     pub x_m: f64,
     pub y_m: f64,
-    /// Heading, rad counter-clockwise from east (not wrapped: continuous along the plan).
+    /// Heading, rad counter-clockwise from east, wrapped to (−π, π].
     pub heading_rad: f64,
     /// Turn rate to apply from this waypoint to the next (rad/s); 0 at the last waypoint.
     pub turn_rate_radps: f64,
@@ -245,7 +245,7 @@ fn waypoints_of(field: &dyn CurrentField, plan: &Plan) -> Vec<OceanNavWaypoint> 
             unix_time_s: start_unix + w.t_s,
             x_m: w.state.x_m,
             y_m: w.state.y_m,
-            heading_rad: w.state.heading_rad,
+            heading_rad: crate::vehicle::wrap_angle(w.state.heading_rad),
             turn_rate_radps: w.turn_rate_radps,
             lat_deg: w.lat_lon.map_or(f64::NAN, |p| p.lat_deg),
             lon_deg: w.lat_lon.map_or(f64::NAN, |p| p.lon_deg),

@@ -17,8 +17,9 @@ pub fn profile_dir() -> PathBuf {
     exe.parent().and_then(Path::parent).expect("target/<profile>").to_path_buf()
 }
 
-/// The shared library's soname (set by build.rs): programs linked against it look for this name.
-pub const SONAME: &str = concat!("libocean_nav.so.", env!("CARGO_PKG_VERSION_MAJOR"));
+/// The shared library's soname (set by build.rs, `libocean_nav.so.0.MINOR` before 1.0):
+/// programs linked against it look for this name.
+pub const SONAME: &str = env!("OCEAN_NAV_SONAME");
 
 /// Directory of the cdylib that `cargo test` builds for this very run. (`target/<profile>/` holds a
 /// copy only after `cargo build`, which may be stale or missing: never link against that one.)
@@ -49,7 +50,7 @@ pub fn scratch(name: &str) -> PathBuf {
 /// Runs a command, panicking with its output when it fails.
 ///
 /// Without cargo's `LD_LIBRARY_PATH`: it lists `target/<profile>` before the programs' own
-/// run paths, and a `libocean_nav.so.0` that `cargo build` left there (built from other
+/// run paths, and a `libocean_nav.so.0.MINOR` that `cargo build` left there (built from other
 /// sources or features) would be loaded instead of the library under test (or the installed
 /// one the packaging tests link). The programs find their library through their run path.
 pub fn run_ok(cmd: &mut Command) -> Output {

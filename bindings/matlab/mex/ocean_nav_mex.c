@@ -653,6 +653,96 @@ CMD(min_travel_time) {
     plhs[2] = struct_to_mx(&info, &MIN_TRAVEL_TIME_INFO);
 }
 
+CMD(export_options_default) {
+    OceanNavExportOptions o;
+    UNUSED_ARGS;
+    memset(&o, 0, sizeof o);
+    check(ocean_nav_export_options_default(&o), "ocean_nav_export_options_default");
+    plhs[0] = struct_to_mx(&o, &EXPORT_OPTIONS);
+}
+
+static OceanNavExportOptions export_options_arg(const mxArray *a, int position) {
+    OceanNavExportOptions o;
+    memset(&o, 0, sizeof o);
+    check(ocean_nav_export_options_default(&o), "ocean_nav_export_options_default");
+    options_arg(&o, &EXPORT_OPTIONS, a, position);
+    return o;
+}
+
+/* Text of an export through the size protocol: ask for the size, then fill. */
+typedef OceanNavStatus (*ExportText)(const void *context, char *buf, size_t capacity, size_t *needed);
+
+static mxArray *export_text(ExportText run, const void *context, const char *name) {
+    size_t needed = 0;
+    char *buf;
+    int32_t status = run(context, NULL, 0, &needed);
+    if (status != OCEAN_NAV_STATUS_BUFFER_TOO_SMALL) {
+        check(status, name);
+    }
+    buf = (char *)mxCalloc(needed ? needed : 1, 1);
+    check(run(context, buf, needed, &needed), name);
+    return mxCreateString(buf);
+}
+
+typedef struct {
+    const OceanNavField *field;
+    const void *points;
+    size_t count;
+    OceanNavExportOptions options;
+} ExportCall;
+
+static OceanNavStatus run_export_waypoints(const void *c, char *buf, size_t capacity, size_t *needed) {
+    const ExportCall *e = (const ExportCall *)c;
+    return ocean_nav_export_waypoints((const OceanNavWaypoint *)e->points, e->count, &e->options, buf, capacity, needed);
+}
+
+static OceanNavStatus run_export_trajectory(const void *c, char *buf, size_t capacity, size_t *needed) {
+    const ExportCall *e = (const ExportCall *)c;
+    return ocean_nav_export_trajectory(e->field, (const OceanNavTrajectoryPoint *)e->points, e->count, &e->options, buf, capacity, needed);
+}
+
+/* export_waypoints(waypoints, options) -> text; waypoints as ocean_nav.plan returns them. */
+CMD(export_waypoints) {
+    ExportCall e;
+    UNUSED_ARGS;
+    e.field = NULL;
+    e.points = columns_to_array(prhs[0], &WAYPOINT, &e.count, "waypoints");
+    e.options = export_options_arg(prhs[1], 2);
+    plhs[0] = export_text(run_export_waypoints, &e, "ocean_nav_export_waypoints");
+}
+
+/* export_waypoints_file(waypoints, options, path) */
+CMD(export_waypoints_file) {
+    size_t count = 0;
+    const OceanNavWaypoint *points = (const OceanNavWaypoint *)columns_to_array(prhs[0], &WAYPOINT, &count, "waypoints");
+    OceanNavExportOptions o = export_options_arg(prhs[1], 2);
+    char *path = arg_string(prhs[2], 3);
+    UNUSED_ARGS;
+    check(ocean_nav_export_waypoints_file(points, count, &o, path), "ocean_nav_export_waypoints_file");
+}
+
+/* export_trajectory(field, track, options) -> text; track as ocean_nav.rollout returns it. */
+CMD(export_trajectory) {
+    ExportCall e;
+    UNUSED_ARGS;
+    e.field = (const OceanNavField *)handle_arg(prhs[0], KIND_FIELD, 1);
+    e.points = columns_to_array(prhs[1], &TRAJECTORY_POINT, &e.count, "track");
+    e.options = export_options_arg(prhs[2], 3);
+    plhs[0] = export_text(run_export_trajectory, &e, "ocean_nav_export_trajectory");
+}
+
+/* export_trajectory_file(field, track, options, path) */
+CMD(export_trajectory_file) {
+    const OceanNavField *field = (const OceanNavField *)handle_arg(prhs[0], KIND_FIELD, 1);
+    size_t count = 0;
+    const OceanNavTrajectoryPoint *points =
+        (const OceanNavTrajectoryPoint *)columns_to_array(prhs[1], &TRAJECTORY_POINT, &count, "track");
+    OceanNavExportOptions o = export_options_arg(prhs[2], 3);
+    char *path = arg_string(prhs[3], 4);
+    UNUSED_ARGS;
+    check(ocean_nav_export_trajectory_file(field, points, count, &o, path), "ocean_nav_export_trajectory_file");
+}
+
 /* ---------------------------------------------------------------------------------------- */
 /* The command table                                                                         */
 
@@ -708,6 +798,11 @@ static const CommandEntry COMMANDS[] = {
     {"agent_free", cmd_agent_free, 1, 1, 0},
     {"min_travel_time_options_default", cmd_min_travel_time_options_default, 0, 0, 1},
     {"min_travel_time", cmd_min_travel_time, 5, 6, 3},
+    {"export_options_default", cmd_export_options_default, 0, 0, 1},
+    {"export_waypoints", cmd_export_waypoints, 2, 2, 1},
+    {"export_waypoints_file", cmd_export_waypoints_file, 3, 3, 0},
+    {"export_trajectory", cmd_export_trajectory, 3, 3, 1},
+    {"export_trajectory_file", cmd_export_trajectory_file, 4, 4, 0},
 };
 
 void mexFunction(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {

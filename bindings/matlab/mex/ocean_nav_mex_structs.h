@@ -287,11 +287,19 @@ static const FieldDesc MIN_TRAVEL_TIME_INFO_FIELDS[] = {
 };
 static const StructDesc MIN_TRAVEL_TIME_INFO = DESCRIBE(OceanNavMinTravelTimeInfo, MIN_TRAVEL_TIME_INFO_FIELDS);
 
+static const FieldDesc EXPORT_OPTIONS_FIELDS[] = {
+    FIELD(OceanNavExportOptions, format, T_I32),
+    FIELD(OceanNavExportOptions, when_wpt_dist_m, T_F64),
+    FIELD(OceanNavExportOptions, min_spacing_m, T_F64),
+};
+static const StructDesc EXPORT_OPTIONS = DESCRIBE(OceanNavExportOptions, EXPORT_OPTIONS_FIELDS);
+
 /* Every descriptor, for the 'describe' command (the tests compare them with the header). */
 static const StructDesc *const DESCRIPTORS[] = {
     &ANALYTIC_OPTIONS, &OBSTACLE, &CURRENT_SAMPLE, &GLIDER_PARAMS, &STATE, &MISSION_OPTIONS, &TRAJECTORY_POINT,
     &ROLLOUT_SUMMARY, &NETCDF_OPTIONS, &FIELD_INFO, &PLAN_OPTIONS, &WAYPOINT, &PLAN_SUMMARY, &MPC_STATS,
     &POLICY_OPTIONS, &POLICY_INFO, &AGENT_OPTIONS, &MIN_TRAVEL_TIME_OPTIONS, &PATH_POINT, &MIN_TRAVEL_TIME_INFO,
+    &EXPORT_OPTIONS,
 };
 
 /* ---------------------------------------------------------------------------------------- */
@@ -469,3 +477,48 @@ static void options_arg(void *defaults, const StructDesc *d, const mxArray *a, i
     struct_from_mx(defaults, d, a, 0, where);
 }
 
+
+/* A struct of equally long columns (as array_to_mx makes them) back into C structs: each column
+ * of a field the descriptor names fills that field (a field missing from the struct stays 0);
+ * returns the count (the structs are mxCalloc'd). */
+static void *columns_to_array(const mxArray *s, const StructDesc *d, size_t *count, const char *where) {
+    size_t n = 0, k, i;
+    int have = 0;
+    char *base;
+    if (!mxIsStruct(s) || mxGetNumberOfElements(s) != 1) {
+        fail("%s must be one struct of column vectors (as the planner returns them)", where);
+    }
+    for (k = 0; k < d->count; k++) {
+        const mxArray *column = mxGetField(s, 0, d->fields[k].name);
+        if (column != NULL) {
+            if (have && mxGetNumberOfElements(column) != n) {
+                fail("%s: the columns differ in length (%s)", where, d->fields[k].name);
+            }
+            n = mxGetNumberOfElements(column);
+            have = 1;
+        }
+    }
+    base = (char *)mxCalloc(n ? n : 1, d->size);
+    for (k = 0; k < d->count; k++) {
+        const FieldDesc *f = &d->fields[k];
+        const mxArray *column = mxGetField(s, 0, f->name);
+        double *values;
+        if (column == NULL) {
+            continue;
+        }
+        if (!mxIsNumeric(column) || mxIsComplex(column)) {
+            fail("%s.%s must be a real numeric column", where, f->name);
+        }
+        values = arg_doubles(column, n, 0, NULL);
+        for (i = 0; i < n; i++) {
+            char *p = base + i * d->size + f->offset;
+            switch (f->type) {
+            case T_F64: *(double *)p = values[i]; break;
+            case T_I32: *(int32_t *)p = (int32_t)values[i]; break;
+            default: fail("%s.%s: unsupported column type", where, f->name);
+            }
+        }
+    }
+    *count = n;
+    return base;
+}

@@ -6,7 +6,7 @@ function test_ocean_nav()
 %   the policy is also run through it when set; the built-in backend always).
 tests = {@version_and_statuses, @uniform_field_sampling, @options_are_checked, @obstacles_are_land, ...
     @glider_step_closed_form_and_jacobian, @rollout_reaches, @plan_waypoints, @planner_receding_horizon, ...
-    @min_travel_time_closed_form, @errors_and_handles, @netcdf_wcofs, @policy_and_agent};
+    @min_travel_time_closed_form, @errors_and_handles, @netcdf_wcofs, @policy_and_agent, @export_round_trip};
 baseline = ocean_nav_mex('live_handles');
 for k = 1:numel(tests)
     name = func2str(tests{k});
@@ -244,4 +244,52 @@ end
 if numel(decisions) == 2
     check(max(abs(decisions{1} - decisions{2})) < 1e-4, 'built-in and ONNX Runtime agree');
 end
+end
+
+function export_round_trip()
+path = getenv('OCEAN_NAV_WCOFS');
+if isempty(path)
+    fprintf('   (OCEAN_NAV_WCOFS not set: export test skipped)\n');
+    return
+end
+field = ocean_nav.Field.load_netcdf(path);
+[x0, y0] = field.lonlat_to_xy(-124.60, 44.60);
+[x1, y1] = field.lonlat_to_xy(-124.57, 44.62);
+[w, ~, status] = ocean_nav.plan(field, [x0 y0 0], [x1 y1], 0, ocean_nav.plan_options('speed_mps', 0.5, 'dt_s', 60, ...
+    'horizon_steps', 150, 'goal_radius_m', 200));
+check(any(status == [0 13 14]) && all(isfinite(w.lat_deg)), 'a geographic plan');
+% GeoJSON: the Point features carry every waypoint.
+g = jsondecode(ocean_nav.export_route(w, 'geojson'));
+points = g.features(2:end);
+check(numel(points) == numel(w.t_s), 'one Point feature per waypoint');
+lonlat = cell2mat(arrayfun(@(f) f.geometry.coordinates(:)', points, 'UniformOutput', false));
+check(max(abs(lonlat(:, 1) - w.lon_deg)) < 1e-12 && max(abs(lonlat(:, 2) - w.lat_deg)) < 1e-12, 'GeoJSON lon/lat');
+check(max(abs(arrayfun(@(f) f.properties.heading_rad, points) - w.heading_rad)) < 1e-12, 'GeoJSON headings');
+% CSV through a file, read back with the numbers of every column.
+csv = [tempname() '.csv'];
+ocean_nav.export_route(w, 'csv', 'path', csv);
+text = fileread(csv);
+delete(csv);
+lines = strsplit(strtrim(text), sprintf('\n'));
+check(strcmp(lines{1}, 't_s,time_utc,unix_time_s,x_m,y_m,heading_rad,turn_rate_radps,lat_deg,lon_deg'), lines{1});
+check(numel(lines) == numel(w.t_s) + 1, 'one CSV row per waypoint');
+row = strsplit(lines{end}, ',');
+check(abs(str2double(row{4}) - w.x_m(end)) < 1e-9 && abs(str2double(row{9}) - w.lon_deg(end)) < 1e-12, 'CSV values');
+% Slocum: DDMM.MMMM of the last waypoint.
+ma = ocean_nav.export_route(w, 'slocum', 'min_spacing_m', 500);
+check(strncmp(ma, 'behavior_name=goto_list', 23), 'goto list header');
+last = regexp(ma, '(-?\d+\.\d{4}) (-?\d+\.\d{4}) #[^\n]*\n<end:waypoints>', 'tokens', 'once');
+ddmm = @(v) sign(v) .* (fix(abs(v) / 100) + mod(abs(v), 100) / 60);
+check(abs(ddmm(str2double(last{1})) - w.lon_deg(end)) < 1e-5 && abs(ddmm(str2double(last{2})) - w.lat_deg(end)) < 1e-5, 'Slocum DDMM');
+% A rollout track, through its field.
+mission = ocean_nav.mission_options('start_x_m', x0, 'start_y_m', y0, 'goal_x_m', x1, 'goal_y_m', y1, 'speed_mps', 0.5, ...
+    'dt_s', 60, 'time_limit_s', 9000, 'goal_radius_m', 200);
+track = ocean_nav.rollout(field, mission, 'compensating');
+t = jsondecode(ocean_nav.export_route(track, 'geojson', 'field', field));
+check(numel(t.features) == numel(track.t_s) + 1, 'track GeoJSON');
+check_error(@() ocean_nav.export_route(w, 'kml'), 'ocean_nav:INVALID_ARGUMENT');
+plane = ocean_nav.Field.analytic('uniform');
+[wp, ~] = ocean_nav.plan(plane, [500 500 0], [1500 900]);
+check_error(@() ocean_nav.export_route(wp, 'geojson'), 'ocean_nav:UNSUPPORTED');
+check(~isempty(ocean_nav.export_route(wp, 'csv')), 'CSV of a plane plan');
 end

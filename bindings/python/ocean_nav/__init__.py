@@ -50,6 +50,7 @@ from .mission import TRAJECTORY_DTYPE, MissionOptions, Rollout, RolloutSummary, 
 from .planner import WAYPOINT_DTYPE, MpcStats, Plan, PlanOptions, Planner, PlanSummary, plan, plan_options
 from .policy import Agent, AgentOptions, Policy, PolicyInfo, PolicyOptions, onnxruntime_library
 from .reach import PATH_DTYPE, MinTravelTimeInfo, MinTravelTimeOptions, TimeOptimal, min_travel_time, min_travel_time_options
+from .export import ExportFormat, export_options, export_plan, export_trajectory  # noqa: E402 - plans out
 
 
 def version() -> str:
@@ -125,3 +126,4 @@ __all__ = [
     "version",
     *(cls.__name__ for cls in _ERRORS.values()),
 ]
+__all__ += ["ExportFormat", "export_options", "export_plan", "export_trajectory"]

@@ -732,6 +732,52 @@ FUNCTIONS: dict[str, tuple[object, list[tuple[str, object]]]] = {
 }
 
 # ---------------------------------------------------------------------------------------------
+# Exports (src/ffi/export.rs; used by ocean_nav.export)
+
+
+class ExportFormat(enum.IntEnum):
+    """``OceanNavExportFormat``: the file formats of the exports."""
+
+    GEOJSON = 0
+    CSV = 1
+    SLOCUM = 2
+
+
+ENUMS["OceanNavExportFormat"] = (ExportFormat, "OCEAN_NAV_EXPORT_FORMAT_")
+
+
+class OceanNavExportOptions(_Struct):
+    _fields_ = [("format", c_int32), ("reserved", c_int32), ("when_wpt_dist_m", c_double), ("min_spacing_m", c_double)]
+
+
+STRUCTS["OceanNavExportOptions"] = OceanNavExportOptions
+_export_text = [("options", P(OceanNavExportOptions)), ("buf", c_char_p), ("capacity", c_size_t), ("needed", P(c_size_t))]
+FUNCTIONS.update(
+    {
+        "ocean_nav_export_options_default": (status_t, [("out", P(OceanNavExportOptions))]),
+        "ocean_nav_export_waypoints": (status_t, [("waypoints", P(OceanNavWaypoint)), ("count", c_size_t)] + _export_text),
+        "ocean_nav_export_waypoints_file": (
+            status_t,
+            [("waypoints", P(OceanNavWaypoint)), ("count", c_size_t), ("options", P(OceanNavExportOptions)), ("path", c_char_p)],
+        ),
+        "ocean_nav_export_trajectory": (
+            status_t,
+            [("field", P(OceanNavField)), ("points", P(OceanNavTrajectoryPoint)), ("count", c_size_t)] + _export_text,
+        ),
+        "ocean_nav_export_trajectory_file": (
+            status_t,
+            [
+                ("field", P(OceanNavField)),
+                ("points", P(OceanNavTrajectoryPoint)),
+                ("count", c_size_t),
+                ("options", P(OceanNavExportOptions)),
+                ("path", c_char_p),
+            ],
+        ),
+    }
+)
+
+# ---------------------------------------------------------------------------------------------
 # Locating and loading the library
 
 
@@ -784,7 +830,9 @@ def _load() -> tuple[ctypes.CDLL, str]:
         else:
             tried.append(f"{path} (missing)")
     # Finally the system's loader: an install by scripts/install.sh into a searched prefix.
-    soname = f"libocean_nav.so.{ABI_VERSION[0]}" if sys.platform.startswith("linux") else _library_file_name()
+    # The soname policy of build.rs: libocean_nav.so.MAJOR, libocean_nav.so.0.MINOR before 1.0.
+    major_minor = f"{ABI_VERSION[0]}.{ABI_VERSION[1]}" if ABI_VERSION[0] == 0 else f"{ABI_VERSION[0]}"
+    soname = f"libocean_nav.so.{major_minor}" if sys.platform.startswith("linux") else _library_file_name()
     try:
         return ctypes.CDLL(soname), soname
     except OSError as e:
