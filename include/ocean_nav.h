@@ -11,7 +11,8 @@
  *    anything this library returns.
  *  - Threads: const handles (fields, policies) may be shared between threads; mutable handles
  *    (planners, agents) must be used by one thread at a time.
- *  - Enumerations are int32_t typedefs; their values are never renumbered.
+ *  - Enumerations are int32_t typedefs with their constants in an anonymous enum, the same in
+ *    C99, C23 and C++; their values are never renumbered.
  */
 
 
@@ -22,22 +23,6 @@
 
 #include <stddef.h>
 #include <stdint.h>
-
-/**
- * WGS84 semi-major axis (m).
- */
-#define WGS84_A_M 6378137.0
-
-/**
- * WGS84 flattening.
- */
-#define WGS84_F (1.0 / 298.257223563)
-
-/**
- * The farthest east or west of the reference meridian (m) that loaders place data: beyond it
- * plane distances are more than 5 % longer than true ones. Larger areas need a bounding box.
- */
-#define MAX_HALF_WIDTH_M 2000000.0
 
 
 
@@ -64,11 +49,8 @@
 /**
  * Result of every fallible function. 0 is success; values are never renumbered.
  */
-enum OceanNavStatus
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavStatus;
+enum {
   /**
    * Success.
    */
@@ -146,22 +128,12 @@ enum OceanNavStatus
    */
   OCEAN_NAV_STATUS_INTERNAL = 18,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavStatus OceanNavStatus;
-#else
-typedef int32_t OceanNavStatus;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * Shape codes of `OceanNavObstacle`.
  */
-enum OceanNavObstacleShape
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavObstacleShape;
+enum {
   /**
    * Uses `center_x_m`, `center_y_m`, `radius_m`.
    */
@@ -171,22 +143,12 @@ enum OceanNavObstacleShape
    */
   OCEAN_NAV_OBSTACLE_SHAPE_RECTANGLE = 1,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavObstacleShape OceanNavObstacleShape;
-#else
-typedef int32_t OceanNavObstacleShape;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * Built-in controllers for `ocean_nav_rollout`.
  */
-enum OceanNavControllerKind
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavControllerKind;
+enum {
   /**
    * Point the bow at the goal.
    */
@@ -206,22 +168,12 @@ enum OceanNavControllerKind
    */
   OCEAN_NAV_CONTROLLER_KIND_TIME_OPTIMAL = 3,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavControllerKind OceanNavControllerKind;
-#else
-typedef int32_t OceanNavControllerKind;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * Which analytic pattern (stable numbering, shared with the C API).
  */
-enum OceanNavPatternKind
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavPatternKind;
+enum {
   OCEAN_NAV_PATTERN_KIND_UNIFORM = 0,
   OCEAN_NAV_PATTERN_KIND_DOUBLE_GYRE = 1,
   OCEAN_NAV_PATTERN_KIND_VORTEX = 2,
@@ -229,22 +181,12 @@ enum OceanNavPatternKind
   OCEAN_NAV_PATTERN_KIND_SPIN = 4,
   OCEAN_NAV_PATTERN_KIND_CENTRIPETAL = 5,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavPatternKind OceanNavPatternKind;
-#else
-typedef int32_t OceanNavPatternKind;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * What lies at a point: the vehicle may only be in [`Medium::Water`].
  */
-enum OceanNavMedium
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavMedium;
+enum {
   /**
    * Navigable water; the sampled current is valid.
    */
@@ -262,22 +204,12 @@ enum OceanNavMedium
    */
   OCEAN_NAV_MEDIUM_OUTSIDE_TIME = 3,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavMedium OceanNavMedium;
-#else
-typedef int32_t OceanNavMedium;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * Time integration scheme of one step (stable numbering, shared with the C API).
  */
-enum OceanNavIntegrator
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavIntegrator;
+enum {
   /**
    * Classic fourth-order Runge–Kutta (default).
    */
@@ -287,22 +219,12 @@ enum OceanNavIntegrator
    */
   OCEAN_NAV_INTEGRATOR_EULER = 1,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavIntegrator OceanNavIntegrator;
-#else
-typedef int32_t OceanNavIntegrator;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * How a rollout ended (stable numbering, shared with the C API).
  */
-enum OceanNavOutcome
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavOutcome;
+enum {
   /**
    * The track came within the goal radius.
    */
@@ -324,22 +246,12 @@ enum OceanNavOutcome
    */
   OCEAN_NAV_OUTCOME_FIELD_TIME_EXHAUSTED = 4,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavOutcome OceanNavOutcome;
-#else
-typedef int32_t OceanNavOutcome;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * Which running cost (stable numbering, shared with the C API).
  */
-enum OceanNavRunningCost
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavRunningCost;
+enum {
   /**
    * `½ (s_k − s_f)ᵀ W_p (s_k − s_f)`: summed squared distance to the goal (default).
    */
@@ -349,22 +261,12 @@ enum OceanNavRunningCost
    */
   OCEAN_NAV_RUNNING_COST_PAPER_ABSOLUTE = 1,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavRunningCost OceanNavRunningCost;
-#else
-typedef int32_t OceanNavRunningCost;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * Why a solve stopped (stable numbering, shared with the C API).
  */
-enum OceanNavStopReason
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavStopReason;
+enum {
   /**
    * An accepted step lowered the cost by less than the relative tolerance, and it was the
    * full Newton step or the model predicted no larger decrease (converged).
@@ -384,22 +286,12 @@ enum OceanNavStopReason
    */
   OCEAN_NAV_STOP_REASON_REGULARISATION_EXHAUSTED = 3,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavStopReason OceanNavStopReason;
-#else
-typedef int32_t OceanNavStopReason;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * How a plan ended (stable numbering, shared with the C API's summary).
  */
-enum OceanNavPlanStatus
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavPlanStatus;
+enum {
   /**
    * A waypoint lies within the goal radius and every waypoint up to it is in water.
    */
@@ -414,22 +306,12 @@ enum OceanNavPlanStatus
    */
   OCEAN_NAV_PLAN_STATUS_UNREACHABLE = 2,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavPlanStatus OceanNavPlanStatus;
-#else
-typedef int32_t OceanNavPlanStatus;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * Which kind of NetCDF file to expect (`OceanNavNetcdfOptions.convention`).
  */
-enum OceanNavNetcdfConvention
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavNetcdfConvention;
+enum {
   /**
    * ROMS/CROCO when the file has `lon_rho`/`lat_rho`, a regular CF product otherwise.
    */
@@ -443,22 +325,12 @@ enum OceanNavNetcdfConvention
    */
   OCEAN_NAV_NETCDF_CONVENTION_CF_REGULAR = 2,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavNetcdfConvention OceanNavNetcdfConvention;
-#else
-typedef int32_t OceanNavNetcdfConvention;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * Which vertical level to load (`OceanNavNetcdfOptions.vertical`).
  */
-enum OceanNavVertical
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavVertical;
+enum {
   /**
    * The surface: ROMS `u_sur`/`v_sur` or the last `s_rho` level; CF: depth nearest 0.
    */
@@ -472,22 +344,12 @@ enum OceanNavVertical
    */
   OCEAN_NAV_VERTICAL_DEPTH_AVERAGE = 2,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavVertical OceanNavVertical;
-#else
-typedef int32_t OceanNavVertical;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * What a loaded field answers for times outside its data (`OceanNavNetcdfOptions.time_outside`).
  */
-enum OceanNavTimeOutside
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavTimeOutside;
+enum {
   /**
    * `OCEAN_NAV_MEDIUM_OUTSIDE_TIME` and no current.
    */
@@ -497,22 +359,12 @@ enum OceanNavTimeOutside
    */
   OCEAN_NAV_TIME_OUTSIDE_HOLD_ENDS = 1,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavTimeOutside OceanNavTimeOutside;
-#else
-typedef int32_t OceanNavTimeOutside;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * How an agent picks its action (`OceanNavAgentOptions.selection`).
  */
-enum OceanNavActionSelection
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavActionSelection;
+enum {
   /**
    * The most probable action.
    */
@@ -522,22 +374,12 @@ enum OceanNavActionSelection
    */
   OCEAN_NAV_ACTION_SELECTION_SAMPLE = 1,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavActionSelection OceanNavActionSelection;
-#else
-typedef int32_t OceanNavActionSelection;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * The engine that runs a policy (`OceanNavPolicyOptions.backend`).
  */
-enum OceanNavPolicyBackend
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavPolicyBackend;
+enum {
   /**
    * ONNX Runtime, loaded at run time (any model that meets the contract).
    */
@@ -548,13 +390,29 @@ enum OceanNavPolicyBackend
    */
   OCEAN_NAV_POLICY_BACKEND_BUILTIN = 1,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavPolicyBackend OceanNavPolicyBackend;
-#else
-typedef int32_t OceanNavPolicyBackend;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
+
+/**
+ * File formats of the exports. Values are never renumbered.
+ */
+typedef int32_t OceanNavExportFormat;
+enum {
+  /**
+   * GeoJSON (RFC 7946): the route as a LineString plus one Point per waypoint with its time,
+   * plane position, heading and turn rate. Needs a geographic field.
+   */
+  OCEAN_NAV_EXPORT_FORMAT_GEOJSON = 0,
+  /**
+   * CSV with a header row: t_s, time_utc (ISO 8601), unix_time_s, x_m, y_m, heading_rad,
+   * turn_rate_radps, lat_deg, lon_deg (empty cells for values a route lacks).
+   */
+  OCEAN_NAV_EXPORT_FORMAT_CSV = 1,
+  /**
+   * A Slocum glider goto list (`goto_lNN.ma`): the waypoints after the start, thinned to
+   * `min_spacing_m`, as the glider's signed DDMM.MMMM longitude and latitude. Needs a
+   * geographic field.
+   */
+  OCEAN_NAV_EXPORT_FORMAT_SLOCUM = 2,
+};
 
 /**
  * One agent: the observation history of the vehicle(s) it steers, and its action choice.
@@ -1063,7 +921,7 @@ typedef struct {
   double x_m;
   double y_m;
   /**
-   * Heading, rad counter-clockwise from east (not wrapped: continuous along the plan).
+   * Heading, rad counter-clockwise from east, wrapped to (−π, π].
    */
   double heading_rad;
   /**
@@ -1344,6 +1202,28 @@ typedef struct {
    */
   uint64_t reinitialisations;
 } OceanNavMinTravelTimeInfo;
+
+/**
+ * How to export. Initialise with `ocean_nav_export_options_default`.
+ */
+typedef struct {
+  /**
+   * One of `OceanNavExportFormat`.
+   */
+  int32_t format;
+  /**
+   * Unused; set to 0.
+   */
+  int32_t reserved;
+  /**
+   * Slocum goto list: `list_when_wpt_dist(m)`, how close counts as reaching a waypoint (> 0).
+   */
+  double when_wpt_dist_m;
+  /**
+   * Slocum goto list: waypoints at least this far apart along the route (m); 0 keeps all.
+   */
+  double min_spacing_m;
+} OceanNavExportOptions;
 
 #ifdef __cplusplus
 extern "C" {
@@ -1843,6 +1723,62 @@ OceanNavStatus ocean_nav_min_travel_time(const OceanNavField *field,
                                          size_t capacity,
                                          size_t *needed,
                                          OceanNavMinTravelTimeInfo *info);
+
+/**
+ * Fills `out` with the default export options: GeoJSON; for Slocum lists a 100 m waypoint
+ * radius and 1000 m spacing.
+ */
+OceanNavStatus ocean_nav_export_options_default(OceanNavExportOptions *out);
+
+/**
+ * Writes `count` plan waypoints (from `ocean_nav_plan` or `ocean_nav_planner_waypoints`) as
+ * text in `options->format` into `buf` (`capacity` bytes, NUL-terminated). `needed` (required)
+ * receives the buffer size the text needs, NUL included; with a smaller buffer (or `buf`
+ * NULL and `capacity` 0) the status is `OCEAN_NAV_STATUS_BUFFER_TOO_SMALL` and only `*needed`
+ * is written. Headings are written wrapped to (−π, π].
+ *
+ * Errors: `OCEAN_NAV_STATUS_INVALID_ARGUMENT` (no waypoints, non-finite values, times out of
+ * order, bad options), `OCEAN_NAV_STATUS_UNSUPPORTED` (GeoJSON or Slocum without lat/lon: a
+ * plan on a field that is not geographic).
+ */
+OceanNavStatus ocean_nav_export_waypoints(const OceanNavWaypoint *waypoints,
+                                          size_t count,
+                                          const OceanNavExportOptions *options,
+                                          char *buf,
+                                          size_t capacity,
+                                          size_t *needed);
+
+/**
+ * Like `ocean_nav_export_waypoints`, but writes the text to the file `path` (UTF-8,
+ * NUL-terminated; replaced if it exists). `OCEAN_NAV_STATUS_FILE_NOT_FOUND` when the file
+ * cannot be written.
+ */
+OceanNavStatus ocean_nav_export_waypoints_file(const OceanNavWaypoint *waypoints,
+                                               size_t count,
+                                               const OceanNavExportOptions *options,
+                                               const char *path);
+
+/**
+ * Writes `count` track points of `ocean_nav_rollout` through `field` (which places them in
+ * latitude/longitude and Unix time) as text in `options->format` into `buf`, with the size
+ * protocol of `ocean_nav_export_waypoints`.
+ */
+OceanNavStatus ocean_nav_export_trajectory(const OceanNavField *field,
+                                           const OceanNavTrajectoryPoint *points,
+                                           size_t count,
+                                           const OceanNavExportOptions *options,
+                                           char *buf,
+                                           size_t capacity,
+                                           size_t *needed);
+
+/**
+ * Like `ocean_nav_export_trajectory`, but writes the text to the file `path`.
+ */
+OceanNavStatus ocean_nav_export_trajectory_file(const OceanNavField *field,
+                                                const OceanNavTrajectoryPoint *points,
+                                                size_t count,
+                                                const OceanNavExportOptions *options,
+                                                const char *path);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -20,7 +20,7 @@ fn plain_enums(header: &str) -> String {
         let body_start = open + OPEN.len();
         let body_end = body_start + rest[body_start..].find("\n};\n").expect("enum body ends with `};`");
         let tail = format!(
-            "\n};\n#ifndef __cplusplus\n#if __STDC_VERSION__ >= 202311L\ntypedef enum {name} {name};\n#else\ntypedef int32_t {name};\n#endif // __STDC_VERSION__ >= 202311L\n#endif // __cplusplus\n"
+            "\n}};\n#ifndef __cplusplus\n#if __STDC_VERSION__ >= 202311L\ntypedef enum {name} {name};\n#else\ntypedef int32_t {name};\n#endif // __STDC_VERSION__ >= 202311L\n#endif // __cplusplus\n"
         );
         assert!(rest[body_end..].starts_with(&tail), "unexpected form after enum {name}");
         out.push_str(&rest[..line_start]);
@@ -59,6 +59,21 @@ fn plain_enums_rewrites_typed_enums_only() {
     assert_eq!(plain_enums(&plain), plain);
 }
 
+/// The preprocessed lines that come from ocean_nav.h itself (not from the system headers, which
+/// differ between standards), by the preprocessor's `# LINE "FILE"` markers.
+fn own_lines(preprocessed: &str) -> Vec<String> {
+    let mut ours = false;
+    let mut lines = Vec::new();
+    for line in preprocessed.lines() {
+        if let Some(marker) = line.strip_prefix("# ") {
+            ours = marker.split('"').nth(1).is_some_and(|file| file.ends_with("ocean_nav.h"));
+        } else if ours && !line.trim().is_empty() {
+            lines.push(line.to_owned());
+        }
+    }
+    lines
+}
+
 /// The header compiles warning-free as strict C99 and C23 (and C++17), and preprocesses to the
 /// same text under C99 and C23: its types do not depend on the C standard.
 #[test]
@@ -90,11 +105,12 @@ fn header_reads_the_same_in_c99_c23_and_cpp() {
             .expect("run the C compiler");
         assert!(out.status.success(), "{compiler} {std}: {}", String::from_utf8_lossy(&out.stderr));
         if lang == "c" {
-            let out = Command::new(&compiler).args([std, "-E", "-P"]).arg(root.join("include/ocean_nav.h")).output().unwrap();
+            let out = Command::new(&compiler).args([std, "-E"]).arg(root.join("include/ocean_nav.h")).output().unwrap();
             assert!(out.status.success());
-            preprocessed.push(out.stdout);
+            preprocessed.push(own_lines(&String::from_utf8_lossy(&out.stdout)));
         }
     }
+    assert!(preprocessed[0].len() > 100, "too few lines of ocean_nav.h found in the preprocessor output");
     assert!(preprocessed[0] == preprocessed[1], "include/ocean_nav.h preprocesses differently under C99 and C23");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -27,19 +27,30 @@ fn scratch() -> PathBuf {
     dir
 }
 
-/// Runs `ocean-nav plan` with the common arguments and `extra`; returns (success, stdout, stderr).
+/// Runs `ocean-nav plan` with the common arguments, those of `extra` replacing them; returns
+/// (success, stdout, stderr).
 fn plan(extra: &[&str]) -> (bool, String, String) {
     let start = format!("{},{}", START.0, START.1);
     let goal = format!("{},{}", GOAL.0, GOAL.1);
-    let out = Command::new(env!("CARGO_BIN_EXE_ocean-nav"))
-        .arg("plan")
-        .arg("--field")
-        .arg(wcofs())
-        .args(["--start", &start, "--goal", &goal, "--start-time", START_TIME, "--speed", "0.5", "--dt", "60"])
-        .args(["--horizon", "9000", "--goal-radius", "200"])
-        .args(extra)
-        .output()
-        .expect("run ocean-nav");
+    let field = wcofs().display().to_string();
+    let common = [
+        ("--field", field.as_str()),
+        ("--start", start.as_str()),
+        ("--goal", goal.as_str()),
+        ("--start-time", START_TIME),
+        ("--speed", "0.5"),
+        ("--dt", "60"),
+        ("--horizon", "9000"),
+        ("--goal-radius", "200"),
+    ];
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_ocean-nav"));
+    cmd.arg("plan");
+    for (flag, value) in common {
+        if !extra.contains(&flag) {
+            cmd.args([flag, value]);
+        }
+    }
+    let out = cmd.args(extra).output().expect("run ocean-nav");
     (out.status.success(), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
 }
 
@@ -58,7 +69,11 @@ fn metres(a: (f64, f64), b: (f64, f64)) -> f64 {
 #[test]
 fn plans_on_wcofs_in_every_format() {
     let dir = scratch();
-    let paths = [(dir.join("plan.geojson"), ExportFormat::GeoJson), (dir.join("plan.csv"), ExportFormat::Csv), (dir.join("goto_l10.ma"), ExportFormat::Slocum)];
+    let paths = [
+        (dir.join("plan.geojson"), ExportFormat::GeoJson),
+        (dir.join("plan.csv"), ExportFormat::Csv),
+        (dir.join("goto_l10.ma"), ExportFormat::Slocum),
+    ];
     for (path, _) in &paths {
         // The format comes from the extension.
         let (ok, _, err) = plan(&["--method", "ilqr", "--waypoint-spacing", "500", "-o", path.to_str().unwrap()]);
@@ -111,11 +126,7 @@ fn bad_requests_are_refused_with_a_message() {
         (vec!["--start", "60,44.6"], "cannot be placed"),
         (vec!["--start", "-124.6"], "LON,LAT"),
     ] {
-        let mut all = args.clone();
-        if !args.contains(&"--start") {
-            all.extend(["--method", "ilqr"]);
-        }
-        let (ok, _, err) = plan(&all);
+        let (ok, _, err) = plan(&args);
         assert!(!ok, "{args:?} accepted");
         assert!(err.contains(expected), "{args:?}: {err}");
     }

@@ -36,10 +36,10 @@ pub struct PlanArgs {
     #[arg(long)]
     pub start_time: Option<String>,
     /// Vehicle speed through the water (m/s).
-    #[arg(long, default_value_t = 0.4)]
+    #[arg(long, default_value_t = 0.4, allow_negative_numbers = true)]
     pub speed: f64,
     /// Turn-rate limit (rad/s).
-    #[arg(long, default_value_t = 0.02)]
+    #[arg(long, default_value_t = 0.02, allow_negative_numbers = true)]
     pub max_turn_rate: f64,
     /// How to plan: ilqr (a control-limited iLQR plan), time-optimal (the minimum-travel-time
     /// path), or a simulated controller: compensating, straight, ilqr-mpc.
@@ -53,16 +53,16 @@ pub struct PlanArgs {
     #[arg(long, short, default_value = "-")]
     pub output: PathBuf,
     /// Step between waypoints (s).
-    #[arg(long, default_value_t = 60.0)]
+    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
     pub dt: f64,
     /// Longest mission (s).
-    #[arg(long, default_value_t = 86_400.0)]
+    #[arg(long, default_value_t = 86_400.0, allow_negative_numbers = true)]
     pub horizon: f64,
     /// The goal counts as reached this close (m); also the Slocum list's list_when_wpt_dist.
-    #[arg(long, default_value_t = 200.0)]
+    #[arg(long, default_value_t = 200.0, allow_negative_numbers = true)]
     pub goal_radius: f64,
     /// Slocum goto list: thin the waypoints to this spacing along the route (m); 0 keeps all.
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
     pub waypoint_spacing: f64,
     /// Hold the file's first/last currents outside its time span (otherwise the plan ends where
     /// the data end).

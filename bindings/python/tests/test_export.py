@@ -67,13 +67,16 @@ def test_slocum_round_trip(wcofs_plan):
         assert abs(_ddmm(lon) - w["lon_deg"]) <= 0.5e-4 / 60 + 1e-12 and abs(_ddmm(lat) - w["lat_deg"]) <= 0.5e-4 / 60 + 1e-12
 
 
-def test_trajectory_and_errors(wcofs_plan):
+def test_trajectory_and_errors(wcofs_plan, tmp_path):
     field, plan = wcofs_plan
     w = plan.waypoints
     mission = on.mission_options(start=(w["x_m"][0], w["y_m"][0]), goal=(w["x_m"][-1], w["y_m"][-1]), speed_mps=0.5, dt_s=60.0, time_limit_s=9000.0, goal_radius_m=200.0)
     flown = on.rollout(field, mission, "compensating")
     doc = json.loads(on.export_trajectory(field, flown, "geojson"))
     assert len(doc["features"]) == len(flown.trajectory) + 1
+    on.export_trajectory(field, flown, "csv", tmp_path / "track.csv")
+    rows = list(csv.DictReader(io.StringIO((tmp_path / "track.csv").read_text())))
+    assert [float(r["t_s"]) for r in rows] == list(flown.trajectory["t_s"])
     with pytest.raises(ValueError):
         on.export_options("kml")
     with pytest.raises(AttributeError):
