@@ -11,7 +11,8 @@
  *    anything this library returns.
  *  - Threads: const handles (fields, policies) may be shared between threads; mutable handles
  *    (planners, agents) must be used by one thread at a time.
- *  - Enumerations are int32_t typedefs; their values are never renumbered.
+ *  - Enumerations are int32_t typedefs with their constants in an anonymous enum, the same in
+ *    C99, C23 and C++; their values are never renumbered.
  */
 
 
@@ -22,27 +23,6 @@
 
 #include <stddef.h>
 #include <stdint.h>
-
-/**
- * WGS84 semi-major axis (m).
- */
-#define WGS84_A_M 6378137.0
-
-/**
- * WGS84 flattening.
- */
-#define WGS84_F (1.0 / 298.257223563)
-
-/**
- * The farthest east or west of the reference meridian (m) that loaders place data: beyond it
- * plane distances are more than 5 % longer than true ones. Larger areas need a bounding box.
- */
-#define MAX_HALF_WIDTH_M 2000000.0
-
-/**
- * Largest number of sub-cells per cell side of a [`CellMask`].
- */
-#define MAX_MASK_SUBDIVISION 16
 
 
 
@@ -67,18 +47,10 @@
 #define OCEAN_NAV_NETCDF_NAME_LEN 64
 
 /**
- * Capacity of the file-name fields of `OceanNavNetcdfOptions` (`grid_file`), NUL included.
- */
-#define OCEAN_NAV_NETCDF_PATH_LEN 1024
-
-/**
  * Result of every fallible function. 0 is success; values are never renumbered.
  */
-enum OceanNavStatus
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavStatus;
+enum {
   /**
    * Success.
    */
@@ -156,22 +128,12 @@ enum OceanNavStatus
    */
   OCEAN_NAV_STATUS_INTERNAL = 18,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavStatus OceanNavStatus;
-#else
-typedef int32_t OceanNavStatus;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * Shape codes of `OceanNavObstacle`.
  */
-enum OceanNavObstacleShape
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavObstacleShape;
+enum {
   /**
    * Uses `center_x_m`, `center_y_m`, `radius_m`.
    */
@@ -181,22 +143,12 @@ enum OceanNavObstacleShape
    */
   OCEAN_NAV_OBSTACLE_SHAPE_RECTANGLE = 1,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavObstacleShape OceanNavObstacleShape;
-#else
-typedef int32_t OceanNavObstacleShape;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * Built-in controllers for `ocean_nav_rollout`.
  */
-enum OceanNavControllerKind
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavControllerKind;
+enum {
   /**
    * Point the bow at the goal.
    */
@@ -216,22 +168,12 @@ enum OceanNavControllerKind
    */
   OCEAN_NAV_CONTROLLER_KIND_TIME_OPTIMAL = 3,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavControllerKind OceanNavControllerKind;
-#else
-typedef int32_t OceanNavControllerKind;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * Which analytic pattern (stable numbering, shared with the C API).
  */
-enum OceanNavPatternKind
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavPatternKind;
+enum {
   OCEAN_NAV_PATTERN_KIND_UNIFORM = 0,
   OCEAN_NAV_PATTERN_KIND_DOUBLE_GYRE = 1,
   OCEAN_NAV_PATTERN_KIND_VORTEX = 2,
@@ -239,22 +181,12 @@ enum OceanNavPatternKind
   OCEAN_NAV_PATTERN_KIND_SPIN = 4,
   OCEAN_NAV_PATTERN_KIND_CENTRIPETAL = 5,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavPatternKind OceanNavPatternKind;
-#else
-typedef int32_t OceanNavPatternKind;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * What lies at a point: the vehicle may only be in [`Medium::Water`].
  */
-enum OceanNavMedium
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavMedium;
+enum {
   /**
    * Navigable water; the sampled current is valid.
    */
@@ -272,22 +204,12 @@ enum OceanNavMedium
    */
   OCEAN_NAV_MEDIUM_OUTSIDE_TIME = 3,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavMedium OceanNavMedium;
-#else
-typedef int32_t OceanNavMedium;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * Time integration scheme of one step (stable numbering, shared with the C API).
  */
-enum OceanNavIntegrator
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavIntegrator;
+enum {
   /**
    * Classic fourth-order Runge–Kutta (default).
    */
@@ -297,22 +219,12 @@ enum OceanNavIntegrator
    */
   OCEAN_NAV_INTEGRATOR_EULER = 1,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavIntegrator OceanNavIntegrator;
-#else
-typedef int32_t OceanNavIntegrator;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * How a rollout ended (stable numbering, shared with the C API).
  */
-enum OceanNavOutcome
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavOutcome;
+enum {
   /**
    * The track came within the goal radius.
    */
@@ -334,22 +246,12 @@ enum OceanNavOutcome
    */
   OCEAN_NAV_OUTCOME_FIELD_TIME_EXHAUSTED = 4,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavOutcome OceanNavOutcome;
-#else
-typedef int32_t OceanNavOutcome;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * Which running cost (stable numbering, shared with the C API).
  */
-enum OceanNavRunningCost
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavRunningCost;
+enum {
   /**
    * `½ (s_k − s_f)ᵀ W_p (s_k − s_f)`: summed squared distance to the goal (default).
    */
@@ -359,22 +261,12 @@ enum OceanNavRunningCost
    */
   OCEAN_NAV_RUNNING_COST_PAPER_ABSOLUTE = 1,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavRunningCost OceanNavRunningCost;
-#else
-typedef int32_t OceanNavRunningCost;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * Why a solve stopped (stable numbering, shared with the C API).
  */
-enum OceanNavStopReason
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavStopReason;
+enum {
   /**
    * An accepted step lowered the cost by less than the relative tolerance, and it was the
    * full Newton step or the model predicted no larger decrease (converged).
@@ -394,22 +286,12 @@ enum OceanNavStopReason
    */
   OCEAN_NAV_STOP_REASON_REGULARISATION_EXHAUSTED = 3,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavStopReason OceanNavStopReason;
-#else
-typedef int32_t OceanNavStopReason;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * How a plan ended (stable numbering, shared with the C API's summary).
  */
-enum OceanNavPlanStatus
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavPlanStatus;
+enum {
   /**
    * A waypoint lies within the goal radius and every waypoint up to it is in water.
    */
@@ -424,22 +306,12 @@ enum OceanNavPlanStatus
    */
   OCEAN_NAV_PLAN_STATUS_UNREACHABLE = 2,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavPlanStatus OceanNavPlanStatus;
-#else
-typedef int32_t OceanNavPlanStatus;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * Which kind of NetCDF file to expect (`OceanNavNetcdfOptions.convention`).
  */
-enum OceanNavNetcdfConvention
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavNetcdfConvention;
+enum {
   /**
    * ROMS/CROCO when the file has `lon_rho`/`lat_rho`, a regular CF product otherwise.
    */
@@ -453,22 +325,12 @@ enum OceanNavNetcdfConvention
    */
   OCEAN_NAV_NETCDF_CONVENTION_CF_REGULAR = 2,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavNetcdfConvention OceanNavNetcdfConvention;
-#else
-typedef int32_t OceanNavNetcdfConvention;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * Which vertical level to load (`OceanNavNetcdfOptions.vertical`).
  */
-enum OceanNavVertical
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavVertical;
+enum {
   /**
    * The surface: ROMS `u_sur`/`v_sur` or the last `s_rho` level; CF: depth nearest 0.
    */
@@ -482,22 +344,12 @@ enum OceanNavVertical
    */
   OCEAN_NAV_VERTICAL_DEPTH_AVERAGE = 2,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavVertical OceanNavVertical;
-#else
-typedef int32_t OceanNavVertical;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * What a loaded field answers for times outside its data (`OceanNavNetcdfOptions.time_outside`).
  */
-enum OceanNavTimeOutside
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavTimeOutside;
+enum {
   /**
    * `OCEAN_NAV_MEDIUM_OUTSIDE_TIME` and no current.
    */
@@ -507,22 +359,12 @@ enum OceanNavTimeOutside
    */
   OCEAN_NAV_TIME_OUTSIDE_HOLD_ENDS = 1,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavTimeOutside OceanNavTimeOutside;
-#else
-typedef int32_t OceanNavTimeOutside;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * How an agent picks its action (`OceanNavAgentOptions.selection`).
  */
-enum OceanNavActionSelection
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavActionSelection;
+enum {
   /**
    * The most probable action.
    */
@@ -532,22 +374,12 @@ enum OceanNavActionSelection
    */
   OCEAN_NAV_ACTION_SELECTION_SAMPLE = 1,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavActionSelection OceanNavActionSelection;
-#else
-typedef int32_t OceanNavActionSelection;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * The engine that runs a policy (`OceanNavPolicyOptions.backend`).
  */
-enum OceanNavPolicyBackend
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavPolicyBackend;
+enum {
   /**
    * ONNX Runtime, loaded at run time (any model that meets the contract).
    */
@@ -558,46 +390,29 @@ enum OceanNavPolicyBackend
    */
   OCEAN_NAV_POLICY_BACKEND_BUILTIN = 1,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavPolicyBackend OceanNavPolicyBackend;
-#else
-typedef int32_t OceanNavPolicyBackend;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
- * How a forecast is derived from the truth (stable numbering, shared with the C API).
+ * File formats of the exports. Values are never renumbered.
  */
-enum OceanNavForecastKind
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavExportFormat;
+enum {
   /**
-   * The truth at `issue_time_s`, held for all times.
+   * GeoJSON (RFC 7946): the route as a LineString plus one Point per waypoint with its time,
+   * plane position, heading and turn rate. Needs a geographic field.
    */
-  OCEAN_NAV_FORECAST_KIND_PERSISTENCE = 0,
+  OCEAN_NAV_EXPORT_FORMAT_GEOJSON = 0,
   /**
-   * The truth `lag_s` earlier.
+   * CSV with a header row: t_s, time_utc (ISO 8601), unix_time_s, x_m, y_m, heading_rad,
+   * turn_rate_radps, lat_deg, lon_deg (empty cells for values a route lacks).
    */
-  OCEAN_NAV_FORECAST_KIND_LAG = 1,
+  OCEAN_NAV_EXPORT_FORMAT_CSV = 1,
   /**
-   * The truth smoothed by a Gaussian of standard deviation `smoothing_scale_m`.
+   * A Slocum glider goto list (`goto_lNN.ma`): the waypoints after the start, thinned to
+   * `min_spacing_m`, as the glider's signed DDMM.MMMM longitude and latitude. Needs a
+   * geographic field.
    */
-  OCEAN_NAV_FORECAST_KIND_SMOOTHED = 2,
-  /**
-   * The truth plus random divergence-free eddies.
-   */
-  OCEAN_NAV_FORECAST_KIND_EDDIES = 3,
+  OCEAN_NAV_EXPORT_FORMAT_SLOCUM = 2,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavForecastKind OceanNavForecastKind;
-#else
-typedef int32_t OceanNavForecastKind;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * One agent: the observation history of the vehicle(s) it steers, and its action choice.
@@ -737,59 +552,6 @@ typedef struct {
    */
   double dv_dy_per_s;
 } OceanNavCurrentSample;
-
-/**
- * Parameters of a derived forecast. Initialise with `ocean_nav_forecast_options_default`;
- * only the members of the chosen kind are read.
- */
-typedef struct {
-  /**
-   * One of `OceanNavForecastKind`.
-   */
-  int32_t kind;
-  /**
-   * Number of plane-wave modes of the eddies (1 to 1024).
-   */
-  uint32_t eddy_modes;
-  /**
-   * Seed of the random eddies (the same seed gives the same eddies).
-   */
-  uint64_t seed;
-  /**
-   * When the forecast is issued (s, the truth's clock): persistence's snapshot, the start of
-   * the smoothed forecast's window.
-   */
-  double issue_time_s;
-  /**
-   * How far the lagged forecast lags behind the truth (s; negative looks ahead).
-   */
-  double lag_s;
-  /**
-   * Standard deviation of the smoothing Gaussian (m).
-   */
-  double smoothing_scale_m;
-  /**
-   * Time between the smoothed forecast's snapshots (s).
-   */
-  double smoothing_time_step_s;
-  /**
-   * How long after `issue_time_s` the smoothed forecast is computed (s); INFINITY = up to
-   * the truth's end, which must then be finite.
-   */
-  double horizon_s;
-  /**
-   * RMS speed of the added eddies (m/s).
-   */
-  double eddy_amplitude_mps;
-  /**
-   * Diameter of the eddies (m); every mode has wavelength twice this.
-   */
-  double eddy_length_scale_m;
-  /**
-   * Period with which each mode's phase turns (s); INFINITY = frozen eddies.
-   */
-  double eddy_period_s;
-} OceanNavForecastOptions;
 
 /**
  * Vehicle parameters. Initialise with `ocean_nav_glider_params_default`.
@@ -977,18 +739,6 @@ typedef struct {
   char time_variable[OCEAN_NAV_NETCDF_NAME_LEN];
   char lon_variable[OCEAN_NAV_NETCDF_NAME_LEN];
   char lat_variable[OCEAN_NAV_NETCDF_NAME_LEN];
-  /**
-   * Unix time (s) of the model's initialisation, for files whose time has no reference
-   * date (CROCO `units = "second"`). NaN (the default): such times count from the artificial
-   * epoch 1970-01-01 00:00 UTC (Unix 0) and `OceanNavFieldInfo.times_are_relative` is 1.
-   * Refused (`INVALID_ARGUMENT`) for files whose time units name a date.
-   */
-  double time_reference_unix_s;
-  /**
-   * A separate ROMS/CROCO grid file (`croco_grd.nc`), NUL-terminated, that supplies the
-   * rho-point coordinates, `angle` and the masks; empty (the default) for none.
-   */
-  char grid_file[OCEAN_NAV_NETCDF_PATH_LEN];
 } OceanNavNetcdfOptions;
 
 /**
@@ -1046,16 +796,6 @@ typedef struct {
   double lat_max_deg;
   double lon_min_deg;
   double lon_max_deg;
-  /**
-   * 1 when the file's times had no reference date and none was given: `start_unix_s`
-   * then counts from the artificial epoch 1970-01-01 (seconds since the model's
-   * initialisation), not a real date; else 0.
-   */
-  int32_t times_are_relative;
-  /**
-   * Unused; 0.
-   */
-  int32_t reserved_2;
 } OceanNavFieldInfo;
 
 /**
@@ -1181,7 +921,7 @@ typedef struct {
   double x_m;
   double y_m;
   /**
-   * Heading, rad counter-clockwise from east (not wrapped: continuous along the plan).
+   * Heading, rad counter-clockwise from east, wrapped to (−π, π].
    */
   double heading_rad;
   /**
@@ -1463,6 +1203,28 @@ typedef struct {
   uint64_t reinitialisations;
 } OceanNavMinTravelTimeInfo;
 
+/**
+ * How to export. Initialise with `ocean_nav_export_options_default`.
+ */
+typedef struct {
+  /**
+   * One of `OceanNavExportFormat`.
+   */
+  int32_t format;
+  /**
+   * Unused; set to 0.
+   */
+  int32_t reserved;
+  /**
+   * Slocum goto list: `list_when_wpt_dist(m)`, how close counts as reaching a waypoint (> 0).
+   */
+  double when_wpt_dist_m;
+  /**
+   * Slocum goto list: waypoints at least this far apart along the route (m); 0 keeps all.
+   */
+  double min_spacing_m;
+} OceanNavExportOptions;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -1528,27 +1290,6 @@ OceanNavStatus ocean_nav_field_sample(const OceanNavField *field,
 void ocean_nav_field_free(OceanNavField *field);
 
 /**
- * Fills `out` with the default forecast options: persistence issued at t = 0; 6 h lag; 50 km
- * smoothing with hourly snapshots up to the truth's end; 0.1 m/s eddies 50 km across, 16
- * modes turning over 5 days, seed 0.
- */
-OceanNavStatus ocean_nav_forecast_options_default(OceanNavForecastOptions *out);
-
-/**
- * Makes in `*out` a forecast derived from `truth` as `options` says, for a controller to decide
- * on (`ocean_nav_rollout_forecast`, or any planner or agent given a field) while
- * `ocean_nav_rollout` flies the truth. It has the truth's extent, land and frame, and keeps a
- * reference to the truth (free both, in any order, with `ocean_nav_field_free`).
- *
- * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for an unknown kind or bad numbers of the chosen
- * kind (a smoothed forecast of a truth without an end needs a finite `horizon_s`; one that
- * would hold more than ten million node-snapshots is refused).
- */
-OceanNavStatus ocean_nav_field_new_forecast(const OceanNavField *truth,
-                                            const OceanNavForecastOptions *options,
-                                            OceanNavField **out);
-
-/**
  * Fills `out` with the default vehicle: 1 m/s, 0.02 rad/s turn-rate limit, RK4.
  */
 OceanNavStatus ocean_nav_glider_params_default(OceanNavGliderParams *out);
@@ -1586,7 +1327,6 @@ OceanNavStatus ocean_nav_mission_options_default(OceanNavMissionOptions *out);
 /**
  * Flies the built-in `controller` (one of `OceanNavControllerKind`) on `mission` through `field`
  * until the goal is reached, the vehicle grounds or leaves the domain, or time runs out.
- * (`ocean_nav_rollout_forecast` lets the controller decide on a forecast instead.)
  *
  * The trajectory (every step's state, and the final one) goes into `points` (`capacity`
  * elements; NULL when 0); `needed` receives its length. When it does not fit, the status is
@@ -1605,26 +1345,6 @@ OceanNavStatus ocean_nav_rollout(const OceanNavField *field,
                                  OceanNavRolloutSummary *summary);
 
 /**
- * As `ocean_nav_rollout`, but the controller decides on `forecast` (its planning and every
- * step's currents) while the glider is stepped, and the track's currents, outcome and costs
- * measured, in the truth `field`. `forecast` is borrowed for the call; NULL means the truth
- * itself. It is a forecast made by `ocean_nav_field_new_forecast`, or any other field on the
- * same local frame (a forecast file loaded with the same bounding box; its clock is shifted
- * onto the truth's by the two fields' start times).
- *
- * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` when the forecast's local frame is not the
- * truth's, and otherwise what `ocean_nav_rollout` returns.
- */
-OceanNavStatus ocean_nav_rollout_forecast(const OceanNavField *field,
-                                          const OceanNavField *forecast,
-                                          const OceanNavMissionOptions *mission,
-                                          int32_t controller,
-                                          OceanNavTrajectoryPoint *points,
-                                          size_t capacity,
-                                          size_t *needed,
-                                          OceanNavRolloutSummary *summary);
-
-/**
  * Fills `out` with the default NetCDF options: auto-detected convention and variables, the
  * surface, the whole file, every time step, native resolution, strict time span.
  */
@@ -1636,16 +1356,12 @@ OceanNavStatus ocean_nav_netcdf_options_default(OceanNavNetcdfOptions *out);
  * Reads native ROMS/CROCO output (curvilinear C-grid: `u`/`v` averaged to rho-points and
  * rotated by `angle`; surface `u_sur`/`v_sur`, a level of 3-D `u`/`v`, or `ubar`/`vbar`) and
  * regular CF latitude/longitude products (Copernicus `uo`/`vo`, HYCOM `water_u`/`water_v`, or
- * `standard_name` eastward/northward_sea_water_velocity); a separate CROCO grid file may
- * supply coordinates, angle and masks (`grid_file`). Masks, fill values and NaN become land,
- * and the coastline stays where the model has it: each source point's model cell is water or
- * land in the field (to a quarter of a source cell), and near the coast the current
- * interpolates water values only. Packed values are unpacked; times follow the CF `units`
- * (standard, gregorian, proleptic_gregorian, julian, noleap/365_day, all_leap/366_day or
- * 360_day calendar; CROCO's time since initialisation from `time_reference_unix_s` or an
- * artificial epoch). The data are regridded onto a regular grid in a local east-north plane
- * (metres, transverse Mercator about the reference point; see `ocean_nav_field_info`),
- * bilinear in space and linear in time. Only the selected slice is read.
+ * `standard_name` eastward/northward_sea_water_velocity). Masks, fill values and NaN become
+ * land; packed values are unpacked; times follow the CF `units` (standard, gregorian or
+ * proleptic_gregorian calendar). The data are regridded onto a regular grid in a local
+ * east-north plane (metres, transverse Mercator about the reference point; see
+ * `ocean_nav_field_info`), bilinear in space and linear in time. Only the selected slice is
+ * read.
  *
  * `path` is a NUL-terminated file name; `options` may be NULL for the defaults. On success
  * `*out` receives a new field, to release with `ocean_nav_field_free`. A loaded field is
@@ -1660,25 +1376,6 @@ OceanNavStatus ocean_nav_netcdf_options_default(OceanNavNetcdfOptions *out);
 OceanNavStatus ocean_nav_field_load_netcdf(const char *path,
                                            const OceanNavNetcdfOptions *options,
                                            OceanNavField **out);
-
-/**
- * Loads several NetCDF files that form one time series (daily files of a model, say) into one
- * new field, as `ocean_nav_field_load_netcdf` loads one.
- *
- * `paths` is a NUL-terminated list of file names separated by newlines (`'\n'`), in time
- * order; an entry whose file name (last component) holds `*`, `?` or `[set]` stands for the
- * matching files of its directory, sorted by name. The files must share one grid and their
- * times ascend strictly from file to file. `options` (NULL for the defaults) apply as to one
- * file; the time window selects on the joined time axis, and files with no selected step are
- * not read beyond their time axis.
- *
- * Errors name the file that does not fit: `GRID_MISMATCH` (another grid, or times that overlap
- * or descend), `MISSING_VARIABLE`, `FILE_NOT_FOUND` (also a pattern that matches nothing),
- * `EMPTY_SELECTION` (a window outside the series), and the single-file errors.
- */
-OceanNavStatus ocean_nav_field_load_netcdf_series(const char *paths,
-                                                  const OceanNavNetcdfOptions *options,
-                                                  OceanNavField **out);
 
 /**
  * Describes a field: its extent in metres (and, when geographic, in degrees), resolution,
@@ -2026,6 +1723,62 @@ OceanNavStatus ocean_nav_min_travel_time(const OceanNavField *field,
                                          size_t capacity,
                                          size_t *needed,
                                          OceanNavMinTravelTimeInfo *info);
+
+/**
+ * Fills `out` with the default export options: GeoJSON; for Slocum lists a 100 m waypoint
+ * radius and 1000 m spacing.
+ */
+OceanNavStatus ocean_nav_export_options_default(OceanNavExportOptions *out);
+
+/**
+ * Writes `count` plan waypoints (from `ocean_nav_plan` or `ocean_nav_planner_waypoints`) as
+ * text in `options->format` into `buf` (`capacity` bytes, NUL-terminated). `needed` (required)
+ * receives the buffer size the text needs, NUL included; with a smaller buffer (or `buf`
+ * NULL and `capacity` 0) the status is `OCEAN_NAV_STATUS_BUFFER_TOO_SMALL` and only `*needed`
+ * is written. Headings are written wrapped to (−π, π].
+ *
+ * Errors: `OCEAN_NAV_STATUS_INVALID_ARGUMENT` (no waypoints, non-finite values, times out of
+ * order, bad options), `OCEAN_NAV_STATUS_UNSUPPORTED` (GeoJSON or Slocum without lat/lon: a
+ * plan on a field that is not geographic).
+ */
+OceanNavStatus ocean_nav_export_waypoints(const OceanNavWaypoint *waypoints,
+                                          size_t count,
+                                          const OceanNavExportOptions *options,
+                                          char *buf,
+                                          size_t capacity,
+                                          size_t *needed);
+
+/**
+ * Like `ocean_nav_export_waypoints`, but writes the text to the file `path` (UTF-8,
+ * NUL-terminated; replaced if it exists). `OCEAN_NAV_STATUS_FILE_NOT_FOUND` when the file
+ * cannot be written.
+ */
+OceanNavStatus ocean_nav_export_waypoints_file(const OceanNavWaypoint *waypoints,
+                                               size_t count,
+                                               const OceanNavExportOptions *options,
+                                               const char *path);
+
+/**
+ * Writes `count` track points of `ocean_nav_rollout` through `field` (which places them in
+ * latitude/longitude and Unix time) as text in `options->format` into `buf`, with the size
+ * protocol of `ocean_nav_export_waypoints`.
+ */
+OceanNavStatus ocean_nav_export_trajectory(const OceanNavField *field,
+                                           const OceanNavTrajectoryPoint *points,
+                                           size_t count,
+                                           const OceanNavExportOptions *options,
+                                           char *buf,
+                                           size_t capacity,
+                                           size_t *needed);
+
+/**
+ * Like `ocean_nav_export_trajectory`, but writes the text to the file `path`.
+ */
+OceanNavStatus ocean_nav_export_trajectory_file(const OceanNavField *field,
+                                                const OceanNavTrajectoryPoint *points,
+                                                size_t count,
+                                                const OceanNavExportOptions *options,
+                                                const char *path);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -24,10 +24,12 @@ pub mod planner;
 pub mod policy;
 pub mod reachability;
 pub mod status;
+pub mod export;
 
 use std::ffi::c_char;
 
 pub use abi::ocean_nav_struct_size;
+pub use export::*;
 pub use field::*;
 pub use forecast::*;
 pub use glider::*;
