@@ -57,6 +57,11 @@
 #define OCEAN_NAV_VERSION_PATCH 0
 
 /**
+ * Largest `count` a batched call accepts (2^30 points: 8 GiB per input array of doubles).
+ */
+#define OCEAN_NAV_BATCH_MAX_COUNT (1 << 30)
+
+/**
  * Capacity of the variable-name fields of `OceanNavNetcdfOptions`, NUL included.
  */
 #define OCEAN_NAV_NETCDF_NAME_LEN 64
@@ -557,6 +562,31 @@ typedef int32_t OceanNavPolicyBackend;
 #endif // __cplusplus
 
 /**
+ * The kind of grid of `OceanNavArrayFieldSpec` (`grid`).
+ */
+enum OceanNavArrayGrid
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * `x` holds longitudes and `y` latitudes (degrees), like a regular CF product.
+   */
+  OCEAN_NAV_ARRAY_GRID_LON_LAT = 0,
+  /**
+   * `x` and `y` hold plane coordinates (m, east and north), evenly spaced with one spacing.
+   */
+  OCEAN_NAV_ARRAY_GRID_XY = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum OceanNavArrayGrid OceanNavArrayGrid;
+#else
+typedef int32_t OceanNavArrayGrid;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * One agent: the observation history of the vehicle(s) it steers, and its action choice.
  *
  * Mutable: use an agent from one thread at a time (different agents may run on different
@@ -589,73 +619,75 @@ typedef struct OceanNavPlanner OceanNavPlanner;
 typedef struct OceanNavPolicy OceanNavPolicy;
 
 /**
- * Parameters of an analytic field. Initialise with `ocean_nav_analytic_options_default`.
- * The domain is the rectangle `[0, width_m] × [0, height_m]`.
+ * A gridded current field in the caller's arrays, for `ocean_nav_field_new_from_arrays`.
+ * Initialise with `ocean_nav_array_field_spec_default`, then set the arrays. The library
+ * copies what it needs: the arrays may be released as soon as the call returns.
+ *
+ * Layout of `u_mps`, `v_mps`: `nt * ny * nx` doubles in C order of an array shaped
+ * `[time][y][x]` (x fastest): the value at time `k`, row `j`, column `i` is at
+ * `(k * ny + j) * nx + i`. This is the order of a CF variable `uo(time, latitude, longitude)`
+ * and of a C-contiguous numpy array of that shape.
  */
 typedef struct {
   /**
-   * One of `OceanNavPatternKind`.
+   * One of `OceanNavArrayGrid` (default LON_LAT).
    */
-  int32_t kind;
+  int32_t grid;
   /**
-   * Unused; set to 0.
+   * One of `OceanNavTimeOutside` (default STRICT).
    */
-  int32_t reserved;
+  int32_t time_outside;
   /**
-   * Domain width (east-west), metres.
+   * The `nx` column coordinates: longitudes (degrees, strictly increasing; they may run
+   * past 180, e.g. 170..190) or x (m, strictly increasing, evenly spaced).
    */
-  double width_m;
+  const double *x;
+  size_t nx;
   /**
-   * Domain height (south-north), metres.
+   * The `ny` row coordinates: latitudes (degrees, strictly increasing or strictly
+   * decreasing, within ±90) or y (m, strictly increasing, with the spacing of `x`).
    */
-  double height_m;
+  const double *y;
+  size_t ny;
   /**
-   * Nominal grid cell (m), for step cost and observation patches.
+   * The `nt >= 1` times of the steps, Unix seconds, strictly increasing.
+   */
+  const double *times_unix_s;
+  size_t nt;
+  /**
+   * Eastward current (m/s), `u_len == nt * ny * nx` values in the layout above. NaN (in u
+   * or v, at any step) makes a point land, as a fill value in a file does.
+   */
+  const double *u_mps;
+  size_t u_len;
+  /**
+   * Northward current (m/s), `v_len == nt * ny * nx` values.
+   */
+  const double *v_mps;
+  size_t v_len;
+  /**
+   * Optional water mask (NULL and 0 for none): `water_mask_len == ny * nx` bytes at
+   * `j * nx + i`, 0 for land, anything else for water.
+   */
+  const uint8_t *water_mask;
+  size_t water_mask_len;
+  /**
+   * Grid cell of the field (m); 0 (the default) for the data's native resolution (lon/lat:
+   * as the file loader computes it; x/y: the spacing, which is the only value accepted).
    */
   double cell_size_m;
   /**
-   * Largest current speed the pattern reaches anywhere, at any time (m/s).
+   * The point the plane's origin stands for (degrees). Lon/lat grids: NaN (the default) for
+   * the centre of the data, as the loader does. x/y grids: the latitude/longitude of
+   * `(0, 0)` m, which makes the field geographic; NaN for a plain plane field.
    */
-  double peak_speed_mps;
+  double reference_lat_deg;
+  double reference_lon_deg;
   /**
-   * Vortex/centripetal core radius, meander jet width and amplitude, spin cell size (m).
+   * Optional NUL-terminated description for messages (NULL: "arrays").
    */
-  double length_scale_m;
-  /**
-   * Period of the pattern's motion (s).
-   */
-  double period_s;
-  /**
-   * Direction of uniform flow, radians counter-clockwise from east.
-   */
-  double direction_rad;
-  /**
-   * Strength of the time variation: uniform relative oscillation, double-gyre epsilon,
-   * meander amplitude over length scale.
-   */
-  double perturbation;
-} OceanNavAnalyticOptions;
-
-/**
- * An obstacle that counts as land.
- */
-typedef struct {
-  /**
-   * One of `OceanNavObstacleShape`.
-   */
-  int32_t shape;
-  /**
-   * Unused; set to 0.
-   */
-  int32_t reserved;
-  double center_x_m;
-  double center_y_m;
-  double radius_m;
-  double min_x_m;
-  double min_y_m;
-  double max_x_m;
-  double max_y_m;
-} OceanNavObstacle;
+  const char *description;
+} OceanNavArrayFieldSpec;
 
 /**
  * The current at one point and time, as `ocean_nav_field_sample` returns it.
@@ -726,6 +758,75 @@ typedef struct {
   double y_m;
   double heading_rad;
 } OceanNavState;
+
+/**
+ * Parameters of an analytic field. Initialise with `ocean_nav_analytic_options_default`.
+ * The domain is the rectangle `[0, width_m] × [0, height_m]`.
+ */
+typedef struct {
+  /**
+   * One of `OceanNavPatternKind`.
+   */
+  int32_t kind;
+  /**
+   * Unused; set to 0.
+   */
+  int32_t reserved;
+  /**
+   * Domain width (east-west), metres.
+   */
+  double width_m;
+  /**
+   * Domain height (south-north), metres.
+   */
+  double height_m;
+  /**
+   * Nominal grid cell (m), for step cost and observation patches.
+   */
+  double cell_size_m;
+  /**
+   * Largest current speed the pattern reaches anywhere, at any time (m/s).
+   */
+  double peak_speed_mps;
+  /**
+   * Vortex/centripetal core radius, meander jet width and amplitude, spin cell size (m).
+   */
+  double length_scale_m;
+  /**
+   * Period of the pattern's motion (s).
+   */
+  double period_s;
+  /**
+   * Direction of uniform flow, radians counter-clockwise from east.
+   */
+  double direction_rad;
+  /**
+   * Strength of the time variation: uniform relative oscillation, double-gyre epsilon,
+   * meander amplitude over length scale.
+   */
+  double perturbation;
+} OceanNavAnalyticOptions;
+
+/**
+ * An obstacle that counts as land.
+ */
+typedef struct {
+  /**
+   * One of `OceanNavObstacleShape`.
+   */
+  int32_t shape;
+  /**
+   * Unused; set to 0.
+   */
+  int32_t reserved;
+  double center_x_m;
+  double center_y_m;
+  double radius_m;
+  double min_x_m;
+  double min_y_m;
+  double max_x_m;
+  double max_y_m;
+} OceanNavObstacle;
 
 /**
  * One mission. Initialise with `ocean_nav_mission_options_default`, then set start and goal.
@@ -1369,6 +1470,118 @@ const char *ocean_nav_status_str(int32_t status);
  * Each thread has its own last error; successful calls leave it unchanged.
  */
 OceanNavStatus ocean_nav_last_error(char *buf, size_t len, size_t *needed);
+
+/**
+ * Fills `out` with the default array-field spec: a lon/lat grid, no arrays (NULL, 0), no
+ * mask, native resolution, reference at the data's centre (NaN), strict time span.
+ */
+OceanNavStatus ocean_nav_array_field_spec_default(OceanNavArrayFieldSpec *out);
+
+/**
+ * Makes a gridded current field from the caller's arrays (`spec`, see
+ * `OceanNavArrayFieldSpec` for the layout), with the semantics of a loaded file: points where
+ * the mask says land or u/v is NaN are land (a point is water only if it is water at every
+ * step), points beyond the grid are outside the domain and times beyond `times_unix_s` are
+ * outside the time span (unless `time_outside` holds the ends). A lon/lat grid is projected
+ * and regridded exactly as `ocean_nav_field_load_netcdf` does a regular CF file, so the
+ * field is geographic (`ocean_nav_field_lonlat_to_xy`, `ocean_nav_field_info`); its `t = 0` is
+ * the first time. The arrays are copied; on success `*out` receives a new field to release
+ * with `ocean_nav_field_free`.
+ *
+ * Errors: `NULL_POINTER` (a required array), `INVALID_ARGUMENT` (fewer than 2 x 2 points, no
+ * time, non-finite or non-monotonic coordinates or times, latitudes beyond ±90°, infinite
+ * currents, unknown codes, more than 2e8 values), `GRID_MISMATCH` (an array length that does
+ * not fit nx, ny, nt), `EMPTY_SELECTION` (every point land), `UNSUPPORTED` (an uneven x/y
+ * grid, a lon/lat grid wider than one local plane covers).
+ */
+OceanNavStatus ocean_nav_field_new_from_arrays(const OceanNavArrayFieldSpec *spec,
+                                               OceanNavField **out);
+
+/**
+ * Samples the field at `count` points: `x_m[k]`, `y_m[k]` (local east-north metres) at time
+ * `t_s[k]` (seconds from the field's start) into `samples[k]`, for `k < count`. Each sample
+ * equals what `ocean_nav_field_sample` returns for that point; points on land or outside the
+ * domain or time span are not errors: `samples[k].medium` says so.
+ *
+ * All four arrays hold `count` elements (`count <= OCEAN_NAV_BATCH_MAX_COUNT`; 0 does
+ * nothing). Returns `INVALID_ARGUMENT`, writing nothing, when a coordinate is NaN or
+ * infinite (the message names the first such index) or `count` is too large, and
+ * `NULL_POINTER` for a NULL array when `count > 0`.
+ */
+OceanNavStatus ocean_nav_field_sample_batch(const OceanNavField *field,
+                                            const double *x_m,
+                                            const double *y_m,
+                                            const double *t_s,
+                                            size_t count,
+                                            OceanNavCurrentSample *samples);
+
+/**
+ * Converts `count` longitude/latitude pairs (degrees) to the field's plane (m):
+ * `(lon_deg[k], lat_deg[k])` → `(x_m[k], y_m[k])`, each equal to what
+ * `ocean_nav_field_lonlat_to_xy` returns for that point.
+ *
+ * `point_status` (may be NULL) receives, per point, `OCEAN_NAV_STATUS_OK` or
+ * `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` (90° of longitude or more from the reference, beyond the
+ * poles). Such points are not fatal: every output is written, NaN for the points that cannot
+ * be converted, and the call then returns `OUTSIDE_DOMAIN` (the message counts them and names
+ * the first); it returns OK when every point converted.
+ *
+ * Returns, writing nothing: `INVALID_ARGUMENT` for a field without a geographic reference, a
+ * NaN or infinite input (the message names the first index) or `count >
+ * OCEAN_NAV_BATCH_MAX_COUNT`; `NULL_POINTER` for a NULL array when `count > 0`.
+ */
+OceanNavStatus ocean_nav_field_lonlat_to_xy_batch(const OceanNavField *field,
+                                                  const double *lon_deg,
+                                                  const double *lat_deg,
+                                                  size_t count,
+                                                  double *x_m,
+                                                  double *y_m,
+                                                  int32_t *point_status);
+
+/**
+ * Converts `count` plane points (m) to longitude/latitude (degrees, longitude in [-180, 180)):
+ * `(x_m[k], y_m[k])` → `(lon_deg[k], lat_deg[k])`, each equal to what
+ * `ocean_nav_field_xy_to_lonlat` returns for that point.
+ *
+ * `point_status` (may be NULL), the NaN outputs and the `OUTSIDE_DOMAIN` result for points
+ * without a latitude/longitude work as in `ocean_nav_field_lonlat_to_xy_batch`, as do the
+ * errors that write nothing (`INVALID_ARGUMENT`, `NULL_POINTER`).
+ */
+OceanNavStatus ocean_nav_field_xy_to_lonlat_batch(const OceanNavField *field,
+                                                  const double *x_m,
+                                                  const double *y_m,
+                                                  size_t count,
+                                                  double *lon_deg,
+                                                  double *lat_deg,
+                                                  int32_t *point_status);
+
+/**
+ * Advances `count` vehicles one step of `dt_s` seconds each through `field`: vehicle `k`
+ * from `states[k]` at time `t_s[k]` under the command `turn_rates_radps[k]` (saturated at the
+ * limit of `params`, shared by all). Each result equals what `ocean_nav_glider_step` returns
+ * for that vehicle.
+ *
+ * `next` receives `count` states. The optional outputs (each may be NULL) hold, per vehicle:
+ * `jacobian_state` 9 doubles (∂next/∂state, row-major, order x, y, heading), so `9 * count`
+ * in all, vehicle `k` at `9 * k`; `jacobian_control` 3 doubles (∂next/∂turn_rate, zero when
+ * saturated), `3 * count` in all; `medium` one `OceanNavMedium` (at the new position: a
+ * grounding or a departure is not an error), `count` in all.
+ *
+ * Returns, writing nothing: `INVALID_ARGUMENT` for a non-finite state, command or time (the
+ * message names the first index), dt <= 0 or non-finite, bad vehicle parameters, or `count >
+ * OCEAN_NAV_BATCH_MAX_COUNT`; `NULL_POINTER` for a NULL required array when `count > 0`.
+ */
+OceanNavStatus ocean_nav_glider_step_batch(const OceanNavField *field,
+                                           const OceanNavGliderParams *params,
+                                           const OceanNavState *states,
+                                           const double *turn_rates_radps,
+                                           const double *t_s,
+                                           size_t count,
+                                           double dt_s,
+                                           OceanNavState *next,
+                                           double *jacobian_state,
+                                           double *jacobian_control,
+                                           int32_t *medium);
 
 /**
  * Fills `out` with the default options of analytic pattern `kind` (one of

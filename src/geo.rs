@@ -153,7 +153,7 @@ impl LocalFrame {
         let origin = LatLon { lat_deg: origin.lat_deg, lon_deg: wrap_lon_deg(origin.lon_deg) };
         let mut frame =
             LocalFrame { origin, lon0_rad: origin.lon_deg.to_radians(), y0_m: 0.0, a_rect_m, e: e2.sqrt(), e2m: 1.0 - e2, alpha, beta };
-        let (_, y0) = frame.forward_raw(origin.lat_deg.to_radians(), 0.0).0;
+        let (_, y0) = frame.forward_xy(origin.lat_deg.to_radians(), 0.0);
         frame.y0_m = y0;
         Ok(frame)
     }
@@ -168,7 +168,7 @@ impl LocalFrame {
     /// reference meridian (where transverse Mercator is not defined).
     pub fn to_xy(&self, point: LatLon) -> Option<(f64, f64)> {
         let lam = self.delta_lon_rad(point)?;
-        let ((x, y), _) = self.forward_raw(point.lat_deg.to_radians(), lam);
+        let (x, y) = self.forward_xy(point.lat_deg.to_radians(), lam);
         Some((x, y - self.y0_m))
     }
 
@@ -179,12 +179,8 @@ impl LocalFrame {
         }
         let xi = (y_m + self.y0_m) / self.a_rect_m;
         let eta = x_m / self.a_rect_m;
-        let (mut xip, mut etap) = (xi, eta);
-        for (j, b) in self.beta.iter().enumerate() {
-            let m = 2.0 * (j + 1) as f64;
-            xip -= b * (m * xi).sin() * (m * eta).cosh();
-            etap -= b * (m * xi).cos() * (m * eta).sinh();
-        }
+        let (sum_xi, sum_eta) = clenshaw_sin(&self.beta, xi, eta);
+        let (xip, etap) = (xi - sum_xi, eta - sum_eta);
         let s = etap.sinh();
         let c = xip.cos().max(0.0);
         let r = s.hypot(c);
@@ -230,6 +226,20 @@ impl LocalFrame {
         }
         let dlon = wrap_lon_deg(point.lon_deg - self.origin.lon_deg);
         (dlon.abs() < 90.0).then(|| dlon.to_radians())
+    }
+
+    /// Forward projection without the northing offset, plane coordinates only (what
+    /// [`LocalFrame::to_xy`] needs; [`LocalFrame::forward_raw`] also gives γ and k).
+    fn forward_xy(&self, phi: f64, lam: f64) -> (f64, f64) {
+        let (xip, etap) = if (phi.abs() - std::f64::consts::FRAC_PI_2).abs() < 1e-15 {
+            (std::f64::consts::FRAC_PI_2.copysign(phi), 0.0)
+        } else {
+            let (sin_lam, cos_lam) = lam.sin_cos();
+            let taup = taup_from_tau(phi.tan(), self.e);
+            (taup.atan2(cos_lam), (sin_lam / taup.hypot(cos_lam)).asinh())
+        };
+        let (sum_xi, sum_eta) = clenshaw_sin(&self.alpha, xip, etap);
+        (self.a_rect_m * (etap + sum_eta), self.a_rect_m * (xip + sum_xi))
     }
 
     /// Forward projection without the northing offset: `((x, y), (γ, k))` for latitude `phi`
@@ -282,6 +292,23 @@ impl LocalFrame {
     }
 }
 
+/// `Σ_j c_j sin(2 j ζ)` for complex `ζ = ξ + iη` (the Krüger series), as `(re, im)`, by
+/// Clenshaw's recurrence `b_j = c_j + 2 cos(2ζ) b_{j+1} − b_{j+2}`, sum `= b_1 sin(2ζ)`: one
+/// sin/cos and one sinh/cosh instead of six of each.
+fn clenshaw_sin(c: &[f64; 6], xi: f64, eta: f64) -> (f64, f64) {
+    let (s2, c2) = (2.0 * xi).sin_cos();
+    let (sh2, ch2) = ((2.0 * eta).sinh(), (2.0 * eta).cosh());
+    // 2 cos(2ζ) and sin(2ζ).
+    let (ar, ai) = (2.0 * c2 * ch2, -2.0 * s2 * sh2);
+    let (sr, si) = (s2 * ch2, c2 * sh2);
+    let (mut b1r, mut b1i, mut b2r, mut b2i) = (0.0, 0.0, 0.0, 0.0);
+    for &cj in c.iter().rev() {
+        let (br, bi) = (cj + ar * b1r - ai * b1i - b2r, ar * b1i + ai * b1r - b2i);
+        (b2r, b2i, b1r, b1i) = (b1r, b1i, br, bi);
+    }
+    (sr * b1r - si * b1i, sr * b1i + si * b1r)
+}
+
 /// Tangent of the conformal latitude from the tangent of the geographic latitude.
 fn taup_from_tau(tau: f64, e: f64) -> f64 {
     let tau1 = tau.hypot(1.0);
@@ -300,6 +327,20 @@ mod tests {
 
     fn ll(lat_deg: f64, lon_deg: f64) -> LatLon {
         LatLon { lat_deg, lon_deg }
+    }
+
+    #[test]
+    fn clenshaw_summation_equals_the_term_by_term_series() {
+        let f = LocalFrame::new(ll(44.8, -124.5)).unwrap();
+        for i in 0..30 {
+            for j in 0..30 {
+                let p = ll(-80.0 + 5.5 * i as f64, -124.5 - 85.0 + 5.8 * j as f64);
+                let lam = f.delta_lon_rad(p).unwrap();
+                let direct = f.forward_raw(p.lat_deg.to_radians(), lam).0;
+                let fast = f.forward_xy(p.lat_deg.to_radians(), lam);
+                assert!((direct.0 - fast.0).abs() < 1e-8 && (direct.1 - fast.1).abs() < 1e-8, "{p:?}: {direct:?} {fast:?}");
+            }
+        }
     }
 
     #[test]

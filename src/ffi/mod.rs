@@ -5,6 +5,8 @@
 //! `ocean_nav_X_new`/`_load` and released by `ocean_nav_X_free` (NULL accepted); arrays are
 //! `(pointer, length)` pairs; every export runs behind one panic boundary ([`status::guard`]).
 
+pub mod arrays;
+pub mod batch;
 pub mod field;
 pub mod glider;
 pub mod mission;
@@ -16,6 +18,8 @@ pub mod status;
 
 use std::ffi::c_char;
 
+pub use arrays::*;
+pub use batch::*;
 pub use field::*;
 pub use glider::*;
 pub use mission::*;

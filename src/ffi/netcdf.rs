@@ -213,7 +213,7 @@ pub struct OceanNavFieldInfo {
 /// nodes through the type-erased handle (weak: the registry never keeps a field alive).
 static LOADED: Mutex<Vec<Weak<GriddedField>>> = Mutex::new(Vec::new());
 
-fn register(field: &Arc<GriddedField>) {
+pub(crate) fn register(field: &Arc<GriddedField>) {
     if let Ok(mut list) = LOADED.lock() {
         list.retain(|w| w.strong_count() > 0);
         list.push(Arc::downgrade(field));

@@ -161,6 +161,13 @@ class PlanStatus(enum.IntEnum):
     UNREACHABLE = 2
 
 
+class ArrayGrid(enum.IntEnum):
+    """``OceanNavArrayGrid``: the grid of a field made from arrays."""
+
+    LON_LAT = 0
+    XY = 1
+
+
 # Each Python enum and the C enum (header name, value prefix) it mirrors.
 ENUMS = {
     "OceanNavStatus": (Status, "OCEAN_NAV_STATUS_"),
@@ -178,6 +185,7 @@ ENUMS = {
     "OceanNavTimeOutside": (TimeOutside, "OCEAN_NAV_TIME_OUTSIDE_"),
     "OceanNavActionSelection": (ActionSelection, "OCEAN_NAV_ACTION_SELECTION_"),
     "OceanNavPolicyBackend": (PolicyBackend, "OCEAN_NAV_POLICY_BACKEND_"),
+    "OceanNavArrayGrid": (ArrayGrid, "OCEAN_NAV_ARRAY_GRID_"),
 }
 
 # ---------------------------------------------------------------------------------------------
@@ -185,9 +193,23 @@ ENUMS = {
 
 
 class _Struct(ctypes.Structure):
-    """A C struct with keyword construction, a readable repr and conversion to a dict."""
+    """A C struct with keyword construction, a readable repr and conversion to a dict.
+
+    Only the C fields can be set: a misspelt name (``mission.goal_x = 4500``) raises
+    ``AttributeError`` instead of adding an attribute the library never sees.
+    """
+
+    def __setattr__(self, name: str, value) -> None:
+        if name not in _field_names(type(self)):
+            import difflib
+
+            close = difflib.get_close_matches(name, sorted(_field_names(type(self))), n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise AttributeError(f"{type(self).__name__} has no field {name!r}{hint} (fields: {', '.join(_field_names(type(self)))})")
+        super().__setattr__(name, value)
 
     def to_dict(self) -> dict:
+        """The fields (without ``reserved``) as a dict."""
         return {name: getattr(self, name) for name, _ in self._fields_ if name != "reserved"}
 
     def __repr__(self) -> str:
@@ -198,6 +220,17 @@ class _Struct(ctypes.Structure):
         return type(self) is type(other) and bytes(self) == bytes(other)
 
     __hash__ = None  # mutable
+
+
+_FIELD_NAMES: dict[type, tuple[str, ...]] = {}
+
+
+def _field_names(cls: type) -> tuple[str, ...]:
+    """The C field names of a struct class (cached)."""
+    names = _FIELD_NAMES.get(cls)
+    if names is None:
+        names = _FIELD_NAMES[cls] = tuple(name for name, _ in cls._fields_)
+    return names
 
 
 class OceanNavAnalyticOptions(_Struct):
@@ -480,6 +513,32 @@ class OceanNavMinTravelTimeInfo(_Struct):
     ]
 
 
+BATCH_MAX_COUNT = 1 << 30  # OCEAN_NAV_BATCH_MAX_COUNT
+
+
+class OceanNavArrayFieldSpec(_Struct):
+    _fields_ = [
+        ("grid", c_int32),
+        ("time_outside", c_int32),
+        ("x", POINTER(c_double)),
+        ("nx", c_size_t),
+        ("y", POINTER(c_double)),
+        ("ny", c_size_t),
+        ("times_unix_s", POINTER(c_double)),
+        ("nt", c_size_t),
+        ("u_mps", POINTER(c_double)),
+        ("u_len", c_size_t),
+        ("v_mps", POINTER(c_double)),
+        ("v_len", c_size_t),
+        ("water_mask", POINTER(ctypes.c_uint8)),
+        ("water_mask_len", c_size_t),
+        ("cell_size_m", c_double),
+        ("reference_lat_deg", c_double),
+        ("reference_lon_deg", c_double),
+        ("description", c_char_p),
+    ]
+
+
 STRUCTS = {
     cls.__name__: cls
     for cls in (
@@ -503,6 +562,7 @@ STRUCTS = {
         OceanNavMinTravelTimeOptions,
         OceanNavPathPoint,
         OceanNavMinTravelTimeInfo,
+        OceanNavArrayFieldSpec,
     )
 }
 
@@ -729,6 +789,62 @@ FUNCTIONS: dict[str, tuple[object, list[tuple[str, object]]]] = {
             ("info", P(OceanNavMinTravelTimeInfo)),
         ],
     ),
+    "ocean_nav_field_sample_batch": (
+        status_t,
+        [
+            ("field", P(OceanNavField)),
+            ("x_m", P(c_double)),
+            ("y_m", P(c_double)),
+            ("t_s", P(c_double)),
+            ("count", c_size_t),
+            ("samples", P(OceanNavCurrentSample)),
+        ],
+    ),
+    "ocean_nav_field_lonlat_to_xy_batch": (
+        status_t,
+        [
+            ("field", P(OceanNavField)),
+            ("lon_deg", P(c_double)),
+            ("lat_deg", P(c_double)),
+            ("count", c_size_t),
+            ("x_m", P(c_double)),
+            ("y_m", P(c_double)),
+            ("point_status", P(c_int32)),
+        ],
+    ),
+    "ocean_nav_field_xy_to_lonlat_batch": (
+        status_t,
+        [
+            ("field", P(OceanNavField)),
+            ("x_m", P(c_double)),
+            ("y_m", P(c_double)),
+            ("count", c_size_t),
+            ("lon_deg", P(c_double)),
+            ("lat_deg", P(c_double)),
+            ("point_status", P(c_int32)),
+        ],
+    ),
+    "ocean_nav_glider_step_batch": (
+        status_t,
+        [
+            ("field", P(OceanNavField)),
+            ("params", P(OceanNavGliderParams)),
+            ("states", P(OceanNavState)),
+            ("turn_rates_radps", P(c_double)),
+            ("t_s", P(c_double)),
+            ("count", c_size_t),
+            ("dt_s", c_double),
+            ("next", P(OceanNavState)),
+            ("jacobian_state", P(c_double)),
+            ("jacobian_control", P(c_double)),
+            ("medium", P(c_int32)),
+        ],
+    ),
+    "ocean_nav_array_field_spec_default": (status_t, [("out", P(OceanNavArrayFieldSpec))]),
+    "ocean_nav_field_new_from_arrays": (
+        status_t,
+        [("spec", P(OceanNavArrayFieldSpec)), ("out", P(P(OceanNavField)))],
+    ),
 }
 
 # ---------------------------------------------------------------------------------------------
@@ -749,18 +865,21 @@ def _library_file_name() -> str:
 
 def candidate_paths() -> list[Path]:
     """Where the library is looked for, in order (``OCEAN_NAV_LIB`` is handled separately):
-    next to the package, ``$CARGO_TARGET_DIR/release``, the project's ``target/release``."""
+    next to the package (where a wheel or ``pip install`` puts it), then, only when the package
+    is used from a checkout of the project (``bindings/python/ocean_nav``),
+    ``$CARGO_TARGET_DIR/release`` and the project's ``target/release``."""
     name = _library_file_name()
     package_dir = Path(__file__).resolve().parent
     candidates = [package_dir / name]
-    target = os.environ.get("CARGO_TARGET_DIR")
     project_root = package_dir.parents[2]  # bindings/python/ocean_nav -> project root
-    if target:
-        target_path = Path(target)
-        if not target_path.is_absolute():
-            target_path = project_root / target_path
-        candidates.append(target_path / "release" / name)
-    candidates.append(project_root / "target" / "release" / name)
+    if package_dir.parent.name == "python" and (project_root / "Cargo.toml").is_file():
+        target = os.environ.get("CARGO_TARGET_DIR")
+        if target:
+            target_path = Path(target)
+            if not target_path.is_absolute():
+                target_path = project_root / target_path
+            candidates.append(target_path / "release" / name)
+        candidates.append(project_root / "target" / "release" / name)
     return candidates
 
 
@@ -790,7 +909,9 @@ def _load() -> tuple[ctypes.CDLL, str]:
     except OSError as e:
         tried.append(f"{soname} via the system loader ({e})")
     raise LibraryNotFound(
-        "libocean_nav not found; build it with `cargo build --release` or set OCEAN_NAV_LIB to its path. Tried:\n  "
+        "libocean_nav not found. Install the wheel (scripts/build-wheel.sh), or build the library with "
+        "`cargo build --release --all-features` and then `pip install ./bindings/python` (which copies it in), "
+        "or set OCEAN_NAV_LIB to its path. Tried:\n  "
         + "\n  ".join(tried)
     )
 

@@ -11,7 +11,7 @@ import numpy as np
 
 from . import _native as N
 from ._handle import Handle
-from ._native import Medium, PatternKind, lib
+from ._native import Medium, PatternKind, TimeOutside, lib
 from ._util import enum_code, struct_with
 from .errors import check
 
@@ -19,6 +19,10 @@ AnalyticOptions = N.OceanNavAnalyticOptions
 Obstacle = N.OceanNavObstacle
 NetcdfOptions = N.OceanNavNetcdfOptions
 FieldInfo = N.OceanNavFieldInfo
+AnalyticOptions.__doc__ = '``OceanNavAnalyticOptions``: the parameters of an analytic field (see :func:`analytic_options`).'
+Obstacle.__doc__ = '``OceanNavObstacle``: a circle or rectangle that counts as land (see :func:`circle`, :func:`rectangle`).'
+NetcdfOptions.__doc__ = '``OceanNavNetcdfOptions``: what to load from a NetCDF file (see :func:`netcdf_options`).'
+FieldInfo.__doc__ = "``OceanNavFieldInfo``: a field's extent, resolution, time span and reference (see :meth:`Field.info`)."
 
 
 def analytic_options(kind="vortex", **overrides) -> AnalyticOptions:
@@ -119,6 +123,71 @@ class Field(Handle):
         field.path = os.fspath(path)
         return field
 
+    @classmethod
+    def from_arrays(
+        cls,
+        u,
+        v,
+        *,
+        time,
+        lon=None,
+        lat=None,
+        x=None,
+        y=None,
+        water_mask=None,
+        cell_size_m: float = 0.0,
+        reference_lat_deg: float | None = None,
+        reference_lon_deg: float | None = None,
+        time_outside=TimeOutside.STRICT,
+        description: str | None = None,
+    ) -> "Field":
+        """A gridded field from your own arrays (``ocean_nav_field_new_from_arrays``), with the
+        semantics of a loaded file.
+
+        ``u``, ``v``: eastward/northward current (m/s) shaped ``(time, y, x)`` (or ``(y, x)``
+        for one time); NaN or masked values are land. ``time``: ``numpy.datetime64`` values or
+        Unix seconds, strictly increasing. The grid is either ``lon``/``lat`` (degrees, 1-D;
+        projected and regridded onto a local plane exactly as a CF file is, so the field is
+        geographic) or ``x``/``y`` (metres, 1-D, evenly spaced with one spacing; geographic
+        when ``reference_lat_deg``/``reference_lon_deg`` say where ``(0, 0)`` is).
+        ``water_mask`` ``(y, x)``: nonzero for water. ``cell_size_m`` (0: native resolution),
+        the reference point (default: the data's centre) and ``time_outside`` are the loader's
+        options of the same names. The arrays are copied."""
+        from .arrays import from_arrays
+
+        return from_arrays(
+            u,
+            v,
+            time=time,
+            lon=lon,
+            lat=lat,
+            x=x,
+            y=y,
+            water_mask=water_mask,
+            cell_size_m=cell_size_m,
+            reference_lat_deg=reference_lat_deg,
+            reference_lon_deg=reference_lon_deg,
+            time_outside=time_outside,
+            description=description,
+        )
+
+    @classmethod
+    def from_xarray(cls, dataset, *, u: str | None = None, v: str | None = None, level: int | None = None, **options) -> "Field":
+        """A field from an xarray ``Dataset`` with CF names, found as the file loader finds them:
+        the velocities by ``standard_name`` ``eastward_sea_water_velocity``/
+        ``northward_sea_water_velocity``, else ``uo``/``vo``, ``water_u``/``water_v``, ...
+        (or the names ``u``, ``v`` you give); the latitude, longitude, time and vertical
+        dimensions by their coordinates' ``standard_name``/``units``/``axis`` or names
+        (``latitude``/``lat``, ``longitude``/``lon``, ``time``, ``depth``, ...). The level
+        nearest the surface is taken unless ``level`` says which; other dimensions must have
+        length 1. Times must be decoded (xarray's default). ``options`` are those of
+        :meth:`from_arrays` (``cell_size_m``, ``reference_lat_deg``, ``time_outside``, ...).
+        Select a region first with ``dataset.sel(...)``: one local plane covers at most
+        2000 km east and west of its reference."""
+        from .arrays import from_xarray
+
+        return from_xarray(dataset, u=u, v=v, level=level, **options)
+
     def info(self) -> FieldInfo:
         """Extent (m, and degrees when geographic), resolution, time span, time steps, start
         time and reference point (``ocean_nav_field_info``)."""
@@ -126,44 +195,82 @@ class Field(Handle):
         check(lib.ocean_nav_field_info(self.pointer, ctypes.byref(out)), "ocean_nav_field_info")
         return out
 
-    def lonlat_to_xy(self, lon_deg, lat_deg) -> tuple[np.ndarray, np.ndarray]:
-        """Longitude/latitude (degrees; broadcasting arrays) to the field's plane (m)."""
-        return self._convert(lib.ocean_nav_field_lonlat_to_xy, "ocean_nav_field_lonlat_to_xy", lon_deg, lat_deg)
+    def lonlat_to_xy(self, lon_deg, lat_deg, outside: str = "raise") -> tuple[np.ndarray, np.ndarray]:
+        """Longitude/latitude (degrees; broadcasting arrays) to the field's plane (m), in one
+        ``ocean_nav_field_lonlat_to_xy_batch`` call. Points the plane cannot hold (90° of
+        longitude or more from the reference) raise :class:`~ocean_nav.OutsideDomainError`, or
+        with ``outside="nan"`` come out as NaN."""
+        return self._convert(lib.ocean_nav_field_lonlat_to_xy_batch, "ocean_nav_field_lonlat_to_xy_batch", lon_deg, lat_deg, outside)
 
-    def xy_to_lonlat(self, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
-        """The field's plane (m; broadcasting arrays) to longitude/latitude (degrees)."""
-        return self._convert(lib.ocean_nav_field_xy_to_lonlat, "ocean_nav_field_xy_to_lonlat", x_m, y_m)
+    def xy_to_lonlat(self, x_m, y_m, outside: str = "raise") -> tuple[np.ndarray, np.ndarray]:
+        """The field's plane (m; broadcasting arrays) to longitude/latitude (degrees, longitude
+        in [-180, 180)), in one ``ocean_nav_field_xy_to_lonlat_batch`` call; ``outside`` as in
+        :meth:`lonlat_to_xy`."""
+        return self._convert(lib.ocean_nav_field_xy_to_lonlat_batch, "ocean_nav_field_xy_to_lonlat_batch", x_m, y_m, outside)
 
-    def _convert(self, function, name, a, b):
+    def lonlat_to_xy_point(self, lon_deg: float, lat_deg: float) -> tuple[float, float]:
+        """One point through the per-point call ``ocean_nav_field_lonlat_to_xy``."""
+        x, y = ctypes.c_double(), ctypes.c_double()
+        check(lib.ocean_nav_field_lonlat_to_xy(self.pointer, float(lon_deg), float(lat_deg), ctypes.byref(x), ctypes.byref(y)), "ocean_nav_field_lonlat_to_xy")
+        return x.value, y.value
+
+    def xy_to_lonlat_point(self, x_m: float, y_m: float) -> tuple[float, float]:
+        """One point through the per-point call ``ocean_nav_field_xy_to_lonlat``."""
+        lon, lat = ctypes.c_double(), ctypes.c_double()
+        check(lib.ocean_nav_field_xy_to_lonlat(self.pointer, float(x_m), float(y_m), ctypes.byref(lon), ctypes.byref(lat)), "ocean_nav_field_xy_to_lonlat")
+        return lon.value, lat.value
+
+    def sample_point(self, x_m: float, y_m: float, t_s: float) -> N.OceanNavCurrentSample:
+        """One point through the per-point call ``ocean_nav_field_sample``: the C struct."""
+        out = N.OceanNavCurrentSample()
+        check(lib.ocean_nav_field_sample(self.pointer, float(x_m), float(y_m), float(t_s), ctypes.byref(out)), "ocean_nav_field_sample")
+        return out
+
+    def _convert(self, function, name, a, b, outside):
+        if outside not in ("raise", "nan"):
+            raise ValueError(f"outside must be 'raise' or 'nan', not {outside!r}")
         a, b = np.broadcast_arrays(np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64))
-        out_a, out_b = np.empty(a.shape), np.empty(a.shape)
-        ra, rb = ctypes.c_double(), ctypes.c_double()
-        pointer = self.pointer
-        for index in np.ndindex(a.shape):
-            status = function(pointer, float(a[index]), float(b[index]), ctypes.byref(ra), ctypes.byref(rb))
-            if status:
-                check(status, name)
-            out_a[index], out_b[index] = ra.value, rb.value
-        return out_a, out_b
+        shape = a.shape
+        a, b = _flat(a), _flat(b)
+        out_a, out_b = np.empty(a.size), np.empty(a.size)
+        status_points = np.empty(a.size, dtype=np.int32)
+        status = function(self.pointer, _dp(a), _dp(b), a.size, _dp(out_a), _dp(out_b), status_points.ctypes.data_as(_IP))
+        if status and not (status == N.Status.OUTSIDE_DOMAIN and outside == "nan"):
+            check(status, name)
+        return out_a.reshape(shape), out_b.reshape(shape)
 
     def sample(self, x_m, y_m, t_s) -> CurrentSample:
         """Samples the current at points ``(x_m, y_m)`` (m) and times ``t_s`` (s), which
-        broadcast against each other like numpy arrays. Land and points outside the domain are
-        reported in ``medium``, not raised; NaN or infinite coordinates raise."""
+        broadcast against each other like numpy arrays (one ``ocean_nav_field_sample_batch``
+        call). Land and points outside the domain are reported in ``medium``, not raised; NaN
+        or infinite coordinates raise :class:`~ocean_nav.InvalidArgumentError`."""
         x, y, t = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (x_m, y_m, t_s)))
         shape = x.shape
-        medium = np.empty(shape, dtype=np.int32)
-        velocity = np.empty(shape + (2,), dtype=np.float64)
-        jacobian = np.empty(shape + (2, 2), dtype=np.float64)
-        out = N.OceanNavCurrentSample()
-        ref = ctypes.byref(out)
-        pointer = self.pointer
-        sample = lib.ocean_nav_field_sample
-        for index in np.ndindex(shape):
-            status = sample(pointer, float(x[index]), float(y[index]), float(t[index]), ref)
-            if status:
-                check(status, "ocean_nav_field_sample")
-            medium[index] = out.medium
-            velocity[index] = (out.u_mps, out.v_mps)
-            jacobian[index] = ((out.du_dx_per_s, out.du_dy_per_s), (out.dv_dx_per_s, out.dv_dy_per_s))
-        return CurrentSample(medium, velocity, jacobian)
+        x, y, t = _flat(x), _flat(y), _flat(t)
+        out = np.empty(x.size, dtype=SAMPLE_DTYPE)
+        status = lib.ocean_nav_field_sample_batch(
+            self.pointer, _dp(x), _dp(y), _dp(t), x.size, out.ctypes.data_as(ctypes.POINTER(N.OceanNavCurrentSample))
+        )
+        check(status, "ocean_nav_field_sample_batch")
+        velocity = np.stack((out["u_mps"], out["v_mps"]), axis=-1).reshape(shape + (2,))
+        jacobian = np.stack((out["du_dx_per_s"], out["du_dy_per_s"], out["dv_dx_per_s"], out["dv_dy_per_s"]), axis=-1)
+        return CurrentSample(out["medium"].reshape(shape), velocity, jacobian.reshape(shape + (2, 2)))
+
+
+# numpy view of OceanNavCurrentSample, for the batched call's output.
+SAMPLE_DTYPE = np.dtype(N.OceanNavCurrentSample)
+_DP = ctypes.POINTER(ctypes.c_double)
+_IP = ctypes.POINTER(ctypes.c_int32)
+
+
+def _flat(a: np.ndarray) -> np.ndarray:
+    """A C-contiguous float64 copy (or view) of ``a``, flattened, with at most
+    ``OCEAN_NAV_BATCH_MAX_COUNT`` elements."""
+    if a.size > N.BATCH_MAX_COUNT:
+        raise ValueError(f"{a.size} points exceed OCEAN_NAV_BATCH_MAX_COUNT ({N.BATCH_MAX_COUNT}); split the arrays")
+    return np.ascontiguousarray(a, dtype=np.float64).reshape(-1)
+
+
+def _dp(a: np.ndarray):
+    """The array's data as ``double *`` (NULL for an empty array)."""
+    return a.ctypes.data_as(_DP) if a.size else None

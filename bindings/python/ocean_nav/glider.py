@@ -14,6 +14,7 @@ from .errors import check
 from .field import Field
 
 GliderParams = N.OceanNavGliderParams
+GliderParams.__doc__ = '``OceanNavGliderParams``: speed, turn-rate limit and integrator of the vehicle (see :func:`glider_params`).'
 
 
 def glider_params(**overrides) -> GliderParams:
@@ -66,3 +67,54 @@ def step(field: Field, state, turn_rate_radps: float, t_s: float, dt_s: float, p
         "ocean_nav_glider_step",
     )
     return Step(np.array([nxt.x_m, nxt.y_m, nxt.heading_rad]), a, b, Medium(medium.value))
+
+
+@dataclass(frozen=True)
+class Steps:
+    """The result of :func:`step_batch`: per vehicle, the next state ``(n, 3)``, ∂next/∂state
+    ``(n, 3, 3)``, ∂next/∂turn_rate ``(n, 3)`` and the :class:`Medium` code reached ``(n,)``."""
+
+    state: np.ndarray
+    jacobian_state: np.ndarray
+    jacobian_control: np.ndarray
+    medium: np.ndarray
+
+
+def step_batch(field: Field, states, turn_rates_radps, t_s, dt_s: float, params: GliderParams | None = None) -> Steps:
+    """Advances ``n`` vehicles one step of ``dt_s`` each in one call
+    (``ocean_nav_glider_step_batch``): vehicle ``k`` from ``states[k]`` (``[x_m, y_m,
+    heading_rad]``, shape ``(n, 3)``) at time ``t_s[k]`` under ``turn_rates_radps[k]``;
+    ``turn_rates_radps`` and ``t_s`` broadcast to ``(n,)``. Each result equals :func:`step`'s."""
+    params = glider_params() if params is None else params
+    s = np.ascontiguousarray(np.asarray(states, dtype=np.float64).reshape(-1, 3))
+    n = s.shape[0]
+    if n > N.BATCH_MAX_COUNT:
+        raise ValueError(f"{n} vehicles exceed OCEAN_NAV_BATCH_MAX_COUNT ({N.BATCH_MAX_COUNT}); split the arrays")
+    rates = np.ascontiguousarray(np.broadcast_to(np.asarray(turn_rates_radps, dtype=np.float64), (n,)))
+    times = np.ascontiguousarray(np.broadcast_to(np.asarray(t_s, dtype=np.float64), (n,)))
+    nxt = np.empty((n, 3))
+    a = np.empty((n, 3, 3))
+    b = np.empty((n, 3))
+    medium = np.empty(n, dtype=np.int32)
+    dp, sp = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(N.OceanNavState)
+
+    def ptr(x, t=dp):
+        return x.ctypes.data_as(t) if n else None
+
+    check(
+        lib.ocean_nav_glider_step_batch(
+            field.pointer,
+            ctypes.byref(params),
+            ptr(s, sp),
+            ptr(rates),
+            ptr(times),
+            n,
+            float(dt_s),
+            ptr(nxt, sp),
+            ptr(a),
+            ptr(b),
+            ptr(medium, ctypes.POINTER(ctypes.c_int32)),
+        ),
+        "ocean_nav_glider_step_batch",
+    )
+    return Steps(nxt, a, b, medium)

@@ -127,7 +127,7 @@ impl NetcdfOptions {
 }
 
 /// Largest number of stored values (nodes × steps) a load may produce.
-const MAX_VALUES: usize = 200_000_000;
+pub(crate) const MAX_VALUES: usize = 200_000_000;
 
 /// Loads the current of a NetCDF file into a gridded field (see the module documentation).
 pub fn load_netcdf(path: impl AsRef<Path>, options: &NetcdfOptions) -> Result<GriddedField> {
@@ -207,8 +207,33 @@ pub(crate) fn select_time(nc: &NcFile, var: &str, window: Option<(f64, f64)>) ->
     Ok((k0, times[k0..=k1].to_vec()))
 }
 
+/// Where [`Source`] data came from, for the messages of [`build_field`]: a file, or a
+/// caller's arrays (`crate::ffi::arrays`), which go through the same steps 3-6.
+pub(crate) trait SourceOrigin {
+    fn format_error(&self, message: impl Into<String>) -> Error;
+    fn unsupported(&self, message: impl std::fmt::Display) -> Error;
+    fn empty(&self, message: impl std::fmt::Display) -> Error;
+    /// Names the origin at the start of a message (the file's path).
+    fn label(&self) -> String;
+}
+
+impl SourceOrigin for NcFile {
+    fn format_error(&self, message: impl Into<String>) -> Error {
+        NcFile::format_error(self, message)
+    }
+    fn unsupported(&self, message: impl std::fmt::Display) -> Error {
+        NcFile::unsupported(self, message)
+    }
+    fn empty(&self, message: impl std::fmt::Display) -> Error {
+        NcFile::empty(self, message)
+    }
+    fn label(&self) -> String {
+        self.path.display().to_string()
+    }
+}
+
 /// Steps 4-6 of the module documentation: project, lay the grid, interpolate, rotate.
-fn build_field(nc: &NcFile, options: &NetcdfOptions, source: Source) -> Result<GriddedField> {
+pub(crate) fn build_field(nc: &impl SourceOrigin, options: &NetcdfOptions, source: Source) -> Result<GriddedField> {
     let Source { nj, ni, latlon, class, east_north, times_unix_s, layout, description } = source;
     if !class.iter().any(|c| *c == NodeClass::Water) {
         return Err(nc.empty("all values are fill, NaN or masked as land in the selection"));
@@ -271,7 +296,7 @@ fn build_field(nc: &NcFile, options: &NetcdfOptions, source: Source) -> Result<G
     if grid.nx.saturating_mul(grid.ny).saturating_mul(nt) > MAX_VALUES {
         return Err(Error::invalid(format!(
             "{}: a {} x {} grid of {} steps is too large; choose a larger cell size, a box or a time window",
-            nc.path.display(),
+            nc.label(),
             grid.nx,
             grid.ny,
             nt
