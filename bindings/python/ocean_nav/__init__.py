@@ -13,6 +13,7 @@ project's ``target/release`` (see :func:`ocean_nav._native.candidate_paths`).
 
 from ._native import (
     ActionSelection,
+    ArrayGrid,
     ControllerKind,
     Integrator,
     LibraryNotFound,
@@ -33,6 +34,7 @@ from ._native import (
 from .errors import OceanNavError, check, last_error, status_str
 from .errors import *  # noqa: F401,F403 - one exception class per status
 from .errors import ERRORS as _ERRORS
+from .arrays import ArrayFieldSpec
 from .field import (
     AnalyticOptions,
     CurrentSample,
@@ -45,7 +47,7 @@ from .field import (
     netcdf_options,
     rectangle,
 )
-from .glider import GliderParams, Step, glider_params, step
+from .glider import GliderParams, Step, Steps, glider_params, step, step_batch
 from .mission import TRAJECTORY_DTYPE, MissionOptions, Rollout, RolloutSummary, mission_options, rollout
 from .planner import WAYPOINT_DTYPE, MpcStats, Plan, PlanOptions, Planner, PlanSummary, plan, plan_options
 from .policy import Agent, AgentOptions, Policy, PolicyInfo, PolicyOptions, onnxruntime_library
@@ -59,6 +61,22 @@ def version() -> str:
 
 __version__ = "0.1.0"
 library_path = lib.path
+
+
+def _register_gymnasium_envs() -> None:
+    """Registers ``OceanNav-v0`` with gymnasium when it is installed, so that
+    ``gymnasium.make("ocean_nav:OceanNav-v0")`` works (gymnasium imports this package for the
+    ``ocean_nav:`` prefix). The environment module itself is imported only by ``make``."""
+    import importlib.util
+
+    if importlib.util.find_spec("gymnasium") is None:
+        return
+    from ._gym_registration import register
+
+    register()
+
+
+_register_gymnasium_envs()
 
 __all__ = [
     "PATH_DTYPE",
@@ -123,5 +141,9 @@ __all__ = [
     "status_str",
     "step",
     "version",
+    "ArrayFieldSpec",
+    "ArrayGrid",
+    "Steps",
+    "step_batch",
     *(cls.__name__ for cls in _ERRORS.values()),
 ]

@@ -37,6 +37,7 @@ class Handle:
 
     @property
     def closed(self) -> bool:
+        """True once the handle has been released."""
         return not self._finalizer.alive
 
     def close(self) -> None:

@@ -6,7 +6,9 @@ learning algorithms can be trained and compared on the same missions.
 >>> env = gymnasium.make("OceanNav-v0", pattern="meander")
 >>> observation, info = env.reset(seed=1)
 
-Requires ``gymnasium`` (``pip install ocean-nav[gym]``).
+``gymnasium.make("ocean_nav:OceanNav-v0")`` works without importing this module first
+(importing ``ocean_nav`` registers the id). Requires ``gymnasium`` (``pip install
+ocean-nav[gym]``); the ``"human"`` render mode also needs ``pygame``.
 """
 
 from __future__ import annotations
@@ -18,7 +20,9 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from ._native import Medium, Outcome
+from ._gym_registration import ENV_ID, MAX_EPISODE_STEPS
+from ._native import Medium, Outcome, PatternKind
+from ._util import enum_code
 from .field import Field
 from .glider import glider_params, step
 from .mission import MissionOptions, mission_options
@@ -37,6 +41,15 @@ OBSERVATION_NAMES = (
 
 # Bound of the current components in the observation space (m/s).
 MAX_CURRENT_MPS = 10.0
+# Bound of every component of the policy observation (normalised currents, map, vehicle
+# features): far beyond what the library's observation builder produces for real currents.
+POLICY_OBSERVATION_BOUND = 100.0
+# What ``randomize_field=True`` draws from at each reset.
+DEFAULT_RANDOMIZATION = {
+    "patterns": ("vortex", "meander", "spin", "centripetal", "double_gyre", "uniform"),
+    "peak_speed_mps": (0.2, 1.2),
+    "direction_rad": (-math.pi, math.pi),
+}
 
 
 def segment_entry(p0: np.ndarray, p1: np.ndarray, goal: np.ndarray, radius_m: float) -> float | None:
@@ -79,7 +92,7 @@ class OceanNavEnv(gymnasium.Env):
     plus 1 on reaching the goal and −1 on grounding or leaving the domain.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
 
     def __init__(
         self,
@@ -95,11 +108,23 @@ class OceanNavEnv(gymnasium.Env):
         margin_m: float = 250.0,
         observer=None,
         render_mode: str | None = None,
+        randomize_field: bool | dict | None = None,
+        render_size_px: int = 400,
     ):
-        if render_mode is not None:
-            raise ValueError("OceanNavEnv does not render")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']} (or None)")
+        self.render_mode = render_mode
+        self.render_size_px = int(render_size_px)
         self._owns_field = field is None
-        self.field = Field.analytic(pattern, obstacles, **(field_options or {})) if field is None else field
+        self._pattern = pattern
+        self._field_options = dict(field_options or {})
+        self._obstacles = tuple(obstacles)
+        self.randomization = self._randomization(randomize_field)
+        if self.randomization is not None and field is not None:
+            raise ValueError("randomize_field needs the environment to make its own fields: do not pass field")
+        self.field = Field.analytic(pattern, self._obstacles, **self._field_options) if field is None else field
+        self.field_parameters = {"pattern": pattern, **self._field_options}
+        self._given_bounds = bounds_m is not None
         if bounds_m is None:
             info = self.field.info()
             bounds_m = (info.x_min_m, info.x_max_m, info.y_min_m, info.y_max_m)
@@ -128,15 +153,57 @@ class OceanNavEnv(gymnasium.Env):
         self._history = None
         if observer is not None:
             t, p, v = int(observer.info.history_length), int(observer.info.patch_size), int(observer.info.vehicle_features)
+            b = POLICY_OBSERVATION_BOUND
             self.observation_space = spaces.Dict(
                 {
-                    "field": spaces.Box(-np.inf, np.inf, shape=(t, 3, p, p), dtype=np.float32),
-                    "vehicle": spaces.Box(-np.inf, np.inf, shape=(t, v), dtype=np.float32),
+                    "field": spaces.Box(-b, b, shape=(t, 3, p, p), dtype=np.float32),
+                    "vehicle": spaces.Box(-b, b, shape=(t, v), dtype=np.float32),
                 }
             )
         self.state = np.zeros(3)
         self.t_s = 0.0
         self.goal = np.zeros(2)
+        self._episode_over = True  # until the first reset
+        self._reset_once = False
+        self._track: list[tuple[float, float]] = []
+        self._window = None
+        self._clock = None
+
+    @staticmethod
+    def _randomization(spec) -> dict | None:
+        """The per-reset field randomisation: None, or patterns and value ranges to draw from."""
+        if spec is None or spec is False:
+            return None
+        if spec is True:
+            return {k: tuple(v) for k, v in DEFAULT_RANDOMIZATION.items()}
+        if not isinstance(spec, dict):
+            raise TypeError("randomize_field is True, False, None or a dict of 'patterns' and option ranges")
+        out = {"patterns": tuple(spec.get("patterns", DEFAULT_RANDOMIZATION["patterns"]))}
+        if not out["patterns"]:
+            raise ValueError("randomize_field['patterns'] is empty")
+        for name in out["patterns"]:
+            enum_code(PatternKind, name)  # raises for an unknown pattern
+        for key, value in spec.items():
+            if key == "patterns":
+                continue
+            lo, hi = (float(v) for v in value)
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+                raise ValueError(f"randomize_field[{key!r}] must be a finite range (low, high), got {value!r}")
+            out[key] = (lo, hi)
+        return out
+
+    def _new_random_field(self) -> None:
+        """Replaces the field by one drawn from the randomisation with the env's generator."""
+        r = self.randomization
+        pattern = r["patterns"][int(self.np_random.integers(len(r["patterns"])))]
+        drawn = {k: float(self.np_random.uniform(*r[k])) for k in r if k != "patterns"}
+        field = Field.analytic(pattern, self._obstacles, **{**self._field_options, **drawn})
+        self.field.close()
+        self.field = field
+        self.field_parameters = {"pattern": pattern, **self._field_options, **drawn}
+        if not self._given_bounds:
+            info = field.info()
+            self.bounds_m = (info.x_min_m, info.x_max_m, info.y_min_m, info.y_max_m)
 
     @classmethod
     def for_policy(cls, policy, field: Field | None = None, policy_observation: bool = False, **kwargs) -> "OceanNavEnv":
@@ -177,6 +244,8 @@ class OceanNavEnv(gymnasium.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         options = options or {}
+        if self.randomization is not None:
+            self._new_random_field()
         if "start" in options or "goal" in options:
             start = np.asarray(options["start"], dtype=np.float64).reshape(-1)
             if start.size == 2:
@@ -193,7 +262,12 @@ class OceanNavEnv(gymnasium.Env):
         self.distance_m = self.start_distance_m
         self.steps = 0
         self._history = None
+        self._episode_over = False
+        self._reset_once = True
+        self._track = [(float(self.state[0]), float(self.state[1]))]
         observation = self._observe()
+        if self.render_mode == "human":
+            self.render()
         return observation, self._info(None)
 
     def _turn_rate(self, action) -> float:
@@ -202,6 +276,12 @@ class OceanNavEnv(gymnasium.Env):
         return float(self.turn_rates[int(action)])
 
     def step(self, action):
+        if self._episode_over:
+            raise RuntimeError(
+                "step() after the episode ended (terminated or truncated): call reset() first"
+                if self._reset_once
+                else "step() before reset(): call reset() first"
+            )
         m = self.mission_template
         end_s = m.start_time_s + m.time_limit_s
         dt = min(m.dt_s, end_s - self.t_s)
@@ -234,7 +314,12 @@ class OceanNavEnv(gymnasium.Env):
             reward -= 1.0
         terminated = outcome in (Outcome.REACHED, Outcome.GROUNDED, Outcome.LEFT_DOMAIN)
         truncated = outcome in (Outcome.TIMED_OUT, Outcome.FIELD_TIME_EXHAUSTED)
-        return self._observe(), float(reward), terminated, truncated, self._info(outcome, u)
+        self._episode_over = terminated or truncated
+        self._track.append((float(p1[0]), float(p1[1])))
+        observation = self._observe()
+        if self.render_mode == "human":
+            self.render()
+        return observation, float(reward), terminated, truncated, self._info(outcome, u)
 
     # -- observation --------------------------------------------------------------------------
 
@@ -252,6 +337,8 @@ class OceanNavEnv(gymnasium.Env):
 
     def _observe_as_policy(self) -> dict[str, np.ndarray]:
         patch, vehicle = self.observer.observe(self.field, self.state, self.goal, self.t_s, speed_mps=self.mission_template.speed_mps)
+        b = POLICY_OBSERVATION_BOUND
+        patch, vehicle = np.clip(patch, -b, b), np.clip(vehicle, -b, b)
         if self._history is None:
             t = self.observation_space["field"].shape[0]
             self._history = {"field": np.repeat(patch[None], t, axis=0), "vehicle": np.repeat(vehicle[None], t, axis=0)}
@@ -269,13 +356,66 @@ class OceanNavEnv(gymnasium.Env):
             "steps": self.steps,
             "outcome": outcome,
             "turn_rate_radps": turn_rate_radps,
+            "field": dict(self.field_parameters),
         }
 
+    # -- rendering ----------------------------------------------------------------------------
+
+    def render(self):
+        """The current frame: with ``render_mode="rgb_array"`` an ``(H, W, 3)`` uint8 image of
+        the current speed (dark blue slow to yellow fast), land (grey), outside the data
+        (black), the track (white), the goal circle (green) and the vehicle (red, with its
+        heading); with ``"human"`` the same frame in a pygame window (returns None)."""
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() without a render_mode: pass render_mode='rgb_array' or 'human' to the constructor")
+            return None
+        frame = self._frame()
+        if self.render_mode == "rgb_array":
+            return frame
+        self._show(frame)
+        return None
+
+    def _frame(self) -> np.ndarray:
+        from ._render import draw_frame
+
+        return draw_frame(self.field, self.bounds_m, self.t_s, self._track, self.state, self.goal, self.mission_template.goal_radius_m, self.render_size_px)
+
+    def _show(self, frame: np.ndarray) -> None:
+        try:
+            import pygame
+        except ImportError as e:
+            raise gymnasium.error.DependencyNotInstalled('render_mode="human" needs pygame: pip install pygame') from e
+        if self._window is None:
+            pygame.init()
+            pygame.display.init()
+            self._window = pygame.display.set_mode((frame.shape[1], frame.shape[0]))
+            pygame.display.set_caption("ocean-nav")
+            self._clock = pygame.time.Clock()
+        surface = pygame.surfarray.make_surface(np.transpose(frame, (1, 0, 2)))
+        self._window.blit(surface, (0, 0))
+        pygame.event.pump()
+        pygame.display.flip()
+        self._clock.tick(self.metadata["render_fps"])
+
     def close(self):
+        """Closes the window (human rendering) and the field the environment made."""
+        if self._window is not None:
+            import pygame
+
+            pygame.display.quit()
+            pygame.quit()
+            self._window = None
         if self._owns_field:
             self.field.close()
         super().close()
 
 
-if "OceanNav-v0" not in gymnasium.registry:
-    gymnasium.register(id="OceanNav-v0", entry_point="ocean_nav.env:OceanNavEnv")
+def register_envs() -> None:
+    """Registers ``OceanNav-v0`` with gymnasium (idempotent; done when ``ocean_nav`` is imported)."""
+    from ._gym_registration import register
+
+    register()
+
+
+register_envs()
+__all__ = ["ENV_ID", "MAX_EPISODE_STEPS", "OBSERVATION_NAMES", "OceanNavEnv", "register_envs", "segment_entry"]

@@ -32,75 +32,111 @@ class OceanNavError(Exception):
         return (type(self), (int(self.status), self.function, self.message))
 
 
-class NullPointerError(OceanNavError):
+class NullPointerError(OceanNavError, ValueError):
+    """A required pointer was NULL (from Python: a closed or missing handle)."""
+
     status = Status.NULL_POINTER
 
 
 class InvalidArgumentError(OceanNavError, ValueError):
+    """An argument is out of range: NaN or infinite, negative speed or dt, unknown code."""
+
     status = Status.INVALID_ARGUMENT
 
 
-class BufferTooSmallError(OceanNavError):
+class BufferTooSmallError(OceanNavError, ValueError):
+    """An output buffer was too small (the binding sizes its buffers: a bug if seen)."""
+
     status = Status.BUFFER_TOO_SMALL
 
 
-class PanicError(OceanNavError):
+class PanicError(OceanNavError, RuntimeError):
+    """A Rust panic was caught at the C boundary (a bug: please report it with the message)."""
+
     status = Status.PANIC
 
 
-class OceanNavFileNotFoundError(OceanNavError):
+class OceanNavFileNotFoundError(OceanNavError, FileNotFoundError):
+    """A file does not exist or cannot be opened; also a :class:`FileNotFoundError`."""
+
     status = Status.FILE_NOT_FOUND
 
 
 class MalformedFileError(OceanNavError, ValueError):
+    """A file is not of the expected format, or is truncated or corrupt."""
+
     status = Status.MALFORMED_FILE
 
 
-class MissingVariableError(OceanNavError):
+class MissingVariableError(OceanNavError, KeyError):
+    """A variable or dimension the file should have is missing; also a :class:`KeyError`."""
+
     status = Status.MISSING_VARIABLE
 
 
 class GridMismatchError(OceanNavError, ValueError):
+    """Grids or arrays whose shapes do not fit together."""
+
     status = Status.GRID_MISMATCH
 
 
-class UnsupportedError(OceanNavError):
+class UnsupportedError(OceanNavError, ValueError):
+    """Valid input this library does not support (a calendar, too wide an area, ...)."""
+
     status = Status.UNSUPPORTED
 
 
 class EmptySelectionError(OceanNavError, ValueError):
+    """A selection (time window, box) selects nothing, or the data are all fill or land."""
+
     status = Status.EMPTY_SELECTION
 
 
 class OutsideDomainError(OceanNavError, ValueError):
+    """A point or time lies outside the field's domain."""
+
     status = Status.OUTSIDE_DOMAIN
 
 
 class OnLandError(OceanNavError, ValueError):
+    """A point lies on land or inside an obstacle."""
+
     status = Status.ON_LAND
 
 
-class NotConvergedError(OceanNavError):
+class NotConvergedError(OceanNavError, RuntimeError):
+    """A solver stopped before meeting its tolerance."""
+
     status = Status.NOT_CONVERGED
 
 
-class UnreachableError(OceanNavError):
+class UnreachableError(OceanNavError, RuntimeError):
+    """The goal cannot be reached within the horizon."""
+
     status = Status.UNREACHABLE
 
 
 class RuntimeUnavailableError(OceanNavError, RuntimeError):
+    """The ONNX Runtime library could not be loaded, or is too old."""
+
     status = Status.RUNTIME_UNAVAILABLE
 
 
 class ModelContractError(OceanNavError, ValueError):
+    """A model does not match the ocean-nav policy contract."""
+
     status = Status.MODEL_CONTRACT
 
 
 class InferenceFailedError(OceanNavError, RuntimeError):
+    """ONNX Runtime failed while running the model."""
+
     status = Status.INFERENCE_FAILED
 
 
 class InternalError(OceanNavError, RuntimeError):
+    """An internal invariant failed (a bug)."""
+
     status = Status.INTERNAL
 
 

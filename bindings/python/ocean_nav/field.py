@@ -77,6 +77,7 @@ class CurrentSample:
 
     @property
     def in_water(self) -> np.ndarray:
+        """Boolean array: True where the medium is water."""
         return self.medium == Medium.WATER
 
 

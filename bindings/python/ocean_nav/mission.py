@@ -15,6 +15,8 @@ from .field import Field
 
 MissionOptions = N.OceanNavMissionOptions
 RolloutSummary = N.OceanNavRolloutSummary
+MissionOptions.__doc__ = '``OceanNavMissionOptions``: start, goal, vehicle, step and time limit of a mission (see :func:`mission_options`).'
+RolloutSummary.__doc__ = '``OceanNavRolloutSummary``: outcome and costs of a flown mission (see :func:`rollout`).'
 # numpy view of OceanNavTrajectoryPoint: a structured dtype with the same field names.
 TRAJECTORY_DTYPE = np.dtype(N.OceanNavTrajectoryPoint)
 

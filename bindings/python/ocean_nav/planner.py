@@ -19,6 +19,9 @@ from .glider import _state
 PlanOptions = N.OceanNavPlanOptions
 PlanSummary = N.OceanNavPlanSummary
 MpcStats = N.OceanNavMpcStats
+PlanOptions.__doc__ = "``OceanNavPlanOptions``: the iLQR planner's horizon, weights and tolerances (see :func:`plan_options`)."
+PlanSummary.__doc__ = '``OceanNavPlanSummary``: how a plan ended, its cost and arrival (see :func:`plan`).'
+MpcStats.__doc__ = '``OceanNavMpcStats``: counters of a receding-horizon planner (see :meth:`Planner.mpc_stats`).'
 # numpy view of OceanNavWaypoint (t_s, unix_time_s, x_m, y_m, heading_rad, turn_rate_radps,
 # lat_deg, lon_deg, medium, reserved).
 WAYPOINT_DTYPE = np.dtype(N.OceanNavWaypoint)
@@ -46,6 +49,7 @@ class Plan:
 
     @property
     def reached(self) -> bool:
+        """True when the plan reaches the goal circle."""
         return self.summary.plan_status == PlanStatus.REACHED
 
 

@@ -21,6 +21,9 @@ from .glider import _state
 PolicyOptions = N.OceanNavPolicyOptions
 PolicyInfo = N.OceanNavPolicyInfo
 AgentOptions = N.OceanNavAgentOptions
+PolicyOptions.__doc__ = '``OceanNavPolicyOptions``: how to load a policy (backend, ONNX Runtime library, threads).'
+PolicyInfo.__doc__ = "``OceanNavPolicyInfo``: a loaded policy's contract: patch, actions, history, step, vehicle."
+AgentOptions.__doc__ = '``OceanNavAgentOptions``: action selection, vehicles and seed of an agent.'
 
 _DP = ctypes.POINTER(ctypes.c_double)
 _FP = ctypes.POINTER(ctypes.c_float)
@@ -81,6 +84,7 @@ class Policy(Handle):
 
     @property
     def num_actions(self) -> int:
+        """Number of discrete actions (turn rates) of the policy."""
         return int(self.info.num_actions)
 
     def observe(self, field: Field, state, goal, t_s: float, speed_mps: float = 0.0) -> tuple[np.ndarray, np.ndarray]:

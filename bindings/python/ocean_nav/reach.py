@@ -16,6 +16,8 @@ from .field import Field
 
 MinTravelTimeOptions = N.OceanNavMinTravelTimeOptions
 MinTravelTimeInfo = N.OceanNavMinTravelTimeInfo
+MinTravelTimeOptions.__doc__ = '``OceanNavMinTravelTimeOptions``: grid, horizon and tolerances of the minimum-travel-time solver (see :func:`min_travel_time_options`).'
+MinTravelTimeInfo.__doc__ = '``OceanNavMinTravelTimeInfo``: what the minimum-travel-time solver found (see :func:`min_travel_time`).'
 # numpy view of OceanNavPathPoint (t_s, x_m, y_m, heading_rad).
 PATH_DTYPE = np.dtype(N.OceanNavPathPoint)
 

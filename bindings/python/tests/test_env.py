@@ -97,5 +97,134 @@ def test_bad_configuration():
     with pytest.raises(ValueError, match="actions"):
         OceanNavEnv(actions=[])
     with pytest.raises(ValueError, match="render"):
-        OceanNavEnv(render_mode="human")
+        OceanNavEnv(render_mode="ansi")  # "human" and "rgb_array" render (tests below)
 
+
+
+def test_make_with_the_module_prefix_and_registered_step_limit():
+    import subprocess
+    import sys
+
+    # A fresh interpreter: the id is found through the "ocean_nav:" prefix alone.
+    code = (
+        "import gymnasium\n"
+        "env = gymnasium.make('ocean_nav:OceanNav-v0', pattern='spin')\n"
+        "print(env.spec.max_episode_steps, type(env.unwrapped).__name__)\n"
+        "env.reset(seed=1); env.step(env.action_space.sample()); env.close()\n"
+    )
+    from pathlib import Path
+
+    package_root = str(Path(on.__file__).resolve().parents[1])
+    import os
+
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env={**os.environ, "PYTHONPATH": package_root}, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["1000", "OceanNavEnv"]
+    env = gymnasium.make("OceanNav-v0", max_episode_steps=5)
+    env.reset(seed=0)
+    for _ in range(5):
+        _, _, terminated, truncated, _ = env.step(np.array([0.0], dtype=np.float32))
+    assert truncated or terminated
+    env.close()
+
+
+def test_stepping_after_the_end_is_an_error_not_a_second_reward():
+    env = OceanNavEnv(pattern="uniform", field_options={"peak_speed_mps": 0.0})
+    with pytest.raises(RuntimeError, match="before reset"):
+        env.step([0.0])
+    env.reset(options={"start": (1000.0, 2500.0, 0.0), "goal": (1300.0, 2500.0)})
+    rewards = []
+    while True:
+        _, reward, terminated, truncated, info = env.step([0.0])
+        rewards.append(reward)
+        if terminated or truncated:
+            break
+    assert info["outcome"] is on.Outcome.REACHED and rewards[-1] > 1.0
+    with pytest.raises(RuntimeError, match="ended"):
+        env.step([0.0])
+    env.reset(options={"start": (1000.0, 2500.0, 0.0), "goal": (1300.0, 2500.0)})
+    env.step([0.0])  # a new episode steps again
+    env.close()
+
+
+def test_observation_bounds_are_finite():
+    env = OceanNavEnv(pattern="meander")
+    assert np.isfinite(env.observation_space.low).all() and np.isfinite(env.observation_space.high).all()
+    env.close()
+    from data_paths import POLICY_FIXTURE
+
+    with on.Policy(POLICY_FIXTURE, backend="builtin") as policy:
+        env = OceanNavEnv.for_policy(policy, policy_observation=True)
+        for key in ("field", "vehicle"):
+            space = env.observation_space[key]
+            assert np.isfinite(space.low).all() and np.isfinite(space.high).all()
+        observation, _ = env.reset(seed=3)
+        assert env.observation_space.contains(observation)
+        assert env.observation_space.contains(env.step(0)[0])
+        env.close()
+
+
+def test_fields_are_randomised_per_reset_reproducibly():
+    from gymnasium.utils.env_checker import check_env
+
+    spec = {"patterns": ["vortex", "meander", "spin"], "peak_speed_mps": (0.3, 1.5), "direction_rad": (-3.0, 3.0)}
+    a, b = OceanNavEnv(randomize_field=spec), OceanNavEnv(randomize_field=spec)
+    fields = []
+    for seed in (1, 2, 3, 4, 5, 6):
+        _, ia = a.reset(seed=seed)
+        _, ib = b.reset(seed=seed)
+        assert ia["field"] == ib["field"], "the reset seed decides the field"
+        assert ia["field"]["pattern"] in spec["patterns"] and 0.3 <= ia["field"]["peak_speed_mps"] <= 1.5
+        assert a.field.options.peak_speed_mps == ia["field"]["peak_speed_mps"]
+        np.testing.assert_array_equal(a.field.sample(2500.0, 2000.0, 0.0).velocity_mps, b.field.sample(2500.0, 2000.0, 0.0).velocity_mps)
+        fields.append(ia["field"])
+    assert len({f["pattern"] for f in fields}) >= 2 and len({f["peak_speed_mps"] for f in fields}) == 6
+    # Without a seed, the next reset draws again from the env's generator.
+    first = a.field
+    a.reset()
+    assert first.closed and a.field is not first
+    a.close()
+    b.close()
+    randomised = OceanNavEnv(randomize_field=True)
+    check_env(randomised, skip_render_check=True)
+    randomised.close()
+    with on.Field.analytic("vortex") as given, pytest.raises(ValueError, match="field"):
+        OceanNavEnv(given, randomize_field=True)
+    with pytest.raises(ValueError, match="unknown PatternKind"):
+        OceanNavEnv(randomize_field={"patterns": ["whirlpool"]})
+    with pytest.raises(ValueError, match="range"):
+        OceanNavEnv(randomize_field={"peak_speed_mps": (1.0, 0.5)})
+
+
+def test_rgb_array_rendering_shows_field_track_goal_and_vehicle():
+    env = OceanNavEnv(pattern="vortex", obstacles=[on.circle(2500, 2500, 400)], render_mode="rgb_array", render_size_px=200)
+    env.reset(options={"start": (600.0, 600.0, 0.0), "goal": (4400.0, 4400.0)})
+    for _ in range(30):
+        env.step([0.01])
+    frame = env.render()
+    assert frame.shape == (200, 200, 3) and frame.dtype == np.uint8
+    grey = np.all(frame == (120, 120, 120), axis=-1)
+    assert grey[90:110, 90:110].all(), "the obstacle in the middle is land"
+    assert np.all(frame == (255, 255, 255), axis=-1).sum() > 20, "the track"
+    assert np.all(frame == (40, 220, 60), axis=-1)[:40, 150:].any(), "the goal, north-east"
+    vx = int(round(env.state[0] / 5000 * 199))
+    vy = int(round((5000 - env.state[1]) / 5000 * 199))
+    assert np.all(frame[vy, vx] == (230, 40, 40)), "the vehicle"
+    env.close()
+    from gymnasium.utils.env_checker import check_env
+
+    rendering = OceanNavEnv(render_mode="rgb_array", render_size_px=64)
+    check_env(rendering)
+    rendering.close()
+
+
+def test_human_rendering_opens_a_window(monkeypatch):
+    pytest.importorskip("pygame")
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    env = OceanNavEnv(pattern="spin", render_mode="human", render_size_px=96)
+    env.metadata = {**env.metadata, "render_fps": 1000}
+    env.reset(seed=2)
+    env.step([0.0])
+    assert env.render() is None and env._window is not None
+    env.close()
+    assert env._window is None
