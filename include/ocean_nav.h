@@ -619,14 +619,9 @@ typedef struct OceanNavPlanner OceanNavPlanner;
 typedef struct OceanNavPolicy OceanNavPolicy;
 
 /**
- * A gridded current field in the caller's arrays, for `ocean_nav_field_new_from_arrays`.
- * Initialise with `ocean_nav_array_field_spec_default`, then set the arrays. The library
- * copies what it needs: the arrays may be released as soon as the call returns.
- *
- * Layout of `u_mps`, `v_mps`: `nt * ny * nx` doubles in C order of an array shaped
- * `[time][y][x]` (x fastest): the value at time `k`, row `j`, column `i` is at
- * `(k * ny + j) * nx + i`. This is the order of a CF variable `uo(time, latitude, longitude)`
- * and of a C-contiguous numpy array of that shape.
+ * How `ocean_nav_field_new_from_arrays` reads the caller's arrays (scalars only, so that the
+ * struct crosses every FFI, MATLAB's `loadlibrary` included). Initialise with
+ * `ocean_nav_array_field_options_default`.
  */
 typedef struct {
   /**
@@ -637,40 +632,6 @@ typedef struct {
    * One of `OceanNavTimeOutside` (default STRICT).
    */
   int32_t time_outside;
-  /**
-   * The `nx` column coordinates: longitudes (degrees, strictly increasing; they may run
-   * past 180, e.g. 170..190) or x (m, strictly increasing, evenly spaced).
-   */
-  const double *x;
-  size_t nx;
-  /**
-   * The `ny` row coordinates: latitudes (degrees, strictly increasing or strictly
-   * decreasing, within ±90) or y (m, strictly increasing, with the spacing of `x`).
-   */
-  const double *y;
-  size_t ny;
-  /**
-   * The `nt >= 1` times of the steps, Unix seconds, strictly increasing.
-   */
-  const double *times_unix_s;
-  size_t nt;
-  /**
-   * Eastward current (m/s), `u_len == nt * ny * nx` values in the layout above. NaN (in u
-   * or v, at any step) makes a point land, as a fill value in a file does.
-   */
-  const double *u_mps;
-  size_t u_len;
-  /**
-   * Northward current (m/s), `v_len == nt * ny * nx` values.
-   */
-  const double *v_mps;
-  size_t v_len;
-  /**
-   * Optional water mask (NULL and 0 for none): `water_mask_len == ny * nx` bytes at
-   * `j * nx + i`, 0 for land, anything else for water.
-   */
-  const uint8_t *water_mask;
-  size_t water_mask_len;
   /**
    * Grid cell of the field (m); 0 (the default) for the data's native resolution (lon/lat:
    * as the file loader computes it; x/y: the spacing, which is the only value accepted).
@@ -683,11 +644,7 @@ typedef struct {
    */
   double reference_lat_deg;
   double reference_lon_deg;
-  /**
-   * Optional NUL-terminated description for messages (NULL: "arrays").
-   */
-  const char *description;
-} OceanNavArrayFieldSpec;
+} OceanNavArrayFieldOptions;
 
 /**
  * The current at one point and time, as `ocean_nav_field_sample` returns it.
@@ -1472,29 +1429,52 @@ const char *ocean_nav_status_str(int32_t status);
 OceanNavStatus ocean_nav_last_error(char *buf, size_t len, size_t *needed);
 
 /**
- * Fills `out` with the default array-field spec: a lon/lat grid, no arrays (NULL, 0), no
- * mask, native resolution, reference at the data's centre (NaN), strict time span.
+ * Fills `out` with the default options of `ocean_nav_field_new_from_arrays`: a lon/lat grid,
+ * native resolution, reference at the data's centre (NaN), strict time span.
  */
-OceanNavStatus ocean_nav_array_field_spec_default(OceanNavArrayFieldSpec *out);
+OceanNavStatus ocean_nav_array_field_options_default(OceanNavArrayFieldOptions *out);
 
 /**
- * Makes a gridded current field from the caller's arrays (`spec`, see
- * `OceanNavArrayFieldSpec` for the layout), with the semantics of a loaded file: points where
- * the mask says land or u/v is NaN are land (a point is water only if it is water at every
- * step), points beyond the grid are outside the domain and times beyond `times_unix_s` are
- * outside the time span (unless `time_outside` holds the ends). A lon/lat grid is projected
- * and regridded exactly as `ocean_nav_field_load_netcdf` does a regular CF file, so the
- * field is geographic (`ocean_nav_field_lonlat_to_xy`, `ocean_nav_field_info`); its `t = 0` is
- * the first time. The arrays are copied; on success `*out` receives a new field to release
- * with `ocean_nav_field_free`.
+ * Makes a gridded current field from the caller's arrays, with the semantics of a loaded
+ * file: points where the mask says land or u/v is NaN are land (a point is water only if it
+ * is water at every step), points beyond the grid are outside the domain and times beyond
+ * `times_unix_s` outside the time span (unless `options->time_outside` holds the ends). A
+ * lon/lat grid is projected and regridded exactly as `ocean_nav_field_load_netcdf` does a
+ * regular CF file, so the field is geographic (`ocean_nav_field_lonlat_to_xy`,
+ * `ocean_nav_field_info`); its `t = 0` is the first time. `options` may be NULL for the
+ * defaults. The arrays are copied; on success `*out` receives a new field to release with
+ * `ocean_nav_field_free`.
+ *
+ * Arrays (`pointer, length` pairs):
+ * - `x` (`nx >= 2`): the column coordinates, longitudes (degrees, strictly increasing; they
+ *   may run past 180, e.g. 170..190) or x (m, strictly increasing, evenly spaced);
+ * - `y` (`ny >= 2`): the row coordinates, latitudes (degrees, strictly increasing or
+ *   decreasing, within ±90) or y (m, strictly increasing, with the spacing of `x`);
+ * - `times_unix_s` (`nt >= 1`): the times of the steps, Unix seconds, strictly increasing;
+ * - `u_mps`, `v_mps` (`values_len == nt * ny * nx` each): eastward and northward current (m/s)
+ *   in C order of an array shaped `[time][y][x]` (x fastest): time `k`, row `j`, column `i`
+ *   at `(k * ny + j) * nx + i`, the order of a CF variable `uo(time, latitude, longitude)`;
+ * - `water_mask` (NULL and 0 for none, else `water_mask_len == ny * nx`): at `j * nx + i`, 0
+ *   for land, anything else for water.
  *
  * Errors: `NULL_POINTER` (a required array), `INVALID_ARGUMENT` (fewer than 2 x 2 points, no
  * time, non-finite or non-monotonic coordinates or times, latitudes beyond ±90°, infinite
- * currents, unknown codes, more than 2e8 values), `GRID_MISMATCH` (an array length that does
- * not fit nx, ny, nt), `EMPTY_SELECTION` (every point land), `UNSUPPORTED` (an uneven x/y
- * grid, a lon/lat grid wider than one local plane covers).
+ * currents, unknown codes, more than 2e8 values), `GRID_MISMATCH` (a length that does not fit
+ * nx, ny, nt), `EMPTY_SELECTION` (every point land), `UNSUPPORTED` (an uneven x/y grid, a
+ * lon/lat grid wider than one local plane covers).
  */
-OceanNavStatus ocean_nav_field_new_from_arrays(const OceanNavArrayFieldSpec *spec,
+OceanNavStatus ocean_nav_field_new_from_arrays(const OceanNavArrayFieldOptions *options,
+                                               const double *x,
+                                               size_t nx,
+                                               const double *y,
+                                               size_t ny,
+                                               const double *times_unix_s,
+                                               size_t nt,
+                                               const double *u_mps,
+                                               const double *v_mps,
+                                               size_t values_len,
+                                               const uint8_t *water_mask,
+                                               size_t water_mask_len,
                                                OceanNavField **out);
 
 /**

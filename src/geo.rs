@@ -236,7 +236,7 @@ impl LocalFrame {
         } else {
             let (sin_lam, cos_lam) = lam.sin_cos();
             let taup = taup_from_tau(phi.tan(), self.e);
-            (taup.atan2(cos_lam), (sin_lam / taup.hypot(cos_lam)).asinh())
+            (taup.atan2(cos_lam), (sin_lam / norm(taup, cos_lam)).asinh())
         };
         let (sum_xi, sum_eta) = clenshaw_sin(&self.alpha, xip, etap);
         (self.a_rect_m * (etap + sum_eta), self.a_rect_m * (xip + sum_xi))
@@ -282,7 +282,7 @@ impl LocalFrame {
         let mut tau = taup / self.e2m;
         for _ in 0..8 {
             let taupa = taup_from_tau(tau, self.e);
-            let dtau = (taup - taupa) * (1.0 + self.e2m * tau * tau) / (self.e2m * tau.hypot(1.0) * taupa.hypot(1.0));
+            let dtau = (taup - taupa) * (1.0 + self.e2m * tau * tau) / (self.e2m * norm(tau, 1.0) * norm(taupa, 1.0));
             tau += dtau;
             if dtau.abs() < stol {
                 break;
@@ -292,12 +292,26 @@ impl LocalFrame {
     }
 }
 
+/// `sqrt(a² + b²)`: `hypot` (several times slower, for its overflow guards) only when `a` is
+/// large; `b` is at most 1 here (a cosine or 1) and `a` a tangent of a latitude.
+#[inline]
+fn norm(a: f64, b: f64) -> f64 {
+    if a.abs() < 1e150 {
+        (a * a + b * b).sqrt()
+    } else {
+        a.hypot(b)
+    }
+}
+
 /// `Σ_j c_j sin(2 j ζ)` for complex `ζ = ξ + iη` (the Krüger series), as `(re, im)`, by
 /// Clenshaw's recurrence `b_j = c_j + 2 cos(2ζ) b_{j+1} − b_{j+2}`, sum `= b_1 sin(2ζ)`: one
 /// sin/cos and one sinh/cosh instead of six of each.
 fn clenshaw_sin(c: &[f64; 6], xi: f64, eta: f64) -> (f64, f64) {
     let (s2, c2) = (2.0 * xi).sin_cos();
-    let (sh2, ch2) = ((2.0 * eta).sinh(), (2.0 * eta).cosh());
+    // sinh and cosh from one exponential (|2η| < 8 on a plane within 90° of its meridian);
+    // absolute error 1e-16, which is what the series needs.
+    let ex = (2.0 * eta).exp();
+    let (sh2, ch2) = (0.5 * (ex - 1.0 / ex), 0.5 * (ex + 1.0 / ex));
     // 2 cos(2ζ) and sin(2ζ).
     let (ar, ai) = (2.0 * c2 * ch2, -2.0 * s2 * sh2);
     let (sr, si) = (s2 * ch2, c2 * sh2);
@@ -311,9 +325,9 @@ fn clenshaw_sin(c: &[f64; 6], xi: f64, eta: f64) -> (f64, f64) {
 
 /// Tangent of the conformal latitude from the tangent of the geographic latitude.
 fn taup_from_tau(tau: f64, e: f64) -> f64 {
-    let tau1 = tau.hypot(1.0);
+    let tau1 = norm(tau, 1.0);
     let sig = (e * (e * tau / tau1).atanh()).sinh();
-    sig.hypot(1.0) * tau - sig * tau1
+    norm(sig, 1.0) * tau - sig * tau1
 }
 
 /// Rotates `v` counter-clockwise by the angle whose sine and cosine are `s`, `c`.

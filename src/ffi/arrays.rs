@@ -7,7 +7,6 @@
 //! sampling behave exactly as for a loaded CF file. An x/y grid in metres becomes the gridded
 //! field directly, geographic when a reference point is given.
 
-use std::ffi::{c_char, CStr};
 use std::sync::Arc;
 
 use ndarray::{Array2, Array3};
@@ -32,43 +31,16 @@ pub enum OceanNavArrayGrid {
     Xy = 1,
 }
 
-/// A gridded current field in the caller's arrays, for `ocean_nav_field_new_from_arrays`.
-/// Initialise with `ocean_nav_array_field_spec_default`, then set the arrays. The library
-/// copies what it needs: the arrays may be released as soon as the call returns.
-///
-/// Layout of `u_mps`, `v_mps`: `nt * ny * nx` doubles in C order of an array shaped
-/// `[time][y][x]` (x fastest): the value at time `k`, row `j`, column `i` is at
-/// `(k * ny + j) * nx + i`. This is the order of a CF variable `uo(time, latitude, longitude)`
-/// and of a C-contiguous numpy array of that shape.
+/// How `ocean_nav_field_new_from_arrays` reads the caller's arrays (scalars only, so that the
+/// struct crosses every FFI, MATLAB's `loadlibrary` included). Initialise with
+/// `ocean_nav_array_field_options_default`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
-pub struct OceanNavArrayFieldSpec {
+pub struct OceanNavArrayFieldOptions {
     /// One of `OceanNavArrayGrid` (default LON_LAT).
     pub grid: i32,
     /// One of `OceanNavTimeOutside` (default STRICT).
     pub time_outside: i32,
-    /// The `nx` column coordinates: longitudes (degrees, strictly increasing; they may run
-    /// past 180, e.g. 170..190) or x (m, strictly increasing, evenly spaced).
-    pub x: *const f64,
-    pub nx: usize,
-    /// The `ny` row coordinates: latitudes (degrees, strictly increasing or strictly
-    /// decreasing, within ±90) or y (m, strictly increasing, with the spacing of `x`).
-    pub y: *const f64,
-    pub ny: usize,
-    /// The `nt >= 1` times of the steps, Unix seconds, strictly increasing.
-    pub times_unix_s: *const f64,
-    pub nt: usize,
-    /// Eastward current (m/s), `u_len == nt * ny * nx` values in the layout above. NaN (in u
-    /// or v, at any step) makes a point land, as a fill value in a file does.
-    pub u_mps: *const f64,
-    pub u_len: usize,
-    /// Northward current (m/s), `v_len == nt * ny * nx` values.
-    pub v_mps: *const f64,
-    pub v_len: usize,
-    /// Optional water mask (NULL and 0 for none): `water_mask_len == ny * nx` bytes at
-    /// `j * nx + i`, 0 for land, anything else for water.
-    pub water_mask: *const u8,
-    pub water_mask_len: usize,
     /// Grid cell of the field (m); 0 (the default) for the data's native resolution (lon/lat:
     /// as the file loader computes it; x/y: the spacing, which is the only value accepted).
     pub cell_size_m: f64,
@@ -77,31 +49,16 @@ pub struct OceanNavArrayFieldSpec {
     /// `(0, 0)` m, which makes the field geographic; NaN for a plain plane field.
     pub reference_lat_deg: f64,
     pub reference_lon_deg: f64,
-    /// Optional NUL-terminated description for messages (NULL: "arrays").
-    pub description: *const c_char,
 }
 
-impl Default for OceanNavArrayFieldSpec {
+impl Default for OceanNavArrayFieldOptions {
     fn default() -> Self {
-        OceanNavArrayFieldSpec {
+        OceanNavArrayFieldOptions {
             grid: OceanNavArrayGrid::LonLat as i32,
             time_outside: OceanNavTimeOutside::Strict as i32,
-            x: std::ptr::null(),
-            nx: 0,
-            y: std::ptr::null(),
-            ny: 0,
-            times_unix_s: std::ptr::null(),
-            nt: 0,
-            u_mps: std::ptr::null(),
-            u_len: 0,
-            v_mps: std::ptr::null(),
-            v_len: 0,
-            water_mask: std::ptr::null(),
-            water_mask_len: 0,
             cell_size_m: 0.0,
             reference_lat_deg: f64::NAN,
             reference_lon_deg: f64::NAN,
-            description: std::ptr::null(),
         }
     }
 }
@@ -126,66 +83,48 @@ impl SourceOrigin for Arrays {
     }
 }
 
-/// The spec's arrays, borrowed and checked for length.
-struct Borrowed<'a> {
-    x: &'a [f64],
-    y: &'a [f64],
-    times_unix_s: &'a [f64],
-    u: &'a [f64],
-    v: &'a [f64],
-    water_mask: Option<&'a [u8]>,
+/// The arrays of a field, borrowed from the caller (see `ocean_nav_field_new_from_arrays` for
+/// their layout).
+#[derive(Debug, Clone, Copy)]
+pub struct ArrayData<'a> {
+    pub x: &'a [f64],
+    pub y: &'a [f64],
+    pub times_unix_s: &'a [f64],
+    pub u: &'a [f64],
+    pub v: &'a [f64],
+    pub water_mask: Option<&'a [u8]>,
 }
 
-impl OceanNavArrayFieldSpec {
-    /// Borrows every array after checking the sizes against each other and the bound.
-    ///
-    /// # Safety
-    /// Each pointer must be valid for its documented number of reads (or NULL).
-    unsafe fn borrow(&self) -> Result<Borrowed<'_>> {
-        let (nx, ny, nt) = (self.nx, self.ny, self.nt);
+impl ArrayData<'_> {
+    /// Checks the sizes against each other and the bound; returns `(nx, ny, nt)`.
+    fn shape(&self) -> Result<(usize, usize, usize)> {
+        let (nx, ny, nt) = (self.x.len(), self.y.len(), self.times_unix_s.len());
         if nx < 2 || ny < 2 {
             return Err(Error::invalid(format!("a grid needs at least 2 x 2 points, got nx {nx}, ny {ny}")));
         }
         if nt == 0 {
             return Err(Error::invalid("nt must be at least 1"));
         }
-        let values = nx.checked_mul(ny).and_then(|p| p.checked_mul(nt)).filter(|&n| n <= MAX_VALUES).ok_or_else(|| {
-            Error::invalid(format!(
-                "nt x ny x nx = {nt} x {ny} x {nx} exceeds the limit of {MAX_VALUES} values; pass a time window or a box"
-            ))
-        })?;
-        for (name, len) in [("u_len", self.u_len), ("v_len", self.v_len)] {
+        let values = nx * ny * nt;
+        for (name, len) in [("u", self.u.len()), ("v", self.v.len())] {
             if len != values {
                 return Err(Error::GridMismatch {
                     path: "arrays".into(),
-                    message: format!("{name} is {len}, expected nt * ny * nx = {nt} * {ny} * {nx} = {values}"),
+                    message: format!("{name} holds {len} values, expected nt * ny * nx = {nt} * {ny} * {nx} = {values}"),
                 });
             }
         }
-        let water_mask = if self.water_mask.is_null() && self.water_mask_len == 0 {
-            None
-        } else if self.water_mask_len != nx * ny {
+        if let Some(m) = self.water_mask.filter(|m| m.len() != nx * ny) {
             return Err(Error::GridMismatch {
                 path: "arrays".into(),
-                message: format!("water_mask_len is {}, expected ny * nx = {ny} * {nx} = {}", self.water_mask_len, nx * ny),
+                message: format!("water_mask holds {} values, expected ny * nx = {ny} * {nx} = {}", m.len(), nx * ny),
             });
-        } else {
-            // SAFETY: the caller passes `water_mask_len` valid bytes.
-            Some(unsafe { borrow_slice(self.water_mask, self.water_mask_len, "water_mask") }?)
-        };
-        // SAFETY: the caller passes arrays of the documented lengths (checked consistent above).
-        unsafe {
-            Ok(Borrowed {
-                x: borrow_slice(self.x, nx, "x")?,
-                y: borrow_slice(self.y, ny, "y")?,
-                times_unix_s: borrow_slice(self.times_unix_s, nt, "times_unix_s")?,
-                u: borrow_slice(self.u_mps, values, "u_mps")?,
-                v: borrow_slice(self.v_mps, values, "v_mps")?,
-                water_mask,
-            })
         }
+        Ok((nx, ny, nt))
     }
+}
 
+impl OceanNavArrayFieldOptions {
     fn time_outside(&self) -> Result<TimeOutside> {
         match self.time_outside {
             0 => Ok(TimeOutside::Strict),
@@ -201,6 +140,13 @@ impl OceanNavArrayFieldSpec {
             _ => Err(Error::invalid("set both reference_lat_deg and reference_lon_deg, or neither (NaN)")),
         }
     }
+}
+
+/// Checks a caller-given size against the bound before any pointer is read.
+fn check_size(nx: usize, ny: usize, nt: usize) -> Result<usize> {
+    nx.checked_mul(ny).and_then(|p| p.checked_mul(nt)).filter(|&n| n <= MAX_VALUES).ok_or_else(|| {
+        Error::invalid(format!("nt x ny x nx = {nt} x {ny} x {nx} exceeds the limit of {MAX_VALUES} values; pass a time window or a box"))
+    })
 }
 
 /// Strictly increasing (or, when allowed, strictly decreasing) finite coordinates.
@@ -219,7 +165,7 @@ fn check_coordinate(name: &str, v: &[f64], decreasing_allowed: bool) -> Result<(
 
 /// Class of each point `(j, i)` (index `j * nx + i`): land where the mask says or u/v is NaN
 /// at any step, water otherwise.
-fn classes(a: &Borrowed, nx: usize, ny: usize, nt: usize) -> Result<Vec<NodeClass>> {
+fn classes(a: &ArrayData, nx: usize, ny: usize, nt: usize) -> Result<Vec<NodeClass>> {
     let plane = nx * ny;
     let mut class = vec![NodeClass::Water; plane];
     for (p, c) in class.iter_mut().enumerate() {
@@ -241,23 +187,17 @@ fn classes(a: &Borrowed, nx: usize, ny: usize, nt: usize) -> Result<Vec<NodeClas
     Ok(class)
 }
 
-/// Builds the field the spec describes (see the module documentation).
-pub fn field_from_arrays(spec: &OceanNavArrayFieldSpec) -> Result<GriddedField> {
-    let description = if spec.description.is_null() {
-        "arrays".to_string()
-    } else {
-        // SAFETY: non-NULL and NUL-terminated, as the caller promises.
-        unsafe { CStr::from_ptr(spec.description) }.to_string_lossy().into_owned()
-    };
+/// Builds the field from the arrays (see the module documentation and
+/// `ocean_nav_field_new_from_arrays`); `description` names it in messages.
+pub fn field_from_arrays(spec: &OceanNavArrayFieldOptions, a: ArrayData, description: &str) -> Result<GriddedField> {
+    let description = description.to_string();
     let time_outside = spec.time_outside()?;
     let reference = spec.reference()?;
     let cell_size_m = match spec.cell_size_m {
         h if h == 0.0 => None,
         h => Some(crate::error::ensure_positive("cell_size_m", h)?),
     };
-    // SAFETY: the caller passes arrays of the documented lengths.
-    let a = unsafe { spec.borrow() }?;
-    let (nx, ny, nt) = (spec.nx, spec.ny, spec.nt);
+    let (nx, ny, nt) = a.shape()?;
     check_coordinate("times_unix_s", a.times_unix_s, false)?;
     let class = classes(&a, nx, ny, nt)?;
     if !class.contains(&NodeClass::Water) {
@@ -310,7 +250,7 @@ pub fn field_from_arrays(spec: &OceanNavArrayFieldSpec) -> Result<GriddedField> 
             let frame = reference.map(LocalFrame::new).transpose()?;
             let t0 = a.times_unix_s[0];
             let at = |k: usize, j: usize, i: usize| k * plane + j * nx + i;
-            let spec = GriddedSpec {
+            let gridded = GriddedSpec {
                 grid: RegularGrid { x0_m: a.x[0], y0_m: a.y[0], cell_size_m: h, nx, ny },
                 times_s: a.times_unix_s.iter().map(|t| t - t0).collect(),
                 u_mps: Array3::from_shape_fn(
@@ -326,46 +266,96 @@ pub fn field_from_arrays(spec: &OceanNavArrayFieldSpec) -> Result<GriddedField> 
                 start_unix_s: t0,
                 description,
             };
-            Ok(GriddedField::new(spec)?.with_time_outside(time_outside))
+            Ok(GriddedField::new(gridded)?.with_time_outside(time_outside))
         }
         g => Err(Error::invalid(format!("unknown grid {g} (0 = lon/lat, 1 = x/y)"))),
     }
 }
 
-/// Fills `out` with the default array-field spec: a lon/lat grid, no arrays (NULL, 0), no
-/// mask, native resolution, reference at the data's centre (NaN), strict time span.
+/// Fills `out` with the default options of `ocean_nav_field_new_from_arrays`: a lon/lat grid,
+/// native resolution, reference at the data's centre (NaN), strict time span.
 #[no_mangle]
-pub extern "C" fn ocean_nav_array_field_spec_default(out: *mut OceanNavArrayFieldSpec) -> OceanNavStatus {
-    guard("ocean_nav_array_field_spec_default", || {
+pub extern "C" fn ocean_nav_array_field_options_default(out: *mut OceanNavArrayFieldOptions) -> OceanNavStatus {
+    guard("ocean_nav_array_field_options_default", || {
         require_out(out, "out")?;
         // SAFETY: `out` is non-NULL and points to caller storage.
-        unsafe { write_out(out, OceanNavArrayFieldSpec::default()) };
+        unsafe { write_out(out, OceanNavArrayFieldOptions::default()) };
         Ok(())
     })
 }
 
-/// Makes a gridded current field from the caller's arrays (`spec`, see
-/// `OceanNavArrayFieldSpec` for the layout), with the semantics of a loaded file: points where
-/// the mask says land or u/v is NaN are land (a point is water only if it is water at every
-/// step), points beyond the grid are outside the domain and times beyond `times_unix_s` are
-/// outside the time span (unless `time_outside` holds the ends). A lon/lat grid is projected
-/// and regridded exactly as `ocean_nav_field_load_netcdf` does a regular CF file, so the
-/// field is geographic (`ocean_nav_field_lonlat_to_xy`, `ocean_nav_field_info`); its `t = 0` is
-/// the first time. The arrays are copied; on success `*out` receives a new field to release
-/// with `ocean_nav_field_free`.
+/// Makes a gridded current field from the caller's arrays, with the semantics of a loaded
+/// file: points where the mask says land or u/v is NaN are land (a point is water only if it
+/// is water at every step), points beyond the grid are outside the domain and times beyond
+/// `times_unix_s` outside the time span (unless `options->time_outside` holds the ends). A
+/// lon/lat grid is projected and regridded exactly as `ocean_nav_field_load_netcdf` does a
+/// regular CF file, so the field is geographic (`ocean_nav_field_lonlat_to_xy`,
+/// `ocean_nav_field_info`); its `t = 0` is the first time. `options` may be NULL for the
+/// defaults. The arrays are copied; on success `*out` receives a new field to release with
+/// `ocean_nav_field_free`.
+///
+/// Arrays (`pointer, length` pairs):
+/// - `x` (`nx >= 2`): the column coordinates, longitudes (degrees, strictly increasing; they
+///   may run past 180, e.g. 170..190) or x (m, strictly increasing, evenly spaced);
+/// - `y` (`ny >= 2`): the row coordinates, latitudes (degrees, strictly increasing or
+///   decreasing, within ±90) or y (m, strictly increasing, with the spacing of `x`);
+/// - `times_unix_s` (`nt >= 1`): the times of the steps, Unix seconds, strictly increasing;
+/// - `u_mps`, `v_mps` (`values_len == nt * ny * nx` each): eastward and northward current (m/s)
+///   in C order of an array shaped `[time][y][x]` (x fastest): time `k`, row `j`, column `i`
+///   at `(k * ny + j) * nx + i`, the order of a CF variable `uo(time, latitude, longitude)`;
+/// - `water_mask` (NULL and 0 for none, else `water_mask_len == ny * nx`): at `j * nx + i`, 0
+///   for land, anything else for water.
 ///
 /// Errors: `NULL_POINTER` (a required array), `INVALID_ARGUMENT` (fewer than 2 x 2 points, no
 /// time, non-finite or non-monotonic coordinates or times, latitudes beyond ±90°, infinite
-/// currents, unknown codes, more than 2e8 values), `GRID_MISMATCH` (an array length that does
-/// not fit nx, ny, nt), `EMPTY_SELECTION` (every point land), `UNSUPPORTED` (an uneven x/y
-/// grid, a lon/lat grid wider than one local plane covers).
+/// currents, unknown codes, more than 2e8 values), `GRID_MISMATCH` (a length that does not fit
+/// nx, ny, nt), `EMPTY_SELECTION` (every point land), `UNSUPPORTED` (an uneven x/y grid, a
+/// lon/lat grid wider than one local plane covers).
 #[no_mangle]
-pub extern "C" fn ocean_nav_field_new_from_arrays(spec: *const OceanNavArrayFieldSpec, out: *mut *mut OceanNavField) -> OceanNavStatus {
+#[allow(clippy::too_many_arguments)]
+pub extern "C" fn ocean_nav_field_new_from_arrays(
+    options: *const OceanNavArrayFieldOptions,
+    x: *const f64,
+    nx: usize,
+    y: *const f64,
+    ny: usize,
+    times_unix_s: *const f64,
+    nt: usize,
+    u_mps: *const f64,
+    v_mps: *const f64,
+    values_len: usize,
+    water_mask: *const u8,
+    water_mask_len: usize,
+    out: *mut *mut OceanNavField,
+) -> OceanNavStatus {
     guard("ocean_nav_field_new_from_arrays", || {
-        // SAFETY: valid pointer or NULL.
-        let spec = unsafe { borrow(spec, "spec") }?;
+        let options = if options.is_null() {
+            OceanNavArrayFieldOptions::default()
+        } else {
+            // SAFETY: non-NULL, valid for reads as the caller promises.
+            *unsafe { borrow(options, "options") }?
+        };
         require_out(out, "out")?;
-        let field = Arc::new(field_from_arrays(spec)?);
+        // The sizes are checked against the bound before any array is read.
+        check_size(nx, ny, nt)?;
+        check_size(values_len, 1, 1)?;
+        check_size(water_mask_len, 1, 1)?;
+        // SAFETY: the caller passes arrays of the lengths it gives.
+        let data = unsafe {
+            ArrayData {
+                x: borrow_slice(x, nx, "x")?,
+                y: borrow_slice(y, ny, "y")?,
+                times_unix_s: borrow_slice(times_unix_s, nt, "times_unix_s")?,
+                u: borrow_slice(u_mps, values_len, "u_mps")?,
+                v: borrow_slice(v_mps, values_len, "v_mps")?,
+                water_mask: if water_mask.is_null() && water_mask_len == 0 {
+                    None
+                } else {
+                    Some(borrow_slice(water_mask, water_mask_len, "water_mask")?)
+                },
+            }
+        };
+        let field = Arc::new(field_from_arrays(&options, data, "arrays")?);
         super::netcdf::register(&field);
         // SAFETY: `out` is non-NULL.
         unsafe { write_out(out, OceanNavField::boxed(field)) };
@@ -402,21 +392,12 @@ mod tests {
         Data { x: xs, y: ys, t, u, v }
     }
 
-    fn spec(d: &Data, grid: OceanNavArrayGrid) -> OceanNavArrayFieldSpec {
-        OceanNavArrayFieldSpec {
-            grid: grid as i32,
-            x: d.x.as_ptr(),
-            nx: d.x.len(),
-            y: d.y.as_ptr(),
-            ny: d.y.len(),
-            times_unix_s: d.t.as_ptr(),
-            nt: d.t.len(),
-            u_mps: d.u.as_ptr(),
-            u_len: d.u.len(),
-            v_mps: d.v.as_ptr(),
-            v_len: d.v.len(),
-            ..Default::default()
-        }
+    fn arrays(d: &Data) -> ArrayData<'_> {
+        ArrayData { x: &d.x, y: &d.y, times_unix_s: &d.t, u: &d.u, v: &d.v, water_mask: None }
+    }
+
+    fn grid(grid: OceanNavArrayGrid) -> OceanNavArrayFieldOptions {
+        OceanNavArrayFieldOptions { grid: grid as i32, ..Default::default() }
     }
 
     #[test]
@@ -426,8 +407,9 @@ mod tests {
         d.u[2 * 30 + 2 * 6 + 3] = f64::NAN;
         let mut mask = vec![1u8; 30];
         mask[0] = 0;
-        let s = OceanNavArrayFieldSpec { water_mask: mask.as_ptr(), water_mask_len: 30, ..spec(&d, OceanNavArrayGrid::Xy) };
-        let f = field_from_arrays(&s).unwrap();
+        let with_mask = ArrayData { water_mask: Some(&mask), ..arrays(&d) };
+        let xy = grid(OceanNavArrayGrid::Xy);
+        let f = field_from_arrays(&xy, with_mask, "test").unwrap();
         assert_eq!(f.start_unix_s(), 1.7e9);
         let at = f.sample(1000.0 + 500.0 * 4.0 + 250.0, -200.0 + 500.0 * 1.0 + 250.0, 3600.0);
         assert_eq!(at.medium, Medium::Water);
@@ -439,8 +421,8 @@ mod tests {
         assert_eq!(f.sample(900.0, 500.0, 0.0).medium, Medium::OutsideDomain);
         assert_eq!(f.sample(2000.0, 500.0, 8000.0).medium, Medium::OutsideTime);
         assert!(f.geo_reference().is_none());
-        let geo = OceanNavArrayFieldSpec { reference_lat_deg: 40.0, reference_lon_deg: -70.0, ..s };
-        let g = field_from_arrays(&geo).unwrap();
+        let geo = OceanNavArrayFieldOptions { reference_lat_deg: 40.0, reference_lon_deg: -70.0, ..xy };
+        let g = field_from_arrays(&geo, with_mask, "test").unwrap();
         let (x, y) = g.latlon_to_xy(LatLon { lat_deg: 40.0, lon_deg: -70.0 }).unwrap();
         assert!(x.abs() < 1e-6 && y.abs() < 1e-6);
     }
@@ -448,29 +430,60 @@ mod tests {
     #[test]
     fn lonlat_grid_is_geographic_and_bad_arrays_are_refused() {
         let d = data(12, 10, 2, |i| -75.0 + 0.25 * i as f64, |j| 38.0 + 0.25 * j as f64);
-        let f = field_from_arrays(&spec(&d, OceanNavArrayGrid::LonLat)).unwrap();
+        let ll = grid(OceanNavArrayGrid::LonLat);
+        let f = field_from_arrays(&ll, arrays(&d), "test").unwrap();
         let r = f.geo_reference().unwrap();
         assert!((r.lat_deg - (38.0 + 1.125)).abs() < 1e-9 && (r.lon_deg - (-75.0 + 1.375)).abs() < 1e-9);
         let (x, y) = f.latlon_to_xy(LatLon { lat_deg: 39.0, lon_deg: -74.0 }).unwrap();
         assert_eq!(f.sample(x, y, 0.0).medium, Medium::Water);
-        let ok = spec(&d, OceanNavArrayGrid::LonLat);
-        let refused = |s: OceanNavArrayFieldSpec| field_from_arrays(&s).unwrap_err();
-        assert!(matches!(refused(OceanNavArrayFieldSpec { u_len: 7, ..ok }), Error::GridMismatch { .. }));
-        assert!(matches!(refused(OceanNavArrayFieldSpec { nx: 1, ..ok }), Error::InvalidArgument(_)));
-        assert!(matches!(refused(OceanNavArrayFieldSpec { nt: 0, ..ok }), Error::InvalidArgument(_)));
-        assert!(matches!(refused(OceanNavArrayFieldSpec { nx: usize::MAX, ..ok }), Error::InvalidArgument(_)));
-        assert!(matches!(refused(OceanNavArrayFieldSpec { u_mps: std::ptr::null(), ..ok }), Error::NullPointer(_)));
-        assert!(matches!(refused(OceanNavArrayFieldSpec { grid: 9, ..ok }), Error::InvalidArgument(_)));
-        assert!(matches!(refused(OceanNavArrayFieldSpec { reference_lat_deg: 1.0, ..ok }), Error::InvalidArgument(_)));
+        let refused = |o: OceanNavArrayFieldOptions, a: ArrayData| field_from_arrays(&o, a, "test").unwrap_err();
+        let ok = arrays(&d);
+        assert!(matches!(refused(ll, ArrayData { u: &d.u[..7], ..ok }), Error::GridMismatch { .. }));
+        assert!(matches!(refused(ll, ArrayData { x: &d.x[..1], ..ok }), Error::InvalidArgument(_)));
+        assert!(matches!(refused(ll, ArrayData { times_unix_s: &[], ..ok }), Error::InvalidArgument(_)));
+        assert!(matches!(refused(ll, ArrayData { water_mask: Some(&[1, 0]), ..ok }), Error::GridMismatch { .. }));
+        assert!(matches!(refused(OceanNavArrayFieldOptions { grid: 9, ..ll }, ok), Error::InvalidArgument(_)));
+        assert!(matches!(refused(OceanNavArrayFieldOptions { reference_lat_deg: 1.0, ..ll }, ok), Error::InvalidArgument(_)));
+        assert!(matches!(refused(OceanNavArrayFieldOptions { time_outside: 5, ..ll }, ok), Error::InvalidArgument(_)));
         let mut bad = data(12, 10, 2, |i| -75.0 + 0.25 * i as f64, |j| 38.0 + 0.25 * j as f64);
         bad.x[4] = bad.x[3];
-        assert!(matches!(refused(spec(&bad, OceanNavArrayGrid::LonLat)), Error::InvalidArgument(_)));
+        assert!(matches!(refused(ll, arrays(&bad)), Error::InvalidArgument(_)));
         let mut all_land = data(12, 10, 2, |i| -75.0 + 0.25 * i as f64, |j| 38.0 + 0.25 * j as f64);
         all_land.u.iter_mut().for_each(|u| *u = f64::NAN);
-        assert!(matches!(refused(spec(&all_land, OceanNavArrayGrid::LonLat)), Error::EmptySelection(_)));
+        assert!(matches!(refused(ll, arrays(&all_land)), Error::EmptySelection(_)));
         let uneven = data(6, 5, 1, |i| (i * i) as f64 * 100.0, |j| j as f64 * 100.0);
-        assert!(matches!(refused(spec(&uneven, OceanNavArrayGrid::Xy)), Error::Unsupported(_)));
+        assert!(matches!(refused(grid(OceanNavArrayGrid::Xy), arrays(&uneven)), Error::Unsupported(_)));
         let wide = data(200, 3, 1, |i| -179.0 + 1.5 * i as f64, |j| j as f64);
-        assert!(matches!(refused(spec(&wide, OceanNavArrayGrid::LonLat)), Error::Unsupported(_)));
+        assert!(matches!(refused(ll, arrays(&wide)), Error::Unsupported(_)));
+    }
+
+    #[test]
+    fn the_c_call_checks_sizes_and_pointers_before_reading() {
+        let d = data(4, 3, 1, |i| -75.0 + 0.25 * i as f64, |j| 38.0 + 0.25 * j as f64);
+        let mut out: *mut OceanNavField = std::ptr::null_mut();
+        let call = |nx: usize, u: *const f64, values: usize, out: &mut *mut OceanNavField| {
+            ocean_nav_field_new_from_arrays(
+                std::ptr::null(),
+                d.x.as_ptr(),
+                nx,
+                d.y.as_ptr(),
+                3,
+                d.t.as_ptr(),
+                1,
+                u,
+                d.v.as_ptr(),
+                values,
+                std::ptr::null(),
+                0,
+                out,
+            )
+        };
+        assert_eq!(call(usize::MAX, d.u.as_ptr(), 12, &mut out), OceanNavStatus::InvalidArgument);
+        assert_eq!(call(4, d.u.as_ptr(), usize::MAX, &mut out), OceanNavStatus::InvalidArgument);
+        assert_eq!(call(4, std::ptr::null(), 12, &mut out), OceanNavStatus::NullPointer);
+        assert!(out.is_null());
+        assert_eq!(call(4, d.u.as_ptr(), 12, &mut out), OceanNavStatus::Ok);
+        assert!(!out.is_null());
+        super::super::field::ocean_nav_field_free(out);
     }
 }

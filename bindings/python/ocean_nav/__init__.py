@@ -34,7 +34,7 @@ from ._native import (
 from .errors import OceanNavError, check, last_error, status_str
 from .errors import *  # noqa: F401,F403 - one exception class per status
 from .errors import ERRORS as _ERRORS
-from .arrays import ArrayFieldSpec
+from .arrays import ArrayFieldOptions
 from .field import (
     AnalyticOptions,
     CurrentSample,
@@ -141,7 +141,7 @@ __all__ = [
     "status_str",
     "step",
     "version",
-    "ArrayFieldSpec",
+    "ArrayFieldOptions",
     "ArrayGrid",
     "Steps",
     "step_batch",

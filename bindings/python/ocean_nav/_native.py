@@ -516,26 +516,13 @@ class OceanNavMinTravelTimeInfo(_Struct):
 BATCH_MAX_COUNT = 1 << 30  # OCEAN_NAV_BATCH_MAX_COUNT
 
 
-class OceanNavArrayFieldSpec(_Struct):
+class OceanNavArrayFieldOptions(_Struct):
     _fields_ = [
         ("grid", c_int32),
         ("time_outside", c_int32),
-        ("x", POINTER(c_double)),
-        ("nx", c_size_t),
-        ("y", POINTER(c_double)),
-        ("ny", c_size_t),
-        ("times_unix_s", POINTER(c_double)),
-        ("nt", c_size_t),
-        ("u_mps", POINTER(c_double)),
-        ("u_len", c_size_t),
-        ("v_mps", POINTER(c_double)),
-        ("v_len", c_size_t),
-        ("water_mask", POINTER(ctypes.c_uint8)),
-        ("water_mask_len", c_size_t),
         ("cell_size_m", c_double),
         ("reference_lat_deg", c_double),
         ("reference_lon_deg", c_double),
-        ("description", c_char_p),
     ]
 
 
@@ -562,7 +549,7 @@ STRUCTS = {
         OceanNavMinTravelTimeOptions,
         OceanNavPathPoint,
         OceanNavMinTravelTimeInfo,
-        OceanNavArrayFieldSpec,
+        OceanNavArrayFieldOptions,
     )
 }
 
@@ -840,10 +827,24 @@ FUNCTIONS: dict[str, tuple[object, list[tuple[str, object]]]] = {
             ("medium", P(c_int32)),
         ],
     ),
-    "ocean_nav_array_field_spec_default": (status_t, [("out", P(OceanNavArrayFieldSpec))]),
+    "ocean_nav_array_field_options_default": (status_t, [("out", P(OceanNavArrayFieldOptions))]),
     "ocean_nav_field_new_from_arrays": (
         status_t,
-        [("spec", P(OceanNavArrayFieldSpec)), ("out", P(P(OceanNavField)))],
+        [
+            ("options", P(OceanNavArrayFieldOptions)),
+            ("x", P(c_double)),
+            ("nx", c_size_t),
+            ("y", P(c_double)),
+            ("ny", c_size_t),
+            ("times_unix_s", P(c_double)),
+            ("nt", c_size_t),
+            ("u_mps", P(c_double)),
+            ("v_mps", P(c_double)),
+            ("values_len", c_size_t),
+            ("water_mask", P(ctypes.c_uint8)),
+            ("water_mask_len", c_size_t),
+            ("out", P(P(OceanNavField))),
+        ],
     ),
 }
 

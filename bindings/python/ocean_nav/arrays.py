@@ -13,8 +13,8 @@ from ._native import ArrayGrid, TimeOutside, lib
 from ._util import enum_code
 from .errors import check
 
-ArrayFieldSpec = N.OceanNavArrayFieldSpec
-ArrayFieldSpec.__doc__ = '``OceanNavArrayFieldSpec``: a gridded field in your arrays (see :meth:`Field.from_arrays`, which fills it).'
+ArrayFieldOptions = N.OceanNavArrayFieldOptions
+ArrayFieldOptions.__doc__ = "``OceanNavArrayFieldOptions``: grid kind, resolution, reference and time policy of a field from arrays."
 
 # The names the CF loader recognises (src/fields/netcdf/cf.rs), in its order of preference.
 U_STANDARD_NAMES = ("eastward_sea_water_velocity", "surface_eastward_sea_water_velocity", "eastward_sea_water_velocity_assuming_no_tide")
@@ -59,7 +59,6 @@ def from_arrays(
     reference_lat_deg: Optional[float] = None,
     reference_lon_deg: Optional[float] = None,
     time_outside: Any = TimeOutside.STRICT,
-    description: Optional[str] = None,
 ):
     """A field from arrays (``ocean_nav_field_new_from_arrays``); see :meth:`Field.from_arrays`."""
     from .field import Field
@@ -83,27 +82,34 @@ def from_arrays(
         mask = np.ascontiguousarray(np.asarray(water_mask) != 0, dtype=np.uint8)
         if mask.shape != (cy.size, cx.size):
             raise ValueError(f"water_mask has shape {mask.shape}; expected (y, x) = {(cy.size, cx.size)}")
-    spec = ArrayFieldSpec()
-    check(lib.ocean_nav_array_field_spec_default(ctypes.byref(spec)), "ocean_nav_array_field_spec_default")
-    dp = ctypes.POINTER(ctypes.c_double)
-    spec.grid = int(grid)
-    spec.time_outside = enum_code(TimeOutside, time_outside)
-    spec.x, spec.nx = cx.ctypes.data_as(dp), cx.size
-    spec.y, spec.ny = cy.ctypes.data_as(dp), cy.size
-    spec.times_unix_s, spec.nt = times.ctypes.data_as(dp), times.size
-    spec.u_mps, spec.u_len = u.ctypes.data_as(dp), u.size
-    spec.v_mps, spec.v_len = v.ctypes.data_as(dp), v.size
-    if mask is not None:
-        spec.water_mask, spec.water_mask_len = mask.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)), mask.size
-    spec.cell_size_m = float(cell_size_m)
+    options = ArrayFieldOptions()
+    check(lib.ocean_nav_array_field_options_default(ctypes.byref(options)), "ocean_nav_array_field_options_default")
+    options.grid = int(grid)
+    options.time_outside = enum_code(TimeOutside, time_outside)
+    options.cell_size_m = float(cell_size_m)
     if reference_lat_deg is not None:
-        spec.reference_lat_deg = float(reference_lat_deg)
+        options.reference_lat_deg = float(reference_lat_deg)
     if reference_lon_deg is not None:
-        spec.reference_lon_deg = float(reference_lon_deg)
-    if description is not None:
-        spec.description = description.encode("utf-8", "replace")
+        options.reference_lon_deg = float(reference_lon_deg)
+    dp = ctypes.POINTER(ctypes.c_double)
+    mask_pointer = mask.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)) if mask is not None else None
     out = ctypes.POINTER(N.OceanNavField)()
-    check(lib.ocean_nav_field_new_from_arrays(ctypes.byref(spec), ctypes.byref(out)), "ocean_nav_field_new_from_arrays")
+    status = lib.ocean_nav_field_new_from_arrays(
+        ctypes.byref(options),
+        cx.ctypes.data_as(dp),
+        cx.size,
+        cy.ctypes.data_as(dp),
+        cy.size,
+        times.ctypes.data_as(dp),
+        times.size,
+        u.ctypes.data_as(dp),
+        v.ctypes.data_as(dp),
+        u.size,
+        mask_pointer,
+        0 if mask is None else mask.size,
+        ctypes.byref(out),
+    )
+    check(status, "ocean_nav_field_new_from_arrays")
     return Field(out)
 
 
@@ -194,5 +200,4 @@ def from_xarray(dataset, *, u: Optional[str] = None, v: Optional[str] = None, le
     lon = dataset[lon_dim].values if lon_dim in dataset.variables else None
     if lat is None or lon is None:
         raise ValueError(f"dimensions {lat_dim!r} and {lon_dim!r} need 1-D coordinate variables")
-    options.setdefault("description", f"xarray {u_name}/{v_name}")
     return from_arrays(u_values, v_values, time=time, lon=lon, lat=lat, **options)

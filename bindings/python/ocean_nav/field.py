@@ -140,7 +140,6 @@ class Field(Handle):
         reference_lat_deg: float | None = None,
         reference_lon_deg: float | None = None,
         time_outside=TimeOutside.STRICT,
-        description: str | None = None,
     ) -> "Field":
         """A gridded field from your own arrays (``ocean_nav_field_new_from_arrays``), with the
         semantics of a loaded file.
@@ -169,7 +168,6 @@ class Field(Handle):
             reference_lat_deg=reference_lat_deg,
             reference_lon_deg=reference_lon_deg,
             time_outside=time_outside,
-            description=description,
         )
 
     @classmethod

@@ -137,23 +137,29 @@ def test_bad_arrays_are_refused():
         on.Field.from_arrays(np.zeros((1, 2, 200)), np.zeros((1, 2, 200)), time=[1.7e9], lon=np.linspace(-179, 179, 200), lat=[0.0, 1.0])
     with pytest.raises(ValueError):  # also an on.InvalidArgumentError
         on.Field.from_arrays(u, u, **ok, time_outside=7)
-    # The raw call: lengths that do not fit, NULL arrays.
-    spec = on.ArrayFieldSpec()
-    assert on.lib.ocean_nav_array_field_spec_default(ctypes.byref(spec)) == on.Status.OK
-    assert spec.grid == on.ArrayGrid.LON_LAT and math.isnan(spec.reference_lat_deg) and spec.cell_size_m == 0.0
+    # The raw call: lengths that do not fit, NULL arrays, sizes beyond the bound.
+    options = on.ArrayFieldOptions()
+    assert on.lib.ocean_nav_array_field_options_default(ctypes.byref(options)) == on.Status.OK
+    assert options.grid == on.ArrayGrid.LON_LAT and math.isnan(options.reference_lat_deg) and options.cell_size_m == 0.0
     dp = ctypes.POINTER(ctypes.c_double)
-    spec.x, spec.nx, spec.y, spec.ny = lon.ctypes.data_as(dp), 9, lat.ctypes.data_as(dp), 9
     t = np.array([1.7e9])
-    spec.times_unix_s, spec.nt = t.ctypes.data_as(dp), 1
-    spec.u_mps, spec.u_len, spec.v_mps, spec.v_len = u.ctypes.data_as(dp), 81, u.ctypes.data_as(dp), 80
     out = ctypes.POINTER(on._native.OceanNavField)()
-    assert on.lib.ocean_nav_field_new_from_arrays(ctypes.byref(spec), ctypes.byref(out)) == on.Status.GRID_MISMATCH
-    spec.v_len, spec.v_mps = 81, None
-    assert on.lib.ocean_nav_field_new_from_arrays(ctypes.byref(spec), ctypes.byref(out)) == on.Status.NULL_POINTER
-    assert on.lib.ocean_nav_field_new_from_arrays(None, ctypes.byref(out)) == on.Status.NULL_POINTER
-    spec.v_mps, spec.nt = u.ctypes.data_as(dp), 2**62
-    assert on.lib.ocean_nav_field_new_from_arrays(ctypes.byref(spec), ctypes.byref(out)) == on.Status.INVALID_ARGUMENT
+
+    def call(nx=9, u_ptr=u.ctypes.data_as(dp), values=81, nt=1, mask=None, mask_len=0):
+        return on.lib.ocean_nav_field_new_from_arrays(
+            ctypes.byref(options), lon.ctypes.data_as(dp), nx, lat.ctypes.data_as(dp), 9, t.ctypes.data_as(dp), nt,
+            u_ptr, u.ctypes.data_as(dp), values, mask, mask_len, ctypes.byref(out),
+        )  # fmt: skip
+
+    assert call(values=80) == on.Status.GRID_MISMATCH
+    assert call(u_ptr=None) == on.Status.NULL_POINTER
+    assert call(nt=2**62) == on.Status.INVALID_ARGUMENT
+    assert call(values=2**64 - 1) == on.Status.INVALID_ARGUMENT
+    mask = np.ones(80, dtype=np.uint8)
+    assert call(mask=mask.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)), mask_len=80) == on.Status.GRID_MISMATCH
     assert not out
+    assert call() == on.Status.OK and out
+    on.Field(out).close()
 
 
 def test_from_xarray_finds_cf_names():
