@@ -13,6 +13,8 @@
 //! (listed in the struct's `Versioned::OLDER_SIZES`); a breaking change bumps the major version.
 
 pub mod abi;
+pub mod arrays;
+pub mod batch;
 pub mod field;
 pub mod forecast;
 pub mod glider;
@@ -30,6 +32,8 @@ use std::ffi::c_char;
 
 pub use abi::ocean_nav_struct_size;
 pub use export::*;
+pub use arrays::*;
+pub use batch::*;
 pub use field::*;
 pub use forecast::*;
 pub use glider::*;
