@@ -224,11 +224,7 @@ impl<'a> FrontSolver<'a> {
             let k = g.index(n % g.nx, n / g.nx);
             !self.land.forbidden[k] && self.phi[k] < 0.0
         };
-        let corners = |p: [f64; 2]| {
-            let (i, j, _, _) = g.locate(p);
-            let n = j * g.nx + i;
-            [n, n + 1, n + g.nx, n + g.nx + 1]
-        };
+        let corners = |p: [f64; 2]| g.raster_spec(t0).cell_corners(p);
         let mut seeds: Vec<usize> = corners(centre).into_iter().chain(corners(start)).filter(|&n| inside(n)).collect();
         if seeds.is_empty() {
             // A front thinner than a cell around its centre: keep every node inside it.

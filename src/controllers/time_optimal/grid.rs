@@ -2,6 +2,7 @@
 //! band's strips of nodes.
 
 use crate::error::{Error, Result};
+use crate::fields::land::RasterSpec;
 
 /// Ghost layers on each side of the padded arrays (ENO2 needs two).
 pub(super) const PAD: usize = 2;
@@ -126,11 +127,13 @@ impl Grid {
     /// The cell holding `p` (clamped into the grid) and the fractional position in it.
     #[inline]
     pub(crate) fn locate(&self, p: [f64; 2]) -> (usize, usize, f64, f64) {
-        let fx = ((p[0] - self.x0_m) / self.cell_x_m).clamp(0.0, (self.nx - 1) as f64);
-        let fy = ((p[1] - self.y0_m) / self.cell_y_m).clamp(0.0, (self.ny - 1) as f64);
-        let i = (fx.floor() as usize).min(self.nx - 2);
-        let j = (fy.floor() as usize).min(self.ny - 2);
-        (i, j, fx - i as f64, fy - j as f64)
+        self.raster_spec(0.0).locate(p)
+    }
+
+    /// The land toolbox's raster on the same nodes, sampled at `t_s`.
+    #[inline]
+    pub(crate) fn raster_spec(&self, t_s: f64) -> RasterSpec {
+        RasterSpec { x0_m: self.x0_m, y0_m: self.y0_m, cell_x_m: self.cell_x_m, cell_y_m: self.cell_y_m, nx: self.nx, ny: self.ny, t_s }
     }
 }
 

@@ -4,7 +4,7 @@
 
 use super::grid::Grid;
 use crate::error::{Error, Result};
-use crate::fields::land::{land_raster, RasterSpec};
+use crate::fields::land::land_raster;
 use crate::fields::CurrentField;
 
 /// Node classes that the fast kernel must not treat as open water.
@@ -34,8 +34,7 @@ impl Land {
     pub fn new(field: &dyn CurrentField, grid: &Grid, t_s: f64, start: [f64; 2]) -> Result<Self> {
         let g = grid;
         let s = g.stride();
-        let spec = RasterSpec { x0_m: g.x0_m, y0_m: g.y0_m, cell_x_m: g.cell_x_m, cell_y_m: g.cell_y_m, nx: g.nx, ny: g.ny, t_s };
-        let raster = land_raster(field, spec)?;
+        let raster = land_raster(field, g.raster_spec(t_s))?;
         // Keep the water connected to the start.
         let connected = raster.connected_water(start).ok_or_else(|| {
             Error::Unreachable(format!(
