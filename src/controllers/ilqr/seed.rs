@@ -22,7 +22,7 @@ use crate::controllers::{ControlContext, Controller};
 use crate::error::{Error, Result};
 
 /// Cells along the longer side of the seeding solve's grid.
-const SEED_CELLS: f64 = 40.0;
+const SEED_CELLS: f64 = 64.0;
 
 /// The box the seeding solve runs in: start and goal with a margin of half their distance
 /// (at least `SEED_MARGIN_CELLS` cells) on every side, clipped to the field's extent.
