@@ -35,6 +35,12 @@ def test_default_plan_options():
     assert (o.horizon_steps, o.max_iterations, o.replan_every_steps, o.feedback) == (300, 100, 1, 1)
     assert o.running_cost == on.RunningCost.GOAL_RELATIVE and o.integrator == on.Integrator.RK4
     assert on.plan_options(horizon_steps=50).horizon_steps == 50
+    # Cold solves are seeded with the time-optimal path by default; the plain one stays available.
+    assert o.initial_guess == on.InitialGuess.TIME_OPTIMAL and o.reserved_initial_guess == 0
+    plain = on.plan_options(initial_guess=on.InitialGuess.CURRENT_COMPENSATING)
+    assert plain.initial_guess == 0
+    with on.Field.analytic("vortex") as field, pytest.raises(on.InvalidArgumentError):
+        on.plan(field, START, GOAL, options=on.plan_options(initial_guess=7))
 
 
 def test_a_plan_that_reaches_the_goal(reached):
@@ -90,8 +96,12 @@ def test_plan_buffer_too_small_reports_the_size(vortex):
     assert status == on.Status.BUFFER_TOO_SMALL and needed.value > 1 and summary.waypoint_count == 0
 
 
-def test_planner_solves_warm_and_keeps_its_plan(vortex, reached):
-    with on.Planner(vortex) as planner:
+def test_planner_solves_warm_and_keeps_its_plan(vortex):
+    # With the paper's plain initialisation a warm re-plan never needs more iterations than the
+    # cold solve (a time-optimal seed kept as the plan is not an iLQR optimum).
+    plain = on.plan_options(initial_guess=on.InitialGuess.CURRENT_COMPENSATING)
+    reached = on.plan(vortex, START, GOAL, options=plain)
+    with on.Planner(vortex, plain) as planner:
         with pytest.raises(on.InvalidArgumentError):
             planner.waypoints()  # no plan yet
         first = planner.solve(START, GOAL)
