@@ -482,7 +482,7 @@ impl CurrentField for Aligned<'_> {
         self.forecast.latlon_to_xy(point)
     }
     fn start_unix_s(&self) -> f64 {
-        self.forecast.start_unix_s() - self.shift_s
+        self.forecast.start_unix_s() + self.shift_s
     }
     fn describe(&self) -> String {
         self.forecast.describe()
@@ -696,6 +696,50 @@ mod tests {
             assert_eq!(ForecastKind::from_name(kind.name()).unwrap(), kind);
             assert_eq!(ForecastKind::from_code(kind as i32).unwrap(), kind);
         }
+    }
+
+    /// A field as a file loaded elsewhere would be: another start time, maybe another frame.
+    struct Elsewhere {
+        inner: Arc<dyn CurrentField>,
+        start_unix_s: f64,
+        reference: Option<LatLon>,
+    }
+
+    impl CurrentField for Elsewhere {
+        fn sample(&self, x_m: f64, y_m: f64, t_s: f64) -> CurrentSample {
+            self.inner.sample(x_m, y_m, t_s)
+        }
+        fn extent(&self) -> FieldExtent {
+            self.inner.extent()
+        }
+        fn geo_reference(&self) -> Option<LatLon> {
+            self.reference
+        }
+        fn start_unix_s(&self) -> f64 {
+            self.start_unix_s
+        }
+        fn describe(&self) -> String {
+            "elsewhere".into()
+        }
+    }
+
+    #[test]
+    fn a_forecast_file_is_put_on_the_truths_clock_and_must_share_its_frame() {
+        let gyre = truth(PatternKind::DoubleGyre);
+        let here = LatLon { lat_deg: 44.0, lon_deg: -124.0 };
+        let truth = Elsewhere { inner: gyre.clone(), start_unix_s: 1000.0, reference: Some(here) };
+        // The forecast file starts 600 s earlier: its t = 900 s is the truth's t = 300 s.
+        let file = Elsewhere { inner: gyre.clone(), start_unix_s: 400.0, reference: Some(here) };
+        align_forecast(&truth, &file, |seen| {
+            assert_eq!(seen.sample(1200.0, 800.0, 300.0), gyre.sample(1200.0, 800.0, 900.0));
+            assert_eq!(seen.start_unix_s(), 1000.0);
+            assert_eq!(seen.extent().t_min_s, -600.0);
+            Ok(())
+        })
+        .unwrap();
+        let moved = Elsewhere { reference: Some(LatLon { lat_deg: 44.1, lon_deg: -124.0 }), ..file };
+        assert!(matches!(align_forecast(&truth, &moved, |_| Ok(())), Err(Error::InvalidArgument(_))));
+        assert!(matches!(align_forecast(&truth, gyre.as_ref(), |_| Ok(())), Err(Error::InvalidArgument(_))));
     }
 
     #[test]
