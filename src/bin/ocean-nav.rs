@@ -65,7 +65,7 @@ struct EvalArgs {
     /// Trials per artificial pattern (the paper: 50).
     #[arg(long, default_value_t = 50, value_parser = count, allow_negative_numbers = true)]
     trials: usize,
-    /// Real-data presets: `shelf` (three ~15 km areas of the WCOFS ROMS file, 0.5 m/s glider,
+    /// Real-data presets: `shelf` (three 8–15 km areas of the WCOFS ROMS file, 0.5 m/s glider,
     /// 2–4 km missions in its 3 h), `basin` (Gulf Stream, equatorial Pacific and Antarctic
     /// Circumpolar Current areas of the CMEMS month, 0.4 m/s glider, 300–800 km missions in its
     /// 25 days); `none` for neither.

@@ -3,7 +3,7 @@
 //! the data.
 //!
 //! Two presets ship, both on the shared test files:
-//! - **shelf**: three ~15 km areas of the WCOFS ROMS file off Oregon (3 h of hourly data), a
+//! - **shelf**: three 8–15 km × 15 km areas of the WCOFS ROMS file off Oregon (3 h of hourly data), a
 //!   0.5 m/s glider, missions of 2–4 km that fit the 3 h;
 //! - **basin**: three ocean-basin areas of the CMEMS month (1°, 5-day steps, 25 days) — the
 //!   Gulf Stream, the equatorial Pacific and the Antarctic Circumpolar Current south of the
@@ -59,7 +59,7 @@ fn lon_lat_box(west_deg: f64, south_deg: f64, east_deg: f64, north_deg: f64) -> 
     LatLonBox { south_deg, north_deg, west_deg, east_deg }
 }
 
-/// The WCOFS shelf areas: ~15 km squares of open shelf water off Oregon, a 0.5 m/s glider,
+/// The WCOFS shelf areas: boxes of 0.19° × 0.14° of open shelf water off Oregon (8–15 km × 15 km after the loader clips them to the data), a 0.5 m/s glider,
 /// 2–4 km missions (4000–8000 s in still water) within the file's 3 h, 60 s steps.
 pub fn shelf_areas(file: &Path) -> Vec<RealArea> {
     let area = |name: &str, b: LatLonBox| RealArea {
