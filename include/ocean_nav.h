@@ -13,6 +13,17 @@
  *    (planners, agents) must be used by one thread at a time.
  *  - Enumerations are int32_t typedefs with their constants in an anonymous enum, the same in
  *    C99, C23 and C++; their values are never renumbered.
+ *  - ABI evolution: every option and info struct starts with uint32_t struct_size. Options are
+ *    initialised by their _default() function, which sets it; info structs (outputs) need it set
+ *    by the caller (x.struct_size = sizeof x). A call refuses a size it does not know (smaller than
+ *    the struct's first published layout, larger than its own) with OCEAN_NAV_STATUS_INVALID_ARGUMENT
+ *    and a message naming the struct and both sizes, so a program built against another header is
+ *    detected instead of read past its end. Structs grow only by appending fields at the end (never
+ *    reordered, resized or removed); each growth bumps OCEAN_NAV_VERSION_MINOR, and the library keeps
+ *    accepting the older sizes (the fields an older caller lacks take their defaults). A caller that
+ *    may run against a newer library sets struct_size = sizeof before calling _default(), which then
+ *    fills only that many bytes. A change that breaks this bumps OCEAN_NAV_VERSION_MAJOR.
+ *    ocean_nav_struct_size() tells the library's size of each struct (bindings check theirs).
  */
 
 
@@ -23,6 +34,53 @@
 
 #include <stddef.h>
 #include <stdint.h>
+
+/**
+ * The memory limit unless changed: 4 GiB.
+ */
+#define DEFAULT_MEMORY_LIMIT_BYTES (4 << 30)
+
+/**
+ * The smallest memory limit that can be set: 1 MiB.
+ */
+#define MIN_MEMORY_LIMIT_BYTES (1 << 20)
+
+/**
+ * Most vehicles one agent steers (`ocean_nav_agent_new`'s `vehicle_count`).
+ */
+#define MAX_VEHICLE_COUNT 65536
+
+/**
+ * Fastest through-water speed any call accepts (m/s): far above any glider or surface vehicle,
+ * low enough that positions and costs stay finite over any accepted horizon.
+ */
+#define MAX_SPEED_MPS 1000.0
+
+/**
+ * Largest turn-rate limit any call accepts (rad/s).
+ */
+#define MAX_TURN_RATE_RADPS 1000.0
+
+/**
+ * Largest extent, length or distance an analytic field accepts (m): more than Earth's
+ * circumference.
+ */
+#define MAX_LENGTH_M 1e8
+
+/**
+ * Smallest length scale or cell an analytic field accepts (m).
+ */
+#define MIN_LENGTH_M 1e-3
+
+/**
+ * Largest current speed an analytic field accepts (m/s).
+ */
+#define MAX_CURRENT_MPS 1000.0
+
+/**
+ * Largest number of sub-cells per cell side of a [`CellMask`].
+ */
+#define MAX_MASK_SUBDIVISION 16
 
 
 
@@ -50,6 +108,11 @@
  * Capacity of the variable-name fields of `OceanNavNetcdfOptions`, NUL included.
  */
 #define OCEAN_NAV_NETCDF_NAME_LEN 64
+
+/**
+ * Capacity of the file-name fields of `OceanNavNetcdfOptions` (`grid_file`), NUL included.
+ */
+#define OCEAN_NAV_NETCDF_PATH_LEN 1024
 
 /**
  * Result of every fallible function. 0 is success; values are never renumbered.
@@ -132,6 +195,11 @@ enum {
    * An internal invariant failed (a bug).
    */
   OCEAN_NAV_STATUS_INTERNAL = 18,
+  /**
+   * The request would need more memory or work than a documented limit allows (the memory
+   * limit of `ocean_nav_set_memory_limit`, or a count limit named in the message).
+   */
+  OCEAN_NAV_STATUS_TOO_LARGE = 19,
 };
 
 /**
@@ -150,7 +218,7 @@ enum {
 };
 
 /**
- * Built-in controllers for `ocean_nav_rollout`.
+ * Built-in controllers for `ocean_nav_rollout` (stable numbering, shared with the C API).
  */
 typedef int32_t OceanNavControllerKind;
 enum {
@@ -313,6 +381,27 @@ enum {
 };
 
 /**
+ * How a solve without a warm start picks its first controls (stable numbering, shared with the
+ * C API's `initial_guess`).
+ */
+typedef int32_t OceanNavInitialGuess;
+enum {
+  /**
+   * The paper's plain initialisation: the current-compensating baseline flown through the
+   * field ([`super::Ilqr::initial_guess`]). Allocation-free once warm; the default here.
+   */
+  OCEAN_NAV_INITIAL_GUESS_CURRENT_COMPENSATING = 0,
+  /**
+   * Seeded from the time-optimal path (`T*`, see [`super::seed`]): the glider flown along it
+   * at its turn-rate limit, so the solve starts in the minimum-time route's basin. When `T*`
+   * fails (unreachable, outside the grid, ...), the plain initialisation is used and the
+   * report says why ([`super::InitialControls::Fallback`]). Costs one coarse level-set solve
+   * per cold start. The default of the C API's plan options.
+   */
+  OCEAN_NAV_INITIAL_GUESS_TIME_OPTIMAL = 1,
+};
+
+/**
  * Which kind of NetCDF file to expect (`OceanNavNetcdfOptions.convention`).
  */
 typedef int32_t OceanNavNetcdfConvention;
@@ -397,6 +486,29 @@ enum {
 };
 
 /**
+ * How a forecast is derived from the truth (stable numbering, shared with the C API).
+ */
+typedef int32_t OceanNavForecastKind;
+enum {
+  /**
+   * The truth at `issue_time_s`, held for all times.
+   */
+  OCEAN_NAV_FORECAST_KIND_PERSISTENCE = 0,
+  /**
+   * The truth `lag_s` earlier.
+   */
+  OCEAN_NAV_FORECAST_KIND_LAG = 1,
+  /**
+   * The truth smoothed by a Gaussian of standard deviation `smoothing_scale_m`.
+   */
+  OCEAN_NAV_FORECAST_KIND_SMOOTHED = 2,
+  /**
+   * The truth plus random divergence-free eddies.
+   */
+  OCEAN_NAV_FORECAST_KIND_EDDIES = 3,
+};
+
+/**
  * File formats of the exports. Values are never renumbered.
  */
 typedef int32_t OceanNavExportFormat;
@@ -422,11 +534,8 @@ enum {
 /**
  * The kind of grid of `OceanNavArrayFieldSpec` (`grid`).
  */
-enum OceanNavArrayGrid
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : int32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
+typedef int32_t OceanNavArrayGrid;
+enum {
   /**
    * `x` holds longitudes and `y` latitudes (degrees), like a regular CF product.
    */
@@ -436,13 +545,6 @@ enum OceanNavArrayGrid
    */
   OCEAN_NAV_ARRAY_GRID_XY = 1,
 };
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum OceanNavArrayGrid OceanNavArrayGrid;
-#else
-typedef int32_t OceanNavArrayGrid;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
 
 /**
  * One agent: the observation history of the vehicle(s) it steers, and its action choice.
@@ -547,6 +649,10 @@ typedef struct {
  */
 typedef struct {
   /**
+   * `sizeof(OceanNavGliderParams)`, set by `ocean_nav_glider_params_default`.
+   */
+  uint32_t struct_size;
+  /**
    * Constant speed through the water, m/s (> 0).
    */
   double speed_mps;
@@ -579,6 +685,10 @@ typedef struct {
  * The domain is the rectangle `[0, width_m] × [0, height_m]`.
  */
 typedef struct {
+  /**
+   * `sizeof(OceanNavAnalyticOptions)`, set by `ocean_nav_analytic_options_default`.
+   */
+  uint32_t struct_size;
   /**
    * One of `OceanNavPatternKind`.
    */
@@ -644,9 +754,137 @@ typedef struct {
 } OceanNavObstacle;
 
 /**
+ * Everything `ocean_nav_field_info` tells about a field.
+ */
+typedef struct {
+  /**
+   * `sizeof(OceanNavFieldInfo)`: set it before calling `ocean_nav_field_info`.
+   */
+  uint32_t struct_size;
+  /**
+   * Extent in the field's plane (m).
+   */
+  double x_min_m;
+  double x_max_m;
+  double y_min_m;
+  double y_max_m;
+  /**
+   * Grid cell (m): the resolution of a loaded field, the nominal cell of an analytic one.
+   */
+  double cell_size_m;
+  /**
+   * Time span with data, seconds from the field's start (`t_max_s` is infinite for
+   * analytic fields and for loaded ones that hold their ends).
+   */
+  double t_min_s;
+  double t_max_s;
+  /**
+   * The field's `t = 0` as Unix time (s); 0 for analytic fields.
+   */
+  double start_unix_s;
+  /**
+   * Number of time steps of a loaded field; 0 for analytic fields.
+   */
+  uint64_t time_steps;
+  /**
+   * Grid nodes east-west and south-north of a loaded field; 0 for analytic fields.
+   */
+  uint64_t nx;
+  uint64_t ny;
+  /**
+   * 1 when the field came from latitude/longitude (the fields below are then set), else 0.
+   */
+  int32_t is_geographic;
+  /**
+   * Unused; 0.
+   */
+  int32_t reserved;
+  /**
+   * The point the plane's origin stands for (degrees); NaN when not geographic.
+   */
+  double reference_lat_deg;
+  double reference_lon_deg;
+  /**
+   * The latitude/longitude box that holds the plane extent; NaN when not geographic.
+   * Longitudes are continuous about the reference (`lon_max_deg` may exceed 180).
+   */
+  double lat_min_deg;
+  double lat_max_deg;
+  double lon_min_deg;
+  double lon_max_deg;
+  /**
+   * 1 when the file's times had no reference date and none was given: `start_unix_s`
+   * then counts from the artificial epoch 1970-01-01 (seconds since the model's
+   * initialisation), not a real date; else 0.
+   */
+  int32_t times_are_relative;
+  /**
+   * Unused; 0.
+   */
+  int32_t reserved_2;
+} OceanNavFieldInfo;
+
+/**
+ * Parameters of a derived forecast. Initialise with `ocean_nav_forecast_options_default`;
+ * only the members of the chosen kind are read.
+ */
+typedef struct {
+  /**
+   * One of `OceanNavForecastKind`.
+   */
+  int32_t kind;
+  /**
+   * Number of plane-wave modes of the eddies (1 to 1024).
+   */
+  uint32_t eddy_modes;
+  /**
+   * Seed of the random eddies (the same seed gives the same eddies).
+   */
+  uint64_t seed;
+  /**
+   * When the forecast is issued (s, the truth's clock): persistence's snapshot, the start of
+   * the smoothed forecast's window.
+   */
+  double issue_time_s;
+  /**
+   * How far the lagged forecast lags behind the truth (s; negative looks ahead).
+   */
+  double lag_s;
+  /**
+   * Standard deviation of the smoothing Gaussian (m).
+   */
+  double smoothing_scale_m;
+  /**
+   * Time between the smoothed forecast's snapshots (s).
+   */
+  double smoothing_time_step_s;
+  /**
+   * How long after `issue_time_s` the smoothed forecast is computed (s); INFINITY = up to
+   * the truth's end, which must then be finite.
+   */
+  double horizon_s;
+  /**
+   * RMS speed of the added eddies (m/s).
+   */
+  double eddy_amplitude_mps;
+  /**
+   * Diameter of the eddies (m); every mode has wavelength twice this.
+   */
+  double eddy_length_scale_m;
+  /**
+   * Period with which each mode's phase turns (s); INFINITY = frozen eddies.
+   */
+  double eddy_period_s;
+} OceanNavForecastOptions;
+
+/**
  * One mission. Initialise with `ocean_nav_mission_options_default`, then set start and goal.
  */
 typedef struct {
+  /**
+   * `sizeof(OceanNavMissionOptions)`, set by `ocean_nav_mission_options_default`.
+   */
+  uint32_t struct_size;
   double start_x_m;
   double start_y_m;
   double start_heading_rad;
@@ -750,6 +988,10 @@ typedef struct {
  */
 typedef struct {
   /**
+   * `sizeof(OceanNavNetcdfOptions)`, set by `ocean_nav_netcdf_options_default`.
+   */
+  uint32_t struct_size;
+  /**
    * One of `OceanNavNetcdfConvention` (default AUTO).
    */
   int32_t convention;
@@ -797,64 +1039,19 @@ typedef struct {
   char time_variable[OCEAN_NAV_NETCDF_NAME_LEN];
   char lon_variable[OCEAN_NAV_NETCDF_NAME_LEN];
   char lat_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  /**
+   * Unix time (s) of the model's initialisation, for files whose time has no reference
+   * date (CROCO `units = "second"`). NaN (the default): such times count from the artificial
+   * epoch 1970-01-01 00:00 UTC (Unix 0) and `OceanNavFieldInfo.times_are_relative` is 1.
+   * Refused (`INVALID_ARGUMENT`) for files whose time units name a date.
+   */
+  double time_reference_unix_s;
+  /**
+   * A separate ROMS/CROCO grid file (`croco_grd.nc`), NUL-terminated, that supplies the
+   * rho-point coordinates, `angle` and the masks; empty (the default) for none.
+   */
+  char grid_file[OCEAN_NAV_NETCDF_PATH_LEN];
 } OceanNavNetcdfOptions;
-
-/**
- * Everything `ocean_nav_field_info` tells about a field.
- */
-typedef struct {
-  /**
-   * Extent in the field's plane (m).
-   */
-  double x_min_m;
-  double x_max_m;
-  double y_min_m;
-  double y_max_m;
-  /**
-   * Grid cell (m): the resolution of a loaded field, the nominal cell of an analytic one.
-   */
-  double cell_size_m;
-  /**
-   * Time span with data, seconds from the field's start (`t_max_s` is infinite for
-   * analytic fields and for loaded ones that hold their ends).
-   */
-  double t_min_s;
-  double t_max_s;
-  /**
-   * The field's `t = 0` as Unix time (s); 0 for analytic fields.
-   */
-  double start_unix_s;
-  /**
-   * Number of time steps of a loaded field; 0 for analytic fields.
-   */
-  uint64_t time_steps;
-  /**
-   * Grid nodes east-west and south-north of a loaded field; 0 for analytic fields.
-   */
-  uint64_t nx;
-  uint64_t ny;
-  /**
-   * 1 when the field came from latitude/longitude (the fields below are then set), else 0.
-   */
-  int32_t is_geographic;
-  /**
-   * Unused; 0.
-   */
-  int32_t reserved;
-  /**
-   * The point the plane's origin stands for (degrees); NaN when not geographic.
-   */
-  double reference_lat_deg;
-  double reference_lon_deg;
-  /**
-   * The latitude/longitude box that holds the plane extent; NaN when not geographic.
-   * Longitudes are continuous about the reference (`lon_max_deg` may exceed 180).
-   */
-  double lat_min_deg;
-  double lat_max_deg;
-  double lon_min_deg;
-  double lon_max_deg;
-} OceanNavFieldInfo;
 
 /**
  * Options of `ocean_nav_plan` and of a planner. Initialise with
@@ -866,6 +1063,10 @@ typedef struct {
  * `W_p = W_f = diag(1, 1, 0)`), plus a penalty for leaving the domain.
  */
 typedef struct {
+  /**
+   * `sizeof(OceanNavPlanOptions)`, set by `ocean_nav_plan_options_default`.
+   */
+  uint32_t struct_size;
   /**
    * Vehicle speed through the water (m/s).
    */
@@ -958,6 +1159,19 @@ typedef struct {
    * Unused; set to 0.
    */
   int32_t reserved;
+  /**
+   * One of `OceanNavInitialGuess`: how a solve without a previous plan starts. The default,
+   * `OCEAN_NAV_INITIAL_GUESS_TIME_OPTIMAL`, seeds it with the time-optimal path (a coarse
+   * `T*` solve, flown at the turn-rate limit) so plans land in the minimum-time route's
+   * basin, and keeps that seed when it reaches the goal earlier than the solved plan; when
+   * `T*` fails it falls back to `OCEAN_NAV_INITIAL_GUESS_CURRENT_COMPENSATING` (the paper's
+   * plain initialisation), never to an error.
+   */
+  int32_t initial_guess;
+  /**
+   * Unused; set to 0.
+   */
+  int32_t reserved_initial_guess;
 } OceanNavPlanOptions;
 
 /**
@@ -1087,6 +1301,10 @@ typedef struct {
  */
 typedef struct {
   /**
+   * `sizeof(OceanNavPolicyOptions)`, set by `ocean_nav_policy_options_default`.
+   */
+  uint32_t struct_size;
+  /**
    * Path of the ONNX Runtime shared library (NUL-terminated, UTF-8), or NULL: then the
    * `ORT_DYLIB_PATH` environment variable, then the system's library search path
    * (`libonnxruntime.so`). One process loads one ONNX Runtime: the first successful load
@@ -1108,6 +1326,10 @@ typedef struct {
  * What a loaded policy expects and does.
  */
 typedef struct {
+  /**
+   * `sizeof(OceanNavPolicyInfo)`: set it before calling `ocean_nav_policy_info`.
+   */
+  uint32_t struct_size;
   /**
    * Side of the observation patch (cells).
    */
@@ -1148,6 +1370,10 @@ typedef struct {
  */
 typedef struct {
   /**
+   * `sizeof(OceanNavAgentOptions)`, set by `ocean_nav_agent_options_default`.
+   */
+  uint32_t struct_size;
+  /**
    * One of `OceanNavActionSelection` (greedy by default).
    */
   int32_t selection;
@@ -1172,12 +1398,18 @@ typedef struct {
  */
 typedef struct {
   /**
+   * `sizeof(OceanNavMinTravelTimeOptions)`, set by `ocean_nav_min_travel_time_options_default`.
+   */
+  uint32_t struct_size;
+  /**
    * Grid node spacing (m); 0 chooses it: the field's cell size, refined so that the shorter
    * side of the domain has at least 100 cells.
    */
   double cell_size_m;
   /**
-   * Longest travel time searched (s); the field's time span also ends the search.
+   * Longest travel time searched (s); `INFINITY` (the default) searches until the field's
+   * data ends. The field's time span always ends the search, and so does a reachable set that
+   * stops growing or leaves the domain before reaching the goal.
    */
   double horizon_s;
   /**
@@ -1210,6 +1442,12 @@ typedef struct {
   double bounds_x_max_m;
   double bounds_y_min_m;
   double bounds_y_max_m;
+  /**
+   * Relative accuracy wanted for T* (e.g. 0.005), met by refining the grid by halves from
+   * twice the chosen cell size until two successive T* agree this closely (at most 4
+   * refinements; the achieved estimate is in the info); 0 (the default) solves once.
+   */
+  double target_relative_accuracy;
 } OceanNavMinTravelTimeOptions;
 
 /**
@@ -1227,6 +1465,10 @@ typedef struct {
  * Details of a minimum-travel-time solve.
  */
 typedef struct {
+  /**
+   * `sizeof(OceanNavMinTravelTimeInfo)`: set it before calling `ocean_nav_min_travel_time`.
+   */
+  uint32_t struct_size;
   /**
    * Arrival time at the goal circle (seconds from the field's start): start time + T*.
    */
@@ -1259,6 +1501,16 @@ typedef struct {
    * Re-initialisations of the level-set function.
    */
   uint64_t reinitialisations;
+  /**
+   * Estimated relative error of T*: with `target_relative_accuracy`, the relative difference
+   * from the solve on the grid twice as coarse; 0 when only one grid was solved (no target,
+   * or a goal next to the start, solved in closed form).
+   */
+  double relative_error_estimate;
+  /**
+   * Grids solved (1 without an accuracy target); the figures above are the last one's.
+   */
+  uint64_t grids_solved;
 } OceanNavMinTravelTimeInfo;
 
 /**
@@ -1307,6 +1559,16 @@ const char *ocean_nav_status_str(int32_t status);
  * Each thread has its own last error; successful calls leave it unchanged.
  */
 OceanNavStatus ocean_nav_last_error(char *buf, size_t len, size_t *needed);
+
+/**
+ * The size (bytes) this library gives the option or info struct named `type_name` (e.g.
+ * "OceanNavPlanOptions"), for bindings that cannot take `sizeof` (MATLAB) and for ABI checks:
+ * a binding whose struct size differs was written for another version.
+ *
+ * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for a name that is not a versioned struct of
+ * this library.
+ */
+OceanNavStatus ocean_nav_struct_size(const char *type_name, uint32_t *size);
 
 /**
  * Fills `out` with the default options of `ocean_nav_field_new_from_arrays`: a lon/lat grid,
@@ -1483,94 +1745,6 @@ OceanNavStatus ocean_nav_field_sample(const OceanNavField *field,
 void ocean_nav_field_free(OceanNavField *field);
 
 /**
- * Fills `out` with the default vehicle: 1 m/s, 0.02 rad/s turn-rate limit, RK4.
- */
-OceanNavStatus ocean_nav_glider_params_default(OceanNavGliderParams *out);
-
-/**
- * Advances the vehicle one step of `dt_s` seconds from time `t_s` under the turn-rate command
- * `turn_rate_radps` (saturated at the limit), through `field`.
- *
- * `next` receives the new state. When not NULL, `jacobian_state` receives the 3×3 matrix
- * ∂next/∂state (9 doubles, row-major, order x, y, heading) and `jacobian_control` the 3-vector
- * ∂next/∂turn_rate (zero when the command is saturated). `medium` (may be NULL) receives the
- * `OceanNavMedium` at the new position, so the caller sees a grounding or a departure.
- *
- * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for non-finite input, dt <= 0, or bad vehicle
- * parameters.
- */
-OceanNavStatus ocean_nav_glider_step(const OceanNavField *field,
-                                     const OceanNavGliderParams *params,
-                                     const OceanNavState *state,
-                                     double turn_rate_radps,
-                                     double t_s,
-                                     double dt_s,
-                                     OceanNavState *next,
-                                     double *jacobian_state,
-                                     double *jacobian_control,
-                                     int32_t *medium);
-
-/**
- * Fills `out` with the default mission: start (0, 0) heading east at t = 0, goal (0, 0),
- * 100 m goal radius, the default vehicle, 20 s steps and a 6000 s (300 step) limit. Set the
- * start and goal before use.
- */
-OceanNavStatus ocean_nav_mission_options_default(OceanNavMissionOptions *out);
-
-/**
- * Flies the built-in `controller` (one of `OceanNavControllerKind`) on `mission` through `field`
- * until the goal is reached, the vehicle grounds or leaves the domain, or time runs out.
- *
- * The trajectory (every step's state, and the final one) goes into `points` (`capacity`
- * elements; NULL when 0); `needed` receives its length. When it does not fit, the status is
- * `OCEAN_NAV_STATUS_BUFFER_TOO_SMALL`, `*needed` says how many points to provide and nothing
- * else is written. `summary` receives the outcome and costs.
- *
- * Returns `OCEAN_NAV_STATUS_ON_LAND` or `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` when the start or
- * goal is not in water, `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for bad numbers.
- */
-OceanNavStatus ocean_nav_rollout(const OceanNavField *field,
-                                 const OceanNavMissionOptions *mission,
-                                 int32_t controller,
-                                 OceanNavTrajectoryPoint *points,
-                                 size_t capacity,
-                                 size_t *needed,
-                                 OceanNavRolloutSummary *summary);
-
-/**
- * Fills `out` with the default NetCDF options: auto-detected convention and variables, the
- * surface, the whole file, every time step, native resolution, strict time span.
- */
-OceanNavStatus ocean_nav_netcdf_options_default(OceanNavNetcdfOptions *out);
-
-/**
- * Loads the ocean current of a NetCDF file into a new field.
- *
- * Reads native ROMS/CROCO output (curvilinear C-grid: `u`/`v` averaged to rho-points and
- * rotated by `angle`; surface `u_sur`/`v_sur`, a level of 3-D `u`/`v`, or `ubar`/`vbar`) and
- * regular CF latitude/longitude products (Copernicus `uo`/`vo`, HYCOM `water_u`/`water_v`, or
- * `standard_name` eastward/northward_sea_water_velocity). Masks, fill values and NaN become
- * land; packed values are unpacked; times follow the CF `units` (standard, gregorian or
- * proleptic_gregorian calendar). The data are regridded onto a regular grid in a local
- * east-north plane (metres, transverse Mercator about the reference point; see
- * `ocean_nav_field_info`), bilinear in space and linear in time. Only the selected slice is
- * read.
- *
- * `path` is a NUL-terminated file name; `options` may be NULL for the defaults. On success
- * `*out` receives a new field, to release with `ocean_nav_field_free`. A loaded field is
- * immutable: it may be shared between threads and sampled from all of them at once.
- *
- * Errors (the message from `ocean_nav_last_error` names the file and the problem):
- * `FILE_NOT_FOUND`, `MALFORMED_FILE` (not NetCDF, truncated, degenerate coordinates, bad
- * dates), `MISSING_VARIABLE`, `GRID_MISMATCH` (u/v shapes that do not fit the rho grid),
- * `UNSUPPORTED` (calendar, time unit, area too large for one plane), `EMPTY_SELECTION` (a
- * window or box that selects nothing, all values fill), `INVALID_ARGUMENT` (bad options).
- */
-OceanNavStatus ocean_nav_field_load_netcdf(const char *path,
-                                           const OceanNavNetcdfOptions *options,
-                                           OceanNavField **out);
-
-/**
  * Describes a field: its extent in metres (and, when geographic, in degrees), resolution,
  * time span, number of time steps, start time and reference point.
  */
@@ -1601,12 +1775,205 @@ OceanNavStatus ocean_nav_field_xy_to_lonlat(const OceanNavField *field,
                                             double *lat_deg);
 
 /**
+ * Fills `out` with the default forecast options: persistence issued at t = 0; 6 h lag; 50 km
+ * smoothing with hourly snapshots up to the truth's end; 0.1 m/s eddies 50 km across, 16
+ * modes turning over 5 days, seed 0.
+ */
+OceanNavStatus ocean_nav_forecast_options_default(OceanNavForecastOptions *out);
+
+/**
+ * Makes in `*out` a forecast derived from `truth` as `options` says, for a controller to decide
+ * on (`ocean_nav_rollout_forecast`, or any planner or agent given a field) while
+ * `ocean_nav_rollout` flies the truth. It has the truth's extent, land and frame, and keeps a
+ * reference to the truth (free both, in any order, with `ocean_nav_field_free`).
+ *
+ * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for an unknown kind or bad numbers of the chosen
+ * kind (a smoothed forecast of a truth without an end needs a finite `horizon_s`; one that
+ * would hold more than ten million node-snapshots is refused).
+ */
+OceanNavStatus ocean_nav_field_new_forecast(const OceanNavField *truth,
+                                            const OceanNavForecastOptions *options,
+                                            OceanNavField **out);
+
+/**
+ * Fills `out` with the default vehicle: 1 m/s, 0.02 rad/s turn-rate limit, RK4.
+ */
+OceanNavStatus ocean_nav_glider_params_default(OceanNavGliderParams *out);
+
+/**
+ * Advances the vehicle one step of `dt_s` seconds from time `t_s` under the turn-rate command
+ * `turn_rate_radps` (saturated at the limit), through `field`.
+ *
+ * `next` receives the new state. When not NULL, `jacobian_state` receives the 3×3 matrix
+ * ∂next/∂state (9 doubles, row-major, order x, y, heading) and `jacobian_control` the 3-vector
+ * ∂next/∂turn_rate (zero when the command is saturated). `medium` (may be NULL) receives the
+ * `OceanNavMedium` at the new position, so the caller sees a grounding or a departure.
+ *
+ * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for non-finite input, dt <= 0, or bad vehicle
+ * parameters.
+ */
+OceanNavStatus ocean_nav_glider_step(const OceanNavField *field,
+                                     const OceanNavGliderParams *params,
+                                     const OceanNavState *state,
+                                     double turn_rate_radps,
+                                     double t_s,
+                                     double dt_s,
+                                     OceanNavState *next,
+                                     double *jacobian_state,
+                                     double *jacobian_control,
+                                     int32_t *medium);
+
+/**
+ * Sets the memory limit of one call (bytes; at least 1 MiB; default 4 GiB), process-wide.
+ *
+ * Every size a caller or a file controls is bounded before anything is allocated, and calls
+ * whose estimated memory exceeds this limit fail with `OCEAN_NAV_STATUS_TOO_LARGE` (the message
+ * gives the estimate). The limits:
+ * - memory: this limit, for the grids of a NetCDF load (declared variable sizes are checked
+ *   against it and against the file's size before reading), the arrival-time grids of
+ *   `ocean_nav_min_travel_time` (also at most 4 million nodes), an agent's observation
+ *   histories and batch (`vehicle_count`), a plan's workspace (`horizon_steps`,
+ *   `max_iterations`);
+ * - `vehicle_count` of an agent: 1..=65536;
+ * - `horizon_steps` of a plan: 1..=1000000; `max_iterations` and
+ *   `max_iterations_per_replan`: at most 1000000;
+ * - rollout steps (`time_limit_s / dt_s`): at most 10 million;
+ * - a loaded field: at most 200 million stored values (nodes × time steps);
+ * - speeds: at most 1000 m/s (vehicle and analytic currents); turn rates at most 1000 rad/s;
+ *   analytic lengths in [1e-3, 1e8] m;
+ * - a policy model: its `ocean_nav.policy` metadata within the contract's ranges (speed,
+ *   dt, turn rates, sizes; see `ocean_nav_policy_load`).
+ *
+ * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for a limit below 1 MiB.
+ */
+OceanNavStatus ocean_nav_set_memory_limit(uint64_t bytes);
+
+/**
+ * Writes the memory limit of one call (bytes) to `bytes`.
+ */
+OceanNavStatus ocean_nav_memory_limit(uint64_t *bytes);
+
+/**
+ * Fills `out` with the default mission: start (0, 0) heading east at t = 0, goal (0, 0),
+ * 100 m goal radius, the default vehicle, 20 s steps and a 6000 s (300 step) limit. Set the
+ * start and goal before use.
+ */
+OceanNavStatus ocean_nav_mission_options_default(OceanNavMissionOptions *out);
+
+/**
+ * Flies the built-in `controller` (one of `OceanNavControllerKind`) on `mission` through `field`
+ * until the goal is reached, the vehicle grounds or leaves the domain, or time runs out.
+ * (`ocean_nav_rollout_forecast` lets the controller decide on a forecast instead.)
+ *
+ * The trajectory (every step's state, and the final one) goes into `points` (`capacity`
+ * elements; NULL when 0); `needed` receives its length. When it does not fit, the status is
+ * `OCEAN_NAV_STATUS_BUFFER_TOO_SMALL`, `*needed` says how many points to provide and nothing
+ * else is written. `summary` receives the outcome and costs.
+ *
+ * Returns `OCEAN_NAV_STATUS_ON_LAND` or `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` when the start or
+ * goal is not in water, `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for bad numbers.
+ */
+OceanNavStatus ocean_nav_rollout(const OceanNavField *field,
+                                 const OceanNavMissionOptions *mission,
+                                 int32_t controller,
+                                 OceanNavTrajectoryPoint *points,
+                                 size_t capacity,
+                                 size_t *needed,
+                                 OceanNavRolloutSummary *summary);
+
+/**
+ * As `ocean_nav_rollout`, but the controller decides on `forecast` (its planning and every
+ * step's currents) while the glider is stepped, and the track's currents, outcome and costs
+ * measured, in the truth `field`. `forecast` is borrowed for the call; NULL means the truth
+ * itself. It is a forecast made by `ocean_nav_field_new_forecast`, or any other field on the
+ * same local frame (a forecast file loaded with the same bounding box; its clock is shifted
+ * onto the truth's by the two fields' start times).
+ *
+ * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` when the forecast's local frame is not the
+ * truth's, and otherwise what `ocean_nav_rollout` returns.
+ */
+OceanNavStatus ocean_nav_rollout_forecast(const OceanNavField *field,
+                                          const OceanNavField *forecast,
+                                          const OceanNavMissionOptions *mission,
+                                          int32_t controller,
+                                          OceanNavTrajectoryPoint *points,
+                                          size_t capacity,
+                                          size_t *needed,
+                                          OceanNavRolloutSummary *summary);
+
+/**
+ * Fills `out` with the default NetCDF options: auto-detected convention and variables, the
+ * surface, the whole file, every time step, native resolution, strict time span.
+ */
+OceanNavStatus ocean_nav_netcdf_options_default(OceanNavNetcdfOptions *out);
+
+/**
+ * Loads the ocean current of a NetCDF file into a new field.
+ *
+ * Reads native ROMS/CROCO output (curvilinear C-grid: `u`/`v` averaged to rho-points and
+ * rotated by `angle`; surface `u_sur`/`v_sur`, a level of 3-D `u`/`v`, or `ubar`/`vbar`) and
+ * regular CF latitude/longitude products (Copernicus `uo`/`vo`, HYCOM `water_u`/`water_v`, or
+ * `standard_name` eastward/northward_sea_water_velocity); a separate CROCO grid file may
+ * supply coordinates, angle and masks (`grid_file`). Masks, fill values and NaN become land,
+ * and the coastline stays where the model has it: each source point's model cell is water or
+ * land in the field (to a quarter of a source cell), and near the coast the current
+ * interpolates water values only. Packed values are unpacked; times follow the CF `units`
+ * (standard, gregorian, proleptic_gregorian, julian, noleap/365_day, all_leap/366_day or
+ * 360_day calendar; CROCO's time since initialisation from `time_reference_unix_s` or an
+ * artificial epoch). The data are regridded onto a regular grid in a local east-north plane
+ * (metres, transverse Mercator about the reference point; see `ocean_nav_field_info`),
+ * bilinear in space and linear in time. Only the selected slice is read.
+ *
+ * `path` is a NUL-terminated UTF-8 file name; `options` may be NULL for the defaults. On success
+ * `*out` receives a new field, to release with `ocean_nav_field_free`. A loaded field is
+ * immutable: it may be shared between threads and sampled from all of them at once.
+ *
+ * Errors (the message from `ocean_nav_last_error` names the file and the problem):
+ * `FILE_NOT_FOUND`, `MALFORMED_FILE` (not NetCDF, truncated, degenerate coordinates, bad
+ * dates), `MISSING_VARIABLE`, `GRID_MISMATCH` (u/v shapes that do not fit the rho grid),
+ * `UNSUPPORTED` (calendar, time unit, area too large for one plane), `EMPTY_SELECTION` (a
+ * window or box that selects nothing, all values fill), `INVALID_ARGUMENT` (bad options),
+ * `TOO_LARGE` (the data to read or the grid to build exceed the memory limit of
+ * `ocean_nav_set_memory_limit`).
+ *
+ * Before the file reaches libnetcdf/HDF5 its signature is checked, and before each read the
+ * declared size of what is read is checked against the file's size (a small file declaring
+ * gigabytes is `MALFORMED_FILE`, not read) and the memory limit. Values that are not finite or
+ * exceed 1000 m/s after unpacking (e.g. a wrong `scale_factor`) make the file `MALFORMED_FILE`.
+ * libnetcdf and HDF5 still parse the rest, and these C libraries have crashed on crafted or
+ * damaged files: load files from untrusted sources in a separate process.
+ */
+OceanNavStatus ocean_nav_field_load_netcdf(const char *path,
+                                           const OceanNavNetcdfOptions *options,
+                                           OceanNavField **out);
+
+/**
+ * Loads several NetCDF files that form one time series (daily files of a model, say) into one
+ * new field, as `ocean_nav_field_load_netcdf` loads one.
+ *
+ * `paths` is a NUL-terminated list of file names separated by newlines (`'\n'`), in time
+ * order; an entry whose file name (last component) holds `*`, `?` or `[set]` stands for the
+ * matching files of its directory, sorted by name. The files must share one grid and their
+ * times ascend strictly from file to file. `options` (NULL for the defaults) apply as to one
+ * file; the time window selects on the joined time axis, and files with no selected step are
+ * not read beyond their time axis.
+ *
+ * Errors name the file that does not fit: `GRID_MISMATCH` (another grid, or times that overlap
+ * or descend), `MISSING_VARIABLE`, `FILE_NOT_FOUND` (also a pattern that matches nothing),
+ * `EMPTY_SELECTION` (a window outside the series), and the single-file errors.
+ */
+OceanNavStatus ocean_nav_field_load_netcdf_series(const char *paths,
+                                                  const OceanNavNetcdfOptions *options,
+                                                  OceanNavField **out);
+
+/**
  * Fills `out` with the default plan options: the default vehicle (1 m/s, 0.02 rad/s, RK4),
  * 20 s steps over 300 steps (6000 s), a 100 m goal radius; the goal-relative cost with
  * `W_p = diag(1e-6, 1e-6, 0)`, `W_f = diag(1e-5, 1e-5, 0)`, `ρ = 1`; a 50 m domain margin
  * (relative weight 1000), a 100 m land clearance (relative weight 100); up to 100 iterations,
  * relative cost tolerance 1e-5, step tolerance 1e-4; for "next control", re-plan every step
- * with at most 10 warm iterations, feedback on.
+ * with at most 10 warm iterations, feedback on; cold solves seeded with the time-optimal path
+ * (`OCEAN_NAV_INITIAL_GUESS_TIME_OPTIMAL`).
  */
 OceanNavStatus ocean_nav_plan_options_default(OceanNavPlanOptions *out);
 
@@ -1702,7 +2069,7 @@ OceanNavStatus ocean_nav_planner_waypoints(const OceanNavPlanner *planner,
  *
  * Near the end of the field's data the plans shrink to what the data covers (at least one
  * step). Returns `OCEAN_NAV_STATUS_ON_LAND` / `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` when the
- * measured state is not in water (or `t_s` lies outside the field's time span),
+ * measured state or the goal is not in water (or `t_s` lies outside the field's time span),
  * `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for NaN. `*turn_rate_radps` is
  * written only on success. One thread at a time per planner.
  */
@@ -1865,9 +2232,9 @@ OceanNavStatus ocean_nav_agent_act_batch(OceanNavAgent *agent,
 void ocean_nav_agent_free(OceanNavAgent *agent);
 
 /**
- * Fills `out` with the default options: automatic grid over the field's extent, a one-day
- * horizon, point goal (radius 0), CFL 0.5, TVD-RK2, current slices every 60 s, path points
- * every 10 s.
+ * Fills `out` with the default options: automatic grid over the field's extent, no horizon
+ * but the field's time span (`horizon_s = INFINITY`), point goal (radius 0), CFL 0.5, TVD-RK2,
+ * current slices every 60 s, path points every 10 s, a single solve (no accuracy target).
  */
 OceanNavStatus ocean_nav_min_travel_time_options_default(OceanNavMinTravelTimeOptions *out);
 
@@ -1884,7 +2251,13 @@ OceanNavStatus ocean_nav_min_travel_time_options_default(OceanNavMinTravelTimeOp
  *
  * The path (start first, points `options->path_interval_s` apart, the last one where the
  * goal circle is first touched, at the arrival time) goes into `path`, `capacity` points.
- * A buffer of `horizon_s / path_interval_s + 3` points always suffices.
+ * It has `T* / path_interval_s + 3` points at most (and never more than 1000000: a smaller
+ * `path_interval_s` is `OCEAN_NAV_STATUS_INVALID_ARGUMENT`); call with `capacity = 0` to learn
+ * `*needed` first.
+ *
+ * Works in every regime of current strength: where the current outruns the vehicle (at the
+ * start, at the goal or along the way) the reachable set is carried away from the start, and
+ * `OCEAN_NAV_STATUS_UNREACHABLE` comes exactly when it never touches the goal circle.
  *
  * What is written:
  * - `OCEAN_NAV_STATUS_OK`: `*t_star_s`, `*needed` (the number of path points), the path into
@@ -1897,7 +2270,9 @@ OceanNavStatus ocean_nav_min_travel_time_options_default(OceanNavMinTravelTimeOp
  *   `OCEAN_NAV_STATUS_OUTSIDE_DOMAIN` (start or goal outside the field's domain or the
  *   bounds, or the start time outside the field's time span),
  *   `OCEAN_NAV_STATUS_INVALID_ARGUMENT` (a NaN or infinite coordinate, speed <= 0, an option
- *   out of range, a grid of more than 4 million nodes), `OCEAN_NAV_STATUS_NULL_POINTER`
+ *   out of range, a grid of more than 4 million nodes, a path of more than 1000000 points),
+ *   `OCEAN_NAV_STATUS_NOT_CONVERGED` (more than 20 million time steps),
+ *   `OCEAN_NAV_STATUS_NULL_POINTER`
  *   (`field`, `options`, `t_star_s` or `needed` NULL, or `path` NULL with `capacity > 0`):
  *   nothing; `ocean_nav_last_error` says why.
  *

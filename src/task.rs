@@ -4,7 +4,7 @@
 //! `missions` re-exports it, so `ocean_nav::missions::Mission` stays the public path.
 
 use crate::error::{ensure_finite, ensure_positive, Error, Result};
-use crate::fields::{CurrentField, Medium};
+use crate::fields::CurrentField;
 use crate::vehicle::{Glider, GliderState};
 
 /// Everything that defines one trial except the field and the controller.

@@ -201,6 +201,7 @@ pub fn real_suite(area: &RealArea, trials: usize, seed: u64) -> Result<Suite> {
         min_separation_m: area.min_distance_m,
         max_separation_m: area.max_distance_m,
         start_time_spread_s: 0.0,
+        forecast: None,
     };
     let water_nodes = field.water_nodes();
     let cell_km = extent.cell_size_m / 1000.0;

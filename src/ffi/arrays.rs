@@ -226,6 +226,7 @@ pub fn field_from_arrays(spec: &OceanNavArrayFieldOptions, a: ArrayData, descrip
                 class,
                 east_north,
                 times_unix_s: a.times_unix_s.to_vec(),
+                times_relative: false,
                 layout: Layout::Regular { lat: a.y.to_vec(), lon: a.x.to_vec() },
                 description: description.clone(),
             };
@@ -356,9 +357,8 @@ pub extern "C" fn ocean_nav_field_new_from_arrays(
             }
         };
         let field = Arc::new(field_from_arrays(&options, data, "arrays")?);
-        super::netcdf::register(&field);
         // SAFETY: `out` is non-NULL.
-        unsafe { write_out(out, OceanNavField::boxed(field)) };
+        unsafe { write_out(out, OceanNavField::boxed_gridded(field)) };
         Ok(())
     })
 }

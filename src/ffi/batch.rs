@@ -345,8 +345,9 @@ mod tests {
     use crate::ffi::field::{
         ocean_nav_analytic_options_default, ocean_nav_field_free, ocean_nav_field_new_analytic, ocean_nav_field_sample,
     };
+    use crate::ffi::field::{ocean_nav_field_lonlat_to_xy, ocean_nav_field_xy_to_lonlat};
     use crate::ffi::glider::{ocean_nav_glider_params_default, ocean_nav_glider_step};
-    use crate::ffi::netcdf::{ocean_nav_field_load_netcdf, ocean_nav_field_lonlat_to_xy, ocean_nav_field_xy_to_lonlat};
+    use crate::ffi::netcdf::ocean_nav_field_load_netcdf;
     use crate::fields::netcdf::tests::ocean_data;
     use std::ffi::CString;
     use std::mem::MaybeUninit;
@@ -519,7 +520,7 @@ mod tests {
         assert_eq!(st, [0, 0, 0, 11, 0]);
         assert!(x[3].is_nan() && y[3].is_nan());
         for k in [0, 1, 2, 4] {
-            let (mut x1, mut y1) = (0.0, 0.0);
+            let (mut x1, mut y1) = (0.0_f64, 0.0_f64);
             assert_eq!(ocean_nav_field_lonlat_to_xy(field, lon[k], lat[k], &mut x1, &mut y1), OceanNavStatus::Ok);
             assert_eq!((x1.to_bits(), y1.to_bits()), (x[k].to_bits(), y[k].to_bits()));
         }
@@ -529,7 +530,7 @@ mod tests {
         let s = ocean_nav_field_xy_to_lonlat_batch(field, xs.as_ptr(), ys.as_ptr(), 4, lo.as_mut_ptr(), la.as_mut_ptr(), null_mut());
         assert_eq!(s, OceanNavStatus::Ok);
         for (q, &k) in keep.iter().enumerate() {
-            let (mut lo1, mut la1) = (0.0, 0.0);
+            let (mut lo1, mut la1) = (0.0_f64, 0.0_f64);
             assert_eq!(ocean_nav_field_xy_to_lonlat(field, xs[q], ys[q], &mut lo1, &mut la1), OceanNavStatus::Ok);
             assert_eq!((lo1.to_bits(), la1.to_bits()), (lo[q].to_bits(), la[q].to_bits()));
             assert!((lo[q] - lon[k]).abs() < 1e-9 && (la[q] - lat[k]).abs() < 1e-9);

@@ -31,9 +31,9 @@ pub mod export;
 use std::ffi::c_char;
 
 pub use abi::ocean_nav_struct_size;
-pub use export::*;
 pub use arrays::*;
 pub use batch::*;
+pub use export::*;
 pub use field::*;
 pub use forecast::*;
 pub use glider::*;

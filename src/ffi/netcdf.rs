@@ -9,7 +9,7 @@ use super::field::OceanNavField;
 use super::handle::path_from_c;
 use super::status::{guard, OceanNavStatus};
 use super::{require_out, write_out};
-use crate::error::{Error, Result};
+use crate::error::{ensure_finite, Error, Result};
 use crate::fields::netcdf::{load_netcdf, Convention, NetcdfOptions, VariableNames, Vertical};
 use crate::fields::{LatLon, TimeOutside};
 use crate::geo::LatLonBox;

@@ -17,7 +17,7 @@
 
 use super::problem::Problem;
 use super::report::SeedFailure;
-use crate::controllers::time_optimal::{min_travel_time, MinTimeOptions, TimeOptimal};
+use crate::controllers::time_optimal::{min_travel_time, Bounds, MinTimeOptions, TimeOptimal};
 use crate::controllers::{ControlContext, Controller};
 use crate::error::{Error, Result};
 
@@ -44,7 +44,8 @@ fn seed_options(problem: &Problem<'_>) -> MinTimeOptions {
         cell = (b[1] - b[0]).max(b[3] - b[2]) / SEED_CELLS;
     }
     let b = [b[0].max(e.x_min_m), b[1].min(e.x_max_m), b[2].max(e.y_min_m), b[3].min(e.y_max_m)];
-    MinTimeOptions { cell_size_m: cell, bounds: Some(b), ..MinTimeOptions::default() }
+    let bounds = Bounds { x_min_m: b[0], x_max_m: b[1], y_min_m: b[2], y_max_m: b[3] };
+    MinTimeOptions { cell_size_m: cell, bounds: Some(bounds), ..MinTimeOptions::default() }
 }
 
 /// Why a seeding solve failed, from its error.

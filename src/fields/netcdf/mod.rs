@@ -247,8 +247,7 @@ pub(crate) fn build_field(nc: &impl SourceOrigin, options: &NetcdfOptions, sourc
         description,
     };
     // A value the field refuses (non-finite or absurd after unpacking) is the file's fault.
-    let field =
-        GriddedField::with_mask(spec, mask).map_err(|e| if let Error::InvalidArgument(m) = e { nc.format_error(m) } else { e })?;
+    let field = GriddedField::with_mask(spec, mask).map_err(|e| if let Error::InvalidArgument(m) = e { nc.format_error(m) } else { e })?;
     Ok(field.with_time_outside(options.time_outside).with_relative_time(times_relative))
 }
 
