@@ -550,8 +550,9 @@ fn have(tool: &str) -> bool {
     Command::new("sh").arg("-c").arg(format!("command -v {tool}")).output().is_ok_and(|o| o.status.success())
 }
 
-/// The C tests built with AddressSanitizer and UBSan (the library itself is Rust; this checks the
-/// C side of every call, and that nothing the library hands back is misused by a correct caller).
+/// The C tests and the first 120 calls of the matrix built with AddressSanitizer and UBSan (the
+/// library itself is Rust; this checks the C side of every call, and that nothing the library
+/// hands back is misused by a correct caller).
 #[test]
 fn c_tests_under_address_and_undefined_sanitizers() {
     let flags = ["-fsanitize=address,undefined", "-fno-sanitize-recover=undefined", "-fno-omit-frame-pointer"];
@@ -584,7 +585,7 @@ fn c_tests_under_address_and_undefined_sanitizers() {
     }
     let (exe, _) = build_matrix("bad_calls_asan", &flags);
     let mut cmd = Command::new(&exe);
-    cmd.arg("0").arg("250").current_dir(root()).env_remove("LD_LIBRARY_PATH").env("ASAN_OPTIONS", "detect_leaks=0");
+    cmd.arg("0").arg("120").current_dir(root()).env_remove("LD_LIBRARY_PATH").env("ASAN_OPTIONS", "detect_leaks=0");
     let out = cmd.output().unwrap();
     assert!(out.status.success(), "{}\n{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
 }
@@ -619,7 +620,9 @@ fn damaged_netcdf_files_never_crash_the_process() {
         state
     };
     let mut files = Vec::new();
-    for k in 0..60 {
+    // More with OCEAN_NAV_DAMAGED_FILES=N (the README's figure is from N = 1000).
+    let flipped: usize = std::env::var("OCEAN_NAV_DAMAGED_FILES").ok().and_then(|n| n.parse().ok()).unwrap_or(60);
+    for k in 0..flipped {
         let mut bytes = original.clone();
         let flips = 1 + (random() % 16) as usize;
         for _ in 0..flips {

@@ -132,8 +132,27 @@ const MAX_VALUES: usize = 200_000_000;
 
 /// Loads the current of a NetCDF file into a gridded field (see the module documentation).
 pub fn load_netcdf(path: impl AsRef<Path>, options: &NetcdfOptions) -> Result<GriddedField> {
+    let path = path.as_ref();
+    // The netcdf crate unwraps some libnetcdf errors (e.g. NC_EHDFERR from damaged HDF5
+    // metadata while looking a variable up): such a panic is the file's fault, said as such.
+    // Any other panic is a bug and goes on to the caller's boundary.
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| load_unguarded(path, options))) {
+        Ok(result) => result,
+        Err(payload) => {
+            let message = payload.downcast_ref::<String>().cloned().or_else(|| payload.downcast_ref::<&str>().map(|s| s.to_string()));
+            match message {
+                Some(m) if m.contains("Netcdf(") => {
+                    Err(Error::Format { path: path.to_path_buf(), message: format!("libnetcdf failed reading it ({m})") })
+                }
+                _ => std::panic::resume_unwind(payload),
+            }
+        }
+    }
+}
+
+fn load_unguarded(path: &Path, options: &NetcdfOptions) -> Result<GriddedField> {
     options.validate()?;
-    let nc = NcFile::open(path.as_ref())?;
+    let nc = NcFile::open(path)?;
     let convention = match options.convention {
         Convention::Auto => {
             let lon = options.variables.lon.as_deref();
