@@ -50,7 +50,7 @@ use crate::error::{Error, Result};
 /// Major version of the library (matches `ocean_nav_version()`).
 pub const OCEAN_NAV_VERSION_MAJOR: u32 = 0;
 /// Minor version of the library.
-pub const OCEAN_NAV_VERSION_MINOR: u32 = 1;
+pub const OCEAN_NAV_VERSION_MINOR: u32 = 2;
 /// Patch version of the library.
 pub const OCEAN_NAV_VERSION_PATCH: u32 = 0;
 

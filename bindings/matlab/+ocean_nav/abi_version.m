@@ -3,5 +3,5 @@ function v = abi_version()
 %ABI evolution (the header's conventions): option and info structs start with struct_size and
 %grow only by appending fields; each growth bumps MINOR (checked by ocean_nav.load); the
 %layouts themselves come from the header loadlibrary reads, which ships with the library.
-v = [0 1];
+v = [0 2];
 end

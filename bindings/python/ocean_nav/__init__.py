@@ -61,7 +61,7 @@ def version() -> str:
     return lib.ocean_nav_version().decode()
 
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 library_path = lib.path
 
 
