@@ -38,49 +38,44 @@
 /**
  * The memory limit unless changed: 4 GiB.
  */
-#define DEFAULT_MEMORY_LIMIT_BYTES (4 << 30)
+#define OCEAN_NAV_DEFAULT_MEMORY_LIMIT_BYTES (4 << 30)
 
 /**
  * The smallest memory limit that can be set: 1 MiB.
  */
-#define MIN_MEMORY_LIMIT_BYTES (1 << 20)
+#define OCEAN_NAV_MIN_MEMORY_LIMIT_BYTES (1 << 20)
 
 /**
  * Most vehicles one agent steers (`ocean_nav_agent_new`'s `vehicle_count`).
  */
-#define MAX_VEHICLE_COUNT 65536
+#define OCEAN_NAV_MAX_VEHICLE_COUNT 65536
 
 /**
  * Fastest through-water speed any call accepts (m/s): far above any glider or surface vehicle,
  * low enough that positions and costs stay finite over any accepted horizon.
  */
-#define MAX_SPEED_MPS 1000.0
+#define OCEAN_NAV_MAX_SPEED_MPS 1000.0
 
 /**
  * Largest turn-rate limit any call accepts (rad/s).
  */
-#define MAX_TURN_RATE_RADPS 1000.0
+#define OCEAN_NAV_MAX_TURN_RATE_RADPS 1000.0
 
 /**
  * Largest extent, length or distance an analytic field accepts (m): more than Earth's
  * circumference.
  */
-#define MAX_LENGTH_M 1e8
+#define OCEAN_NAV_MAX_LENGTH_M 1e8
 
 /**
  * Smallest length scale or cell an analytic field accepts (m).
  */
-#define MIN_LENGTH_M 1e-3
+#define OCEAN_NAV_MIN_LENGTH_M 1e-3
 
 /**
  * Largest current speed an analytic field accepts (m/s).
  */
-#define MAX_CURRENT_MPS 1000.0
-
-/**
- * Largest number of sub-cells per cell side of a [`CellMask`].
- */
-#define MAX_MASK_SUBDIVISION 16
+#define OCEAN_NAV_MAX_CURRENT_MPS 1000.0
 
 
 
@@ -92,7 +87,7 @@
 /**
  * Minor version of the library.
  */
-#define OCEAN_NAV_VERSION_MINOR 1
+#define OCEAN_NAV_VERSION_MINOR 2
 
 /**
  * Patch version of the library.

@@ -193,7 +193,9 @@ impl Gen<'_> {
                     v.push(null(non_ok));
                 } else {
                     valid.push(global.to_string());
-                    v.push(null(if returns_status { Some(1) } else { None }));
+                    // A NULL forecast is documented as "the truth" (`ocean_nav_rollout_forecast`).
+                    let may_be_null = p.name == "forecast";
+                    v.push(null(if returns_status && !may_be_null { Some(1) } else { None }));
                 }
             } else if ty == "const char *" {
                 let good = match (f.name.as_str(), p.name.as_str()) {
@@ -233,6 +235,17 @@ impl Gen<'_> {
                 if ty.starts_with("const ") {
                     for field in &self.structs[base] {
                         let fv: Vec<(&str, Option<i32>)> = match field.ty.as_str() {
+                            // INFINITY is documented as "no limit" for horizons and as "frozen"
+                            // for a forecast's eddy period.
+                            "double" if matches!(field.name.as_str(), "horizon_s" | "eddy_period_s") => vec![
+                                ("NAN", non_ok),
+                                ("INFINITY", None),
+                                ("-INFINITY", non_ok),
+                                ("1e308", None),
+                                ("-1e308", None),
+                                ("-1.0", None),
+                                ("0.0", None),
+                            ],
                             "double" => vec![
                                 ("NAN", non_ok),
                                 ("INFINITY", non_ok),
@@ -314,7 +327,8 @@ impl Gen<'_> {
                     v.push(("SIZE_MAX".into(), String::new(), "SIZE_MAX".into(), None));
                 }
                 v.push(("0".into(), String::new(), "0".into(), None));
-                if p.name == "count" {
+                // Only an agent's batch must match its vehicle count; other counts are array lengths.
+                if p.name == "count" && f.name.starts_with("ocean_nav_agent_") {
                     v.push(("2 (not the agent's)".into(), String::new(), "2".into(), non_ok));
                 }
             } else if ty == "uint64_t" {

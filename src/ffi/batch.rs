@@ -11,6 +11,7 @@
 //!   outputs untouched, exactly like the per-point call on that point;
 //! - the results equal the per-point calls' results bit for bit (same code path).
 
+use super::abi::read_options;
 use super::field::{OceanNavCurrentSample, OceanNavField};
 use super::glider::{OceanNavGliderParams, OceanNavState};
 use super::status::{guard, OceanNavStatus};
@@ -279,7 +280,7 @@ pub extern "C" fn ocean_nav_glider_step_batch(
         // SAFETY: valid pointers or NULL.
         let field = unsafe { borrow(field, "field") }?;
         // SAFETY: as above.
-        let glider = unsafe { borrow(params, "params") }?.to_rust()?;
+        let glider = unsafe { read_options(params, "params") }?.to_rust()?;
         check_count(count)?;
         crate::error::ensure_positive("dt_s", dt_s)?;
         // SAFETY: the caller passes `count` valid elements per array.

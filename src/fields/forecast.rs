@@ -164,7 +164,23 @@ impl ForecastOptions {
 
     /// Checks the numbers the chosen kind uses.
     pub fn validate(&self) -> Result<()> {
-        ensure_finite("issue_time_s", self.issue_time_s)?;
+        // Every number is checked, also those the kind does not use: a NaN is a caller's
+        // mistake wherever it stands. Horizons and eddy periods may be +INFINITY (no limit, frozen).
+        for (name, value) in [
+            ("issue_time_s", self.issue_time_s),
+            ("lag_s", self.lag_s),
+            ("smoothing_scale_m", self.smoothing_scale_m),
+            ("smoothing_time_step_s", self.smoothing_time_step_s),
+            ("eddy_amplitude_mps", self.eddy_amplitude_mps),
+            ("eddy_length_scale_m", self.eddy_length_scale_m),
+        ] {
+            ensure_finite(name, value)?;
+        }
+        for (name, value) in [("horizon_s", self.horizon_s), ("eddy_period_s", self.eddy_period_s)] {
+            if value.is_nan() || value == f64::NEG_INFINITY {
+                return Err(Error::invalid(format!("{name} must be a number or +INFINITY, got {value}")));
+            }
+        }
         match self.kind {
             ForecastKind::Persistence => {}
             ForecastKind::Lag => {
