@@ -1,12 +1,9 @@
 function options = forecast_options(kind, varargin)
-%OCEAN_NAV.FORECAST_OPTIONS The default forecast options for KIND ('persistence', 'lag',
-%'smoothed', 'eddies' or the OceanNavForecastKind code) with name-value overrides, e.g.
+%OCEAN_NAV.FORECAST_OPTIONS The default forecast options (ocean_nav_forecast_options_default)
+%for KIND ('persistence', 'lag', 'smoothed', 'eddies' or the OceanNavForecastKind code) with
+%name-value overrides, e.g.
 %   o = ocean_nav.forecast_options('eddies', 'eddy_amplitude_mps', 0.2, 'seed', 7);
-ocean_nav.load();
-out = libstruct('OceanNavForecastOptions');
-status = calllib('ocean_nav', 'ocean_nav_forecast_options_default', out);
-ocean_nav.check(status, 'ocean_nav_forecast_options_default');
-options = ocean_nav.set_fields(get(out), varargin{:});
+ocean_nav.init();
 if nargin < 1
     kind = 'persistence';
 end
@@ -18,5 +15,6 @@ if ischar(kind) || isstring(kind)
 else
     code = kind;
 end
+options = ocean_nav.set_fields(ocean_nav_mex('forecast_options_default'), varargin{:});
 options.kind = int32(code);
 end

@@ -7,13 +7,10 @@ function field = load_netcdf_series(paths, varargin)
 %   field = ocean_nav.load_netcdf_series({'day1.nc', 'day2.nc'}, 'cell_size_m', 2000);
 %   field = ocean_nav.load_netcdf_series('days/wcofs_*.nc');
 if iscell(paths) || isstring(paths)
-    list = strjoin(cellstr(paths), newline);
+    list = strjoin(cellstr(paths), char(10));
 else
     list = char(paths);
 end
 options = ocean_nav.netcdf_options(varargin{:});
-out = libpointer('voidPtrPtr');
-status = calllib('ocean_nav', 'ocean_nav_field_load_netcdf_series', char(list), options, out);
-ocean_nav.check(status, 'ocean_nav_field_load_netcdf_series');
-field = ocean_nav.Field(out.Value, options);
+field = ocean_nav.Field(ocean_nav_mex('field_load_netcdf_series', list, options), options);
 end

@@ -1,10 +1,8 @@
-function n = struct_size(typeName)
-%OCEAN_NAV.STRUCT_SIZE The library's size (bytes) of the option or info struct TYPENAME, e.g.
-%'OceanNavFieldInfo': the value its first field, struct_size, must hold. Option structs get it
-%from their _default() function; info structs (outputs) are made with it before the call.
-ocean_nav.load();
-size = libpointer('uint32Ptr', uint32(0));
-status = calllib('ocean_nav', 'ocean_nav_struct_size', typeName, size);
-ocean_nav.check(status, 'ocean_nav_struct_size');
-n = size.Value;
+function [n, gateway] = struct_size(typeName)
+%OCEAN_NAV.STRUCT_SIZE The library's size (bytes, uint32) of the option or info struct
+%TYPENAME, e.g. 'OceanNavFieldInfo' (ocean_nav_struct_size): the value its first field,
+%struct_size, holds. GATEWAY is the size the MEX gateway was compiled with (0 for a struct it
+%does not describe); they differ when the gateway was built against another ocean_nav.h.
+ocean_nav.init();
+[n, gateway] = ocean_nav_mex('struct_size', char(typeName));
 end

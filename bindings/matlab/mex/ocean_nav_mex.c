@@ -209,6 +209,7 @@ CMD(field_info) {
     OceanNavFieldInfo info;
     UNUSED_ARGS;
     memset(&info, 0, sizeof info);
+    info.struct_size = (uint32_t)sizeof info; /* info structs: the caller sets the size */
     check(ocean_nav_field_info(field, &info), "ocean_nav_field_info");
     plhs[0] = struct_to_mx(&info, &FIELD_INFO);
 }
@@ -475,6 +476,7 @@ static size_t policy_info_of(const OceanNavPolicy *policy, OceanNavPolicyInfo *i
     size_t needed = 0;
     int32_t status;
     memset(info, 0, sizeof *info);
+    info->struct_size = (uint32_t)sizeof *info;
     status = ocean_nav_policy_info(policy, info, NULL, 0, &needed);
     if (status != OCEAN_NAV_STATUS_BUFFER_TOO_SMALL) {
         check(status, "ocean_nav_policy_info");
@@ -636,6 +638,7 @@ CMD(min_travel_time) {
     arg_xy(prhs[3], 4, &gx, &gy);
     memset(&o, 0, sizeof o);
     memset(&info, 0, sizeof info);
+    info.struct_size = (uint32_t)sizeof info;
     check(ocean_nav_min_travel_time_options_default(&o), "ocean_nav_min_travel_time_options_default");
     if (nrhs > 5) {
         options_arg(&o, &MIN_TRAVEL_TIME_OPTIONS, prhs[5], 6);
@@ -744,6 +747,304 @@ CMD(export_trajectory_file) {
 }
 
 /* ---------------------------------------------------------------------------------------- */
+/* Batched calls, fields from arrays, forecasts, series, sizes and limits                    */
+
+/* N values of argument A (a scalar broadcasts to all N), as doubles. */
+static double *broadcast(const mxArray *a, size_t n, int position) {
+    size_t len, k;
+    double *v = arg_doubles(a, 0, position, &len);
+    double *out;
+    if (len == n) {
+        return v;
+    }
+    if (len != 1) {
+        fail("argument %d must be a scalar or have %u elements, not %u", position, (unsigned)n, (unsigned)len);
+    }
+    out = (double *)mxMalloc((n ? n : 1) * sizeof *out);
+    for (k = 0; k < n; k++) {
+        out[k] = v[0];
+    }
+    return out;
+}
+
+/* field_sample_batch(field, x_m, y_m, t_s) -> struct of column vectors (scalars broadcast),
+ * through one ocean_nav_field_sample_batch call. */
+CMD(field_sample_batch) {
+    const OceanNavField *field = (const OceanNavField *)handle_arg(prhs[0], KIND_FIELD, 1);
+    size_t count = common_count(prhs + 1, 3);
+    double *x = broadcast(prhs[1], count, 2), *y = broadcast(prhs[2], count, 3), *t = broadcast(prhs[3], count, 4);
+    OceanNavCurrentSample *samples = (OceanNavCurrentSample *)mxCalloc(count ? count : 1, sizeof *samples);
+    UNUSED_ARGS;
+    check(ocean_nav_field_sample_batch(field, x, y, t, count, samples), "ocean_nav_field_sample_batch");
+    plhs[0] = array_to_mx(samples, count, &CURRENT_SAMPLE);
+}
+
+/* field_lonlat_to_xy_batch(field, lon_deg, lat_deg) -> [x_m, y_m, point_status] and
+ * field_xy_to_lonlat_batch(field, x_m, y_m) -> [lon_deg, lat_deg, point_status]: arrays of
+ * the inputs' shape; points that cannot be converted are NaN with status OUTSIDE_DOMAIN (11),
+ * not an error. */
+typedef OceanNavStatus (*PointMapBatch)(const OceanNavField *, const double *, const double *, size_t, double *, double *, int32_t *);
+
+static void map_points_batch(mxArray *plhs[], const mxArray *prhs[], PointMapBatch map, const char *name) {
+    const OceanNavField *field = (const OceanNavField *)handle_arg(prhs[0], KIND_FIELD, 1);
+    size_t count = common_count(prhs + 1, 2), k;
+    const mxArray *shape = mxGetNumberOfElements(prhs[1]) >= mxGetNumberOfElements(prhs[2]) ? prhs[1] : prhs[2];
+    double *a = broadcast(prhs[1], count, 2), *b = broadcast(prhs[2], count, 3), *st;
+    int32_t *point_status = (int32_t *)mxCalloc(count ? count : 1, sizeof *point_status);
+    int32_t status;
+    plhs[0] = mxCreateDoubleMatrix(mxGetM(shape), mxGetN(shape), mxREAL);
+    plhs[1] = mxCreateDoubleMatrix(mxGetM(shape), mxGetN(shape), mxREAL);
+    plhs[2] = mxCreateDoubleMatrix(mxGetM(shape), mxGetN(shape), mxREAL);
+    status = map(field, a, b, count, mxGetPr(plhs[0]), mxGetPr(plhs[1]), point_status);
+    if (status != OCEAN_NAV_STATUS_OUTSIDE_DOMAIN) {
+        check(status, name);
+    }
+    st = mxGetPr(plhs[2]);
+    for (k = 0; k < count; k++) {
+        st[k] = (double)point_status[k];
+    }
+}
+
+CMD(field_lonlat_to_xy_batch) {
+    UNUSED_ARGS;
+    map_points_batch(plhs, prhs, ocean_nav_field_lonlat_to_xy_batch, "ocean_nav_field_lonlat_to_xy_batch");
+}
+
+CMD(field_xy_to_lonlat_batch) {
+    UNUSED_ARGS;
+    map_points_batch(plhs, prhs, ocean_nav_field_xy_to_lonlat_batch, "ocean_nav_field_xy_to_lonlat_batch");
+}
+
+/* glider_step_batch(field, params, states (N x 3), turn_rates (N), t_s (N or scalar), dt_s)
+ * -> [next (N x 3), A (3 x 3 x N), B (3 x N), medium (N x 1)] */
+CMD(glider_step_batch) {
+    const OceanNavField *field = (const OceanNavField *)handle_arg(prhs[0], KIND_FIELD, 1);
+    OceanNavGliderParams params;
+    size_t n = mxGetM(prhs[2]), len, i, j, k;
+    double *s = arg_doubles(prhs[2], 0, 3, &len);
+    double *u, *t, *a, *b, *out;
+    double dt = arg_double(prhs[5], 6);
+    OceanNavState *states, *next;
+    int32_t *medium;
+    UNUSED_ARGS;
+    if (mxGetN(prhs[2]) != 3 || len != 3 * n) {
+        fail("argument 3 (the states) must be N x 3: x_m, y_m, heading_rad per row");
+    }
+    u = broadcast(prhs[3], n, 4);
+    t = broadcast(prhs[4], n, 5);
+    memset(&params, 0, sizeof params);
+    check(ocean_nav_glider_params_default(&params), "ocean_nav_glider_params_default");
+    options_arg(&params, &GLIDER_PARAMS, prhs[1], 2);
+    states = (OceanNavState *)mxCalloc(n ? n : 1, sizeof *states);
+    next = (OceanNavState *)mxCalloc(n ? n : 1, sizeof *next);
+    a = (double *)mxCalloc(9 * n + 1, sizeof *a);
+    b = (double *)mxCalloc(3 * n + 1, sizeof *b);
+    medium = (int32_t *)mxCalloc(n ? n : 1, sizeof *medium);
+    for (k = 0; k < n; k++) {
+        states[k].x_m = s[k];
+        states[k].y_m = s[k + n];
+        states[k].heading_rad = s[k + 2 * n];
+    }
+    check(ocean_nav_glider_step_batch(field, &params, states, u, t, n, dt, next, a, b, medium), "ocean_nav_glider_step_batch");
+    plhs[0] = mxCreateDoubleMatrix(n, 3, mxREAL);
+    out = mxGetPr(plhs[0]);
+    for (k = 0; k < n; k++) {
+        out[k] = next[k].x_m;
+        out[k + n] = next[k].y_m;
+        out[k + 2 * n] = next[k].heading_rad;
+    }
+    {
+        mwSize dims[3];
+        dims[0] = 3;
+        dims[1] = 3;
+        dims[2] = (mwSize)n;
+        plhs[1] = mxCreateNumericArray(3, dims, mxDOUBLE_CLASS, mxREAL);
+    }
+    out = mxGetPr(plhs[1]);
+    for (k = 0; k < n; k++) {
+        for (i = 0; i < 3; i++) {
+            for (j = 0; j < 3; j++) {
+                out[9 * k + i + 3 * j] = a[9 * k + 3 * i + j]; /* row-major per vehicle */
+            }
+        }
+    }
+    plhs[2] = mxCreateDoubleMatrix(3, n, mxREAL);
+    if (n > 0) {
+        memcpy(mxGetPr(plhs[2]), b, 3 * n * sizeof *b);
+    }
+    plhs[3] = mxCreateDoubleMatrix(n, 1, mxREAL);
+    out = mxGetPr(plhs[3]);
+    for (k = 0; k < n; k++) {
+        out[k] = (double)medium[k];
+    }
+}
+
+CMD(array_field_options_default) {
+    OceanNavArrayFieldOptions o;
+    UNUSED_ARGS;
+    memset(&o, 0, sizeof o);
+    check(ocean_nav_array_field_options_default(&o), "ocean_nav_array_field_options_default");
+    plhs[0] = struct_to_mx(&o, &ARRAY_FIELD_OPTIONS);
+}
+
+/* field_new_from_arrays(options, x, y, times_unix_s, u_mps, v_mps, water_mask): U and V hold
+ * nx * ny * nt values with x fastest, then y, then time (MATLAB's u(i, j, k) of an
+ * nx x ny x nt array, the order ncread returns a CF uo(time, lat, lon) in); WATER_MASK ([] for
+ * none) nx * ny values, 0 for land. */
+CMD(field_new_from_arrays) {
+    OceanNavArrayFieldOptions o;
+    size_t nx, ny, nt, nu, nv, nm = 0, k;
+    double *x = arg_doubles(prhs[1], 0, 2, &nx);
+    double *y = arg_doubles(prhs[2], 0, 3, &ny);
+    double *t = arg_doubles(prhs[3], 0, 4, &nt);
+    double *u = arg_doubles(prhs[4], 0, 5, &nu);
+    double *v = arg_doubles(prhs[5], 0, 6, &nv);
+    uint8_t *mask = NULL;
+    OceanNavField *field = NULL;
+    UNUSED_ARGS;
+    memset(&o, 0, sizeof o);
+    check(ocean_nav_array_field_options_default(&o), "ocean_nav_array_field_options_default");
+    options_arg(&o, &ARRAY_FIELD_OPTIONS, prhs[0], 1);
+    if (nu != nv) {
+        fail("u_mps and v_mps must have one size (%u and %u values)", (unsigned)nu, (unsigned)nv);
+    }
+    if (nrhs > 6 && !mxIsEmpty(prhs[6])) {
+        double *m;
+        if (mxIsLogical(prhs[6])) {
+            const mxLogical *l = mxGetLogicals(prhs[6]);
+            nm = mxGetNumberOfElements(prhs[6]);
+            mask = (uint8_t *)mxCalloc(nm, 1);
+            for (k = 0; k < nm; k++) {
+                mask[k] = l[k] ? 1 : 0;
+            }
+        } else {
+            m = arg_doubles(prhs[6], 0, 7, &nm);
+            mask = (uint8_t *)mxCalloc(nm, 1);
+            for (k = 0; k < nm; k++) {
+                mask[k] = m[k] != 0 ? 1 : 0;
+            }
+        }
+    }
+    check(ocean_nav_field_new_from_arrays(&o, x, nx, y, ny, t, nt, u, v, nu, mask, nm, &field), "ocean_nav_field_new_from_arrays");
+    plhs[0] = handle_to_mx(field, KIND_FIELD);
+}
+
+CMD(forecast_options_default) {
+    OceanNavForecastOptions o;
+    UNUSED_ARGS;
+    memset(&o, 0, sizeof o);
+    check(ocean_nav_forecast_options_default(&o), "ocean_nav_forecast_options_default");
+    plhs[0] = struct_to_mx(&o, &FORECAST_OPTIONS);
+}
+
+/* field_new_forecast(truth, options) -> a new field handle (it keeps the truth alive itself). */
+CMD(field_new_forecast) {
+    const OceanNavField *truth = (const OceanNavField *)handle_arg(prhs[0], KIND_FIELD, 1);
+    OceanNavForecastOptions o;
+    OceanNavField *field = NULL;
+    UNUSED_ARGS;
+    memset(&o, 0, sizeof o);
+    check(ocean_nav_forecast_options_default(&o), "ocean_nav_forecast_options_default");
+    if (nrhs > 1) {
+        options_arg(&o, &FORECAST_OPTIONS, prhs[1], 2);
+    }
+    check(ocean_nav_field_new_forecast(truth, &o, &field), "ocean_nav_field_new_forecast");
+    plhs[0] = handle_to_mx(field, KIND_FIELD);
+}
+
+/* rollout_forecast(field, forecast or [], mission, controller_code) -> [track, summary]: the
+ * controller decides on FORECAST while the glider flies FIELD. */
+CMD(rollout_forecast) {
+    const OceanNavField *field = (const OceanNavField *)handle_arg(prhs[0], KIND_FIELD, 1);
+    const OceanNavField *forecast = mxIsEmpty(prhs[1]) ? NULL : (const OceanNavField *)handle_arg(prhs[1], KIND_FIELD, 2);
+    OceanNavMissionOptions m;
+    OceanNavRolloutSummary summary;
+    OceanNavTrajectoryPoint *points;
+    int32_t controller = arg_int32(prhs[3], 4);
+    size_t capacity, needed = 0;
+    int32_t status;
+    double steps;
+    UNUSED_ARGS;
+    memset(&m, 0, sizeof m);
+    memset(&summary, 0, sizeof summary);
+    check(ocean_nav_mission_options_default(&m), "ocean_nav_mission_options_default");
+    options_arg(&m, &MISSION_OPTIONS, prhs[2], 3);
+    steps = (m.dt_s > 0 && isfinite(m.time_limit_s / m.dt_s)) ? floor(m.time_limit_s / m.dt_s) + 2 : 2;
+    capacity = steps < 1e7 ? (size_t)steps : (size_t)1e7;
+    points = (OceanNavTrajectoryPoint *)mxCalloc(capacity, sizeof *points);
+    status = ocean_nav_rollout_forecast(field, forecast, &m, controller, points, capacity, &needed, &summary);
+    if (status == OCEAN_NAV_STATUS_BUFFER_TOO_SMALL) {
+        capacity = needed;
+        points = (OceanNavTrajectoryPoint *)mxRealloc(points, capacity * sizeof *points);
+        status = ocean_nav_rollout_forecast(field, forecast, &m, controller, points, capacity, &needed, &summary);
+    }
+    check(status, "ocean_nav_rollout_forecast");
+    plhs[0] = array_to_mx(points, needed, &TRAJECTORY_POINT);
+    plhs[1] = struct_to_mx(&summary, &ROLLOUT_SUMMARY);
+}
+
+/* field_load_netcdf_series(paths, options): PATHS one string, file names separated by
+ * newlines (the package joins a cell array). */
+CMD(field_load_netcdf_series) {
+    char *paths = arg_string(prhs[0], 1);
+    OceanNavNetcdfOptions o;
+    OceanNavField *field = NULL;
+    UNUSED_ARGS;
+    memset(&o, 0, sizeof o);
+    check(ocean_nav_netcdf_options_default(&o), "ocean_nav_netcdf_options_default");
+    if (nrhs > 1) {
+        options_arg(&o, &NETCDF_OPTIONS, prhs[1], 2);
+    }
+    check(ocean_nav_field_load_netcdf_series(paths, &o, &field), "ocean_nav_field_load_netcdf_series");
+    plhs[0] = handle_to_mx(field, KIND_FIELD);
+}
+
+/* struct_size(type_name) -> [library's size, this gateway's sizeof (0 when it has no
+ * descriptor of the struct)], both uint32: equal when the gateway was built against the
+ * library's header. */
+CMD(struct_size) {
+    char *name = arg_string(prhs[0], 1);
+    uint32_t size = 0, mine = 0;
+    size_t k;
+    UNUSED_ARGS;
+    check(ocean_nav_struct_size(name, &size), "ocean_nav_struct_size");
+    for (k = 0; k < sizeof DESCRIPTORS / sizeof DESCRIPTORS[0]; k++) {
+        if (strcmp(DESCRIPTORS[k]->c_name, name) == 0) {
+            mine = (uint32_t)DESCRIPTORS[k]->size;
+        }
+    }
+    plhs[0] = mxCreateNumericMatrix(1, 1, mxUINT32_CLASS, mxREAL);
+    *(uint32_t *)mxGetData(plhs[0]) = size;
+    plhs[1] = mxCreateNumericMatrix(1, 1, mxUINT32_CLASS, mxREAL);
+    *(uint32_t *)mxGetData(plhs[1]) = mine;
+}
+
+/* set_memory_limit(bytes): a uint64 scalar, or a double holding an integer. */
+CMD(set_memory_limit) {
+    uint64_t bytes;
+    UNUSED_ARGS;
+    if (mxIsUint64(prhs[0]) && mxGetNumberOfElements(prhs[0]) == 1) {
+        bytes = *(const uint64_t *)mxGetData(prhs[0]);
+    } else {
+        double v = arg_double(prhs[0], 1);
+        if (!(v >= 0 && v < 18446744073709551616.0 && v == floor(v))) {
+            fail("argument 1 (bytes) must be a non-negative integer");
+        }
+        bytes = (uint64_t)v;
+    }
+    check(ocean_nav_set_memory_limit(bytes), "ocean_nav_set_memory_limit");
+}
+
+/* memory_limit() -> bytes (uint64) */
+CMD(memory_limit) {
+    uint64_t bytes = 0;
+    UNUSED_ARGS;
+    check(ocean_nav_memory_limit(&bytes), "ocean_nav_memory_limit");
+    plhs[0] = mxCreateNumericMatrix(1, 1, mxUINT64_CLASS, mxREAL);
+    *(uint64_t *)mxGetData(plhs[0]) = bytes;
+}
+
+/* ---------------------------------------------------------------------------------------- */
 /* The command table                                                                         */
 
 typedef void (*Command)(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]);
@@ -803,6 +1104,19 @@ static const CommandEntry COMMANDS[] = {
     {"export_waypoints_file", cmd_export_waypoints_file, 3, 3, 0},
     {"export_trajectory", cmd_export_trajectory, 3, 3, 1},
     {"export_trajectory_file", cmd_export_trajectory_file, 4, 4, 0},
+    {"field_sample_batch", cmd_field_sample_batch, 4, 4, 1},
+    {"field_lonlat_to_xy_batch", cmd_field_lonlat_to_xy_batch, 3, 3, 3},
+    {"field_xy_to_lonlat_batch", cmd_field_xy_to_lonlat_batch, 3, 3, 3},
+    {"glider_step_batch", cmd_glider_step_batch, 6, 6, 4},
+    {"array_field_options_default", cmd_array_field_options_default, 0, 0, 1},
+    {"field_new_from_arrays", cmd_field_new_from_arrays, 6, 7, 1},
+    {"forecast_options_default", cmd_forecast_options_default, 0, 0, 1},
+    {"field_new_forecast", cmd_field_new_forecast, 1, 2, 1},
+    {"rollout_forecast", cmd_rollout_forecast, 4, 4, 2},
+    {"field_load_netcdf_series", cmd_field_load_netcdf_series, 1, 2, 1},
+    {"struct_size", cmd_struct_size, 1, 1, 2},
+    {"set_memory_limit", cmd_set_memory_limit, 1, 1, 0},
+    {"memory_limit", cmd_memory_limit, 0, 0, 1},
 };
 
 void mexFunction(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {

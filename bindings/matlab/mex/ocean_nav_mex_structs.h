@@ -294,12 +294,36 @@ static const FieldDesc EXPORT_OPTIONS_FIELDS[] = {
 };
 static const StructDesc EXPORT_OPTIONS = DESCRIBE(OceanNavExportOptions, EXPORT_OPTIONS_FIELDS);
 
+static const FieldDesc ARRAY_FIELD_OPTIONS_FIELDS[] = {
+    FIELD(OceanNavArrayFieldOptions, grid, T_I32),
+    FIELD(OceanNavArrayFieldOptions, time_outside, T_I32),
+    FIELD(OceanNavArrayFieldOptions, cell_size_m, T_F64),
+    FIELD(OceanNavArrayFieldOptions, reference_lat_deg, T_F64),
+    FIELD(OceanNavArrayFieldOptions, reference_lon_deg, T_F64),
+};
+static const StructDesc ARRAY_FIELD_OPTIONS = DESCRIBE(OceanNavArrayFieldOptions, ARRAY_FIELD_OPTIONS_FIELDS);
+
+static const FieldDesc FORECAST_OPTIONS_FIELDS[] = {
+    FIELD(OceanNavForecastOptions, kind, T_I32),
+    FIELD(OceanNavForecastOptions, eddy_modes, T_U32),
+    FIELD(OceanNavForecastOptions, seed, T_U64),
+    FIELD(OceanNavForecastOptions, issue_time_s, T_F64),
+    FIELD(OceanNavForecastOptions, lag_s, T_F64),
+    FIELD(OceanNavForecastOptions, smoothing_scale_m, T_F64),
+    FIELD(OceanNavForecastOptions, smoothing_time_step_s, T_F64),
+    FIELD(OceanNavForecastOptions, horizon_s, T_F64),
+    FIELD(OceanNavForecastOptions, eddy_amplitude_mps, T_F64),
+    FIELD(OceanNavForecastOptions, eddy_length_scale_m, T_F64),
+    FIELD(OceanNavForecastOptions, eddy_period_s, T_F64),
+};
+static const StructDesc FORECAST_OPTIONS = DESCRIBE(OceanNavForecastOptions, FORECAST_OPTIONS_FIELDS);
+
 /* Every descriptor, for the 'describe' command (the tests compare them with the header). */
 static const StructDesc *const DESCRIPTORS[] = {
     &ANALYTIC_OPTIONS, &OBSTACLE, &CURRENT_SAMPLE, &GLIDER_PARAMS, &STATE, &MISSION_OPTIONS, &TRAJECTORY_POINT,
     &ROLLOUT_SUMMARY, &NETCDF_OPTIONS, &FIELD_INFO, &PLAN_OPTIONS, &WAYPOINT, &PLAN_SUMMARY, &MPC_STATS,
     &POLICY_OPTIONS, &POLICY_INFO, &AGENT_OPTIONS, &MIN_TRAVEL_TIME_OPTIONS, &PATH_POINT, &MIN_TRAVEL_TIME_INFO,
-    &EXPORT_OPTIONS,
+    &EXPORT_OPTIONS, &ARRAY_FIELD_OPTIONS, &FORECAST_OPTIONS,
 };
 
 /* ---------------------------------------------------------------------------------------- */

@@ -23,6 +23,7 @@ static const char *const STATUS_NAMES[] = {
     "MODEL_CONTRACT",
     "INFERENCE_FAILED",
     "INTERNAL",
+    "TOO_LARGE",
 };
 #define STATUS_COUNT ((int)(sizeof(STATUS_NAMES) / sizeof(STATUS_NAMES[0])))
 

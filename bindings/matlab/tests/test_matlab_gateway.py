@@ -54,7 +54,7 @@ def test_the_package_calls_only_gateway_commands():
         for name in re.findall(r"ocean_nav_mex\(\s*'(\w+)'", path.read_text()):
             assert name in known, f"{path.name}: ocean_nav_mex('{name}') is no command of the gateway"
             used.add(name)
-    assert "plan" in used and "field_sample" in used
+    assert {"plan", "field_sample_batch", "glider_step_batch", "field_new_forecast", "rollout_forecast"} <= used
 
 
 def test_status_names_follow_the_header_enum(header):

@@ -6,7 +6,9 @@ function test_ocean_nav()
 %   the policy is also run through it when set; the built-in backend always).
 tests = {@version_and_statuses, @uniform_field_sampling, @options_are_checked, @obstacles_are_land, ...
     @glider_step_closed_form_and_jacobian, @rollout_reaches, @plan_waypoints, @planner_receding_horizon, ...
-    @min_travel_time_closed_form, @errors_and_handles, @netcdf_wcofs, @policy_and_agent, @export_round_trip};
+    @min_travel_time_closed_form, @errors_and_handles, @netcdf_wcofs, @policy_and_agent, @export_round_trip, ...
+    @batches_equal_single_calls, @field_from_arrays, @forecasts_and_rollout_forecast, @netcdf_series, ...
+    @struct_sizes_and_memory_limit};
 baseline = ocean_nav_mex('live_handles');
 for k = 1:numel(tests)
     name = func2str(tests{k});
@@ -39,7 +41,7 @@ v = ocean_nav.version();
 parts = sscanf(v, '%d.%d.%d');
 check(numel(parts) == 3 && all(parts(1:2)' == ocean_nav.abi_version()), ['version ' v]);
 names = ocean_nav.status_names();
-check(numel(names) == 19 && strcmp(names{1}, 'OK') && strcmp(names{13}, 'ON_LAND') && strcmp(names{15}, 'UNREACHABLE'), 'status names');
+check(numel(names) == 20 && strcmp(names{20}, 'TOO_LARGE') && strcmp(names{1}, 'OK') && strcmp(names{13}, 'ON_LAND') && strcmp(names{15}, 'UNREACHABLE'), 'status names');
 check(~isempty(ocean_nav_mex('status_str', 12)), 'status_str');
 end
 
@@ -292,4 +294,169 @@ plane = ocean_nav.Field.analytic('uniform');
 [wp, ~] = ocean_nav.plan(plane, [500 500 0], [1500 900]);
 check_error(@() ocean_nav.export_route(wp, 'geojson'), 'ocean_nav:UNSUPPORTED');
 check(~isempty(ocean_nav.export_route(wp, 'csv')), 'CSV of a plane plan');
+end
+
+function batches_equal_single_calls()
+% Each batched call equals the single-point call point by point (the same numbers, exactly).
+vortex = ocean_nav.Field.analytic('vortex', 'obstacles', ocean_nav.obstacle('circle', 3800, 1200, 250));
+x = [100 900 2100 3800 4700 -50];
+y = [4000 300 2700 1200 2500 10];
+t = [0 60 300 900 1800 0];
+b = ocean_nav_mex('field_sample_batch', vortex.Handle, x, y, t);
+for k = 1:numel(x)
+    s = ocean_nav_mex('field_sample', vortex.Handle, x(k), y(k), t(k));
+    check(isequal([s.medium s.u_mps s.v_mps s.du_dx_per_s s.du_dy_per_s s.dv_dx_per_s s.dv_dy_per_s], ...
+        [b.medium(k) b.u_mps(k) b.v_mps(k) b.du_dx_per_s(k) b.du_dy_per_s(k) b.dv_dx_per_s(k) b.dv_dy_per_s(k)]), ...
+        sprintf('sample batch point %d', k));
+end
+check(isequal(double(b.medium(:))', [0 0 0 1 0 2]), 'batch media: water, land, outside');
+s = vortex.sample(x, y, 300);          % scalar time broadcast
+check(isequal(size(s.u_mps), [1 6]) && s.u_mps(3) == ocean_nav_mex('field_sample', vortex.Handle, x(3), y(3), 300).u_mps, 'broadcast time');
+check_error(@() ocean_nav_mex('field_sample_batch', vortex.Handle, [1 NaN], [1 2], 0), 'ocean_nav:INVALID_ARGUMENT');
+% Glider steps of 4 vehicles against 4 single steps.
+states = [2000 1500 0.7; 500 500 0; 3000 4000 -2; 3700 1100 1];
+u = [0.004; -0.01; 0.2; 0];
+ts = [100; 0; 500; 20];
+params = ocean_nav.glider_params();
+[next, A, B, medium] = ocean_nav.glider_step(vortex, states, u, ts, 20, params);
+check(isequal(size(next), [4 3]) && isequal(size(A), [3 3 4]) && isequal(size(B), [3 4]) && isequal(size(medium), [4 1]), 'batch step shapes');
+for k = 1:4
+    [n1, A1, B1, m1] = ocean_nav.glider_step(vortex, states(k, :), u(k), ts(k), 20, params);
+    check(isequal(n1, next(k, :)) && isequal(A1, A(:, :, k)) && isequal(B1, B(:, k)) && m1 == medium(k), sprintf('step batch vehicle %d', k));
+end
+check(all(B(:, 3) == 0), 'a saturated command has no control Jacobian');
+check_error(@() ocean_nav.glider_step(vortex, states, u, ts, -1), 'ocean_nav:INVALID_ARGUMENT');
+check_error(@() ocean_nav.glider_step(vortex, states(:, 1:2), u, ts, 20), 'ocean_nav:INVALID_ARGUMENT');
+end
+
+function field_from_arrays()
+% An x/y grid in metres with u = 1e-4 * x and v = 0.1 - 1e-4 * t: linear in x and in time,
+% so the bilinear sample and its gradient are exact between the nodes.
+x = 0:200:4000;
+y = 1000:200:3000;
+times = 1.7e9 + [0 3600];
+[X, ~, T] = ndgrid(x, y, times - times(1));
+u = 1e-4 * X;
+v = 0.1 - 1e-6 * T + 0 * X;
+mask = true(numel(x), numel(y));
+mask(1:3, 1:3) = false;                      % land in the south-west corner
+field = ocean_nav.Field.from_arrays(x, y, times, u, v, 'grid', 1, 'water_mask', mask);
+info = field.info();
+check(info.nx == numel(x) && info.ny == numel(y) && info.time_steps == 2 && abs(info.start_unix_s - times(1)) < 1e-6, 'array field info');
+check(abs(info.x_min_m - 0) < 1e-9 && abs(info.y_min_m - 1000) < 1e-9 && abs(info.cell_size_m - 200) < 1e-9, 'array field extent');
+s = field.sample([1234 3000], [2345 1500], [1800 900]);
+check(max(abs(s.u_mps - 1e-4 * [1234 3000])) < 1e-12 && max(abs(s.v_mps - (0.1 - 1e-6 * [1800 900]))) < 1e-12, 'array field values');
+check(all(abs(squeeze(s.jacobian_per_s(1, 1, :)) - 1e-4) < 1e-12), 'array field gradient');
+check(field.sample(100, 1100, 0).medium == 1 && field.sample(4100, 1100, 0).medium == 2, 'array field land and outside');
+check_error(@() ocean_nav.Field.from_arrays(x, y, times, u(:, :, 1), v, 'grid', 1), 'ocean_nav:GRID_MISMATCH');
+check_error(@() ocean_nav.Field.from_arrays(x, y, times, u, v, 'grid', 1, 'no_such_option', 1), 'ocean_nav:INVALID_ARGUMENT');
+check_error(@() ocean_nav_mex('field_new_from_arrays', ocean_nav.array_field_options('grid', 1), x, y, times, u, v(1:end - 1)), ...
+    'ocean_nav:INVALID_ARGUMENT');
+% A lon/lat grid (the default) is geographic: the plane's origin is its centre.
+lon = -125:0.1:-124;
+lat = 44:0.1:45;
+[LON, ~] = ndgrid(lon, lat);
+geo = ocean_nav.Field.from_arrays(lon, lat, times(1), 0.2 + 0 * LON, 0 * LON);
+gi = geo.info();
+check(gi.is_geographic == 1 && abs(gi.reference_lon_deg + 124.5) < 1e-9 && abs(gi.reference_lat_deg - 44.5) < 1e-9, 'lon/lat array field');
+[x0, y0] = geo.lonlat_to_xy(-124.5, 44.5);
+check(hypot(x0, y0) < 1e-6, 'its reference is the origin');
+g = geo.sample(x0 + 1000, y0 - 2000, 0);
+check(g.medium == 0 && abs(g.u_mps - 0.2) < 1e-9 && abs(g.v_mps) < 1e-9, 'a uniform lon/lat current');
+end
+
+function forecasts_and_rollout_forecast()
+truth = ocean_nav.Field.analytic('double_gyre', 'peak_speed_mps', 0.4, 'period_s', 3600);
+o = ocean_nav.forecast_options('persistence', 'issue_time_s', 600);
+check(o.kind == 0 && o.issue_time_s == 600 && o.eddy_modes > 0, 'forecast options');
+check_error(@() ocean_nav.forecast_options('guess'), 'ocean_nav:INVALID_ARGUMENT');
+f = ocean_nav.forecast(truth, 'persistence', 'issue_time_s', 600);
+x = [300 1200 2500 3900 4800];
+y = [4500 2000 2500 700 100];
+at_issue = truth.sample(x, y, 600);
+for t = [0 600 1800 7200]
+    s = f.sample(x, y, t);
+    check(max(abs([s.u_mps - at_issue.u_mps, s.v_mps - at_issue.v_mps])) < 1e-9, sprintf('persistence at t = %g is the truth at the issue time', t));
+end
+later = truth.sample(x, y, 1800);
+check(max(abs(later.u_mps - at_issue.u_mps)) > 1e-3, 'the truth itself changes (the check above can fail)');
+lag = ocean_nav.forecast(truth, 'lag', 'lag_s', 900);
+s = lag.sample(x, y, 1800);
+before = truth.sample(x, y, 900);
+check(max(abs([s.u_mps - before.u_mps, s.v_mps - before.v_mps])) < 1e-9, 'a lag forecast is the truth lag_s earlier');
+check_error(@() ocean_nav.forecast(truth, 'lag', 'lag_s', -1), 'ocean_nav:INVALID_ARGUMENT');
+% Rollouts: no forecast ([]) is the truth itself; with a forecast the glider still flies the truth.
+mission = ocean_nav.mission_options('start_x_m', 500, 'start_y_m', 500, 'goal_x_m', 4500, 'goal_y_m', 4200);
+[t0, s0] = ocean_nav.rollout(truth, mission, 'compensating');
+[t1, s1] = ocean_nav.rollout(truth, mission, 'compensating', []);
+check(isequal(t0, t1) && isequal(s0, s1), 'rollout_forecast without a forecast = rollout');
+eddies = ocean_nav.forecast(truth, 'eddies', 'eddy_amplitude_mps', 0.3, 'seed', 7);
+[t2, s2] = ocean_nav.rollout(truth, mission, 'compensating', eddies);
+check(~isequal(t2.x_m, t0.x_m), 'a wrong forecast changes the track');
+c = truth.sample(t2.x_m, t2.y_m, t2.t_s);
+check(max(abs([c.u_mps - t2.current_u_mps; c.v_mps - t2.current_v_mps])) < 1e-9, 'the track records the truth''s currents');
+check(s2.steps == numel(t2.t_s) - 1, 'forecast rollout summary');
+clear truth                                  % a forecast keeps its truth alive
+s = f.sample(x, y, 0);
+check(max(abs(s.u_mps - at_issue.u_mps)) < 1e-9, 'a forecast outlives its truth handle');
+end
+
+function netcdf_series()
+path = getenv('OCEAN_NAV_WCOFS');
+if isempty(path)
+    fprintf('   (OCEAN_NAV_WCOFS not set: NetCDF series test skipped)\n');
+    return
+end
+one = ocean_nav.Field.load_netcdf(path, 'cell_size_m', 4000);
+series = ocean_nav.load_netcdf_series({path}, 'cell_size_m', 4000);
+a = one.info();
+b = series.info();
+check(isequal(a, b), 'a series of one file = that file');
+x = linspace(a.x_min_m, a.x_max_m, 7);
+y = linspace(a.y_min_m, a.y_max_m, 7);
+check(isequal(one.sample(x, y, a.t_min_s), series.sample(x, y, b.t_min_s)), 'the same currents');
+[d, name] = fileparts(path);
+pattern = ocean_nav.load_netcdf_series(fullfile(d, [name(1:end - 1) '?.nc']), 'cell_size_m', 4000);
+check(isequal(pattern.info(), a), 'a pattern');
+check_error(@() ocean_nav.load_netcdf_series({path, path}), 'ocean_nav:GRID_MISMATCH');   % times overlap
+check_error(@() ocean_nav.load_netcdf_series({path, '/nonexistent/day2.nc'}), 'ocean_nav:FILE_NOT_FOUND');
+% The batched lon/lat conversions equal the single-point ones; points beyond reach are NaN.
+lon = [a.lon_min_deg + 0.2, a.reference_lon_deg, a.lon_max_deg - 0.2, a.reference_lon_deg + 120];
+lat = [a.lat_min_deg + 0.2, a.reference_lat_deg, a.lat_max_deg - 0.2, a.reference_lat_deg];
+[bx, by, st] = one.lonlat_to_xy(lon, lat);
+check(isequal(st, [0 0 0 11]) && all(isnan([bx(4) by(4)])), 'a point 120 degrees away is OUTSIDE_DOMAIN');
+for k = 1:3
+    [sx, sy] = ocean_nav_mex('field_lonlat_to_xy', one.Handle, lon(k), lat(k));
+    [slon, slat] = ocean_nav_mex('field_xy_to_lonlat', one.Handle, bx(k), by(k));
+    [blon, blat] = one.xy_to_lonlat(bx(k), by(k));
+    check(sx == bx(k) && sy == by(k) && slon == blon && slat == blat, sprintf('lon/lat batch point %d', k));
+end
+check_error(@() one.lonlat_to_xy(lon, lat), 'ocean_nav:OUTSIDE_DOMAIN');
+end
+
+function struct_sizes_and_memory_limit()
+% The gateway was compiled with the library's struct layouts.
+names = {'OceanNavGliderParams', 'OceanNavAnalyticOptions', 'OceanNavFieldInfo', 'OceanNavMissionOptions', ...
+    'OceanNavNetcdfOptions', 'OceanNavPlanOptions', 'OceanNavPolicyOptions', 'OceanNavPolicyInfo', ...
+    'OceanNavAgentOptions', 'OceanNavMinTravelTimeOptions', 'OceanNavMinTravelTimeInfo'};
+for k = 1:numel(names)
+    [n, mine] = ocean_nav.struct_size(names{k});
+    check(isa(n, 'uint32') && n > 4 && n == mine, sprintf('%s: library %d bytes, gateway %d', names{k}, n, mine));
+end
+check_error(@() ocean_nav.struct_size('OceanNavNoSuchThing'), 'ocean_nav:INVALID_ARGUMENT');
+default = ocean_nav.memory_limit();
+check(isa(default, 'uint64') && default == uint64(4) * 1024^3, 'the default memory limit is 4 GiB');
+check(ocean_nav.memory_limit(2^21) == 2^21, 'set and read back');
+field = ocean_nav.Field.analytic('uniform', 'width_m', 2e5, 'height_m', 2e5, 'cell_size_m', 100);
+o = ocean_nav.min_travel_time_options();
+try
+    ocean_nav.min_travel_time(field, [1000 1000], [1.9e5 1.9e5], 0.5, 0, o);
+    raised = '';
+catch err
+    raised = err.identifier;
+end
+ocean_nav.memory_limit(default);
+check(strcmp(raised, 'ocean_nav:TOO_LARGE'), ['a 4-million-node search under a 2 MiB limit: ' raised]);
+check_error(@() ocean_nav.memory_limit(1000), 'ocean_nav:INVALID_ARGUMENT');
+check(ocean_nav.memory_limit() == default, 'restored');
 end
