@@ -22,6 +22,9 @@
  *    (an unknown name is an error). Fields the library adds (a size/version field first) keep
  *    their default value, so the gateway does not depend on the struct's layout beyond the
  *    fields it names.
+ *  - Info (output) structs that start with struct_size (OceanNavFieldInfo, OceanNavPolicyInfo,
+ *    OceanNavMinTravelTimeInfo) get struct_size = sizeof before the call, as the header asks;
+ *    'struct_size' compares the gateway's compiled sizes with the library's.
  *  - C result structs come back as MATLAB structs with the C field names; arrays of structs
  *    (waypoints, trajectories, paths) as one struct of column vectors.
  *  - A failing call raises an error with identifier 'ocean_nav:<STATUS>' (e.g.

@@ -331,7 +331,8 @@ end
 
 function field_from_arrays()
 % An x/y grid in metres with u = 1e-4 * x and v = 0.1 - 1e-4 * t: linear in x and in time,
-% so the bilinear sample and its gradient are exact between the nodes.
+% so the bilinear sample and its gradient are exact between the nodes (up to the float32 the
+% field stores).
 x = 0:200:4000;
 y = 1000:200:3000;
 times = 1.7e9 + [0 3600];
@@ -345,8 +346,8 @@ info = field.info();
 check(info.nx == numel(x) && info.ny == numel(y) && info.time_steps == 2 && abs(info.start_unix_s - times(1)) < 1e-6, 'array field info');
 check(abs(info.x_min_m - 0) < 1e-9 && abs(info.y_min_m - 1000) < 1e-9 && abs(info.cell_size_m - 200) < 1e-9, 'array field extent');
 s = field.sample([1234 3000], [2345 1500], [1800 900]);
-check(max(abs(s.u_mps - 1e-4 * [1234 3000])) < 1e-12 && max(abs(s.v_mps - (0.1 - 1e-6 * [1800 900]))) < 1e-12, 'array field values');
-check(all(abs(squeeze(s.jacobian_per_s(1, 1, :)) - 1e-4) < 1e-12), 'array field gradient');
+check(max(abs(s.u_mps - 1e-4 * [1234 3000])) < 1e-6 && max(abs(s.v_mps - (0.1 - 1e-6 * [1800 900]))) < 1e-6, 'array field values');
+check(all(abs(squeeze(s.jacobian_per_s(1, 1, :)) - 1e-4) < 1e-8), 'array field gradient');
 check(field.sample(100, 1100, 0).medium == 1 && field.sample(4100, 1100, 0).medium == 2, 'array field land and outside');
 check_error(@() ocean_nav.Field.from_arrays(x, y, times, u(:, :, 1), v, 'grid', 1), 'ocean_nav:GRID_MISMATCH');
 check_error(@() ocean_nav.Field.from_arrays(x, y, times, u, v, 'grid', 1, 'no_such_option', 1), 'ocean_nav:INVALID_ARGUMENT');
@@ -362,7 +363,8 @@ check(gi.is_geographic == 1 && abs(gi.reference_lon_deg + 124.5) < 1e-9 && abs(g
 [x0, y0] = geo.lonlat_to_xy(-124.5, 44.5);
 check(hypot(x0, y0) < 1e-6, 'its reference is the origin');
 g = geo.sample(x0 + 1000, y0 - 2000, 0);
-check(g.medium == 0 && abs(g.u_mps - 0.2) < 1e-9 && abs(g.v_mps) < 1e-9, 'a uniform lon/lat current');
+% (eastward on the plane up to the turn of the meridians away from the reference: < 1e-3 rad)
+check(g.medium == 0 && abs(hypot(g.u_mps, g.v_mps) - 0.2) < 1e-6 && abs(g.v_mps) < 2e-4, 'a uniform lon/lat current');
 end
 
 function forecasts_and_rollout_forecast()
@@ -384,7 +386,7 @@ lag = ocean_nav.forecast(truth, 'lag', 'lag_s', 900);
 s = lag.sample(x, y, 1800);
 before = truth.sample(x, y, 900);
 check(max(abs([s.u_mps - before.u_mps, s.v_mps - before.v_mps])) < 1e-9, 'a lag forecast is the truth lag_s earlier');
-check_error(@() ocean_nav.forecast(truth, 'lag', 'lag_s', -1), 'ocean_nav:INVALID_ARGUMENT');
+check_error(@() ocean_nav.forecast(truth, 9), 'ocean_nav:INVALID_ARGUMENT');               % no such kind
 % Rollouts: no forecast ([]) is the truth itself; with a forecast the glider still flies the truth.
 mission = ocean_nav.mission_options('start_x_m', 500, 'start_y_m', 500, 'goal_x_m', 4500, 'goal_y_m', 4200);
 [t0, s0] = ocean_nav.rollout(truth, mission, 'compensating');
@@ -411,13 +413,13 @@ one = ocean_nav.Field.load_netcdf(path, 'cell_size_m', 4000);
 series = ocean_nav.load_netcdf_series({path}, 'cell_size_m', 4000);
 a = one.info();
 b = series.info();
-check(isequal(a, b), 'a series of one file = that file');
+check(isequaln(a, b), 'a series of one file = that file');
 x = linspace(a.x_min_m, a.x_max_m, 7);
 y = linspace(a.y_min_m, a.y_max_m, 7);
 check(isequal(one.sample(x, y, a.t_min_s), series.sample(x, y, b.t_min_s)), 'the same currents');
 [d, name] = fileparts(path);
 pattern = ocean_nav.load_netcdf_series(fullfile(d, [name(1:end - 1) '?.nc']), 'cell_size_m', 4000);
-check(isequal(pattern.info(), a), 'a pattern');
+check(isequaln(pattern.info(), a), 'a pattern');
 check_error(@() ocean_nav.load_netcdf_series({path, path}), 'ocean_nav:GRID_MISMATCH');   % times overlap
 check_error(@() ocean_nav.load_netcdf_series({path, '/nonexistent/day2.nc'}), 'ocean_nav:FILE_NOT_FOUND');
 % The batched lon/lat conversions equal the single-point ones; points beyond reach are NaN.
@@ -447,16 +449,16 @@ check_error(@() ocean_nav.struct_size('OceanNavNoSuchThing'), 'ocean_nav:INVALID
 default = ocean_nav.memory_limit();
 check(isa(default, 'uint64') && default == uint64(4) * 1024^3, 'the default memory limit is 4 GiB');
 check(ocean_nav.memory_limit(2^21) == 2^21, 'set and read back');
-field = ocean_nav.Field.analytic('uniform', 'width_m', 2e5, 'height_m', 2e5, 'cell_size_m', 100);
-o = ocean_nav.min_travel_time_options();
+field = ocean_nav.Field.analytic('uniform');
+o = ocean_nav.plan_options('horizon_steps', 5000);   % a workspace of about 5 MB
 try
-    ocean_nav.min_travel_time(field, [1000 1000], [1.9e5 1.9e5], 0.5, 0, o);
+    ocean_nav.plan(field, [500 500 0], [4500 4200], 0, o);
     raised = '';
 catch err
     raised = err.identifier;
 end
 ocean_nav.memory_limit(default);
-check(strcmp(raised, 'ocean_nav:TOO_LARGE'), ['a 4-million-node search under a 2 MiB limit: ' raised]);
+check(strcmp(raised, 'ocean_nav:TOO_LARGE'), ['a 5000-step plan under a 2 MiB limit: ' raised]);
 check_error(@() ocean_nav.memory_limit(1000), 'ocean_nav:INVALID_ARGUMENT');
 check(ocean_nav.memory_limit() == default, 'restored');
 end
