@@ -82,7 +82,7 @@ fn example_runs_under_octave() {
 }
 
 /// The gateway's struct descriptors name every field of the header's structs (a field the
-/// library adds is then visible from MATLAB), except padding (`reserved`) and the struct-size
+/// library adds is then visible from MATLAB), except padding (`reserved*`) and the struct-size
 /// field the defaults fill.
 #[test]
 fn gateway_describes_every_header_field() {
@@ -97,7 +97,7 @@ fn gateway_describes_every_header_field() {
         let fields: Vec<&str> = fields.split(' ').collect();
         let body = header_struct(&header, name).unwrap_or_else(|| panic!("{name} is not a struct of the header"));
         for field in body {
-            if field == "reserved" || field == "struct_size" {
+            if field.starts_with("reserved") || field == "struct_size" {
                 continue;
             }
             assert!(fields.contains(&field.as_str()), "the gateway's {name} lacks field {field}");

@@ -130,6 +130,8 @@ static const FieldDesc NETCDF_OPTIONS_FIELDS[] = {
     FIELD(OceanNavNetcdfOptions, time_variable, T_CHARS),
     FIELD(OceanNavNetcdfOptions, lon_variable, T_CHARS),
     FIELD(OceanNavNetcdfOptions, lat_variable, T_CHARS),
+    FIELD(OceanNavNetcdfOptions, time_reference_unix_s, T_F64),
+    FIELD(OceanNavNetcdfOptions, grid_file, T_CHARS),
 };
 static const StructDesc NETCDF_OPTIONS = DESCRIBE(OceanNavNetcdfOptions, NETCDF_OPTIONS_FIELDS);
 
@@ -148,6 +150,7 @@ static const FieldDesc FIELD_INFO_FIELDS[] = {
     FIELD(OceanNavFieldInfo, is_geographic, T_I32),
     FIELD(OceanNavFieldInfo, reference_lat_deg, T_F64),
     FIELD(OceanNavFieldInfo, reference_lon_deg, T_F64),
+    FIELD(OceanNavFieldInfo, times_are_relative, T_I32),
     FIELD(OceanNavFieldInfo, lat_min_deg, T_F64),
     FIELD(OceanNavFieldInfo, lat_max_deg, T_F64),
     FIELD(OceanNavFieldInfo, lon_min_deg, T_F64),
@@ -181,6 +184,7 @@ static const FieldDesc PLAN_OPTIONS_FIELDS[] = {
     FIELD(OceanNavPlanOptions, replan_every_steps, T_U32),
     FIELD(OceanNavPlanOptions, max_iterations_per_replan, T_U32),
     FIELD(OceanNavPlanOptions, feedback, T_I32),
+    FIELD(OceanNavPlanOptions, initial_guess, T_I32),
 };
 static const StructDesc PLAN_OPTIONS = DESCRIBE(OceanNavPlanOptions, PLAN_OPTIONS_FIELDS);
 
@@ -262,6 +266,7 @@ static const FieldDesc MIN_TRAVEL_TIME_OPTIONS_FIELDS[] = {
     FIELD(OceanNavMinTravelTimeOptions, bounds_x_max_m, T_F64),
     FIELD(OceanNavMinTravelTimeOptions, bounds_y_min_m, T_F64),
     FIELD(OceanNavMinTravelTimeOptions, bounds_y_max_m, T_F64),
+    FIELD(OceanNavMinTravelTimeOptions, target_relative_accuracy, T_F64),
 };
 static const StructDesc MIN_TRAVEL_TIME_OPTIONS = DESCRIBE(OceanNavMinTravelTimeOptions, MIN_TRAVEL_TIME_OPTIONS_FIELDS);
 
@@ -284,6 +289,8 @@ static const FieldDesc MIN_TRAVEL_TIME_INFO_FIELDS[] = {
     FIELD(OceanNavMinTravelTimeInfo, grid_ny, T_U64),
     FIELD(OceanNavMinTravelTimeInfo, steps, T_U64),
     FIELD(OceanNavMinTravelTimeInfo, reinitialisations, T_U64),
+    FIELD(OceanNavMinTravelTimeInfo, relative_error_estimate, T_F64),
+    FIELD(OceanNavMinTravelTimeInfo, grids_solved, T_U64),
 };
 static const StructDesc MIN_TRAVEL_TIME_INFO = DESCRIBE(OceanNavMinTravelTimeInfo, MIN_TRAVEL_TIME_INFO_FIELDS);
 
@@ -478,7 +485,7 @@ static void struct_from_mx(void *c, const StructDesc *d, const mxArray *s, size_
             }
         }
         if (f == NULL) {
-            if (strcmp(name, "reserved") == 0) {
+            if (strncmp(name, "reserved", 8) == 0) { /* padding */
                 continue;
             }
             fail("%s has no field '%s' (%s)", where, name, d->c_name);
