@@ -82,3 +82,12 @@ def test_readme_and_example_exist():
     readme = (MATLAB_DIR / "README.md").read_text()
     assert "example_vortex" in readme and (MATLAB_DIR / "example_vortex.m").is_file()
     assert "mkoctfile" in readme and "mex " in readme
+
+
+def test_every_command_is_called_by_the_package_or_its_tests():
+    used = set()
+    for path in M_FILES:
+        used |= set(re.findall(r"ocean_nav_mex\(\s*'(\w+)'", path.read_text()))
+    rust = (c_header.ROOT / "tests" / "matlab_octave.rs").read_text()
+    used |= set(re.findall(r"ocean_nav_mex\('(\w+)'", rust))
+    assert sorted(commands() - used) == [], "gateway commands nothing calls (untested)"
