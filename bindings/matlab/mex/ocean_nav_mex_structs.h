@@ -130,6 +130,8 @@ static const FieldDesc NETCDF_OPTIONS_FIELDS[] = {
     FIELD(OceanNavNetcdfOptions, time_variable, T_CHARS),
     FIELD(OceanNavNetcdfOptions, lon_variable, T_CHARS),
     FIELD(OceanNavNetcdfOptions, lat_variable, T_CHARS),
+    FIELD(OceanNavNetcdfOptions, time_reference_unix_s, T_F64),
+    FIELD(OceanNavNetcdfOptions, grid_file, T_CHARS),
 };
 static const StructDesc NETCDF_OPTIONS = DESCRIBE(OceanNavNetcdfOptions, NETCDF_OPTIONS_FIELDS);
 
@@ -148,6 +150,7 @@ static const FieldDesc FIELD_INFO_FIELDS[] = {
     FIELD(OceanNavFieldInfo, is_geographic, T_I32),
     FIELD(OceanNavFieldInfo, reference_lat_deg, T_F64),
     FIELD(OceanNavFieldInfo, reference_lon_deg, T_F64),
+    FIELD(OceanNavFieldInfo, times_are_relative, T_I32),
     FIELD(OceanNavFieldInfo, lat_min_deg, T_F64),
     FIELD(OceanNavFieldInfo, lat_max_deg, T_F64),
     FIELD(OceanNavFieldInfo, lon_min_deg, T_F64),
@@ -181,6 +184,7 @@ static const FieldDesc PLAN_OPTIONS_FIELDS[] = {
     FIELD(OceanNavPlanOptions, replan_every_steps, T_U32),
     FIELD(OceanNavPlanOptions, max_iterations_per_replan, T_U32),
     FIELD(OceanNavPlanOptions, feedback, T_I32),
+    FIELD(OceanNavPlanOptions, initial_guess, T_I32),
 };
 static const StructDesc PLAN_OPTIONS = DESCRIBE(OceanNavPlanOptions, PLAN_OPTIONS_FIELDS);
 
@@ -262,6 +266,7 @@ static const FieldDesc MIN_TRAVEL_TIME_OPTIONS_FIELDS[] = {
     FIELD(OceanNavMinTravelTimeOptions, bounds_x_max_m, T_F64),
     FIELD(OceanNavMinTravelTimeOptions, bounds_y_min_m, T_F64),
     FIELD(OceanNavMinTravelTimeOptions, bounds_y_max_m, T_F64),
+    FIELD(OceanNavMinTravelTimeOptions, target_relative_accuracy, T_F64),
 };
 static const StructDesc MIN_TRAVEL_TIME_OPTIONS = DESCRIBE(OceanNavMinTravelTimeOptions, MIN_TRAVEL_TIME_OPTIONS_FIELDS);
 
@@ -284,6 +289,8 @@ static const FieldDesc MIN_TRAVEL_TIME_INFO_FIELDS[] = {
     FIELD(OceanNavMinTravelTimeInfo, grid_ny, T_U64),
     FIELD(OceanNavMinTravelTimeInfo, steps, T_U64),
     FIELD(OceanNavMinTravelTimeInfo, reinitialisations, T_U64),
+    FIELD(OceanNavMinTravelTimeInfo, relative_error_estimate, T_F64),
+    FIELD(OceanNavMinTravelTimeInfo, grids_solved, T_U64),
 };
 static const StructDesc MIN_TRAVEL_TIME_INFO = DESCRIBE(OceanNavMinTravelTimeInfo, MIN_TRAVEL_TIME_INFO_FIELDS);
 
@@ -294,12 +301,36 @@ static const FieldDesc EXPORT_OPTIONS_FIELDS[] = {
 };
 static const StructDesc EXPORT_OPTIONS = DESCRIBE(OceanNavExportOptions, EXPORT_OPTIONS_FIELDS);
 
+static const FieldDesc ARRAY_FIELD_OPTIONS_FIELDS[] = {
+    FIELD(OceanNavArrayFieldOptions, grid, T_I32),
+    FIELD(OceanNavArrayFieldOptions, time_outside, T_I32),
+    FIELD(OceanNavArrayFieldOptions, cell_size_m, T_F64),
+    FIELD(OceanNavArrayFieldOptions, reference_lat_deg, T_F64),
+    FIELD(OceanNavArrayFieldOptions, reference_lon_deg, T_F64),
+};
+static const StructDesc ARRAY_FIELD_OPTIONS = DESCRIBE(OceanNavArrayFieldOptions, ARRAY_FIELD_OPTIONS_FIELDS);
+
+static const FieldDesc FORECAST_OPTIONS_FIELDS[] = {
+    FIELD(OceanNavForecastOptions, kind, T_I32),
+    FIELD(OceanNavForecastOptions, eddy_modes, T_U32),
+    FIELD(OceanNavForecastOptions, seed, T_U64),
+    FIELD(OceanNavForecastOptions, issue_time_s, T_F64),
+    FIELD(OceanNavForecastOptions, lag_s, T_F64),
+    FIELD(OceanNavForecastOptions, smoothing_scale_m, T_F64),
+    FIELD(OceanNavForecastOptions, smoothing_time_step_s, T_F64),
+    FIELD(OceanNavForecastOptions, horizon_s, T_F64),
+    FIELD(OceanNavForecastOptions, eddy_amplitude_mps, T_F64),
+    FIELD(OceanNavForecastOptions, eddy_length_scale_m, T_F64),
+    FIELD(OceanNavForecastOptions, eddy_period_s, T_F64),
+};
+static const StructDesc FORECAST_OPTIONS = DESCRIBE(OceanNavForecastOptions, FORECAST_OPTIONS_FIELDS);
+
 /* Every descriptor, for the 'describe' command (the tests compare them with the header). */
 static const StructDesc *const DESCRIPTORS[] = {
     &ANALYTIC_OPTIONS, &OBSTACLE, &CURRENT_SAMPLE, &GLIDER_PARAMS, &STATE, &MISSION_OPTIONS, &TRAJECTORY_POINT,
     &ROLLOUT_SUMMARY, &NETCDF_OPTIONS, &FIELD_INFO, &PLAN_OPTIONS, &WAYPOINT, &PLAN_SUMMARY, &MPC_STATS,
     &POLICY_OPTIONS, &POLICY_INFO, &AGENT_OPTIONS, &MIN_TRAVEL_TIME_OPTIONS, &PATH_POINT, &MIN_TRAVEL_TIME_INFO,
-    &EXPORT_OPTIONS,
+    &EXPORT_OPTIONS, &ARRAY_FIELD_OPTIONS, &FORECAST_OPTIONS,
 };
 
 /* ---------------------------------------------------------------------------------------- */
@@ -454,7 +485,7 @@ static void struct_from_mx(void *c, const StructDesc *d, const mxArray *s, size_
             }
         }
         if (f == NULL) {
-            if (strcmp(name, "reserved") == 0) {
+            if (strncmp(name, "reserved", 8) == 0) { /* padding */
                 continue;
             }
             fail("%s has no field '%s' (%s)", where, name, d->c_name);
