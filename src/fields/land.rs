@@ -10,9 +10,11 @@
 //!
 //! Conventions: the raster samples [`CurrentField::medium`] at its nodes at one time; only
 //! [`Medium::Water`] is water (land, obstacles and gaps outside the domain inside the rectangle
-//! are not). The signed distance is positive in water (metres to the nearest non-water node),
-//! negative elsewhere (minus the metres to the nearest water node), exact Euclidean between
-//! nodes (Felzenszwalb–Huttenlocher), bilinear in between.
+//! are not). The signed distance is the distance to the water's edge, taken halfway between a
+//! water node and a non-water node: positive in water (metres to the nearest non-water node less
+//! half a cell), negative elsewhere (minus the metres to the nearest water node less half a
+//! cell), exact Euclidean between nodes (Felzenszwalb–Huttenlocher), bilinear in between; its
+//! gradient has length about 1 across the edge too.
 
 use std::sync::{Arc, Mutex};
 
@@ -85,6 +87,28 @@ impl RasterSpec {
         Ok(RasterSpec { x0_m: e.x_min_m, y0_m: e.y_min_m, cell_x_m: w / (nx - 1) as f64, cell_y_m: h / (ny - 1) as f64, nx, ny, t_s })
     }
 
+    /// Nodes at the centres of equal cells tiling the field's whole extent (the field's own
+    /// cell size, coarsened to at most `max_per_side` cells per side), at time `t_s`: no node on
+    /// the domain's edge. Fails for an unbounded field.
+    ///
+    /// Why besides [`RasterSpec::for_field`]: iLQR's land penalty samples here, so that the
+    /// straight lines through the field's own nodes (where plans between grid points run) lie
+    /// midway between raster nodes, where the bilinear gradient is the centred difference.
+    pub fn cell_centres(field: &dyn CurrentField, t_s: f64, max_per_side: usize) -> Result<Self> {
+        let e = field.extent();
+        let (w, h) = (e.width_m(), e.height_m());
+        if !(w.is_finite() && h.is_finite() && w > 0.0 && h > 0.0) {
+            return Err(Error::invalid("the field's extent is unbounded; a land raster needs a rectangle"));
+        }
+        let max = max_per_side.clamp(2, 4000);
+        let cell = if e.cell_size_m.is_finite() && e.cell_size_m > 0.0 { e.cell_size_m } else { w.min(h) / 100.0 };
+        let cell = cell.max(w / max as f64).max(h / max as f64);
+        let nx = ((w / cell).ceil() as usize).clamp(2, max);
+        let ny = ((h / cell).ceil() as usize).clamp(2, max);
+        let (cell_x_m, cell_y_m) = (w / nx as f64, h / ny as f64);
+        Ok(RasterSpec { x0_m: e.x_min_m + 0.5 * cell_x_m, y0_m: e.y_min_m + 0.5 * cell_y_m, cell_x_m, cell_y_m, nx, ny, t_s })
+    }
+
     /// Position of node `(i, j)` (m).
     #[inline]
     pub fn node(&self, i: usize, j: usize) -> [f64; 2] {
@@ -115,8 +139,8 @@ pub struct LandRaster {
     pub spec: RasterSpec,
     /// `water[j·nx + i]`: node `(i, j)` is navigable water.
     pub water: Vec<bool>,
-    /// Signed distance (m) at each node: positive in water, negative elsewhere (see the module
-    /// documentation); `f64::INFINITY` in water when there is no land at all.
+    /// Signed distance (m) to the water's edge at each node: positive in water, negative
+    /// elsewhere (see the module documentation); `f64::INFINITY` in water when there is no land at all.
     pub signed_distance_m: Vec<f64>,
 }
 
@@ -158,7 +182,7 @@ impl LandRaster {
         Some(flood(self.spec.nx, self.spec.ny, &seeds, |k| self.water[k]))
     }
 
-    /// Signed distance to land (m) at `p` and its gradient (1, per metre of distance per metre),
+    /// Signed distance to the water's edge (m) at `p` and its gradient (1, per metre of distance per metre),
     /// bilinear between nodes; the gradient vanishes across a direction where `p` lies beyond
     /// the outer nodes. Positive in water.
     pub fn signed_distance_at(&self, p: [f64; 2]) -> (f64, [f64; 2]) {
@@ -207,11 +231,13 @@ pub fn flood(nx: usize, ny: usize, seeds: &[usize], passable: impl Fn(usize) -> 
     seen
 }
 
-/// Signed Euclidean distance between nodes (see the module documentation).
+/// Signed Euclidean distance to the water's edge, halfway between nodes (see the module
+/// documentation).
 fn signed_distance(spec: &RasterSpec, water: &[bool]) -> Vec<f64> {
     let to_land = distance_transform(spec, |k| !water[k]);
     let to_water = distance_transform(spec, |k| water[k]);
-    (0..water.len()).map(|k| if water[k] { to_land[k] } else { -to_water[k] }).collect()
+    let half_cell_m = 0.5 * spec.cell_x_m.min(spec.cell_y_m);
+    (0..water.len()).map(|k| if water[k] { to_land[k] - half_cell_m } else { half_cell_m - to_water[k] }).collect()
 }
 
 /// Exact Euclidean distance (m) from every node to the nearest node where `feature` holds

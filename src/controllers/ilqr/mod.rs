@@ -33,8 +33,9 @@
 //! **Domain and land.** Leaving the field's rectangle is penalised smoothly: `½ w_d d²` for the
 //! distance `d` a state lies beyond the domain shrunk by a margin (`w_d` relative to the
 //! position weights). Coming closer to land than a clearance `c` is penalised by `½ w_l (c − d)²`
-//! for the signed distance `d` to land, taken from a distance map the solver samples once from
-//! the field's land mask (`LandMap`), so plans are pushed off coasts and around islands.
+//! for the signed distance `d` to land (and its gradient), taken from the field's land raster
+//! (`fields::land`, exact Euclidean, cached by the field), so plans are pushed off coasts and
+//! around islands.
 //! Feasibility itself is enforced by the line search, lexicographically: a candidate with more
 //! states outside water (land, outside the domain or the field's time span) than the current
 //! plan is never accepted, one with fewer always is, and between equals the usual decrease test

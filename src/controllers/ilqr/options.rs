@@ -189,7 +189,8 @@ pub struct IlqrOptions {
     /// Which second-order terms of the dynamics the backward pass uses.
     pub curvature: CurvatureModel,
     /// Plans are kept this far from land (m): closer, or on land, the squared shortfall of the
-    /// signed distance to land is penalised (see `LandMap`). 0 turns the penalty off.
+    /// signed distance to land is penalised (on the field's land raster,
+    /// [`crate::fields::land`]). 0 turns the penalty off.
     pub land_clearance_m: f64,
     /// Weight of that penalty, relative to the largest position weight of `W_p` and `W_f`.
     pub land_weight_relative: f64,

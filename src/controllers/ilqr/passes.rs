@@ -4,9 +4,10 @@
 
 use nalgebra::{Matrix3, RowVector3, Vector3};
 
-use super::cost::{CostModel, LandMap};
+use super::cost::CostModel;
 use super::kinematics::Kinematics;
 use super::problem::Problem;
+use crate::fields::land::LandRaster;
 use crate::fields::Medium;
 use crate::vehicle::GliderState;
 
@@ -54,7 +55,7 @@ pub(super) struct Reference<'a> {
 pub(super) fn rollout(
     problem: &Problem<'_>,
     cost: &CostModel,
-    land: Option<&LandMap>,
+    land: Option<&LandRaster>,
     out: &mut Trajectory,
     reference: Option<Reference<'_>>,
 ) -> Forward {
@@ -113,7 +114,7 @@ pub(super) struct BackwardPass {
 #[allow(clippy::too_many_arguments)]
 pub(super) fn backward(
     cost: &CostModel,
-    land: Option<&LandMap>,
+    land: Option<&LandRaster>,
     kin: &Kinematics,
     t: &Trajectory,
     mu: f64,

@@ -2,7 +2,8 @@
 //! the checks of its inputs against the field (start and goal in water, horizon within the data).
 
 use crate::error::{ensure_finite, ensure_positive, Error, Result};
-use crate::fields::{CurrentField, Medium};
+use crate::fields::land::require_water;
+use crate::fields::CurrentField;
 use crate::vehicle::{Glider, GliderState};
 
 /// One optimal-control problem: where from, when, where to, with which vehicle and steps.
@@ -32,19 +33,7 @@ impl Problem<'_> {
         if self.horizon_steps == 0 || self.horizon_steps > 1_000_000 {
             return Err(Error::invalid(format!("horizon_steps must lie in 1..=1000000, got {}", self.horizon_steps)));
         }
-        let (x, y) = (self.start.x_m, self.start.y_m);
-        match self.field.medium(x, y, self.start_time_s) {
-            Medium::Water => Ok(()),
-            Medium::Land => Err(Error::OnLand(format!("start ({x:.1} m, {y:.1} m) is on land or inside an obstacle"))),
-            Medium::OutsideDomain => Err(Error::OutsideDomain(format!("start ({x:.1} m, {y:.1} m) lies outside the field's domain"))),
-            Medium::OutsideTime => {
-                let e = self.field.extent();
-                Err(Error::OutsideDomain(format!(
-                    "start time {} s lies outside the field's time span [{}, {}] s",
-                    self.start_time_s, e.t_min_s, e.t_max_s
-                )))
-            }
-        }
+        require_water(self.field, "start", [self.start.x_m, self.start.y_m], self.start_time_s)
     }
 
     /// Time of state `k`.
@@ -75,13 +64,7 @@ pub fn available_horizon(field: &dyn CurrentField, start_time_s: f64, dt_s: f64,
 /// Fails with [`Error::OnLand`] or [`Error::OutsideDomain`] unless the goal lies in water at
 /// `t_s`.
 pub fn check_goal(field: &dyn CurrentField, goal_in_world: [f64; 2], t_s: f64) -> Result<()> {
-    let [x, y] = goal_in_world;
-    ensure_finite("goal x", x)?;
-    ensure_finite("goal y", y)?;
-    match field.medium(x, y, t_s) {
-        Medium::Water => Ok(()),
-        Medium::Land => Err(Error::OnLand(format!("goal ({x:.1} m, {y:.1} m) is on land or inside an obstacle"))),
-        Medium::OutsideDomain => Err(Error::OutsideDomain(format!("goal ({x:.1} m, {y:.1} m) lies outside the field's domain"))),
-        Medium::OutsideTime => Err(Error::OutsideDomain(format!("time {t_s} s lies outside the field's time span"))),
-    }
+    ensure_finite("goal x", goal_in_world[0])?;
+    ensure_finite("goal y", goal_in_world[1])?;
+    require_water(field, "goal", goal_in_world, t_s)
 }

@@ -3,10 +3,11 @@
 //! adjoint gradient.
 
 use std::mem;
+use std::sync::Arc;
 
 use nalgebra::{RowVector3, Vector3};
 
-use super::cost::{land_of, CostModel, LandKey, LandMap};
+use super::cost::{land_of, CostModel, HeldLand};
 use super::kinematics::Kinematics;
 use super::options::{IlqrOptions, InitialGuess};
 use super::passes::{backward, rollout, Forward, Reference, Trajectory};
@@ -15,6 +16,7 @@ use super::report::{IlqrSolution, InitialControls, IterationRecord, SolveReport,
 use super::seed;
 use crate::controllers::{ControlContext, Controller, CurrentCompensating};
 use crate::error::{ensure_finite, ensure_positive, Error, Result};
+use crate::fields::land::{land_raster, RasterSpec};
 use crate::vehicle::{wrap_angle, GliderState};
 
 /// The solver, holding its workspace between solves. One thread at a time.
@@ -33,8 +35,8 @@ pub struct Ilqr {
     /// Set when the gains in `k_fb` do not belong to the current plan: what is needed to
     /// compute them on first use (cost, kinematics, regularisation, turn-rate limit).
     stale_gains: Option<(CostModel, Kinematics, f64, f64)>,
-    /// The land map of the last field planned through (`None` inside: that field has no land).
-    land: Option<(LandKey, Option<LandMap>)>,
+    /// The land raster of the last field planned through (kept by that field's own cache).
+    land: Option<HeldLand>,
     /// The time-optimal seed of the last solve, when it was seeded (see [`Ilqr::solve_toward`]).
     seed: Vec<f64>,
 }
@@ -88,24 +90,36 @@ impl Ilqr {
         self.stale_gains = None;
     }
 
-    /// Builds (or reuses) the land map of `problem.field` when the land penalty is on.
-    ///
-    /// The map is cached by the field's address and extent, so an MPC flying one field samples it
-    /// once; [`Ilqr::forget_land_map`] drops it (do so before planning through a different field
-    /// that might live at the same address).
-    fn prepare_land(&mut self, problem: &Problem<'_>) {
+    /// Fetches the land raster of `problem.field` for the land penalty when it is on:
+    /// [`land_raster`] at the centres of the field's cells ([`RasterSpec::cell_centres`], at most
+    /// [`Ilqr::LAND_NODES_PER_SIDE`] a side) at the start of the field's time span (the problem's start time when that is
+    /// unbounded), so an MPC flying one field asks for the same raster on every re-plan and the
+    /// field's cache serves it without building or allocating. A field without a cache gets a
+    /// new raster on every solve. An unbounded field has no raster and no land penalty.
+    fn prepare_land(&mut self, problem: &Problem<'_>) -> Result<()> {
         if self.options.land_clearance_m == 0.0 || self.options.land_weight_relative == 0.0 {
-            return;
+            return Ok(());
         }
-        let key = LandKey::of(problem.field);
-        if self.land.as_ref().is_some_and(|(k, _)| *k == key) {
-            return;
+        let field = problem.field;
+        let e = field.extent();
+        let t_s = if e.t_min_s.is_finite() { e.t_min_s } else { problem.start_time_s };
+        let bounded = [e.x_min_m, e.x_max_m, e.y_min_m, e.y_max_m].iter().all(|v| v.is_finite());
+        if !bounded {
+            self.land = None;
+            return Ok(());
         }
-        self.land = Some((key, LandMap::build(problem.field, problem.start_time_s)));
+        let raster = land_raster(field, RasterSpec::cell_centres(field, t_s, Self::LAND_NODES_PER_SIDE)?)?;
+        if !self.land.as_ref().is_some_and(|held| Arc::ptr_eq(&held.raster, &raster)) {
+            self.land = Some(HeldLand::new(raster));
+        }
+        Ok(())
     }
 
-    /// Drops the cached land map (see the land-clearance penalty); the next solve samples the
-    /// field's land again.
+    /// Largest land raster of the land penalty, in nodes per side.
+    pub const LAND_NODES_PER_SIDE: usize = 400;
+
+    /// Lets go of the land raster held for the land penalty (the field keeps its own copy in its
+    /// cache; the next solve asks the field again).
     pub fn forget_land_map(&mut self) {
         self.land = None;
     }
@@ -164,7 +178,7 @@ impl Ilqr {
             }
         }
         self.prepare(n);
-        self.prepare_land(problem);
+        self.prepare_land(problem)?;
         self.t0_s = problem.start_time_s;
         self.dt_s = problem.dt_s;
         let initial_controls = match warm_start {
@@ -474,7 +488,7 @@ impl Ilqr {
             ensure_finite("control", c)?;
             *u = c.clamp(-umax_radps, umax_radps);
         }
-        self.prepare_land(problem);
+        self.prepare_land(problem)?;
         let cost = CostModel::new(&self.options, problem);
         let land = land_of(&self.land, &self.options);
         self.current.xs[0] = problem.start.to_vector();
@@ -521,5 +535,51 @@ mod tests {
         assert!(report.converged(), "{report:?}");
         let worst = solver.controls().iter().fold(0.0f64, |m, u| m.max(u.abs()));
         assert!(worst < 1e-5, "largest turn rate {worst}");
+    }
+}
+
+#[cfg(test)]
+mod land_tests {
+    use super::*;
+    use crate::fields::{AnalyticField, AnalyticOptions, CurrentField, Obstacle, Obstacles, PatternKind};
+    use crate::vehicle::Glider;
+
+    fn field_with(obstacles: Obstacles) -> AnalyticField {
+        let mut o = AnalyticOptions::new(PatternKind::Uniform);
+        o.peak_speed_mps = 0.0;
+        AnalyticField::new(o, obstacles).unwrap()
+    }
+
+    fn problem(field: &dyn CurrentField) -> Problem<'_> {
+        Problem {
+            field,
+            glider: Glider::default(),
+            start: GliderState::new(500.0, 2500.0, 0.0),
+            start_time_s: 0.0,
+            goal_in_world: [4500.0, 2500.0],
+            dt_s: 20.0,
+            horizon_steps: 60,
+        }
+    }
+
+    /// A field dropped and a different one (same extent, other land) made in its place, at the
+    /// same address: a solver that planned through the first must not use the first's land.
+    #[test]
+    fn a_new_field_at_a_freed_address_gets_its_own_land() {
+        let island = Obstacle::Circle { center_x_m: 1000.0, center_y_m: 2700.0, radius_m: 400.0 };
+        let controls = vec![0.0; 60];
+        let mut gradient = vec![0.0; 60];
+        let mut solver = Ilqr::new(IlqrOptions::default()).unwrap();
+        // The same place in memory holds first the island field, then open water.
+        let mut slot = Box::new(field_with(Obstacles::new(vec![island], None).unwrap()));
+        let address = &*slot as *const AnalyticField;
+        let with_island = solver.cost_and_gradient(&problem(&*slot), &controls, &mut gradient).unwrap();
+        *slot = field_with(Obstacles::none());
+        assert_eq!(address, &*slot as *const AnalyticField, "the second field lives where the first did");
+        assert_eq!(slot.extent(), field_with(Obstacles::none()).extent());
+        let reused = solver.cost_and_gradient(&problem(&*slot), &controls, &mut gradient).unwrap();
+        let fresh = Ilqr::new(IlqrOptions::default()).unwrap().cost_and_gradient(&problem(&*slot), &controls, &mut gradient).unwrap();
+        assert!(with_island > fresh, "the straight path crosses the island: {with_island} vs {fresh}");
+        assert_eq!(reused, fresh, "the open-water field was costed with the dropped field's island");
     }
 }
