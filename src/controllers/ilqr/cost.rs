@@ -162,3 +162,48 @@ pub(super) fn land_of<'a>(held: &'a Option<HeldLand>, options: &IlqrOptions) -> 
     }
     held.as_ref().filter(|h| h.usable).map(|h| &*h.raster)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fields::land::{land_raster, RasterSpec};
+    use crate::fields::{AnalyticField, AnalyticOptions, Obstacle, Obstacles, PatternKind};
+    use crate::vehicle::{Glider, GliderState};
+
+    #[test]
+    fn the_land_penalty_is_half_w_times_the_squared_shortfall_of_the_distance() {
+        let mut o = AnalyticOptions::new(PatternKind::Uniform);
+        o.peak_speed_mps = 0.0;
+        let island = Obstacle::Circle { center_x_m: 2000.0, center_y_m: 3000.0, radius_m: 600.0 };
+        let field = AnalyticField::new(o, Obstacles::new(vec![island], None).unwrap()).unwrap();
+        let problem = Problem {
+            field: &field,
+            glider: Glider::default(),
+            start: GliderState::new(500.0, 500.0, 0.0),
+            start_time_s: 0.0,
+            goal_in_world: [4500.0, 500.0],
+            dt_s: 20.0,
+            horizon_steps: 10,
+        };
+        let options = IlqrOptions { land_clearance_m: 300.0, ..IlqrOptions::default() };
+        let cost = CostModel::new(&options, &problem);
+        let raster = land_raster(&field, RasterSpec::cell_centres(&field, 0.0, 400).unwrap()).unwrap();
+        for (x, y) in [(2000.0, 3750.0), (2720.0, 3000.0), (1650.0, 2650.0), (2000.0, 3200.0)] {
+            let s = Vector3::new(x, y, 0.0);
+            let with = cost.running(&s, Some(&raster));
+            let without = cost.running(&s, None);
+            let exact = (x - 2000.0f64).hypot(y - 3000.0) - 600.0;
+            let short = 300.0 - exact;
+            let expected = 0.5 * cost.w_land * short * short;
+            // Node sampling: the distance within half a cell (50 m) of the exact one.
+            let tol = 0.5 * cost.w_land * ((short + 50.0).powi(2) - (short - 50.0).powi(2));
+            assert!((with.value - without.value - expected).abs() <= tol, "({x}, {y}): {} vs {expected}", with.value - without.value);
+            // The penalty's gradient points into the island (descent pushes away from it).
+            let g = with.grad - without.grad;
+            assert!(g[0] * (x - 2000.0) + g[1] * (y - 3000.0) < 0.0, "({x}, {y}): {g:?}");
+        }
+        // Clear of the island by more than the clearance: no penalty.
+        let far = Vector3::new(4500.0, 500.0, 0.0);
+        assert_eq!(cost.running(&far, Some(&raster)).value, cost.running(&far, None).value);
+    }
+}
