@@ -92,7 +92,7 @@
 /**
  * Minor version of the library.
  */
-#define OCEAN_NAV_VERSION_MINOR 1
+#define OCEAN_NAV_VERSION_MINOR 2
 
 /**
  * Patch version of the library.
@@ -585,6 +585,10 @@ typedef struct OceanNavPolicy OceanNavPolicy;
  */
 typedef struct {
   /**
+   * `sizeof(OceanNavArrayFieldOptions)`, set by `ocean_nav_array_field_options_default`.
+   */
+  uint32_t struct_size;
+  /**
    * One of `OceanNavArrayGrid` (default LON_LAT).
    */
   int32_t grid;
@@ -829,6 +833,10 @@ typedef struct {
  * only the members of the chosen kind are read.
  */
 typedef struct {
+  /**
+   * `sizeof(OceanNavForecastOptions)`, set by `ocean_nav_forecast_options_default`.
+   */
+  uint32_t struct_size;
   /**
    * One of `OceanNavForecastKind`.
    */
@@ -1517,6 +1525,10 @@ typedef struct {
  * How to export. Initialise with `ocean_nav_export_options_default`.
  */
 typedef struct {
+  /**
+   * `sizeof(OceanNavExportOptions)`, set by `ocean_nav_export_options_default`.
+   */
+  uint32_t struct_size;
   /**
    * One of `OceanNavExportFormat`.
    */

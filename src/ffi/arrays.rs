@@ -11,10 +11,11 @@ use std::sync::Arc;
 
 use ndarray::{Array2, Array3};
 
+use super::abi::{read_options, size_u32, versioned, write_default};
 use super::field::OceanNavField;
 use super::netcdf::OceanNavTimeOutside;
 use super::status::{guard, OceanNavStatus};
-use super::{borrow, borrow_slice, require_out, write_out};
+use super::{borrow_slice, require_out, write_out};
 use crate::error::{Error, Result};
 use crate::fields::gridded::{GriddedField, GriddedSpec, NodeClass, RegularGrid, TimeOutside};
 use crate::fields::netcdf::{build_field, Layout, NetcdfOptions, Source, SourceOrigin, MAX_VALUES};
@@ -37,6 +38,8 @@ pub enum OceanNavArrayGrid {
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct OceanNavArrayFieldOptions {
+    /// `sizeof(OceanNavArrayFieldOptions)`, set by `ocean_nav_array_field_options_default`.
+    pub struct_size: u32,
     /// One of `OceanNavArrayGrid` (default LON_LAT).
     pub grid: i32,
     /// One of `OceanNavTimeOutside` (default STRICT).
@@ -54,6 +57,7 @@ pub struct OceanNavArrayFieldOptions {
 impl Default for OceanNavArrayFieldOptions {
     fn default() -> Self {
         OceanNavArrayFieldOptions {
+            struct_size: size_u32::<OceanNavArrayFieldOptions>(),
             grid: OceanNavArrayGrid::LonLat as i32,
             time_outside: OceanNavTimeOutside::Strict as i32,
             cell_size_m: 0.0,
@@ -62,6 +66,8 @@ impl Default for OceanNavArrayFieldOptions {
         }
     }
 }
+
+versioned!(OceanNavArrayFieldOptions, OceanNavArrayFieldOptions::default());
 
 /// The caller's arrays as the loader's messages name them.
 struct Arrays {
@@ -278,10 +284,8 @@ pub fn field_from_arrays(spec: &OceanNavArrayFieldOptions, a: ArrayData, descrip
 #[no_mangle]
 pub extern "C" fn ocean_nav_array_field_options_default(out: *mut OceanNavArrayFieldOptions) -> OceanNavStatus {
     guard("ocean_nav_array_field_options_default", || {
-        require_out(out, "out")?;
-        // SAFETY: `out` is non-NULL and points to caller storage.
-        unsafe { write_out(out, OceanNavArrayFieldOptions::default()) };
-        Ok(())
+        // SAFETY: `out` is NULL or caller storage for the struct (or the older size it declares).
+        unsafe { write_default(out, OceanNavArrayFieldOptions::default()) }
     })
 }
 
@@ -333,8 +337,9 @@ pub extern "C" fn ocean_nav_field_new_from_arrays(
         let options = if options.is_null() {
             OceanNavArrayFieldOptions::default()
         } else {
-            // SAFETY: non-NULL, valid for reads as the caller promises.
-            *unsafe { borrow(options, "options") }?
+            // SAFETY: non-NULL, valid for the `struct_size` bytes it declares, as the caller
+            // promises; no more is read.
+            unsafe { read_options(options, "options") }?
         };
         require_out(out, "out")?;
         // The sizes are checked against the bound before any array is read.

@@ -4,6 +4,7 @@
 use std::ffi::{c_char, CStr};
 use std::path::PathBuf;
 
+use super::abi::{read_options, size_u32, versioned, write_default};
 use super::mission::OceanNavTrajectoryPoint;
 use super::planner::OceanNavWaypoint;
 use super::status::{guard, OceanNavStatus};
@@ -31,6 +32,8 @@ pub enum OceanNavExportFormat {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OceanNavExportOptions {
+    /// `sizeof(OceanNavExportOptions)`, set by `ocean_nav_export_options_default`.
+    pub struct_size: u32,
     /// One of `OceanNavExportFormat`.
     pub format: i32,
     /// Unused; set to 0.
@@ -39,6 +42,31 @@ pub struct OceanNavExportOptions {
     pub when_wpt_dist_m: f64,
     /// Slocum goto list: waypoints at least this far apart along the route (m); 0 keeps all.
     pub min_spacing_m: f64,
+}
+
+impl Default for OceanNavExportOptions {
+    /// GeoJSON; the Slocum defaults of `SlocumOptions`.
+    fn default() -> Self {
+        let s = SlocumOptions::default();
+        OceanNavExportOptions {
+            struct_size: size_u32::<OceanNavExportOptions>(),
+            format: OceanNavExportFormat::Geojson as i32,
+            reserved: 0,
+            when_wpt_dist_m: s.when_wpt_dist_m,
+            min_spacing_m: s.min_spacing_m,
+        }
+    }
+}
+
+versioned!(OceanNavExportOptions, OceanNavExportOptions::default());
+
+/// Reads the caller's export options (checking `struct_size`, never past it).
+///
+/// # Safety
+/// `ptr` NULL or valid for the `struct_size` bytes it declares.
+unsafe fn export_options(ptr: *const OceanNavExportOptions) -> Result<(ExportFormat, SlocumOptions)> {
+    // SAFETY: as the caller guarantees.
+    unsafe { read_options(ptr, "options") }?.to_rust()
 }
 
 impl OceanNavExportOptions {
@@ -54,17 +82,8 @@ impl OceanNavExportOptions {
 #[no_mangle]
 pub extern "C" fn ocean_nav_export_options_default(out: *mut OceanNavExportOptions) -> OceanNavStatus {
     guard("ocean_nav_export_options_default", || {
-        super::require_out(out, "out")?;
-        let s = SlocumOptions::default();
-        let options = OceanNavExportOptions {
-            format: OceanNavExportFormat::Geojson as i32,
-            reserved: 0,
-            when_wpt_dist_m: s.when_wpt_dist_m,
-            min_spacing_m: s.min_spacing_m,
-        };
-        // SAFETY: `out` is non-NULL.
-        unsafe { write_out(out, options) };
-        Ok(())
+        // SAFETY: `out` is NULL or caller storage for the struct (or the older size it declares).
+        unsafe { write_default(out, OceanNavExportOptions::default()) }
     })
 }
 
@@ -176,7 +195,7 @@ pub extern "C" fn ocean_nav_export_waypoints(
 ) -> OceanNavStatus {
     guard("ocean_nav_export_waypoints", || {
         // SAFETY: valid pointers or NULL, as documented.
-        let (format, slocum) = unsafe { borrow(options, "options") }?.to_rust()?;
+        let (format, slocum) = unsafe { export_options(options) }?;
         // SAFETY: as above.
         let text = unsafe { waypoint_route(waypoints, count) }?.write(format, &slocum)?;
         // SAFETY: as above.
@@ -196,7 +215,7 @@ pub extern "C" fn ocean_nav_export_waypoints_file(
 ) -> OceanNavStatus {
     guard("ocean_nav_export_waypoints_file", || {
         // SAFETY: valid pointers or NULL, as documented.
-        let (format, slocum) = unsafe { borrow(options, "options") }?.to_rust()?;
+        let (format, slocum) = unsafe { export_options(options) }?;
         // SAFETY: as above.
         let path = unsafe { path_arg(path) }?;
         // SAFETY: as above.
@@ -219,7 +238,7 @@ pub extern "C" fn ocean_nav_export_trajectory(
 ) -> OceanNavStatus {
     guard("ocean_nav_export_trajectory", || {
         // SAFETY: valid pointers or NULL, as documented.
-        let (format, slocum) = unsafe { borrow(options, "options") }?.to_rust()?;
+        let (format, slocum) = unsafe { export_options(options) }?;
         // SAFETY: as above.
         let text = unsafe { trajectory_route(field, points, count) }?.write(format, &slocum)?;
         // SAFETY: as above.
@@ -238,7 +257,7 @@ pub extern "C" fn ocean_nav_export_trajectory_file(
 ) -> OceanNavStatus {
     guard("ocean_nav_export_trajectory_file", || {
         // SAFETY: valid pointers or NULL, as documented.
-        let (format, slocum) = unsafe { borrow(options, "options") }?.to_rust()?;
+        let (format, slocum) = unsafe { export_options(options) }?;
         // SAFETY: as above.
         let path = unsafe { path_arg(path) }?;
         // SAFETY: as above.
@@ -271,7 +290,7 @@ mod tests {
     #[test]
     fn buffer_protocol_and_round_trip() {
         let w = waypoints();
-        let mut options = OceanNavExportOptions { format: 0, reserved: 0, when_wpt_dist_m: 0.0, min_spacing_m: 0.0 };
+        let mut options = OceanNavExportOptions { format: 0, when_wpt_dist_m: 0.0, min_spacing_m: 0.0, ..Default::default() };
         assert_eq!(ocean_nav_export_options_default(&mut options), OceanNavStatus::Ok);
         options.format = OceanNavExportFormat::Csv as i32;
         let mut needed = 0usize;
@@ -306,7 +325,7 @@ mod tests {
     #[test]
     fn file_export_and_plane_waypoints() {
         let mut w = waypoints();
-        let mut options = OceanNavExportOptions { format: 2, reserved: 0, when_wpt_dist_m: 50.0, min_spacing_m: 0.0 };
+        let mut options = OceanNavExportOptions { format: 2, when_wpt_dist_m: 50.0, min_spacing_m: 0.0, ..Default::default() };
         let dir = std::env::temp_dir().join(format!("ocean_nav_export_{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = std::ffi::CString::new(dir.join("goto_l10.ma").to_str().unwrap()).unwrap();

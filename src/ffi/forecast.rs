@@ -2,6 +2,7 @@
 
 use std::sync::Arc;
 
+use super::abi::{read_options, size_u32, versioned, write_default};
 use super::field::OceanNavField;
 use super::status::{guard, OceanNavStatus};
 use super::{borrow, require_out, write_out};
@@ -13,6 +14,8 @@ use crate::fields::{ForecastField, ForecastKind, ForecastOptions};
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct OceanNavForecastOptions {
+    /// `sizeof(OceanNavForecastOptions)`, set by `ocean_nav_forecast_options_default`.
+    pub struct_size: u32,
     /// One of `OceanNavForecastKind`.
     pub kind: i32,
     /// Number of plane-wave modes of the eddies (1 to 1024).
@@ -42,6 +45,7 @@ pub struct OceanNavForecastOptions {
 impl From<ForecastOptions> for OceanNavForecastOptions {
     fn from(o: ForecastOptions) -> Self {
         OceanNavForecastOptions {
+            struct_size: size_u32::<OceanNavForecastOptions>(),
             kind: o.kind as i32,
             eddy_modes: o.eddy_modes as u32,
             seed: o.seed,
@@ -56,6 +60,8 @@ impl From<ForecastOptions> for OceanNavForecastOptions {
         }
     }
 }
+
+versioned!(OceanNavForecastOptions, ForecastOptions::new(ForecastKind::Persistence).into());
 
 impl OceanNavForecastOptions {
     fn to_rust(&self) -> Result<ForecastOptions> {
@@ -81,10 +87,8 @@ impl OceanNavForecastOptions {
 #[no_mangle]
 pub extern "C" fn ocean_nav_forecast_options_default(out: *mut OceanNavForecastOptions) -> OceanNavStatus {
     guard("ocean_nav_forecast_options_default", || {
-        require_out(out, "out")?;
-        // SAFETY: `out` is non-NULL.
-        unsafe { write_out(out, ForecastOptions::new(ForecastKind::Persistence).into()) };
-        Ok(())
+        // SAFETY: `out` is NULL or caller storage for the struct (or the older size it declares).
+        unsafe { write_default(out, ForecastOptions::new(ForecastKind::Persistence).into()) }
     })
 }
 
@@ -105,8 +109,8 @@ pub extern "C" fn ocean_nav_field_new_forecast(
     guard("ocean_nav_field_new_forecast", || {
         // SAFETY: valid pointers or NULL.
         let truth = unsafe { borrow(truth, "truth") }?;
-        // SAFETY: as above.
-        let options = unsafe { borrow(options, "options") }?.to_rust()?;
+        // SAFETY: as above; no more than the declared `struct_size` is read.
+        let options = unsafe { read_options(options, "options") }?.to_rust()?;
         require_out(out, "out")?;
         let forecast = ForecastField::new(Arc::clone(&truth.inner), options)?;
         // SAFETY: `out` is non-NULL.

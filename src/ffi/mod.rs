@@ -97,6 +97,9 @@ pub(crate) fn versioned_sizes() -> Vec<(&'static str, usize)> {
         ("OceanNavAgentOptions", size_of::<OceanNavAgentOptions>()),
         ("OceanNavMinTravelTimeOptions", size_of::<OceanNavMinTravelTimeOptions>()),
         ("OceanNavMinTravelTimeInfo", size_of::<OceanNavMinTravelTimeInfo>()),
+        ("OceanNavForecastOptions", size_of::<OceanNavForecastOptions>()),
+        ("OceanNavExportOptions", size_of::<OceanNavExportOptions>()),
+        ("OceanNavArrayFieldOptions", size_of::<OceanNavArrayFieldOptions>()),
     ]
 }
 

@@ -565,9 +565,13 @@ VERSIONED_STRUCTS = (
     "OceanNavAgentOptions",
     "OceanNavMinTravelTimeOptions",
     "OceanNavMinTravelTimeInfo",
+    "OceanNavForecastOptions",
+    "OceanNavExportOptions",
+    "OceanNavArrayFieldOptions",
 )
 class OceanNavForecastOptions(_Struct):
     _fields_ = [
+        ("struct_size", c_uint32),
         ("kind", c_int32),
         ("eddy_modes", c_uint32),
         ("seed", c_uint64),
@@ -587,6 +591,7 @@ BATCH_MAX_COUNT = 1 << 30  # OCEAN_NAV_BATCH_MAX_COUNT
 
 class OceanNavArrayFieldOptions(_Struct):
     _fields_ = [
+        ("struct_size", c_uint32),
         ("grid", c_int32),
         ("time_outside", c_int32),
         ("cell_size_m", c_double),
@@ -959,7 +964,13 @@ ENUMS["OceanNavExportFormat"] = (ExportFormat, "OCEAN_NAV_EXPORT_FORMAT_")
 
 
 class OceanNavExportOptions(_Struct):
-    _fields_ = [("format", c_int32), ("reserved", c_int32), ("when_wpt_dist_m", c_double), ("min_spacing_m", c_double)]
+    _fields_ = [
+        ("struct_size", c_uint32),
+        ("format", c_int32),
+        ("reserved", c_int32),
+        ("when_wpt_dist_m", c_double),
+        ("min_spacing_m", c_double),
+    ]
 
 
 STRUCTS["OceanNavExportOptions"] = OceanNavExportOptions
