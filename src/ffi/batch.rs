@@ -278,8 +278,8 @@ pub extern "C" fn ocean_nav_glider_step_batch(
     guard("ocean_nav_glider_step_batch", || {
         // SAFETY: valid pointers or NULL.
         let field = unsafe { borrow(field, "field") }?;
-        // SAFETY: as above.
-        let glider = unsafe { borrow(params, "params") }?.to_rust()?;
+        // SAFETY: as above; no more than the declared `struct_size` is read.
+        let glider = unsafe { super::abi::read_options(params, "params") }?.to_rust()?;
         check_count(count)?;
         crate::error::ensure_positive("dt_s", dt_s)?;
         // SAFETY: the caller passes `count` valid elements per array.
