@@ -193,7 +193,9 @@ impl Gen<'_> {
                     v.push(null(non_ok));
                 } else {
                     valid.push(global.to_string());
-                    v.push(null(if returns_status { Some(1) } else { None }));
+                    // `ocean_nav_rollout_forecast`: a NULL forecast is documented as "the truth".
+                    let null_allowed = f.name == "ocean_nav_rollout_forecast" && p.name == "forecast";
+                    v.push(null(if returns_status && !null_allowed { Some(1) } else { None }));
                 }
             } else if ty == "const char *" {
                 let good = match (f.name.as_str(), p.name.as_str()) {
@@ -253,8 +255,13 @@ impl Gen<'_> {
                         // NetCDF options: NaN means "not set" and ±Inf an open time window;
                         // bounds are ignored unless `use_bounds` is 1.
                         let nan_means_unset = base == "OceanNavNetcdfOptions" || field.name.starts_with("bounds_");
+                        // Documented meanings of INFINITY: "to the data's end", "frozen eddies".
+                        let infinity_allowed = matches!(
+                            (base, field.name.as_str()),
+                            ("OceanNavForecastOptions", "horizon_s" | "eddy_period_s") | ("OceanNavMinTravelTimeOptions", "horizon_s")
+                        );
                         for (value, expect) in fv {
-                            let expect = if nan_means_unset { None } else { expect };
+                            let expect = if nan_means_unset || (infinity_allowed && value == "INFINITY") { None } else { expect };
                             v.push((
                                 format!(".{} = {value}", field.name),
                                 format!("{var}.{} = {value};", field.name),
@@ -314,7 +321,7 @@ impl Gen<'_> {
                     v.push(("SIZE_MAX".into(), String::new(), "SIZE_MAX".into(), None));
                 }
                 v.push(("0".into(), String::new(), "0".into(), None));
-                if p.name == "count" {
+                if p.name == "count" && f.name.contains("agent") {
                     v.push(("2 (not the agent's)".into(), String::new(), "2".into(), non_ok));
                 }
             } else if ty == "uint64_t" {

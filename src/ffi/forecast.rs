@@ -10,7 +10,8 @@ use crate::error::{Error, Result};
 use crate::fields::{ForecastField, ForecastKind, ForecastOptions};
 
 /// Parameters of a derived forecast. Initialise with `ocean_nav_forecast_options_default`;
-/// only the members of the chosen kind are read.
+/// only the members of the chosen kind are used, but every member is checked (a NaN anywhere
+/// is refused), so a mistake in an unused member does not go unnoticed.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct OceanNavForecastOptions {
@@ -65,6 +66,16 @@ versioned!(OceanNavForecastOptions, ForecastOptions::new(ForecastKind::Persisten
 
 impl OceanNavForecastOptions {
     fn to_rust(&self) -> Result<ForecastOptions> {
+        let options = self.to_rust_unchecked()?;
+        // Every kind's checks, so that bad numbers in members the chosen kind ignores are
+        // refused too (the defaults pass all of them).
+        for kind in [ForecastKind::Persistence, ForecastKind::Lag, ForecastKind::Smoothed, ForecastKind::Eddies] {
+            ForecastOptions { kind, ..options.clone() }.validate()?;
+        }
+        Ok(options)
+    }
+
+    fn to_rust_unchecked(&self) -> Result<ForecastOptions> {
         Ok(ForecastOptions {
             kind: ForecastKind::from_code(self.kind)?,
             seed: self.seed,
@@ -97,8 +108,8 @@ pub extern "C" fn ocean_nav_forecast_options_default(out: *mut OceanNavForecastO
 /// `ocean_nav_rollout` flies the truth. It has the truth's extent, land and frame, and keeps a
 /// reference to the truth (free both, in any order, with `ocean_nav_field_free`).
 ///
-/// Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for an unknown kind or bad numbers of the chosen
-/// kind (a smoothed forecast of a truth without an end needs a finite `horizon_s`; one that
+/// Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for an unknown kind or bad numbers in any member
+/// (those of other kinds included; a smoothed forecast of a truth without an end needs a finite `horizon_s`; one that
 /// would hold more than ten million node-snapshots is refused).
 #[no_mangle]
 pub extern "C" fn ocean_nav_field_new_forecast(
