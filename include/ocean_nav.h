@@ -580,6 +580,10 @@ typedef struct OceanNavPolicy OceanNavPolicy;
  */
 typedef struct {
   /**
+   * `sizeof(OceanNavArrayFieldOptions)`, set by `ocean_nav_array_field_options_default`.
+   */
+  uint32_t struct_size;
+  /**
    * One of `OceanNavArrayGrid` (default LON_LAT).
    */
   int32_t grid;
@@ -821,9 +825,14 @@ typedef struct {
 
 /**
  * Parameters of a derived forecast. Initialise with `ocean_nav_forecast_options_default`;
- * only the members of the chosen kind are read.
+ * only the members of the chosen kind are used, but every member is checked (a NaN anywhere
+ * is refused), so a mistake in an unused member does not go unnoticed.
  */
 typedef struct {
+  /**
+   * `sizeof(OceanNavForecastOptions)`, set by `ocean_nav_forecast_options_default`.
+   */
+  uint32_t struct_size;
   /**
    * One of `OceanNavForecastKind`.
    */
@@ -1513,6 +1522,10 @@ typedef struct {
  */
 typedef struct {
   /**
+   * `sizeof(OceanNavExportOptions)`, set by `ocean_nav_export_options_default`.
+   */
+  uint32_t struct_size;
+  /**
    * One of `OceanNavExportFormat`.
    */
   int32_t format;
@@ -1782,8 +1795,8 @@ OceanNavStatus ocean_nav_forecast_options_default(OceanNavForecastOptions *out);
  * `ocean_nav_rollout` flies the truth. It has the truth's extent, land and frame, and keeps a
  * reference to the truth (free both, in any order, with `ocean_nav_field_free`).
  *
- * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for an unknown kind or bad numbers of the chosen
- * kind (a smoothed forecast of a truth without an end needs a finite `horizon_s`; one that
+ * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for an unknown kind or bad numbers in any member
+ * (those of other kinds included; a smoothed forecast of a truth without an end needs a finite `horizon_s`; one that
  * would hold more than ten million node-snapshots is refused).
  */
 OceanNavStatus ocean_nav_field_new_forecast(const OceanNavField *truth,

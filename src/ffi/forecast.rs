@@ -2,6 +2,7 @@
 
 use std::sync::Arc;
 
+use super::abi::{read_options, size_u32, versioned, write_default};
 use super::field::OceanNavField;
 use super::status::{guard, OceanNavStatus};
 use super::{borrow, require_out, write_out};
@@ -9,10 +10,13 @@ use crate::error::{Error, Result};
 use crate::fields::{ForecastField, ForecastKind, ForecastOptions};
 
 /// Parameters of a derived forecast. Initialise with `ocean_nav_forecast_options_default`;
-/// only the members of the chosen kind are read.
+/// only the members of the chosen kind are used, but every number is checked (a NaN anywhere
+/// is refused), so a mistake in an unused member does not go unnoticed.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct OceanNavForecastOptions {
+    /// `sizeof(OceanNavForecastOptions)`, set by `ocean_nav_forecast_options_default`.
+    pub struct_size: u32,
     /// One of `OceanNavForecastKind`.
     pub kind: i32,
     /// Number of plane-wave modes of the eddies (1 to 1024).
@@ -42,6 +46,7 @@ pub struct OceanNavForecastOptions {
 impl From<ForecastOptions> for OceanNavForecastOptions {
     fn from(o: ForecastOptions) -> Self {
         OceanNavForecastOptions {
+            struct_size: size_u32::<OceanNavForecastOptions>(),
             kind: o.kind as i32,
             eddy_modes: o.eddy_modes as u32,
             seed: o.seed,
@@ -57,7 +62,11 @@ impl From<ForecastOptions> for OceanNavForecastOptions {
     }
 }
 
+versioned!(OceanNavForecastOptions, ForecastOptions::new(ForecastKind::Persistence).into());
+
 impl OceanNavForecastOptions {
+    /// The Rust options; `ForecastOptions::validate` (run by `ForecastField::new`) checks every
+    /// member, those of other kinds included.
     fn to_rust(&self) -> Result<ForecastOptions> {
         Ok(ForecastOptions {
             kind: ForecastKind::from_code(self.kind)?,
@@ -81,10 +90,8 @@ impl OceanNavForecastOptions {
 #[no_mangle]
 pub extern "C" fn ocean_nav_forecast_options_default(out: *mut OceanNavForecastOptions) -> OceanNavStatus {
     guard("ocean_nav_forecast_options_default", || {
-        require_out(out, "out")?;
-        // SAFETY: `out` is non-NULL.
-        unsafe { write_out(out, ForecastOptions::new(ForecastKind::Persistence).into()) };
-        Ok(())
+        // SAFETY: `out` is NULL or caller storage for the struct (or the older size it declares).
+        unsafe { write_default(out, ForecastOptions::new(ForecastKind::Persistence).into()) }
     })
 }
 
@@ -93,9 +100,10 @@ pub extern "C" fn ocean_nav_forecast_options_default(out: *mut OceanNavForecastO
 /// `ocean_nav_rollout` flies the truth. It has the truth's extent, land and frame, and keeps a
 /// reference to the truth (free both, in any order, with `ocean_nav_field_free`).
 ///
-/// Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for an unknown kind or bad numbers of the chosen
-/// kind (a smoothed forecast of a truth without an end needs a finite `horizon_s`; one that
-/// would hold more than ten million node-snapshots is refused).
+/// Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for an unknown kind, a non-finite number in any
+/// member (those of other kinds included; `horizon_s` and `eddy_period_s` may be `INFINITY`), or
+/// bad numbers of the chosen kind (a smoothed forecast of a truth without an end needs a finite
+/// `horizon_s`; one that would hold more than ten million node-snapshots is refused).
 #[no_mangle]
 pub extern "C" fn ocean_nav_field_new_forecast(
     truth: *const OceanNavField,
@@ -105,8 +113,8 @@ pub extern "C" fn ocean_nav_field_new_forecast(
     guard("ocean_nav_field_new_forecast", || {
         // SAFETY: valid pointers or NULL.
         let truth = unsafe { borrow(truth, "truth") }?;
-        // SAFETY: as above.
-        let options = unsafe { borrow(options, "options") }?.to_rust()?;
+        // SAFETY: as above; no more than the declared `struct_size` is read.
+        let options = unsafe { read_options(options, "options") }?.to_rust()?;
         require_out(out, "out")?;
         let forecast = ForecastField::new(Arc::clone(&truth.inner), options)?;
         // SAFETY: `out` is non-NULL.
