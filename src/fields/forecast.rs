@@ -162,7 +162,8 @@ impl ForecastOptions {
         Ok(o)
     }
 
-    /// Checks the numbers the chosen kind uses.
+    /// Checks every number (a non-finite one is refused wherever it stands) and the ranges of
+    /// the numbers the chosen kind uses.
     pub fn validate(&self) -> Result<()> {
         // Every number is checked, also those the kind does not use: a NaN is a caller's
         // mistake wherever it stands. Horizons and eddy periods may be +INFINITY (no limit, frozen).
@@ -439,6 +440,10 @@ impl CurrentField for ForecastField {
     }
     fn medium(&self, x_m: f64, y_m: f64, t_s: f64) -> Medium {
         self.truth.medium(x_m, y_m, t_s)
+    }
+    fn land_cache(&self) -> Option<&super::land::LandCache> {
+        // Its land is the truth's (`medium` answers as the truth does): share the truth's rasters.
+        self.truth.land_cache()
     }
     fn geo_reference(&self) -> Option<LatLon> {
         self.truth.geo_reference()
