@@ -160,9 +160,22 @@ fn install_lays_out_versioned_libraries_header_and_metadata() {
     assert_eq!(header, std::fs::read(root().join("include/ocean_nav.h")).unwrap());
 
     assert_eq!(pkg_config(&["--modversion"]), VERSION);
+    // libnetcdf is named as a package (`Requires.private: netcdf`): its include directories
+    // come with the flags (pkg-config adds private requirements' cflags), its libraries only
+    // with `--static`, wherever the system keeps them.
+    let netcdf_cflags = run_ok(Command::new("pkg-config").args(["--cflags", "netcdf"]));
+    let netcdf_cflags = String::from_utf8_lossy(&netcdf_cflags.stdout).trim().to_string();
     let flags = pkg_config(&["--cflags", "--libs"]);
-    assert_eq!(flags, format!("-I{0}/include -L{0}/lib -locean_nav", prefix().display()));
-    assert!(pkg_config(&["--static", "--libs"]).contains("-lpthread"));
+    let include = format!("-I{}/include", prefix().display());
+    let expected = [include.as_str(), netcdf_cflags.as_str()].iter().filter(|f| !f.is_empty()).copied().collect::<Vec<_>>().join(" ");
+    assert_eq!(flags, format!("{expected} -L{}/lib -locean_nav", prefix().display()));
+    assert_eq!(pkg_config(&["--print-requires-private"]), "netcdf");
+    let static_libs = pkg_config(&["--static", "--libs"]);
+    assert!(static_libs.contains("-lpthread") && static_libs.contains("-lnetcdf"), "{static_libs}");
+    assert!(
+        !std::fs::read_to_string(lib.join("pkgconfig/ocean_nav.pc")).unwrap().contains("hdf5/serial"),
+        "the .pc names a system's HDF5 directory"
+    );
 }
 
 #[test]
