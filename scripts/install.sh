@@ -102,6 +102,14 @@ for flag in $extra_static; do
   esac
 done
 native_static_dirs=$(echo $native_static_dirs)  # one space between flags
+# The pkg-config file names libnetcdf as a package (`Requires.private: netcdf`): the system's
+# netcdf.pc then brings libnetcdf, HDF5 and their directories, wherever this system keeps them.
+# It lists only what no .pc file describes: the caller's extra -L directories and the Rust
+# standard library's libraries.
+extra_static_dirs=$(for flag in $extra_static; do case "$flag" in -L*) printf '%s ' "$flag" ;; esac; done)
+extra_static_dirs=$(echo $extra_static_dirs)
+pc_private_libs=$(for l in $native_static_libs; do case "$l" in -lnetcdf|-lhdf5) ;; *) printf '%s ' "$l" ;; esac; done)
+pc_private_libs=$(echo $pc_private_libs)
 
 dest="${DESTDIR:-}$prefix"
 install -d "$dest/include" "$dest/$libdir/pkgconfig" "$dest/$libdir/cmake/ocean_nav"
@@ -138,8 +146,9 @@ includedir=\${prefix}/include
 Name: ocean_nav
 Description: Navigation of underwater gliders and slow surface vehicles through ocean currents
 Version: $version
+Requires.private: netcdf
 Libs: -L\${libdir} -locean_nav
-Libs.private: ${native_static_dirs:+$native_static_dirs }$native_static_libs
+Libs.private: ${extra_static_dirs:+$extra_static_dirs }$pc_private_libs
 Cflags: -I\${includedir}
 EOF
 
