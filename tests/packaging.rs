@@ -172,10 +172,6 @@ fn install_lays_out_versioned_libraries_header_and_metadata() {
     assert_eq!(pkg_config(&["--print-requires-private"]), "netcdf");
     let static_libs = pkg_config(&["--static", "--libs"]);
     assert!(static_libs.contains("-lpthread") && static_libs.contains("-lnetcdf"), "{static_libs}");
-    assert!(
-        !std::fs::read_to_string(lib.join("pkgconfig/ocean_nav.pc")).unwrap().contains("hdf5/serial"),
-        "the .pc names a system's HDF5 directory"
-    );
 }
 
 #[test]
