@@ -77,6 +77,11 @@
  */
 #define OCEAN_NAV_MAX_CURRENT_MPS 1000.0
 
+/**
+ * Largest land raster of the land penalty, in nodes per side.
+ */
+#define Ilqr_LAND_NODES_PER_SIDE 400
+
 
 
 /**
@@ -825,7 +830,7 @@ typedef struct {
 
 /**
  * Parameters of a derived forecast. Initialise with `ocean_nav_forecast_options_default`;
- * only the members of the chosen kind are used, but every member is checked (a NaN anywhere
+ * only the members of the chosen kind are used, but every number is checked (a NaN anywhere
  * is refused), so a mistake in an unused member does not go unnoticed.
  */
 typedef struct {
@@ -1795,9 +1800,10 @@ OceanNavStatus ocean_nav_forecast_options_default(OceanNavForecastOptions *out);
  * `ocean_nav_rollout` flies the truth. It has the truth's extent, land and frame, and keeps a
  * reference to the truth (free both, in any order, with `ocean_nav_field_free`).
  *
- * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for an unknown kind or bad numbers in any member
- * (those of other kinds included; a smoothed forecast of a truth without an end needs a finite `horizon_s`; one that
- * would hold more than ten million node-snapshots is refused).
+ * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for an unknown kind, a non-finite number in any
+ * member (those of other kinds included; `horizon_s` and `eddy_period_s` may be `INFINITY`), or
+ * bad numbers of the chosen kind (a smoothed forecast of a truth without an end needs a finite
+ * `horizon_s`; one that would hold more than ten million node-snapshots is refused).
  */
 OceanNavStatus ocean_nav_field_new_forecast(const OceanNavField *truth,
                                             const OceanNavForecastOptions *options,
