@@ -77,11 +77,6 @@
  */
 #define OCEAN_NAV_MAX_CURRENT_MPS 1000.0
 
-/**
- * Largest land raster of the land penalty, in nodes per side.
- */
-#define Ilqr_LAND_NODES_PER_SIDE 400
-
 
 
 /**

@@ -7,6 +7,7 @@ mod netcdf_common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::Mutex;
 
 use netcdf_common::*;
 use ocean_nav::fields::netcdf::expand_glob;
@@ -15,6 +16,11 @@ use ocean_nav::geo::LatLonBox;
 use ocean_nav::Error;
 
 /// The same grid, times and currents at every node and step.
+/// The tests of this file write and read NetCDF files one at a time: once, under a heavily
+/// loaded machine, a file just written by one test thread was reported as an HDF error when
+/// another thread opened it (Debian's HDF5 is not built thread-safe; see the session note).
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
+
 fn assert_same(series: &GriddedField, single: &GriddedField) {
     assert_eq!(series.grid(), single.grid());
     assert_eq!(series.times_s(), single.times_s());
@@ -53,6 +59,7 @@ fn synthetic(dir: &Path) -> (PathBuf, Vec<PathBuf>) {
 
 #[test]
 fn a_synthetic_series_equals_its_single_file_and_windows_pick_the_files() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let dir = scratch("series_synthetic");
     let (whole, parts) = synthetic(&dir);
     let single = load_netcdf(&whole, &NetcdfOptions::default()).unwrap();
@@ -81,6 +88,7 @@ fn a_synthetic_series_equals_its_single_file_and_windows_pick_the_files() {
 
 #[test]
 fn files_that_do_not_fit_are_refused_by_name() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let dir = scratch("series_bad");
     let (_, parts) = synthetic(&dir);
     let names = |e: &Error, file: &Path| {
@@ -180,6 +188,7 @@ with netCDF4.Dataset(src) as s:
 
 #[test]
 fn real_files_split_by_time_load_as_the_whole() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let dir = scratch("series_real");
     // WCOFS: 4 hourly steps on the rotated ROMS C-grid, in files of 1, 2 and 1 steps.
     let wcofs = ocean_data("WCOFS_subset.nc");

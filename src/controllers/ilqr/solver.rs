@@ -116,7 +116,7 @@ impl Ilqr {
     }
 
     /// Largest land raster of the land penalty, in nodes per side.
-    pub const LAND_NODES_PER_SIDE: usize = 400;
+    pub(crate) const LAND_NODES_PER_SIDE: usize = 400;
 
     /// Lets go of the land raster held for the land penalty (the field keeps its own copy in its
     /// cache; the next solve asks the field again).
