@@ -202,6 +202,8 @@ impl Gen<'_> {
                     ("ocean_nav_field_load_netcdf", _) => "\"../shared/data/ocean/WCOFS_subset.nc\"",
                     ("ocean_nav_policy_load", _) => "\"models/policy.onnx\"",
                     ("ocean_nav_struct_size", _) => "\"OceanNavPlanOptions\"",
+                    // Exports write their file: into the build directory, never the source tree.
+                    (name, _) if name.starts_with("ocean_nav_export_") => "\"target/bad_calls_export.out\"",
                     _ => "\"x\"",
                 };
                 valid.push(good.to_string());
