@@ -123,13 +123,6 @@ int main(void) {
 }
 "#;
 
-fn value(out: &str, line: &str, key: &str) -> f64 {
-    let l = out.lines().find(|l| l.starts_with(&format!("{line} "))).unwrap_or_else(|| panic!("no line {line} in\n{out}"));
-    let words: Vec<&str> = l.split_whitespace().collect();
-    let i = words.iter().position(|w| *w == key).unwrap_or_else(|| panic!("no {key} in {l}"));
-    words[i + 1].parse().unwrap_or_else(|_| panic!("{key} in {l}"))
-}
-
 #[test]
 fn forecasts_through_the_c_abi() {
     let dir = scratch("forecast_api");

@@ -87,3 +87,12 @@ pub fn run_example(exe: &Path) -> String {
     let out = run_ok(Command::new(exe).current_dir(root()));
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
+
+/// The number after `key` on the line of a C program's output that starts with `line ` (the
+/// C tests print `NAME key value key value ...`).
+pub fn value(out: &str, line: &str, key: &str) -> f64 {
+    let l = out.lines().find(|l| l.starts_with(&format!("{line} "))).unwrap_or_else(|| panic!("no line {line} in\n{out}"));
+    let words: Vec<&str> = l.split_whitespace().collect();
+    let i = words.iter().position(|w| *w == key).unwrap_or_else(|| panic!("no {key} in {l}"));
+    words[i + 1].parse().unwrap_or_else(|_| panic!("{key} in {l}"))
+}
