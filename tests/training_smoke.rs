@@ -175,7 +175,7 @@ fn crops_of_a_real_ocean_model_file_mix_into_training() {
     use ocean_nav::training::scenario::{GriddedMixture, ScenarioField};
     let wcofs = netcdf_common::ocean_data("WCOFS_subset.nc");
     let mut c = tiny(1, 2);
-    c.scenario.gridded = Some(GriddedMixture { path: wcofs.clone(), fraction: 0.5, crop_side_m: 20_000.0 });
+    c.scenario.gridded = Some(GriddedMixture { path: wcofs.clone(), fraction: 0.5, crop_side_m: 20_000.0, area: None });
     let c = c.validated().unwrap();
     // About half of the scenarios are crops: inside the file, 20 km square, missions in water
     // and within the file's 3 h of data.
@@ -203,6 +203,6 @@ fn crops_of_a_real_ocean_model_file_mix_into_training() {
     assert_eq!(resumed.replay_len(), t.replay_len());
     // A file that cannot be read is refused when the configuration is checked.
     let mut bad = tiny(1, 1);
-    bad.scenario.gridded = Some(GriddedMixture { path: root().join("missing.nc"), fraction: 0.5, crop_side_m: 20_000.0 });
+    bad.scenario.gridded = Some(GriddedMixture { path: root().join("missing.nc"), fraction: 0.5, crop_side_m: 20_000.0, area: None });
     assert!(bad.validated().is_err());
 }

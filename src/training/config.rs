@@ -12,10 +12,28 @@ use super::optim::AdamConfig;
 use super::reward::RewardConfig;
 use super::scenario::{Range, ScenarioConfig};
 
-/// Guiding controller settings (iLQR-MPC).
+/// Which controller guides (`teacher.rs`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GuideKind {
+    /// Receding-horizon iLQR (the paper's guide).
+    #[default]
+    IlqrMpc,
+    /// The time-optimal controller (the arrival-time gradient of the minimum-travel-time
+    /// solver), made total for training by [`super::teacher::TimeOptimalTeacher`].
+    TimeOptimal,
+}
+
+/// Guiding controller settings.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GuideConfig {
+    /// The guiding controller (configurations written before it existed: iLQR-MPC).
+    #[serde(default)]
+    pub kind: GuideKind,
+    /// Grid cell (m) of the time-optimal teacher's solves; 0 = the solver's automatic choice.
+    #[serde(default)]
+    pub time_optimal_cell_size_m: f64,
     /// Planning horizon of the receding-horizon iLQR (steps).
     pub horizon_steps: usize,
     /// Re-plan every this many steps.
@@ -29,8 +47,27 @@ pub struct GuideConfig {
 
 impl Default for GuideConfig {
     fn default() -> Self {
-        GuideConfig { horizon_steps: 60, replan_every_steps: 5, max_iterations_per_replan: 5, sigma_actions: 0.5 }
+        GuideConfig {
+            kind: GuideKind::IlqrMpc,
+            time_optimal_cell_size_m: 0.0,
+            horizon_steps: 60,
+            replan_every_steps: 5,
+            max_iterations_per_replan: 5,
+            sigma_actions: 0.5,
+        }
     }
+}
+
+/// A curriculum over the peak current: the on-policy and guiding episodes of round `r` draw their
+/// peak current from a range that widens linearly from `start_peak_speed_mps` (round 1) to the
+/// scenario's `peak_speed_mps` (round `full_at_round` and after). The warm start's guiding
+/// episodes draw from the full range: the teacher shows every strength from the start, the
+/// policy's own episodes ramp up to the hardest.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Curriculum {
+    pub start_peak_speed_mps: Range,
+    pub full_at_round: usize,
 }
 
 /// Everything a training run depends on. A run is a function of this and the seed.
@@ -49,6 +86,9 @@ pub struct TrainConfig {
     /// The vehicle vector's entries (the contract's `vehicle_layout`).
     pub vehicle_layout: Vec<VehicleFeature>,
     pub scenario: ScenarioConfig,
+    /// How the peak current widens over the rounds (none: the full range throughout).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub curriculum: Option<Curriculum>,
     pub reward: RewardConfig,
     pub guide: GuideConfig,
     pub optimiser: AdamConfig,
@@ -106,7 +146,9 @@ impl TrainConfig {
     ///   distances 1–4 km, so that the evaluation's 0.9 m/s suites lie inside the training range.
     /// - `tiny`: a seconds-long smoke run (16 × 16 patch, 2 km domain, 40-step episodes).
     pub fn preset(name: &str) -> Result<Self> {
-        let base = TrainConfig {
+        // The recipe of the model shipped before issue #18 (iLQR-MPC guide, the four paper
+        // patterns below the vehicle's speed, K = 7): the `paper` preset's base.
+        let legacy = TrainConfig {
             preset: "default".into(),
             seed: 1,
             patch_size: 48,
@@ -118,6 +160,7 @@ impl TrainConfig {
                 separation_m: Range::new(1000.0, 4000.0),
                 ..ScenarioConfig::default()
             },
+            curriculum: None,
             reward: RewardConfig::default(),
             guide: GuideConfig::default(),
             optimiser: AdamConfig { learning_rate: 1e-4, ..AdamConfig::default() },
@@ -138,6 +181,27 @@ impl TrainConfig {
             threads: 2,
             checkpoint_every: 5,
         };
+        // The shipped recipe: the time-optimal teacher, all six patterns up to currents 1.5 ×
+        // the vehicle's speed with a curriculum, 15 finer actions.
+        let base = TrainConfig {
+            num_actions: 15,
+            scenario: ScenarioConfig {
+                patterns: PatternKind::ALL.to_vec(),
+                peak_speed_mps: Range::new(0.3, 1.5),
+                ..legacy.scenario.clone()
+            },
+            curriculum: Some(Curriculum { start_peak_speed_mps: Range::new(0.3, 0.9), full_at_round: 10 }),
+            guide: GuideConfig { kind: GuideKind::TimeOptimal, time_optimal_cell_size_m: 100.0, ..GuideConfig::default() },
+            warm_start_episodes: 120,
+            warm_start_epochs: 3,
+            rounds: 24,
+            policy_episodes_per_round: 4,
+            guide_episodes_per_round: 1,
+            guide_restarts_per_round: 2,
+            updates_per_round: 4,
+            checkpoint_every: 2,
+            ..legacy.clone()
+        };
         match name {
             "default" => Ok(base),
             "paper" => Ok(TrainConfig {
@@ -146,7 +210,7 @@ impl TrainConfig {
                 warm_start_learning_rate: 1e-6,
                 batch_size: 500,
                 rounds: 1000,
-                ..base
+                ..legacy
             }),
             "tiny" => Ok(TrainConfig {
                 preset: "tiny".into(),
@@ -157,9 +221,10 @@ impl TrainConfig {
                     edge_margin_m: 200.0,
                     length_scale_m: Range::new(400.0, 600.0),
                     steps: 40,
-                    ..ScenarioConfig::default()
+                    ..base.scenario.clone()
                 },
-                guide: GuideConfig { horizon_steps: 20, replan_every_steps: 5, max_iterations_per_replan: 3, ..GuideConfig::default() },
+                curriculum: Some(Curriculum { start_peak_speed_mps: Range::new(0.3, 0.9), full_at_round: 2 }),
+                guide: GuideConfig { horizon_steps: 20, replan_every_steps: 5, max_iterations_per_replan: 3, ..base.guide },
                 replay_capacity: 400,
                 batch_size: 48,
                 chunk_size: 16,
@@ -177,6 +242,20 @@ impl TrainConfig {
             }),
             other => Err(Error::invalid(format!("unknown preset `{other}` (expected paper, default, tiny)"))),
         }
+    }
+
+    /// The scenario settings of round `round` (0 is the warm start): the curriculum's peak
+    /// current range for that round, the configured scenario otherwise. A pure function of the
+    /// configuration and the round, so an episode stays a function of (config, weights,
+    /// purpose, round, index).
+    pub fn scenario_for_round(&self, round: usize) -> ScenarioConfig {
+        let mut s = self.scenario.clone();
+        if let (Some(c), true) = (&self.curriculum, round >= 1) {
+            let f = if c.full_at_round <= 1 { 1.0 } else { ((round - 1) as f64 / (c.full_at_round - 1) as f64).min(1.0) };
+            let (a, b) = (c.start_peak_speed_mps, self.scenario.peak_speed_mps);
+            s.peak_speed_mps = Range::new(a.lo + f * (b.lo - a.lo), a.hi + f * (b.hi - a.hi));
+        }
+        s
     }
 
     /// Reads a configuration file: JSON (`.json`) or TOML (anything else). A file may name a
@@ -200,6 +279,15 @@ impl TrainConfig {
     /// Checks every setting.
     pub fn validated(self) -> Result<Self> {
         let scenario = self.scenario.clone().validated()?;
+        if let Some(c) = &self.curriculum {
+            if !(c.start_peak_speed_mps.lo.is_finite()
+                && c.start_peak_speed_mps.hi.is_finite()
+                && 0.0 <= c.start_peak_speed_mps.lo
+                && c.start_peak_speed_mps.lo <= c.start_peak_speed_mps.hi)
+            {
+                return Err(Error::invalid("curriculum start_peak_speed_mps must be a finite range with 0 <= lo <= hi"));
+            }
+        }
         self.reward.validated()?;
         if !(0.0..1.0).contains(&self.dropout) {
             return Err(Error::invalid(format!("dropout {} must lie in [0, 1)", self.dropout)));

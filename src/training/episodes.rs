@@ -1,4 +1,4 @@
-//! Episodes: flying the policy (sampling its actions) or the iLQR-MPC guide through a scenario with
+//! Episodes: flying the policy (sampling its actions) or the guide through a scenario with
 //! [`missions::rollout`](crate::missions::rollout) — the one simulator — while recording what
 //! the network saw, which discrete action was taken and with what probability.
 //!
@@ -7,7 +7,8 @@
 //! observations `t−T+1 ..= t` into an [`ObservationHistory`] (which repeats the first at an
 //! episode's start), exactly what the controller saw.
 //!
-//! **Guiding samples.** The guide is [`IlqrMpc`]. Its continuous turn rate `u*` is mapped to the
+//! **Guiding samples.** The guide is iLQR-MPC or the time-optimal teacher (`teacher.rs`). Its
+//! continuous turn rate `u*` is mapped to the
 //! nearest of the K discrete turn rates, and that discrete action is what the vehicle flies (so
 //! the recorded actions are exactly the ones that produced the episode and its reward). The
 //! guiding distribution over the actions, needed for importance weights, is the discretised
@@ -21,20 +22,19 @@ use candle_core::Tensor;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::controllers::ilqr::IlqrOptions;
-use crate::controllers::mpc::{IlqrMpc, MpcOptions};
 use crate::controllers::policy::agent::{argmax, sample};
 use crate::controllers::policy::{Observation, ObservationBuilder, ObservationHistory};
 use crate::controllers::{ControlContext, Controller};
 use crate::error::{Error, Result};
 use crate::fields::CurrentField;
-use crate::missions::{rollout, Mission, Outcome};
+use crate::missions::{rollout_with_forecast, Mission, Outcome};
 use crate::vehicle::GliderState;
 
 use super::config::GuideConfig;
 use super::network::PolicyNet;
 use super::reward::{episode_reward, EpisodeSummary, RewardConfig};
 use super::scenario::Scenario;
+use super::teacher::make_guide;
 
 /// Who chose an episode's actions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -42,7 +42,7 @@ use super::scenario::Scenario;
 pub enum Source {
     /// The policy, sampling from its softmax.
     Policy,
-    /// The iLQR-MPC guide.
+    /// The guide (iLQR-MPC or the time-optimal teacher).
     Guide,
 }
 
@@ -131,7 +131,7 @@ pub struct CandleController<'a> {
     field_buf: Vec<f32>,
     vehicle_buf: Vec<f32>,
     /// The guide asked, but not obeyed, at every state the policy visits (see [`Self::with_shadow_guide`]).
-    shadow_guide: Option<IlqrMpc>,
+    shadow_guide: Option<Box<dyn Controller>>,
     pub frames: Vec<Observation>,
     pub steps: Vec<StepRecord>,
 }
@@ -160,20 +160,14 @@ impl<'a> CandleController<'a> {
         }
     }
 
-    /// Also asks the iLQR-MPC guide, re-planning at every step from the state the policy
-    /// reached, what it would command there, and records that as the step's
+    /// Also asks the guide (iLQR-MPC re-planning at every step from the state the policy
+    /// reached, or the time-optimal teacher) what it would command there, and records that as the step's
     /// `guide_turn_rate_radps` (the vehicle still flies the policy's action). These are the
     /// guide's answers on the policy's own state distribution, the states its mistakes lead to,
     /// which episodes flown by the guide rarely visit (DAgger's relabelling, as the supervised
     /// step of guided policy search).
     pub fn with_shadow_guide(mut self, config: &GuideConfig) -> Result<Self> {
-        let options = MpcOptions {
-            horizon_steps: config.horizon_steps,
-            replan_every_steps: 1,
-            max_iterations_per_replan: config.max_iterations_per_replan,
-            ..MpcOptions::default()
-        };
-        self.shadow_guide = Some(IlqrMpc::new(IlqrOptions::default(), options)?);
+        self.shadow_guide = Some(make_guide(config, true)?);
         Ok(self)
     }
 }
@@ -220,9 +214,9 @@ impl Controller for CandleController<'_> {
     }
 }
 
-/// The iLQR-MPC guide, flying its command rounded to the nearest discrete action.
+/// The guide, flying its command rounded to the nearest discrete action.
 pub struct GuideController<'a> {
-    mpc: IlqrMpc,
+    mpc: Box<dyn Controller>,
     builder: &'a ObservationBuilder,
     turn_rates_radps: &'a [f64],
     sigma_actions: f64,
@@ -232,14 +226,8 @@ pub struct GuideController<'a> {
 
 impl<'a> GuideController<'a> {
     pub fn new(config: &GuideConfig, builder: &'a ObservationBuilder, turn_rates_radps: &'a [f64]) -> Result<Self> {
-        let options = MpcOptions {
-            horizon_steps: config.horizon_steps,
-            replan_every_steps: config.replan_every_steps,
-            max_iterations_per_replan: config.max_iterations_per_replan,
-            ..MpcOptions::default()
-        };
         Ok(GuideController {
-            mpc: IlqrMpc::new(IlqrOptions::default(), options)?,
+            mpc: make_guide(config, false)?,
             builder,
             turn_rates_radps,
             sigma_actions: config.sigma_actions,
@@ -251,7 +239,7 @@ impl<'a> GuideController<'a> {
 
 impl Controller for GuideController<'_> {
     fn name(&self) -> &str {
-        "ilqr-mpc-guide"
+        "guide"
     }
 
     fn reset(&mut self, field: &dyn CurrentField, mission: &Mission) -> Result<()> {
@@ -310,18 +298,18 @@ pub fn run_policy_episode(
     reward: &RewardConfig,
     shadow_guide: Option<&GuideConfig>,
 ) -> Result<Episode> {
-    let field = scenario.field()?;
+    let (truth, forecast) = scenario.fields()?;
     let mut c = CandleController::new(net, builder, turn_rates_radps, choice, rng);
     if let Some(g) = shadow_guide {
         c = c.with_shadow_guide(g)?;
     }
-    let r = rollout(field.as_ref(), &scenario.mission, &mut c)?;
+    let r = rollout_with_forecast(truth.as_ref(), forecast.as_deref(), &scenario.mission, &mut c)?;
     let record =
         finish(scenario, Source::Policy, std::mem::take(&mut c.steps), r.outcome, r.metrics.min_distance_m, r.metrics.time_cost_s, reward)?;
     Ok(Episode { record, frames: Arc::new(std::mem::take(&mut c.frames)) })
 }
 
-/// Flies the iLQR-MPC guide through `scenario`.
+/// Flies the guide through `scenario` (deciding on its forecast, when it has one).
 pub fn run_guide_episode(
     guide: &GuideConfig,
     builder: &ObservationBuilder,
@@ -329,17 +317,19 @@ pub fn run_guide_episode(
     scenario: &Scenario,
     reward: &RewardConfig,
 ) -> Result<Episode> {
-    let field = scenario.field()?;
+    let (truth, forecast) = scenario.fields()?;
     let mut c = GuideController::new(guide, builder, turn_rates_radps)?;
-    let r = rollout(field.as_ref(), &scenario.mission, &mut c)?;
+    let r = rollout_with_forecast(truth.as_ref(), forecast.as_deref(), &scenario.mission, &mut c)?;
     let record =
         finish(scenario, Source::Guide, std::mem::take(&mut c.steps), r.outcome, r.metrics.min_distance_m, r.metrics.time_cost_s, reward)?;
     Ok(Episode { record, frames: Arc::new(std::mem::take(&mut c.frames)) })
 }
 
-/// Rebuilds the observations of a recorded episode (for resuming from a checkpoint).
+/// Rebuilds the observations of a recorded episode (for resuming from a checkpoint), on the
+/// field its controller saw (the forecast, when it had one).
 pub fn rebuild_frames(record: &EpisodeRecord, builder: &ObservationBuilder) -> Result<Vec<Observation>> {
-    let field = record.scenario.field()?;
+    let (truth, forecast) = record.scenario.fields()?;
+    let field = forecast.unwrap_or(truth);
     let m = &record.scenario.mission;
     record.steps.iter().map(|s| builder.build(field.as_ref(), &s.state, m.glider.speed_mps, m.goal_in_world, s.t_s)).collect()
 }

@@ -1,7 +1,8 @@
 //! Training of the learned policy (cargo feature `train`): the paper's recurrent-convolutional
 //! network in candle ([`network`]), episodes over randomised artificial current patterns
 //! ([`scenario`], [`episodes`]), the per-episode reward ([`reward`]), experience replay
-//! ([`replay`]) and guided policy search with iLQR-MPC guiding samples ([`loss`], [`trainer`]).
+//! ([`replay`]) and guided policy search with iLQR-MPC or time-optimal guiding samples
+//! ([`teacher`], [`loss`], [`trainer`]).
 //!
 //! The shared library does not carry this module or its dependencies (candle, indicatif).
 
@@ -15,9 +16,10 @@ pub mod pool;
 pub mod replay;
 pub mod reward;
 pub mod scenario;
+pub mod teacher;
 pub mod trainer;
 
-pub use config::{GuideConfig, TrainConfig};
+pub use config::{Curriculum, GuideConfig, GuideKind, TrainConfig};
 pub use network::PolicyNet;
 pub use trainer::{run, RoundLog, RunPaths, Trainer};
 

@@ -10,8 +10,10 @@ use rand::Rng;
 
 use crate::error::{Error, Result};
 use crate::fields::{
-    load_netcdf, AnalyticField, AnalyticOptions, CurrentField, GriddedField, Medium, NetcdfOptions, Obstacles, PatternKind,
+    load_netcdf, AnalyticField, AnalyticOptions, CurrentField, ForecastField, ForecastOptions, GriddedField, Medium, NetcdfOptions,
+    Obstacles, PatternKind,
 };
+use crate::geo::LatLonBox;
 use crate::missions::Mission;
 use crate::vehicle::{Glider, GliderState};
 
@@ -58,6 +60,37 @@ pub struct GriddedMixture {
     /// Side (m) of the square crop, placed uniformly inside the file's extent (the whole width
     /// or height where the file is smaller).
     pub crop_side_m: f64,
+    /// Read only this latitude/longitude box of the file (a global model's region; its local
+    /// frame is centred there). `None`: the whole file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub area: Option<LatLonBox>,
+}
+
+/// Forecast error mixed into the training scenarios.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForecastMixture {
+    /// Probability that a scenario of an artificial pattern is flown on a forecast.
+    pub fraction: f64,
+    /// The forecast kinds to draw from uniformly, as `ForecastOptions::parse` reads them
+    /// (`persistence`, `lag:1800`, `smoothed:1000`, `eddies:0.2:2000`, ...). Each scenario's
+    /// forecast is issued at its mission's start and seeded from the scenario's stream.
+    pub kinds: Vec<String>,
+}
+
+impl ForecastMixture {
+    fn validated(&self) -> Result<()> {
+        if !(0.0..=1.0).contains(&self.fraction) {
+            return Err(Error::invalid(format!("forecast fraction {} must lie in [0, 1]", self.fraction)));
+        }
+        if self.kinds.is_empty() {
+            return Err(Error::invalid("forecast kinds must name at least one kind"));
+        }
+        for k in &self.kinds {
+            ForecastOptions::parse(k)?.validate()?;
+        }
+        Ok(())
+    }
 }
 
 /// How scenarios are drawn.
@@ -70,6 +103,14 @@ pub struct ScenarioConfig {
     /// same rules (separation, margins, goal radius, steps), inside the crop and its time span.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gridded: Option<GriddedMixture>,
+    /// More files to crop, each with its own fraction (drawn after `gridded`, from the same
+    /// uniform number: the fractions together must not exceed 1).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub extra_gridded: Vec<GriddedMixture>,
+    /// Forecast error: a fraction of the scenarios are flown in the truth while the controller
+    /// (policy or guide) observes and decides on a forecast of it (none by default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub forecast: Option<ForecastMixture>,
     /// Side of the square domain (m).
     pub domain_m: f64,
     /// Nominal grid cell of the fields (m); the observation patch covers `P` cells of it.
@@ -104,6 +145,8 @@ impl Default for ScenarioConfig {
         ScenarioConfig {
             patterns: PatternKind::PAPER.to_vec(),
             gridded: None,
+            extra_gridded: Vec::new(),
+            forecast: None,
             domain_m: 5000.0,
             cell_size_m: 100.0,
             peak_speed_mps: Range::new(0.3, 0.6),
@@ -134,6 +177,8 @@ impl ScenarioConfig {
             period_s: Range::fixed(d.period_s),
             meander_perturbation: Range::fixed(AnalyticOptions::new(PatternKind::Meander).perturbation),
             gridded: None,
+            extra_gridded: Vec::new(),
+            forecast: None,
             ..like.clone()
         }
     }
@@ -167,13 +212,21 @@ impl ScenarioConfig {
             )));
         }
         self.glider.validated()?;
-        if let Some(g) = &self.gridded {
+        let mut total = 0.0;
+        for g in self.gridded.iter().chain(&self.extra_gridded) {
             if !(0.0..=1.0).contains(&g.fraction) {
                 return Err(Error::invalid(format!("gridded fraction {} must lie in [0, 1]", g.fraction)));
             }
+            total += g.fraction;
             crate::error::ensure_positive("gridded crop_side_m", g.crop_side_m)?;
             // Fails now, with the loader's message, rather than in the middle of a run.
-            loaded_file(&g.path)?;
+            loaded_file(&g.path, g.area)?;
+        }
+        if total > 1.0 + 1e-12 {
+            return Err(Error::invalid(format!("the gridded fractions add up to {total}, more than 1")));
+        }
+        if let Some(f) = &self.forecast {
+            f.validated()?;
         }
         Ok(self)
     }
@@ -184,6 +237,9 @@ impl ScenarioConfig {
 #[serde(deny_unknown_fields)]
 pub struct GriddedCrop {
     pub path: PathBuf,
+    /// The box of the file that was read (see [`GriddedMixture::area`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub area: Option<LatLonBox>,
     pub x_min_m: f64,
     pub x_max_m: f64,
     pub y_min_m: f64,
@@ -200,17 +256,20 @@ pub enum ScenarioField {
     Crop(GriddedCrop),
 }
 
-/// A loaded file, read once per process and shared (episodes crop it again and again).
-fn loaded_file(path: &Path) -> Result<Arc<GriddedField>> {
-    static FILES: OnceLock<Mutex<HashMap<PathBuf, Arc<GriddedField>>>> = OnceLock::new();
+/// A loaded file (or its box `area`), read once per process and shared (episodes crop it again
+/// and again).
+fn loaded_file(path: &Path, area: Option<LatLonBox>) -> Result<Arc<GriddedField>> {
+    type Cache = HashMap<(PathBuf, Option<[u64; 4]>), Arc<GriddedField>>;
+    static FILES: OnceLock<Mutex<Cache>> = OnceLock::new();
+    let key = (path.to_path_buf(), area.map(|a| [a.south_deg, a.north_deg, a.west_deg, a.east_deg].map(f64::to_bits)));
     // Held while loading, so that workers asking at once read the file once.
     let mut files =
         FILES.get_or_init(|| Mutex::new(HashMap::new())).lock().map_err(|_| Error::Internal("loaded-file cache poisoned".into()))?;
-    if let Some(f) = files.get(path) {
+    if let Some(f) = files.get(&key) {
         return Ok(f.clone());
     }
-    let field = Arc::new(load_netcdf(path, &NetcdfOptions::default())?);
-    files.insert(path.to_path_buf(), field.clone());
+    let field = Arc::new(load_netcdf(path, &NetcdfOptions { area, ..NetcdfOptions::default() })?);
+    files.insert(key, field.clone());
     Ok(field)
 }
 
@@ -219,14 +278,27 @@ fn loaded_file(path: &Path) -> Result<Arc<GriddedField>> {
 pub struct Scenario {
     pub field: ScenarioField,
     pub mission: Mission,
+    /// The forecast the controller decides on (`None`: the truth itself).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub forecast: Option<ForecastOptions>,
 }
 
 impl Scenario {
+    /// The truth and, when the scenario has one, the forecast the controller sees.
+    pub fn fields(&self) -> Result<(Arc<dyn CurrentField>, Option<Arc<dyn CurrentField>>)> {
+        let truth: Arc<dyn CurrentField> = Arc::from(self.field()?);
+        let forecast = match &self.forecast {
+            Some(o) => Some(Arc::new(ForecastField::new(truth.clone(), *o)?) as Arc<dyn CurrentField>),
+            None => None,
+        };
+        Ok((truth, forecast))
+    }
+
     /// The scenario's current field.
     pub fn field(&self) -> Result<Box<dyn CurrentField>> {
         Ok(match &self.field {
             ScenarioField::Analytic(options) => Box::new(AnalyticField::new(*options, Obstacles::none())?),
-            ScenarioField::Crop(c) => Box::new(loaded_file(&c.path)?.crop_xy(c.x_min_m, c.x_max_m, c.y_min_m, c.y_max_m)?),
+            ScenarioField::Crop(c) => Box::new(loaded_file(&c.path, c.area)?.crop_xy(c.x_min_m, c.x_max_m, c.y_min_m, c.y_max_m)?),
         })
     }
 }
@@ -234,10 +306,34 @@ impl Scenario {
 /// Draws one scenario. Start and goal are redrawn until both lie in water at the start time and
 /// their separation lies in the configured range (a bounded number of tries).
 pub fn draw_scenario(config: &ScenarioConfig, rng: &mut impl Rng) -> Result<Scenario> {
+    let mut scenario = draw_truth_scenario(config, rng)?;
     // Only a configured mixture draws here, so that runs without one keep their random streams.
-    if let Some(g) = &config.gridded {
-        if rng.random::<f64>() < g.fraction {
-            return draw_gridded_scenario(config, g, rng);
+    if let Some(f) = &config.forecast {
+        let u = rng.random::<f64>();
+        let pick = rng.random_range(0..f.kinds.len());
+        let seed = rng.random::<u64>();
+        // Artificial patterns only: their forecasts are cheap and always defined; the crops are
+        // real data's own structure.
+        if u < f.fraction && matches!(scenario.field, ScenarioField::Analytic(_)) {
+            let m = &scenario.mission;
+            let o = ForecastOptions::parse(&f.kinds[pick])?;
+            scenario.forecast =
+                Some(ForecastOptions { issue_time_s: m.start_time_s, seed, horizon_s: o.horizon_s.min(m.time_limit_s + m.dt_s), ..o });
+        }
+    }
+    Ok(scenario)
+}
+
+fn draw_truth_scenario(config: &ScenarioConfig, rng: &mut impl Rng) -> Result<Scenario> {
+    // Only a configured mixture draws here, so that runs without one keep their random streams.
+    if config.gridded.is_some() || !config.extra_gridded.is_empty() {
+        let u = rng.random::<f64>();
+        let mut below = 0.0;
+        for g in config.gridded.iter().chain(&config.extra_gridded) {
+            below += g.fraction;
+            if u < below {
+                return draw_gridded_scenario(config, g, rng);
+            }
         }
     }
     let kind = config.patterns[rng.random_range(0..config.patterns.len())];
@@ -251,18 +347,22 @@ pub fn draw_scenario(config: &ScenarioConfig, rng: &mut impl Rng) -> Result<Scen
     if kind == PatternKind::Meander {
         options.perturbation = config.meander_perturbation.draw(rng);
     }
+    if kind == PatternKind::Uniform {
+        // Any direction: a cross-current for most missions.
+        options.direction_rad = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+    }
     let field = AnalyticField::new(options, Obstacles::none())?;
     let start_time_s = rng.random_range(0.0..options.period_s);
     let (lo, hi) = (config.edge_margin_m, config.domain_m - config.edge_margin_m);
     let mission = draw_mission(config, &field, ([lo, lo], [hi, hi]), start_time_s, config.dt_s * config.steps as f64, rng)?;
-    Ok(Scenario { field: ScenarioField::Analytic(options), mission })
+    Ok(Scenario { field: ScenarioField::Analytic(options), mission, forecast: None })
 }
 
 /// A random square crop of the mixture's file and a mission in it, starting at a random time
 /// that leaves the episode's time limit inside the file's data (or all the data there is). A crop
 /// with no room for a mission (all land, say) is drawn again, a bounded number of times.
 fn draw_gridded_scenario(config: &ScenarioConfig, g: &GriddedMixture, rng: &mut impl Rng) -> Result<Scenario> {
-    let whole = loaded_file(&g.path)?;
+    let whole = loaded_file(&g.path, g.area)?;
     let e = whole.extent();
     let (side_x, side_y) = (g.crop_side_m.min(e.width_m()), g.crop_side_m.min(e.height_m()));
     let episode_s = config.dt_s * config.steps as f64;
@@ -270,7 +370,7 @@ fn draw_gridded_scenario(config: &ScenarioConfig, g: &GriddedMixture, rng: &mut 
     for _ in 0..50 {
         let x0 = e.x_min_m + rng.random::<f64>() * (e.width_m() - side_x);
         let y0 = e.y_min_m + rng.random::<f64>() * (e.height_m() - side_y);
-        let crop = GriddedCrop { path: g.path.clone(), x_min_m: x0, x_max_m: x0 + side_x, y_min_m: y0, y_max_m: y0 + side_y };
+        let crop = GriddedCrop { path: g.path.clone(), area: g.area, x_min_m: x0, x_max_m: x0 + side_x, y_min_m: y0, y_max_m: y0 + side_y };
         let field = whole.crop_xy(crop.x_min_m, crop.x_max_m, crop.y_min_m, crop.y_max_m)?;
         let ce = field.extent();
         let latest_start = (ce.t_max_s - episode_s).max(ce.t_min_s);
@@ -279,7 +379,7 @@ fn draw_gridded_scenario(config: &ScenarioConfig, g: &GriddedMixture, rng: &mut 
         let m = config.edge_margin_m;
         let bounds = ([ce.x_min_m + m, ce.y_min_m + m], [ce.x_max_m - m, ce.y_max_m - m]);
         match draw_mission(config, &field, bounds, start_time_s, time_limit_s, rng) {
-            Ok(mission) => return Ok(Scenario { field: ScenarioField::Crop(crop), mission }),
+            Ok(mission) => return Ok(Scenario { field: ScenarioField::Crop(crop), mission, forecast: None }),
             Err(err) => last_error = Some(err),
         }
     }

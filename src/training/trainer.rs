@@ -198,8 +198,9 @@ impl Trainer {
     fn guide_episodes(&self, round: usize, count: usize) -> Result<Vec<Episode>> {
         let c = &self.config;
         let rates = &self.contract.actions.turn_rates_radps;
+        let scenarios = c.scenario_for_round(round);
         self.collect(count, |i| {
-            let scenario = draw_scenario(&c.scenario, &mut rng_for(c.seed, Purpose::GuideScenario, round as u64, i as u64))?;
+            let scenario = draw_scenario(&scenarios, &mut rng_for(c.seed, Purpose::GuideScenario, round as u64, i as u64))?;
             run_guide_episode(&c.guide, &self.builder, rates, &scenario, &c.reward)
         })
     }
@@ -230,6 +231,11 @@ impl Trainer {
             let mut scenario = record.scenario.clone();
             scenario.mission.start = record.steps[step].state;
             scenario.mission.start_time_s = record.steps[step].t_s;
+            // The same forecast (issued when the episode started), reaching to the restart's end.
+            if let Some(f) = &mut scenario.forecast {
+                let m = &scenario.mission;
+                f.horizon_s = f.horizon_s.max(m.start_time_s + m.time_limit_s + m.dt_s - f.issue_time_s);
+            }
             if scenario.mission.validate(scenario.field()?.as_ref()).is_ok() {
                 scenarios.push(scenario);
             }
@@ -240,8 +246,9 @@ impl Trainer {
     fn policy_episodes(&self, round: usize, count: usize) -> Result<Vec<Episode>> {
         let c = &self.config;
         let rates = &self.contract.actions.turn_rates_radps;
+        let scenarios = c.scenario_for_round(round);
         self.collect(count, |i| {
-            let scenario = draw_scenario(&c.scenario, &mut rng_for(c.seed, Purpose::PolicyScenario, round as u64, i as u64))?;
+            let scenario = draw_scenario(&scenarios, &mut rng_for(c.seed, Purpose::PolicyScenario, round as u64, i as u64))?;
             let rng = rng_for(c.seed, Purpose::ActionSampling, round as u64, i as u64);
             let shadow = c.relabel_policy_states.then_some(&c.guide);
             run_policy_episode(&self.net, &self.builder, rates, &scenario, ActionChoice::Sample, rng, &c.reward, shadow)
