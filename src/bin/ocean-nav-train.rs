@@ -83,8 +83,9 @@ struct EvalArgs {
     /// A training checkpoint directory (run through the trainer's candle network).
     #[arg(long)]
     checkpoint: Option<PathBuf>,
-    /// Instead of a model, a reference controller on the same missions: `guide` (the training
-    /// guide, iLQR-MPC with the default preset's settings), `compensating` or `straight`.
+    /// Instead of a model, a reference controller on the same missions: `guide` (the paper's
+    /// training guide, iLQR-MPC with the default preset's settings), `teacher` (the default
+    /// preset's time-optimal teacher), `compensating` or `straight`.
     #[arg(long, conflicts_with_all = ["model", "checkpoint"])]
     baseline: Option<String>,
     /// Missions per pattern.
@@ -153,6 +154,7 @@ fn train(args: TrainArgs) -> Result<()> {
         "preset": trainer.config().preset,
         "seed": trainer.config().seed,
         "rounds": trainer.config().rounds,
+        "guide": trainer.config().guide.kind,
         "patterns": trainer.config().scenario.patterns.iter().map(|k| k.name()).collect::<Vec<_>>(),
         "wall_time_s": (total_s * 10.0).round() / 10.0,
         "last_round": trainer.logs().last(),
@@ -174,13 +176,10 @@ fn evaluate_trainer(trainer: &Trainer, patterns: &[PatternKind], missions: usize
     let like = held_out_rules(trainer.config().scenario.glider, trainer.config().scenario.dt_s);
     evaluate(patterns, &like, missions, seed, threads, || {
         use rand::SeedableRng;
-        Ok(Box::new(CandleController::new(
-            trainer.net(),
-            trainer.builder(),
-            rates,
-            ActionChoice::Greedy,
-            rand_chacha::ChaCha8Rng::seed_from_u64(0),
-        )))
+        Ok(Box::new(
+            CandleController::new(trainer.net(), trainer.builder(), rates, ActionChoice::Greedy, rand_chacha::ChaCha8Rng::seed_from_u64(0))
+                .with_decode(trainer.contract().actions.decode),
+        ))
     })
 }
 
@@ -199,9 +198,15 @@ fn evaluate_cmd(args: EvalArgs) -> Result<()> {
             "guide" => evaluate(&patterns, &like, args.missions, args.seed, args.threads, || {
                 Ok(Box::new(IlqrMpc::new(IlqrOptions::default(), options)?))
             })?,
+            "teacher" => {
+                let teacher = TrainConfig::preset("default")?.guide;
+                evaluate(&patterns, &like, args.missions, args.seed, args.threads, || {
+                    ocean_nav::training::teacher::make_guide(&teacher, false)
+                })?
+            }
             "compensating" => evaluate(&patterns, &like, args.missions, args.seed, args.threads, || Ok(Box::new(CurrentCompensating)))?,
             "straight" => evaluate(&patterns, &like, args.missions, args.seed, args.threads, || Ok(Box::new(StraightToGoal)))?,
-            other => return Err(Error::invalid(format!("unknown baseline `{other}` (guide, compensating, straight)"))),
+            other => return Err(Error::invalid(format!("unknown baseline `{other}` (guide, teacher, compensating, straight)"))),
         };
         print_results(&results);
         return Ok(());

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::controllers::policy::VehicleFeature;
+use crate::controllers::policy::{ActionDecode, VehicleFeature};
 use crate::error::{Error, Result};
 use crate::fields::PatternKind;
 
@@ -81,6 +81,10 @@ pub struct TrainConfig {
     pub patch_size: usize,
     /// Number K of discrete turn rates spanning ±the glider's limit.
     pub num_actions: usize,
+    /// How the exported model's greedy agent decodes the probabilities (the contract's
+    /// `actions.decode`). Training samples actions either way; this only changes flying.
+    #[serde(default)]
+    pub action_decode: ActionDecode,
     /// Dropout probability between FC1 and FC2.
     pub dropout: f64,
     /// The vehicle vector's entries (the contract's `vehicle_layout`).
@@ -131,20 +135,26 @@ pub struct TrainConfig {
 
 impl TrainConfig {
     /// One of the named presets:
-    /// - `paper`: the paper's hyper-parameters (learning rate 1e-6, batch 500, 48 × 48 patch,
-    ///   α = 0.9, replay 10 000, 300-step episodes), with the `default` warm start at the same
-    ///   learning rate and 1000 rounds. At 1e-6 the policy barely moves within this machine's
-    ///   budget: the preset is there to reproduce the paper's setting on bigger hardware.
-    /// - `default`: what the shipped model is trained with on a 2-core CPU in about twenty
-    ///   minutes. The paper's structure (48 × 48, replay 10 000, α = 0.9, 300-step episodes,
-    ///   mini-batches of 500 that hold the newest episode) with what fits the budget: a
-    ///   behaviour-cloning warm start on 80 iLQR-MPC episodes (Adam 1e-3, uniform batches of
-    ///   128, 6 epochs), then 30 guided policy-gradient rounds at 1e-4, each with 4 on-policy
-    ///   episodes whose states the guide relabels, 1 fresh guiding episode and 2 guiding episodes
-    ///   restarted from the policy's states, and 4 updates; the heading-frame vehicle layout
-    ///   ([`VehicleFeature::TRAINING_LAYOUT`]); peak currents 0.3–0.9 m/s and start–goal
-    ///   distances 1–4 km, so that the evaluation's 0.9 m/s suites lie inside the training range.
-    /// - `tiny`: a seconds-long smoke run (16 × 16 patch, 2 km domain, 40-step episodes).
+    /// - `paper`: the paper's recipe and hyper-parameters (learning rate 1e-6, batch 500,
+    ///   48 × 48 patch, α = 0.9, replay 10 000, 300-step episodes, the iLQR-MPC guide, K = 7,
+    ///   the four paper patterns at peak currents 0.3–0.9 m/s), with the warm start of the model
+    ///   shipped before issue #18 (80 iLQR-MPC episodes, 6 epochs) at the same learning rate and
+    ///   1000 rounds. At 1e-6 the policy barely moves within this machine's budget: the preset
+    ///   is there to reproduce the paper's setting on bigger hardware.
+    /// - `default`: the shipped recipe, sized for a 2-core CPU. The paper's structure (48 × 48,
+    ///   replay 10 000, α = 0.9, 300-step episodes, mini-batches of 500 that hold the newest
+    ///   episode) with the time-optimal teacher as the guide (guiding episodes and relabelling of
+    ///   the policy's own states); all six patterns (uniform cross-currents in any direction and
+    ///   double gyres beside the paper's four) at peak currents 0.3–1.5 m/s (1.5 × the vehicle's
+    ///   speed), the policy's episodes reaching the full range by a [`Curriculum`] from
+    ///   0.3–0.9 m/s over 10 rounds; K = 15 turn rates (finer commands than the paper's 7); a
+    ///   behaviour-cloning warm start on 120 guiding episodes (Adam 1e-3, uniform batches of
+    ///   128, 3 epochs), then 24 guided policy-gradient rounds at 1e-4, each with 4 relabelled
+    ///   on-policy episodes, 1 fresh guiding episode, 2 guiding episodes restarted from the
+    ///   policy's states and 4 updates; the heading-frame vehicle layout
+    ///   ([`VehicleFeature::TRAINING_LAYOUT`]); start–goal distances 1–4 km.
+    /// - `tiny`: a seconds-long smoke run of the default recipe (16 × 16 patch, 2 km domain,
+    ///   40-step episodes).
     pub fn preset(name: &str) -> Result<Self> {
         // The recipe of the model shipped before issue #18 (iLQR-MPC guide, the four paper
         // patterns below the vehicle's speed, K = 7): the `paper` preset's base.
@@ -153,6 +163,7 @@ impl TrainConfig {
             seed: 1,
             patch_size: 48,
             num_actions: 7,
+            action_decode: ActionDecode::Argmax,
             dropout: 0.2,
             vehicle_layout: VehicleFeature::TRAINING_LAYOUT.to_vec(),
             scenario: ScenarioConfig {
@@ -185,6 +196,7 @@ impl TrainConfig {
         // the vehicle's speed with a curriculum, 15 finer actions.
         let base = TrainConfig {
             num_actions: 15,
+            action_decode: ActionDecode::Expectation,
             scenario: ScenarioConfig {
                 patterns: PatternKind::ALL.to_vec(),
                 peak_speed_mps: Range::new(0.3, 1.5),

@@ -22,8 +22,8 @@ use candle_core::Tensor;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::controllers::policy::agent::{argmax, sample};
-use crate::controllers::policy::{Observation, ObservationBuilder, ObservationHistory};
+use crate::controllers::policy::agent::{greedy, sample};
+use crate::controllers::policy::{ActionDecode, Observation, ObservationBuilder, ObservationHistory};
 use crate::controllers::{ControlContext, Controller};
 use crate::error::{Error, Result};
 use crate::fields::CurrentField;
@@ -132,6 +132,8 @@ pub struct CandleController<'a> {
     vehicle_buf: Vec<f32>,
     /// The guide asked, but not obeyed, at every state the policy visits (see [`Self::with_shadow_guide`]).
     shadow_guide: Option<Box<dyn Controller>>,
+    /// How greedy choices decode the probabilities (the contract's `actions.decode`).
+    decode: ActionDecode,
     pub frames: Vec<Observation>,
     pub steps: Vec<StepRecord>,
 }
@@ -155,9 +157,16 @@ impl<'a> CandleController<'a> {
             field_buf: vec![0.0; spec.field_len()],
             vehicle_buf: vec![0.0; spec.vehicle_len()],
             shadow_guide: None,
+            decode: ActionDecode::Argmax,
             frames: Vec::new(),
             steps: Vec::new(),
         }
+    }
+
+    /// Greedy choices decode the probabilities as `decode` says (as the exported model's agent).
+    pub fn with_decode(mut self, decode: ActionDecode) -> Self {
+        self.decode = decode;
+        self
     }
 
     /// Also asks the guide (iLQR-MPC re-planning at every step from the state the policy
@@ -195,10 +204,16 @@ impl Controller for CandleController<'_> {
         let field = Tensor::from_slice(&self.field_buf, spec.field_shape(1).as_slice(), self.net.device())?;
         let vehicle = Tensor::from_slice(&self.vehicle_buf, spec.vehicle_shape(1).as_slice(), self.net.device())?;
         let probs: Vec<f32> = self.net.probs(&field, &vehicle)?.squeeze(0)?.to_dtype(candle_core::DType::F32)?.to_vec1()?;
-        // The library's own action selection (the agent's argmax and inverse-CDF draw).
-        let action = match self.choice {
-            ActionChoice::Greedy => argmax(&probs),
-            ActionChoice::Sample => sample(&probs, self.rng.random::<f64>()),
+        // The library's own action selection (the agent's greedy decode and inverse-CDF draw).
+        let (action, turn_rate_radps) = match self.choice {
+            ActionChoice::Greedy => {
+                let d = greedy(&probs, self.turn_rates_radps, self.decode);
+                (d.action_index, d.turn_rate_radps)
+            }
+            ActionChoice::Sample => {
+                let a = sample(&probs, self.rng.random::<f64>());
+                (a, self.turn_rates_radps[a])
+            }
         };
         self.steps.push(StepRecord {
             state: ctx.state,
@@ -210,7 +225,7 @@ impl Controller for CandleController<'_> {
                 None => None,
             },
         });
-        Ok(self.turn_rates_radps[action])
+        Ok(turn_rate_radps)
     }
 }
 

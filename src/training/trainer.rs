@@ -128,6 +128,7 @@ pub fn contract_for(config: &TrainConfig) -> Result<PolicyContract> {
         .with_num_actions(config.num_actions)
         .with_vehicle_layout(config.vehicle_layout.clone());
     contract.dropout = config.dropout;
+    contract.actions.decode = config.action_decode;
     contract.validate()?;
     Ok(contract)
 }
@@ -567,7 +568,8 @@ impl RunPaths {
 /// progress bar (when `progress`), one JSON line per round appended to the log and checkpoints.
 ///
 /// With `resume`, training continues from `paths.checkpoint_dir` (which must hold a checkpoint);
-/// the configuration is the checkpoint's, except that `rounds` may be raised to train further.
+/// the configuration is the checkpoint's, except that `rounds` may be raised to train further
+/// and that `action_decode` (which only changes how the exported model flies) is the given one.
 pub fn run(config: TrainConfig, paths: &RunPaths, resume: bool, progress: bool) -> Result<Trainer> {
     let started = Instant::now();
     let mut trainer = if resume {
@@ -575,6 +577,8 @@ pub fn run(config: TrainConfig, paths: &RunPaths, resume: bool, progress: bool) 
         if config.rounds > t.config.rounds {
             t.config.rounds = config.rounds;
         }
+        t.config.action_decode = config.action_decode;
+        t.contract.actions.decode = config.action_decode;
         t
     } else {
         if let Some(parent) = paths.log_path.parent() {

@@ -17,6 +17,7 @@ use crate::fields::CurrentField;
 use crate::task::Mission;
 use crate::vehicle::GliderState;
 
+use super::contract::ActionDecode;
 use super::observation::ObservationHistory;
 use super::runtime::Policy;
 
@@ -176,14 +177,17 @@ impl Agent {
             h.write_inputs(&mut self.field_input[i * fl..(i + 1) * fl], &mut self.vehicle_input[i * vl..(i + 1) * vl])?;
         }
         self.policy.run(n, &self.field_input, &self.vehicle_input, &mut self.probs)?;
-        let rates = &self.policy.contract().actions.turn_rates_radps;
+        let actions = &self.policy.contract().actions;
+        let rates = &actions.turn_rates_radps;
         for (i, d) in decisions.iter_mut().enumerate() {
             let p = &self.probs[i * k..(i + 1) * k];
-            let index = match self.options.selection {
-                ActionSelection::Greedy => argmax(p),
-                ActionSelection::Sample { .. } => sample(p, self.rng.random::<f64>()),
+            *d = match self.options.selection {
+                ActionSelection::Greedy => greedy(p, rates, actions.decode),
+                ActionSelection::Sample { .. } => {
+                    let index = sample(p, self.rng.random::<f64>());
+                    Decision { action_index: index, turn_rate_radps: rates[index] }
+                }
             };
-            *d = Decision { action_index: index, turn_rate_radps: rates[index] };
         }
         Ok(())
     }
@@ -240,6 +244,32 @@ fn seed_of(selection: ActionSelection) -> u64 {
 }
 
 /// Index of the largest probability (the first on a tie).
+/// The greedy decision the contract's decode asks for: the most probable action, or the
+/// probability-weighted mean turn rate (with the index of the turn rate nearest to it).
+pub fn greedy(p: &[f32], turn_rates_radps: &[f64], decode: ActionDecode) -> Decision {
+    match decode {
+        ActionDecode::Argmax => {
+            let index = argmax(p);
+            Decision { action_index: index, turn_rate_radps: turn_rates_radps[index] }
+        }
+        ActionDecode::Expectation => {
+            let total: f64 = p.iter().map(|&q| q as f64).sum();
+            let mean = if total > 0.0 {
+                p.iter().zip(turn_rates_radps).map(|(&q, &u)| q as f64 * u).sum::<f64>() / total
+            } else {
+                turn_rates_radps[argmax(p)]
+            };
+            let mut index = 0;
+            for (i, &u) in turn_rates_radps.iter().enumerate() {
+                if (u - mean).abs() < (turn_rates_radps[index] - mean).abs() {
+                    index = i;
+                }
+            }
+            Decision { action_index: index, turn_rate_radps: mean }
+        }
+    }
+}
+
 pub fn argmax(p: &[f32]) -> usize {
     p.iter().enumerate().fold(0, |best, (i, &v)| if v > p[best] { i } else { best })
 }
@@ -299,6 +329,22 @@ impl Controller for PolicyController {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_expectation_decode_is_the_probability_weighted_mean_turn_rate() {
+        let rates = [-0.02, -0.01, 0.0, 0.01, 0.02];
+        // Two peaks at the extremes: argmax jumps to one of them, the expectation stays between.
+        let p = [0.45f32, 0.0, 0.1, 0.0, 0.45];
+        assert_eq!(greedy(&p, &rates, ActionDecode::Argmax).turn_rate_radps, -0.02);
+        let d = greedy(&p, &rates, ActionDecode::Expectation);
+        assert!(d.turn_rate_radps.abs() < 1e-9 && d.action_index == 2, "{d:?}");
+        let p = [0.0f32, 0.0, 0.5, 0.5, 0.0];
+        let d = greedy(&p, &rates, ActionDecode::Expectation);
+        assert!((d.turn_rate_radps - 0.005).abs() < 1e-9 && (d.action_index == 2 || d.action_index == 3), "{d:?}");
+        // One certain action: both decodes agree.
+        let p = [0.0f32, 0.0, 0.0, 0.0, 1.0];
+        assert_eq!(greedy(&p, &rates, ActionDecode::Expectation), greedy(&p, &rates, ActionDecode::Argmax));
+    }
 
     #[test]
     fn argmax_and_sampling_follow_the_probabilities() {

@@ -18,7 +18,9 @@
 //!                      gives; the shipped model adds "goal_bearing_cos", "goal_bearing_sin",
 //!                      "current_forward", "current_left")
 //!   "normalisation": {"current_scale_mps": 1.0, "velocity_scale_mps": 1.0, "goal_distance_clip": 4.0},
-//!   "actions": {"kind": "turn_rate", "turn_rates_radps": [-0.02, ..., 0.02]},
+//!   "actions": {"kind": "turn_rate", "turn_rates_radps": [-0.02, ..., 0.02],
+//!               "decode": "expectation"},   (optional: "argmax", the default, or "expectation",
+//!                                            the probability-weighted mean turn rate)
 //!   "dt_s": 20.0, "speed_mps": 1.0, "max_turn_rate_radps": 0.02,
 //!   "dropout": 0.2,
 //!   "network": { ...NetworkSpec... },
@@ -224,6 +226,27 @@ pub struct Normalisation {
     pub goal_distance_clip: f64,
 }
 
+/// How a greedy agent turns the K probabilities into one command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActionDecode {
+    /// The turn rate of the most probable action (models without a `decode` entry).
+    #[default]
+    Argmax,
+    /// The probability-weighted mean turn rate `Σ_k p_k u_k` (within the limit, since every
+    /// `u_k` is): a continuous command from the same softmax head, which follows a smooth
+    /// teacher between the discrete rates instead of jumping between neighbours or between
+    /// the two extremes of a two-peaked distribution. The reported action index is the turn
+    /// rate nearest to it.
+    Expectation,
+}
+
+impl ActionDecode {
+    fn is_argmax(&self) -> bool {
+        *self == ActionDecode::Argmax
+    }
+}
+
 /// What the network's K outputs mean.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -232,6 +255,11 @@ pub struct ActionSet {
     pub kind: String,
     /// Turn-rate commands (rad/s, counter-clockwise positive).
     pub turn_rates_radps: Vec<f64>,
+    /// How a greedy agent decodes the probabilities (optional; absent = `"argmax"`, so models
+    /// written before it existed fly as they did; a library that predates it refuses a model
+    /// that names it, as an unknown field).
+    #[serde(default, skip_serializing_if = "ActionDecode::is_argmax")]
+    pub decode: ActionDecode,
 }
 
 impl ActionSet {
@@ -240,7 +268,7 @@ impl ActionSet {
         let k = k.max(2);
         let turn_rates_radps =
             (0..k).map(|i| max_turn_rate_radps * (2.0 * i as f64 / (k - 1) as f64 - 1.0)).map(|u| if u == 0.0 { 0.0 } else { u }).collect();
-        ActionSet { kind: "turn_rate".into(), turn_rates_radps }
+        ActionSet { kind: "turn_rate".into(), turn_rates_radps, decode: ActionDecode::Argmax }
     }
 }
 
@@ -504,6 +532,20 @@ mod tests {
         let mut with_training = c.clone();
         with_training.training = Some(serde_json::json!({"seed": 3, "command": "ocean-nav-train --preset default"}));
         assert_eq!(PolicyContract::from_json(&with_training.to_json().unwrap()).unwrap(), with_training);
+    }
+
+    #[test]
+    fn the_action_decode_is_optional_and_written_only_when_not_argmax() {
+        let c = contract();
+        let json = c.to_json().unwrap();
+        assert!(!json.contains("decode"), "a default contract's JSON is what it was before the decode existed");
+        assert_eq!(PolicyContract::from_json(&json).unwrap().actions.decode, ActionDecode::Argmax);
+        let mut e = contract();
+        e.actions.decode = ActionDecode::Expectation;
+        let json = e.to_json().unwrap();
+        assert!(json.contains("\"decode\":\"expectation\""));
+        assert_eq!(PolicyContract::from_json(&json).unwrap(), e);
+        assert!(refused(&json.replacen("\"expectation\"", "\"median\"", 1)).contains("median"));
     }
 
     #[test]

@@ -18,7 +18,9 @@ pub mod onnx_export;
 pub mod runtime;
 
 pub use agent::{ActionSelection, Agent, AgentOptions, Decision, PolicyController};
-pub use contract::{ActionSet, CellSizeSource, FieldChannel, MapEncoding, Normalisation, PolicyContract, VehicleFeature, CONTRACT_KEY};
+pub use contract::{
+    ActionDecode, ActionSet, CellSizeSource, FieldChannel, MapEncoding, Normalisation, PolicyContract, VehicleFeature, CONTRACT_KEY,
+};
 pub use network::{ForwardOutput, NetworkSpec, ParamInfo, ParamRole, ParamTensor, PolicyWeights};
 pub use observation::{Observation, ObservationBuilder, ObservationHistory};
 pub use onnx_export::{export_onnx, read_onnx, write_onnx};
