@@ -38,6 +38,12 @@ fn the_paper_preset_keeps_the_paper_recipe_and_the_default_is_the_new_one() {
     let shipped = TrainConfig::from_file(&root.join("configs/shipped-policy.toml")).unwrap();
     assert!(shipped.scenario.gridded.is_some() && shipped.scenario.extra_gridded.len() == 1);
     assert!(shipped.scenario.forecast.as_ref().is_some_and(|f| f.fraction > 0.0 && !f.kinds.is_empty()));
+    // The recipe of the shipped weights: the paper preset at the 2-core budget's rates.
+    let legacy = TrainConfig::from_file(&root.join("configs/legacy-policy.toml")).unwrap();
+    assert_eq!((legacy.guide.kind, legacy.num_actions, legacy.rounds), (GuideKind::IlqrMpc, 7, 30));
+    assert_eq!((legacy.optimiser.learning_rate, legacy.warm_start_learning_rate), (1e-4, 1e-3));
+    assert_eq!((legacy.warm_start_episodes, legacy.warm_start_epochs), (80, 6));
+    assert!(legacy.scenario.gridded.as_ref().is_some_and(|g| g.fraction == 0.2) && legacy.curriculum.is_none());
 }
 
 #[test]
