@@ -273,6 +273,9 @@ fn loaded_file(path: &Path, area: Option<LatLonBox>) -> Result<Arc<GriddedField>
     Ok(field)
 }
 
+/// A scenario's truth and the forecast its controller sees (`None`: the truth).
+pub type TruthAndForecast = (Arc<dyn CurrentField>, Option<Arc<dyn CurrentField>>);
+
 /// A field and a mission in it.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Scenario {
@@ -285,7 +288,7 @@ pub struct Scenario {
 
 impl Scenario {
     /// The truth and, when the scenario has one, the forecast the controller sees.
-    pub fn fields(&self) -> Result<(Arc<dyn CurrentField>, Option<Arc<dyn CurrentField>>)> {
+    pub fn fields(&self) -> Result<TruthAndForecast> {
         let truth: Arc<dyn CurrentField> = Arc::from(self.field()?);
         let forecast = match &self.forecast {
             Some(o) => Some(Arc::new(ForecastField::new(truth.clone(), *o)?) as Arc<dyn CurrentField>),
