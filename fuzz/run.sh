@@ -9,14 +9,23 @@
 # files in $OCEAN_DATA (default ../../shared/data/ocean); the shipped ONNX policy and the test
 # fixtures for load_policy. Needs cargo-fuzz (`cargo install cargo-fuzz`); on a stable toolchain
 # the nightly flags cargo-fuzz passes (-Zsanitizer) are enabled with RUSTC_BOOTSTRAP=1 (set here
-# unless a nightly is the default). Crashes land in fuzz/artifacts/TARGET/; the summary line of
-# each run (executions, crashes) is printed at the end.
+# unless a nightly is the default). cargo-fuzz is installed (the pinned version below, from
+# crates.io) when missing. Crashes land in fuzz/artifacts/TARGET/; each target ends with a line
+# "TARGET: N executions in S s, K crash inputs" (K counts the files in artifacts/TARGET/ that this
+# run added: crashes, timeouts, out-of-memory inputs).
 set -euo pipefail
-cd "$(dirname "$0")"
+cd "$(dirname "$0")/.."
+# The project's tools: the CMake >= 3.26 that building libnetcdf and HDF5 from source needs.
+source scripts/env.sh
+cd fuzz
 seconds="${1:-60}"
 shift || true
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(load_netcdf load_policy option_structs)
+cargo_fuzz_version=0.13.2
+if ! cargo fuzz --version 2>/dev/null | grep -q "$cargo_fuzz_version"; then
+  cargo install cargo-fuzz --version "$cargo_fuzz_version" --locked
+fi
 if ! rustc --version | grep -q nightly; then
   export RUSTC_BOOTSTRAP=1
 fi
@@ -34,6 +43,12 @@ find ../tests/data/policy_fixture -name '*.onnx' -exec cp {} corpus/load_policy/
 head -c 2048 /dev/zero > corpus/option_structs/zeros
 for target in "${targets[@]}"; do
   echo "== $target: $seconds s"
+  mkdir -p "artifacts/$target"
+  before=$(ls "artifacts/$target" | wc -l)
   cargo fuzz run "$target" "corpus/$target" -- -max_total_time="$seconds" -max_len=600000 -rss_limit_mb=4096 -timeout=60 \
-    2>&1 | tee "fuzz-$target.log" | grep -E "^#[0-9]+ +(DONE|pulse)|SUMMARY|crash-|Done [0-9]+ runs" || true
+    -print_final_stats=1 2>&1 | tee "fuzz-$target.log" | grep -E "^#[0-9]+ +(DONE|pulse)|SUMMARY|crash-|Done [0-9]+ runs" || true
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "fuzz-$target.log" | tail -n 1)
+  took=$(sed -n 's/^Done [0-9]* runs in \([0-9]*\) second.*/\1/p' "fuzz-$target.log" | tail -n 1)
+  after=$(ls "artifacts/$target" | wc -l)
+  echo "$target: ${runs:-?} executions in ${took:-$seconds} s, $((after - before)) crash inputs"
 done

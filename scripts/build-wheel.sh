@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the Python wheel of ocean-nav: a manylinux platform wheel that carries libocean_nav.so
-# and the native libraries it links (NetCDF, HDF5, ... bundled and renamed by auditwheel), so
-# `pip install` of it needs nothing from the system but glibc.
+# (the default build has libnetcdf, HDF5 and zlib inside it, built from source; auditwheel bundles
+# and renames whatever else it links, e.g. the system's libnetcdf of a --no-default-features
+# build), so `pip install` of it needs nothing from the system but glibc.
 #
 #   scripts/build-wheel.sh [--lib PATH] [--out DIR]
 #
@@ -24,7 +25,8 @@ while [ $# -gt 0 ]; do
 done
 python="${PYTHON:-$root/.venv/bin/python}"
 if [ -z "$lib" ]; then
-  cargo build --release --all-features --lib >&2
+  # scripts/env.sh: the CMake >= 3.26 that building libnetcdf and HDF5 from source needs.
+  (source scripts/env.sh && cargo build --release --all-features --lib >&2)
   lib="${CARGO_TARGET_DIR:-$root/target}/release/libocean_nav.so"
 fi
 [ -f "$lib" ] || { echo "build-wheel: no library at $lib" >&2; exit 1; }

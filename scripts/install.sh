@@ -72,7 +72,8 @@ minor="${minor_patch%%.*}"
 if [ "$major" = "0" ]; then soname="libocean_nav.so.0.$minor"; else soname="libocean_nav.so.$major"; fi
 
 if [ -z "$from" ]; then
-  (cd "$root" && cargo build --release --lib --quiet)
+  # scripts/env.sh: the CMake >= 3.26 that building libnetcdf and HDF5 from source needs.
+  (cd "$root" && source scripts/env.sh && cargo build --release --lib --quiet)
   from="${CARGO_TARGET_DIR:-$root/target}"
   case "$from" in /*) ;; *) from="$root/$from" ;; esac
   from="$from/release"
@@ -88,12 +89,21 @@ fi
 
 # Native libraries a program linking the static library also needs, as rustc reports them
 # (`cargo rustc --release --lib -- --print native-static-libs`; rerun it when a dependency that
-# links a system library is added): libnetcdf and libhdf5 for the NetCDF loader, then the Rust
-# standard library's. tests/packaging.rs links every C example statically with this list.
-native_static_libs="-ldl -lnetcdf -lhdf5 -lgcc_s -lutil -lrt -lpthread -lm -ldl -lc"
-# Where the system keeps those of them that are off the linker's default path (Debian puts
-# libhdf5.so under hdf5/serial), as the system's own pkg-config files say.
-native_static_dirs=$(pkg-config --libs-only-L netcdf hdf5 2>/dev/null || true)
+# links a system library is added): the Rust standard library's. The default build
+# (feature `static-netcdf`) carries libnetcdf, HDF5 and zlib inside both libraries, built from
+# source; a build with `--no-default-features` links the system's libnetcdf instead, which the
+# shared library then records as NEEDED: that is how this script tells the two apart.
+# tests/packaging.rs links every C example statically with this list.
+native_static_libs="-lgcc_s -lutil -lrt -lpthread -lm -ldl -lc"
+native_static_dirs=""
+system_netcdf=0
+if readelf -d "$from/libocean_nav.so" | grep -q 'NEEDED.*\[libnetcdf'; then
+  system_netcdf=1
+  native_static_libs="-ldl -lnetcdf -lhdf5 $native_static_libs"
+  # Where the system keeps those of them that are off the linker's default path (Debian puts
+  # libhdf5.so under hdf5/serial), as the system's own pkg-config files say.
+  native_static_dirs=$(pkg-config --libs-only-L netcdf hdf5 2>/dev/null || true)
+fi
 for flag in $extra_static; do
   case "$flag" in
     -L*) native_static_dirs="$native_static_dirs $flag" ;;
@@ -102,14 +112,18 @@ for flag in $extra_static; do
   esac
 done
 native_static_dirs=$(echo $native_static_dirs)  # one space between flags
-# The pkg-config file names libnetcdf as a package (`Requires.private: netcdf`): the system's
-# netcdf.pc then brings libnetcdf, HDF5 and their directories, wherever this system keeps them.
-# It lists only what no .pc file describes: the caller's extra -L directories and the Rust
-# standard library's libraries.
+# With the system's libnetcdf the pkg-config file names it as a package (`Requires.private:
+# netcdf`): the system's netcdf.pc then brings libnetcdf, HDF5 and their directories, wherever
+# this system keeps them. The default build needs no other package. Libs.private lists only
+# what no .pc file describes: the caller's extra -L directories and the Rust standard library's
+# libraries.
 extra_static_dirs=$(for flag in $extra_static; do case "$flag" in -L*) printf '%s ' "$flag" ;; esac; done)
 extra_static_dirs=$(echo $extra_static_dirs)
 pc_private_libs=$(for l in $native_static_libs; do case "$l" in -lnetcdf|-lhdf5) ;; *) printf '%s ' "$l" ;; esac; done)
 pc_private_libs=$(echo $pc_private_libs)
+pc_requires=""
+[ "$system_netcdf" = 1 ] && pc_requires="Requires.private: netcdf
+"
 
 dest="${DESTDIR:-}$prefix"
 install -d "$dest/include" "$dest/$libdir/pkgconfig" "$dest/$libdir/cmake/ocean_nav"
@@ -146,8 +160,7 @@ includedir=\${prefix}/include
 Name: ocean_nav
 Description: Navigation of underwater gliders and slow surface vehicles through ocean currents
 Version: $version
-Requires.private: netcdf
-Libs: -L\${libdir} -locean_nav
+${pc_requires}Libs: -L\${libdir} -locean_nav
 Libs.private: ${extra_static_dirs:+$extra_static_dirs }$pc_private_libs
 Cflags: -I\${includedir}
 EOF

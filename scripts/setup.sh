@@ -5,7 +5,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-debian_packages=(libnetcdf-dev netcdf-bin pkg-config cmake g++ make fonts-dejavu-core protobuf-compiler octave liboctave-dev)
+# libnetcdf and HDF5 are built from source by cargo (feature static-netcdf, with the PyPI CMake
+# below): no libnetcdf-dev. netcdf-bin (ncgen) writes the tests' files; valgrind runs the C tests.
+debian_packages=(netcdf-bin pkg-config cmake g++ make fonts-dejavu-core protobuf-compiler octave liboctave-dev valgrind)
 missing=()
 for p in "${debian_packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

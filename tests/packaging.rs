@@ -58,6 +58,12 @@ fn extra_static_libs() -> String {
             } else {
                 continue;
             };
+            // Stale build directories of a system-NetCDF build (another feature set) may
+            // linger; the static-netcdf build links neither.
+            let system_netcdf = flag == "-lnetcdf" || flag == "-lhdf5" || flag.contains("/hdf5/");
+            if cfg!(feature = "static-netcdf") && system_netcdf {
+                continue;
+            }
             if !flags.contains(&flag) {
                 flags.push(flag);
             }
@@ -160,18 +166,28 @@ fn install_lays_out_versioned_libraries_header_and_metadata() {
     assert_eq!(header, std::fs::read(root().join("include/ocean_nav.h")).unwrap());
 
     assert_eq!(pkg_config(&["--modversion"]), VERSION);
-    // libnetcdf is named as a package (`Requires.private: netcdf`): its include directories
-    // come with the flags (pkg-config adds private requirements' cflags), its libraries only
-    // with `--static`, wherever the system keeps them.
-    let netcdf_cflags = run_ok(Command::new("pkg-config").args(["--cflags", "netcdf"]));
-    let netcdf_cflags = String::from_utf8_lossy(&netcdf_cflags.stdout).trim().to_string();
     let flags = pkg_config(&["--cflags", "--libs"]);
     let include = format!("-I{}/include", prefix().display());
-    let expected = [include.as_str(), netcdf_cflags.as_str()].iter().filter(|f| !f.is_empty()).copied().collect::<Vec<_>>().join(" ");
-    assert_eq!(flags, format!("{expected} -L{}/lib -locean_nav", prefix().display()));
-    assert_eq!(pkg_config(&["--print-requires-private"]), "netcdf");
     let static_libs = pkg_config(&["--static", "--libs"]);
-    assert!(static_libs.contains("-lpthread") && static_libs.contains("-lnetcdf"), "{static_libs}");
+    if cfg!(feature = "static-netcdf") {
+        // libnetcdf, HDF5 and zlib are inside both libraries: no package is required, nothing
+        // of the system's NetCDF is linked, and the shared library does not need it at run time.
+        assert_eq!(flags, format!("{include} -L{}/lib -locean_nav", prefix().display()));
+        assert_eq!(pkg_config(&["--print-requires-private"]), "");
+        assert!(static_libs.contains("-lpthread") && !static_libs.contains("netcdf") && !static_libs.contains("hdf5"), "{static_libs}");
+        let needed = readelf_dynamic(&prefix().join("lib").join(format!("libocean_nav.so.{VERSION}")));
+        assert!(!needed.contains("libnetcdf") && !needed.contains("libhdf5") && !needed.contains("libz."), "{needed}");
+    } else {
+        // The system's libnetcdf is named as a package (`Requires.private: netcdf`): its
+        // include directories come with the flags (pkg-config adds private requirements'
+        // cflags), its libraries only with `--static`, wherever the system keeps them.
+        let netcdf_cflags = run_ok(Command::new("pkg-config").args(["--cflags", "netcdf"]));
+        let netcdf_cflags = String::from_utf8_lossy(&netcdf_cflags.stdout).trim().to_string();
+        let expected = [include.as_str(), netcdf_cflags.as_str()].iter().filter(|f| !f.is_empty()).copied().collect::<Vec<_>>().join(" ");
+        assert_eq!(flags, format!("{expected} -L{}/lib -locean_nav", prefix().display()));
+        assert_eq!(pkg_config(&["--print-requires-private"]), "netcdf");
+        assert!(static_libs.contains("-lpthread") && static_libs.contains("-lnetcdf"), "{static_libs}");
+    }
 }
 
 #[test]

@@ -4,7 +4,8 @@ The library is taken from ``OCEAN_NAV_LIB`` (a path), else from the project's
 ``target/release`` (``cargo build --release --all-features``), and copied into the package.
 Without it the build stops with a message that says what is needed: a wheel without the
 library would install but fail at ``import ocean_nav``. ``scripts/build-wheel.sh`` then bundles
-the library's own native dependencies (libnetcdf, HDF5, ...) with auditwheel.
+whatever native libraries it links with auditwheel (none beyond glibc and libgcc for the default
+build, which has libnetcdf and HDF5 inside it).
 """
 
 from __future__ import annotations
@@ -37,9 +38,10 @@ def library_source() -> Path:
     raise SystemExit(
         "ocean-nav: the Python package needs the ocean-nav shared library, built first from the Rust project:\n"
         "    cargo build --release --all-features      # in the project root: target/release/" + LIBRARY + "\n"
-        "or set OCEAN_NAV_LIB to a built " + LIBRARY + ". At run time that library needs the NetCDF C library\n"
-        "(Debian/Ubuntu: apt-get install libnetcdf-dev; it brings HDF5); scripts/build-wheel.sh makes a wheel\n"
-        "that carries both. Looked for: " + ", ".join(str(p) for p in candidates)
+        "or set OCEAN_NAV_LIB to a built " + LIBRARY + ". The default build carries libnetcdf and HDF5 inside it\n"
+        "(built from source: scripts/setup.sh and scripts/env.sh provide the CMake it needs); a build with\n"
+        "--no-default-features needs the system's libnetcdf at run time, which scripts/build-wheel.sh bundles.\n"
+        "Looked for: " + ", ".join(str(p) for p in candidates)
     )
 
 

@@ -85,7 +85,13 @@ def test_the_wheel_installs_offline_into_a_fresh_venv_and_runs(tmp_path, library
     names = zipfile.ZipFile(wheel).namelist()
     assert "ocean_nav/libocean_nav.so" in names and "ocean_nav/py.typed" in names
     bundled = [n for n in names if n.startswith("ocean_nav.libs/")]
-    assert any("libnetcdf" in n for n in bundled), f"libnetcdf is not bundled: {bundled}"
+    # The default build has libnetcdf and HDF5 inside the library (feature static-netcdf); a
+    # build linking the system's libnetcdf needs it bundled.
+    needed = subprocess.run(["readelf", "-d", library], capture_output=True, text=True, check=True).stdout
+    if "[libnetcdf" in needed:
+        assert any("libnetcdf" in n for n in bundled), f"libnetcdf is not bundled: {bundled}"
+    else:
+        assert not any("netcdf" in n or "hdf5" in n for n in bundled), f"system NetCDF/HDF5 bundled: {bundled}"
 
     python = fresh_venv(tmp_path / "venv")
     pip_install(python, str(wheel))

@@ -191,8 +191,10 @@ impl NcFile {
 /// libnetcdf does this once, for the thread that first opens a netCDF-4 file; a thread-safe
 /// HDF5 keeps the setting per thread, so loads from other threads would print harmless but
 /// alarming "HDF5-DIAG" traces (from probing optional attributes). Errors still come back as
-/// values. HDF5 is reached through the symbol libnetcdf already loaded; nothing happens when
-/// it is absent.
+/// values. The call goes to the HDF5 that libnetcdf itself uses (the copy built into the
+/// library with `static-netcdf`, else the system's), never to another copy a host process may
+/// have loaded, and holds the process-wide NetCDF/HDF5 lock as every libnetcdf call does
+/// (HDF5 as built here is not thread-safe: see [`netcdf_lock`]).
 fn silence_hdf5_error_printing() {
     thread_local! {
         static DONE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
@@ -200,17 +202,21 @@ fn silence_hdf5_error_printing() {
     if DONE.with(|d| d.replace(true)) {
         return;
     }
-    type SetAuto = unsafe extern "C" fn(estack_id: i64, func: *const std::ffi::c_void, client_data: *mut std::ffi::c_void) -> i32;
-    // SAFETY: dlsym with a NUL-terminated name; the symbol, when found, is HDF5's
-    // `herr_t H5Eset_auto2(hid_t, H5E_auto2_t, void *)` (hid_t is int64_t since HDF5 1.10);
-    // H5E_DEFAULT is 0 and a NULL function disables printing.
+    let _lock = netcdf_lock();
+    // SAFETY: H5E_DEFAULT and no function disable the automatic printing of the default error
+    // stack; HDF5 initialises itself on first use. Serialised with every other HDF5 call.
     unsafe {
-        let sym = libc::dlsym(libc::RTLD_DEFAULT, c"H5Eset_auto2".as_ptr());
-        if !sym.is_null() {
-            let set_auto: SetAuto = std::mem::transmute::<*mut libc::c_void, SetAuto>(sym);
-            let _ = set_auto(0, std::ptr::null(), std::ptr::null_mut());
-        }
+        let _ = hdf5_sys::h5e::H5Eset_auto2(hdf5_sys::h5e::H5E_DEFAULT, None, std::ptr::null_mut());
     }
+}
+
+/// The process-wide lock around libnetcdf and HDF5 (neither is thread-safe as built here).
+///
+/// The `netcdf` crate takes it around each of its calls into libnetcdf, so loads from many
+/// host threads at once are safe and run their C parts one at a time; code here that calls
+/// HDF5 directly takes it too. Reentrant: a thread holding it may take it again.
+pub(crate) fn netcdf_lock() -> impl Drop {
+    hdf5_sys::LOCK.lock()
 }
 
 /// CF packing and missing-value rules of one variable.

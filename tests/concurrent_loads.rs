@@ -1,0 +1,125 @@
+//! NetCDF loads from many host threads at once: libnetcdf and HDF5 are not thread-safe as built
+//! here, so every call into them holds one process-wide lock (the `netcdf` crate's, which the
+//! library's own HDF5 call shares). Eight threads load the real netCDF-4/HDF5 files, damaged
+//! copies of them and files another process is writing, all released at the same moment; every
+//! load must give exactly what a load on one thread gives, every damaged file an error.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::{Arc, Barrier};
+
+use ocean_nav::fields::{load_netcdf, CurrentField, GriddedField, NetcdfOptions};
+
+const THREADS: usize = 8;
+const ROUNDS: usize = 3;
+
+fn ocean_data(name: &str) -> PathBuf {
+    let beside = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ocean").join(name);
+    if beside.exists() {
+        beside
+    } else {
+        PathBuf::from("/work/shared/data/ocean").join(name)
+    }
+}
+
+fn scratch() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ocean-nav-concurrent-loads-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Every node's class and velocity at every step, and the grid and times: equal or not.
+fn same(a: &GriddedField, b: &GriddedField) -> bool {
+    if a.grid() != b.grid() || a.times_s() != b.times_s() || a.start_unix_s() != b.start_unix_s() {
+        return false;
+    }
+    let g = a.grid();
+    (0..a.time_steps()).all(|k| {
+        (0..g.ny).all(|j| {
+            (0..g.nx).all(|i| {
+                a.node_class(i, j) == b.node_class(i, j)
+                    && a.node_velocity_mps(k, i, j).map(|v| v.map(f64::to_bits))
+                        == b.node_velocity_mps(k, i, j).map(|v| v.map(f64::to_bits))
+            })
+        })
+    })
+}
+
+/// A copy of `original` with bits flipped in its first 64 kB (the NetCDF/HDF5 metadata) that
+/// no longer loads: the error paths run under load too.
+fn damaged(original: &[u8], seed: u64, path: &Path) {
+    let mut state = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+    let mut bytes = original.to_vec();
+    // Superblock and root group destroyed: HDF5 must fail to open it, whatever else is hit.
+    for b in &mut bytes[..512] {
+        *b = !*b;
+    }
+    bytes[..4].copy_from_slice(b"\x89HDF");
+    for _ in 0..32 {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        let at = (state as usize) % bytes.len().min(65_536);
+        bytes[at] ^= 1 << (state % 8);
+    }
+    std::fs::write(path, bytes).unwrap();
+}
+
+#[test]
+fn loads_from_eight_threads_at_once_equal_a_single_threaded_load() {
+    let files = [ocean_data("WCOFS_subset.nc"), ocean_data("cmems_glo_cur_2024-01_1deg_5day.nc")];
+    let options = NetcdfOptions::default();
+    let reference: Vec<GriddedField> = files.iter().map(|f| load_netcdf(f, &options).unwrap()).collect();
+    let originals: Vec<Vec<u8>> = files.iter().map(|f| std::fs::read(f).unwrap()).collect();
+    let dir = scratch();
+    let reference = Arc::new(reference);
+    let originals = Arc::new(originals);
+    let files = Arc::new(files);
+    let start = Arc::new(Barrier::new(THREADS));
+    let workers: Vec<_> = (0..THREADS)
+        .map(|t| {
+            let (reference, originals, files, start, dir) =
+                (reference.clone(), originals.clone(), files.clone(), start.clone(), dir.clone());
+            std::thread::spawn(move || {
+                let options = NetcdfOptions::default();
+                start.wait();
+                let mut failures = Vec::new();
+                for round in 0..ROUNDS {
+                    for (k, file) in files.iter().enumerate() {
+                        let which = (k + t + round) % files.len();
+                        match load_netcdf(&files[which], &options) {
+                            Ok(field) if same(&field, &reference[which]) => {}
+                            Ok(_) => failures.push(format!("thread {t} round {round}: {} loaded differently", files[which].display())),
+                            Err(e) => failures.push(format!("thread {t} round {round}: {}: {e}", file.display())),
+                        }
+                        let bad = dir.join(format!("damaged_{t}_{round}_{k}.nc"));
+                        damaged(&originals[k], (t * 100 + round * 10 + k) as u64 + 1, &bad);
+                        if load_netcdf(&bad, &options).is_ok() {
+                            failures.push(format!("thread {t}: the damaged {} loaded", bad.display()));
+                        }
+                        // A file another process writes while the other threads read: a copy
+                        // through ncgen's netCDF-4 writer (its own libnetcdf and HDF5).
+                        if k == 0 && round == 0 {
+                            let copy = dir.join(format!("copy_{t}.nc"));
+                            let dump = Command::new("sh")
+                                .arg("-c")
+                                .arg(format!("ncdump {} | ncgen -k netCDF-4 -o {}", files[0].display(), copy.display()))
+                                .output()
+                                .expect("ncdump/ncgen (netcdf-bin)");
+                            assert!(dump.status.success(), "{}", String::from_utf8_lossy(&dump.stderr));
+                            match load_netcdf(&copy, &options) {
+                                Ok(field) if same(&field, &reference[0]) => {}
+                                Ok(_) => failures.push(format!("thread {t}: the ncgen copy loaded differently")),
+                                Err(e) => failures.push(format!("thread {t}: the ncgen copy: {e}")),
+                            }
+                        }
+                    }
+                }
+                failures
+            })
+        })
+        .collect();
+    let failures: Vec<String> = workers.into_iter().flat_map(|w| w.join().expect("a loading thread panicked")).collect();
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(failures.is_empty(), "{} of {} loads went wrong:\n{}", failures.len(), THREADS * ROUNDS * 4 + THREADS, failures.join("\n"));
+}
