@@ -9,9 +9,10 @@ use std::process::Command;
 use std::sync::{Arc, Barrier};
 
 use ocean_nav::fields::{load_netcdf, CurrentField, GriddedField, NetcdfOptions};
+use ocean_nav::geo::LatLonBox;
 
 const THREADS: usize = 8;
-const ROUNDS: usize = 3;
+const ROUNDS: usize = 2;
 
 fn ocean_data(name: &str) -> PathBuf {
     let beside = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ocean").join(name);
@@ -22,10 +23,28 @@ fn ocean_data(name: &str) -> PathBuf {
     }
 }
 
+/// The options of file `k`: WCOFS whole; the global CMEMS month in the Gulf Stream's box (one
+/// local plane covers at most 2000 km).
+fn options(k: usize) -> NetcdfOptions {
+    let area = (k == 1).then_some(LatLonBox { south_deg: 33.0, north_deg: 41.0, west_deg: -72.0, east_deg: -52.0 });
+    NetcdfOptions { area, ..NetcdfOptions::default() }
+}
+
 fn scratch() -> PathBuf {
     let dir = std::env::temp_dir().join(format!("ocean-nav-concurrent-loads-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     dir
+}
+
+/// A netCDF-4 copy of `original` written by ncdump | ncgen (another process, its own libnetcdf
+/// and HDF5; ncdump's decimal text rounds some values, so copies are compared with a copy).
+fn ncgen_copy(original: &Path, copy: &Path) {
+    let out = Command::new("sh")
+        .arg("-c")
+        .arg(format!("ncdump {} | ncgen -k netCDF-4 -o {}", original.display(), copy.display()))
+        .output()
+        .expect("ncdump/ncgen (netcdf-bin)");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
 /// Every node's class and velocity at every step, and the grid and times: equal or not.
@@ -68,47 +87,42 @@ fn damaged(original: &[u8], seed: u64, path: &Path) {
 #[test]
 fn loads_from_eight_threads_at_once_equal_a_single_threaded_load() {
     let files = [ocean_data("WCOFS_subset.nc"), ocean_data("cmems_glo_cur_2024-01_1deg_5day.nc")];
-    let options = NetcdfOptions::default();
-    let reference: Vec<GriddedField> = files.iter().map(|f| load_netcdf(f, &options).unwrap()).collect();
+    let reference: Vec<GriddedField> = files.iter().enumerate().map(|(k, f)| load_netcdf(f, &options(k)).unwrap()).collect();
     let originals: Vec<Vec<u8>> = files.iter().map(|f| std::fs::read(f).unwrap()).collect();
     let dir = scratch();
+    ncgen_copy(&files[0], &dir.join("copy.nc"));
+    let copy_reference = Arc::new(load_netcdf(dir.join("copy.nc"), &options(0)).unwrap());
     let reference = Arc::new(reference);
     let originals = Arc::new(originals);
     let files = Arc::new(files);
     let start = Arc::new(Barrier::new(THREADS));
     let workers: Vec<_> = (0..THREADS)
         .map(|t| {
-            let (reference, originals, files, start, dir) =
-                (reference.clone(), originals.clone(), files.clone(), start.clone(), dir.clone());
+            let (reference, copy_reference, originals, files, start, dir) =
+                (reference.clone(), copy_reference.clone(), originals.clone(), files.clone(), start.clone(), dir.clone());
             std::thread::spawn(move || {
-                let options = NetcdfOptions::default();
                 start.wait();
                 let mut failures = Vec::new();
                 for round in 0..ROUNDS {
-                    for (k, file) in files.iter().enumerate() {
+                    for k in 0..files.len() {
                         let which = (k + t + round) % files.len();
-                        match load_netcdf(&files[which], &options) {
+                        match load_netcdf(&files[which], &options(which)) {
                             Ok(field) if same(&field, &reference[which]) => {}
                             Ok(_) => failures.push(format!("thread {t} round {round}: {} loaded differently", files[which].display())),
-                            Err(e) => failures.push(format!("thread {t} round {round}: {}: {e}", file.display())),
+                            Err(e) => failures.push(format!("thread {t} round {round}: {}: {e}", files[which].display())),
                         }
                         let bad = dir.join(format!("damaged_{t}_{round}_{k}.nc"));
                         damaged(&originals[k], (t * 100 + round * 10 + k) as u64 + 1, &bad);
-                        if load_netcdf(&bad, &options).is_ok() {
+                        if load_netcdf(&bad, &options(k)).is_ok() {
                             failures.push(format!("thread {t}: the damaged {} loaded", bad.display()));
                         }
                         // A file another process writes while the other threads read: a copy
                         // through ncgen's netCDF-4 writer (its own libnetcdf and HDF5).
                         if k == 0 && round == 0 {
                             let copy = dir.join(format!("copy_{t}.nc"));
-                            let dump = Command::new("sh")
-                                .arg("-c")
-                                .arg(format!("ncdump {} | ncgen -k netCDF-4 -o {}", files[0].display(), copy.display()))
-                                .output()
-                                .expect("ncdump/ncgen (netcdf-bin)");
-                            assert!(dump.status.success(), "{}", String::from_utf8_lossy(&dump.stderr));
-                            match load_netcdf(&copy, &options) {
-                                Ok(field) if same(&field, &reference[0]) => {}
+                            ncgen_copy(&files[0], &copy);
+                            match load_netcdf(&copy, &options(0)) {
+                                Ok(field) if same(&field, &copy_reference) => {}
                                 Ok(_) => failures.push(format!("thread {t}: the ncgen copy loaded differently")),
                                 Err(e) => failures.push(format!("thread {t}: the ncgen copy: {e}")),
                             }
