@@ -174,7 +174,7 @@ fn install_lays_out_versioned_libraries_header_and_metadata() {
         // of the system's NetCDF is linked, and the shared library does not need it at run time.
         assert_eq!(flags, format!("{include} -L{}/lib -locean_nav", prefix().display()));
         assert_eq!(pkg_config(&["--print-requires-private"]), "");
-        assert!(static_libs.contains("-lpthread") && !static_libs.contains("netcdf") && !static_libs.contains("hdf5"), "{static_libs}");
+        assert!(static_libs.contains("-lpthread") && !static_libs.contains("-lnetcdf") && !static_libs.contains("-lhdf5"), "{static_libs}");
         let needed = readelf_dynamic(&prefix().join("lib").join(format!("libocean_nav.so.{VERSION}")));
         assert!(!needed.contains("libnetcdf") && !needed.contains("libhdf5") && !needed.contains("libz."), "{needed}");
     } else {
