@@ -137,3 +137,52 @@ fn loads_from_eight_threads_at_once_equal_a_single_threaded_load() {
     let _ = std::fs::remove_dir_all(&dir);
     assert!(failures.is_empty(), "{} of {} loads went wrong:\n{}", failures.len(), THREADS * ROUNDS * 4 + THREADS, failures.join("\n"));
 }
+
+/// A file this process has just written (through the same libnetcdf), opened by several threads
+/// at once.
+#[test]
+fn a_file_just_written_here_loads_on_every_thread_at_once() {
+    let dir = scratch();
+    let copy = dir.join("written_here.nc");
+    let path = ocean_data("WCOFS_subset.nc");
+    let source = netcdf::open(&path).unwrap();
+    {
+        let mut out = netcdf::create(&copy).unwrap();
+        for d in source.dimensions() {
+            out.add_dimension(&d.name(), d.len()).unwrap();
+        }
+        for v in source.variables() {
+            let dims: Vec<String> = v.dimensions().iter().map(|d| d.name()).collect();
+            let dims: Vec<&str> = dims.iter().map(String::as_str).collect();
+            let values: Vec<f64> = v.get_values::<f64, _>(..).unwrap();
+            let mut w = out.add_variable::<f64>(&v.name(), &dims).unwrap();
+            for a in v.attributes() {
+                if let Ok(value) = a.value() {
+                    if a.name() != "_FillValue" {
+                        w.put_attribute(&a.name(), value).unwrap();
+                    }
+                }
+            }
+            w.put_values(&values, ..).unwrap();
+        }
+    }
+    drop(source);
+    let start = Arc::new(Barrier::new(THREADS));
+    let results: Vec<String> = (0..THREADS)
+        .map(|_| {
+            let (start, copy) = (start.clone(), copy.clone());
+            std::thread::spawn(move || {
+                start.wait();
+                match load_netcdf(&copy, &options(0)) {
+                    Ok(_) => String::new(),
+                    Err(e) => e.to_string(),
+                }
+            })
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .map(|h| h.join().unwrap())
+        .collect();
+    let errors: Vec<&String> = results.iter().filter(|r| !r.is_empty()).collect();
+    assert!(errors.is_empty(), "{errors:?}");
+}
