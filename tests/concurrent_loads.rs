@@ -30,8 +30,9 @@ fn options(k: usize) -> NetcdfOptions {
     NetcdfOptions { area, ..NetcdfOptions::default() }
 }
 
-fn scratch() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ocean-nav-concurrent-loads-{}", std::process::id()));
+/// A directory of this test process's own, one per test (each removes its own at the end).
+fn scratch(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ocean-nav-concurrent-loads-{}", std::process::id())).join(test);
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
@@ -89,7 +90,7 @@ fn loads_from_eight_threads_at_once_equal_a_single_threaded_load() {
     let files = [ocean_data("WCOFS_subset.nc"), ocean_data("cmems_glo_cur_2024-01_1deg_5day.nc")];
     let reference: Vec<GriddedField> = files.iter().enumerate().map(|(k, f)| load_netcdf(f, &options(k)).unwrap()).collect();
     let originals: Vec<Vec<u8>> = files.iter().map(|f| std::fs::read(f).unwrap()).collect();
-    let dir = scratch();
+    let dir = scratch("eight_threads");
     ncgen_copy(&files[0], &dir.join("copy.nc"));
     let copy_reference = Arc::new(load_netcdf(dir.join("copy.nc"), &options(0)).unwrap());
     let reference = Arc::new(reference);
@@ -142,7 +143,7 @@ fn loads_from_eight_threads_at_once_equal_a_single_threaded_load() {
 /// at once.
 #[test]
 fn a_file_just_written_here_loads_on_every_thread_at_once() {
-    let dir = scratch();
+    let dir = scratch("just_written");
     let copy = dir.join("written_here.nc");
     let path = ocean_data("WCOFS_subset.nc");
     let source = netcdf::open(&path).unwrap();
@@ -184,5 +185,6 @@ fn a_file_just_written_here_loads_on_every_thread_at_once() {
         .map(|h| h.join().unwrap())
         .collect();
     let errors: Vec<&String> = results.iter().filter(|r| !r.is_empty()).collect();
+    let _ = std::fs::remove_dir_all(&dir);
     assert!(errors.is_empty(), "{errors:?}");
 }
