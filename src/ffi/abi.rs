@@ -171,5 +171,15 @@ macro_rules! versioned {
             }
         }
     };
+    ($ty:ty, $defaults:expr, older = [$($size:expr),+ $(,)?]) => {
+        // SAFETY: as above; every older size is a prefix of the layout (fields only appended).
+        unsafe impl $crate::ffi::abi::Versioned for $ty {
+            const NAME: &'static str = stringify!($ty);
+            const OLDER_SIZES: &'static [usize] = &[$($size),+];
+            fn defaults() -> Self {
+                $defaults
+            }
+        }
+    };
 }
 pub(crate) use versioned;

@@ -10,7 +10,7 @@ use super::handle::path_from_c;
 use super::status::{guard, OceanNavStatus};
 use super::{require_out, write_out};
 use crate::error::{ensure_finite, Error, Result};
-use crate::fields::netcdf::{load_netcdf, Convention, NetcdfOptions, VariableNames, Vertical};
+use crate::fields::netcdf::{load_netcdf, BandCoverage, Convention, NetcdfOptions, VariableNames, Vertical};
 use crate::fields::{LatLon, TimeOutside};
 use crate::geo::LatLonBox;
 
@@ -42,6 +42,25 @@ pub enum OceanNavVertical {
     Level = 1,
     /// ROMS depth-averaged `ubar`/`vbar`.
     DepthAverage = 2,
+    /// The current at `OceanNavNetcdfOptions.depth_m` metres below the sea surface,
+    /// interpolated linearly in depth between the levels (z-level products) or the s-levels
+    /// (ROMS/CROCO: from `Vtransform`, `h`, `zeta`, `hc`, `Cs_r`, `s_rho`); land where the
+    /// seabed is shallower.
+    Depth = 3,
+    /// The mean current over the band `[depth_top_m, depth_bottom_m]` (m below the surface: a
+    /// glider's dive), clipped at the seabed; where the seabed is shallower than the top, land
+    /// or the water column's mean (`band_coverage`).
+    DepthBand = 4,
+}
+
+/// Where the seabed is shallower than a depth band's top (`OceanNavNetcdfOptions.band_coverage`).
+#[repr(i32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OceanNavBandCoverage {
+    /// Land there (a glider flying the band cannot be there).
+    Strict = 0,
+    /// The mean over the water column that exists there (surface to seabed).
+    WaterColumn = 1,
 }
 
 /// What a loaded field answers for times outside its data (`OceanNavNetcdfOptions.time_outside`).
@@ -99,6 +118,16 @@ pub struct OceanNavNetcdfOptions {
     /// A separate ROMS/CROCO grid file (`croco_grd.nc`), NUL-terminated, that supplies the
     /// rho-point coordinates, `angle` and the masks; empty (the default) for none.
     pub grid_file: [c_char; OCEAN_NAV_NETCDF_PATH_LEN],
+    /// Depth (m below the sea surface, 0 to 12000) for `OCEAN_NAV_VERTICAL_DEPTH`; NaN (the
+    /// default) otherwise.
+    pub depth_m: f64,
+    /// The band `[depth_top_m, depth_bottom_m]` (m below the sea surface, top < bottom) for
+    /// `OCEAN_NAV_VERTICAL_DEPTH_BAND`; NaN (the default) otherwise. A depth or band below the
+    /// data (the deepest level, or every water column of the selection) is `INVALID_ARGUMENT`.
+    pub depth_top_m: f64,
+    pub depth_bottom_m: f64,
+    /// One of `OceanNavBandCoverage` (default STRICT).
+    pub band_coverage: i32,
 }
 
 impl Default for OceanNavNetcdfOptions {
@@ -125,11 +154,16 @@ impl Default for OceanNavNetcdfOptions {
             lat_variable: [0; OCEAN_NAV_NETCDF_NAME_LEN],
             time_reference_unix_s: f64::NAN,
             grid_file: [0; OCEAN_NAV_NETCDF_PATH_LEN],
+            depth_m: f64::NAN,
+            depth_top_m: f64::NAN,
+            depth_bottom_m: f64::NAN,
+            band_coverage: OceanNavBandCoverage::Strict as i32,
         }
     }
 }
 
-versioned!(OceanNavNetcdfOptions, OceanNavNetcdfOptions::default());
+// Callers built before the depth fields (which end at `grid_file`) keep working.
+versioned!(OceanNavNetcdfOptions, OceanNavNetcdfOptions::default(), older = [std::mem::offset_of!(OceanNavNetcdfOptions, depth_m)]);
 
 impl OceanNavNetcdfOptions {
     /// The Rust options these stand for, validating every field.
@@ -145,8 +179,23 @@ impl OceanNavNetcdfOptions {
             1 if self.level >= 0 => Vertical::Level(self.level as usize),
             1 => return Err(Error::invalid(format!("level must be >= 0, got {}", self.level))),
             2 => Vertical::DepthAverage,
-            v => return Err(Error::invalid(format!("unknown vertical choice {v} (0 = surface, 1 = level, 2 = depth average)"))),
+            3 => Vertical::Depth { depth_m: self.depth_m },
+            4 => Vertical::Band {
+                top_m: self.depth_top_m,
+                bottom_m: self.depth_bottom_m,
+                coverage: match self.band_coverage {
+                    0 => BandCoverage::Strict,
+                    1 => BandCoverage::WaterColumn,
+                    c => return Err(Error::invalid(format!("unknown band_coverage {c} (0 = strict, 1 = water column)"))),
+                },
+            },
+            v => {
+                return Err(Error::invalid(format!(
+                    "unknown vertical choice {v} (0 = surface, 1 = level, 2 = depth average, 3 = depth, 4 = depth band)"
+                )))
+            }
         };
+        vertical.validate()?;
         let time_outside = match self.time_outside {
             0 => TimeOutside::Strict,
             1 => TimeOutside::HoldEnds,
@@ -362,6 +411,43 @@ mod tests {
         assert_eq!(r.grid_file.as_deref(), Some(std::path::Path::new("/data/croco_grd.nc")));
         o.grid_file = [b'a' as c_char; OCEAN_NAV_NETCDF_PATH_LEN];
         assert!(o.to_rust().is_err(), "an unterminated grid file name is refused");
+    }
+
+    #[test]
+    fn depth_options_convert_validate_and_old_callers_keep_working() {
+        let o = OceanNavNetcdfOptions { vertical: 3, depth_m: 50.0, ..Default::default() };
+        assert_eq!(o.to_rust().unwrap().vertical, Vertical::Depth { depth_m: 50.0 });
+        let o = OceanNavNetcdfOptions { vertical: 4, depth_top_m: 0.0, depth_bottom_m: 200.0, band_coverage: 1, ..Default::default() };
+        assert_eq!(
+            o.to_rust().unwrap().vertical,
+            Vertical::Band { top_m: 0.0, bottom_m: 200.0, coverage: BandCoverage::WaterColumn }
+        );
+        for bad in [
+            OceanNavNetcdfOptions { vertical: 3, ..Default::default() },
+            OceanNavNetcdfOptions { vertical: 3, depth_m: -1.0, ..Default::default() },
+            OceanNavNetcdfOptions { vertical: 3, depth_m: f64::INFINITY, ..Default::default() },
+            OceanNavNetcdfOptions { vertical: 4, depth_top_m: 0.0, ..Default::default() },
+            OceanNavNetcdfOptions { vertical: 4, depth_top_m: 200.0, depth_bottom_m: 100.0, ..Default::default() },
+            OceanNavNetcdfOptions { vertical: 4, depth_top_m: 100.0, depth_bottom_m: 100.0, ..Default::default() },
+            OceanNavNetcdfOptions { vertical: 4, depth_top_m: 0.0, depth_bottom_m: 200.0, band_coverage: 2, ..Default::default() },
+            OceanNavNetcdfOptions { vertical: 5, ..Default::default() },
+        ] {
+            assert!(matches!(bad.to_rust(), Err(Error::InvalidArgument(_))), "{:?}", (bad.vertical, bad.depth_m, bad.depth_top_m));
+        }
+        // A caller built before the depth fields: its struct ends at `grid_file`; the rest
+        // takes the defaults (the surface), whatever lies beyond in memory.
+        let old = std::mem::offset_of!(OceanNavNetcdfOptions, depth_m);
+        let mut o = OceanNavNetcdfOptions { depth_m: 7.0, band_coverage: 9, ..Default::default() };
+        o.struct_size = old as u32;
+        let read = unsafe { read_options(&o, "options") }.unwrap();
+        assert!(read.depth_m.is_nan() && read.band_coverage == 0 && read.struct_size as usize == std::mem::size_of::<OceanNavNetcdfOptions>());
+        assert_eq!(read.to_rust().unwrap(), NetcdfOptions::default());
+        let mut short = OceanNavNetcdfOptions { struct_size: old as u32, ..Default::default() };
+        short.depth_m = 3.0;
+        assert_eq!(ocean_nav_netcdf_options_default(&mut short), OceanNavStatus::Ok);
+        assert_eq!((short.struct_size as usize, short.depth_m), (old, 3.0), "_default() fills only the older size");
+        o.struct_size = old as u32 + 8;
+        assert!(unsafe { read_options(&o, "options") }.is_err(), "a size between the layouts is refused");
     }
 
     #[test]

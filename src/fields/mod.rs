@@ -12,7 +12,7 @@ pub mod land;
 pub mod netcdf;
 pub mod obstacles;
 
-pub use self::netcdf::{load_netcdf, load_netcdf_series, Convention, NetcdfOptions, VariableNames, Vertical};
+pub use self::netcdf::{load_netcdf, load_netcdf_series, BandCoverage, Convention, NetcdfOptions, VariableNames, Vertical};
 pub use analytic::{AnalyticField, AnalyticOptions, Pattern, PatternKind};
 pub use forecast::{align_forecast, ForecastField, ForecastKind, ForecastOptions};
 pub use gridded::{CellMask, GriddedField, GriddedSpec, NodeClass, RegularGrid, TimeOutside};

@@ -9,6 +9,7 @@
 
 use std::ops::Range;
 
+use super::depth::{plan_levels, read_pair, DepthChoice};
 use super::options::{NetcdfOptions, Vertical};
 use super::reader::{NcFile, VarInfo};
 use super::source::{select_time_relative, Layout, Source};
@@ -96,8 +97,10 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions) -> Result<Source> {
         }
     };
 
-    // Vertical level.
-    let level = choose_level(nc, &u_info, z_dims.first().copied(), options.vertical)?;
+    // Vertical level, or the levels a depth needs.
+    let depth = DepthChoice::of(options.vertical);
+    let plan = depth.map(|c| plan_levels(nc, &u_info, z_dims.first().copied(), c)).transpose()?;
+    let level = if depth.is_some() { None } else { choose_level(nc, &u_info, z_dims.first().copied(), options.vertical)? };
 
     // Box: latitude and longitude index ranges, one more on each side.
     let (lat_range, lon_range) = match &options.area {
@@ -134,8 +137,7 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions) -> Result<Source> {
     if let Some((zd, k)) = level {
         ranges[zd] = k..k + 1;
     }
-    let u = nc.read(&u_name, &ranges)?;
-    let v = nc.read(&v_name, &ranges)?;
+    let (u, v) = read_pair(nc, &u_name, &v_name, &mut ranges, plan.as_ref())?;
     // Index of (k, j, i) in the hyperslab, whatever the dimension order.
     let mut strides = vec![0usize; ranges.len()];
     let mut acc = 1;
@@ -166,7 +168,10 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions) -> Result<Source> {
         })
         .collect();
     let file_name = nc.path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let level_text = level.map_or("surface".to_string(), |(_, k)| format!("level {k}"));
+    let level_text = match (depth, level) {
+        (Some(d), _) => d.describe(),
+        (None, level) => level.map_or("surface".to_string(), |(_, k)| format!("level {k}")),
+    };
     Ok(Source {
         nj,
         ni,
@@ -274,6 +279,9 @@ pub(crate) fn choose_level(nc: &NcFile, u_info: &VarInfo, z_dim: Option<usize>, 
     Ok(match (z_dim.as_ref(), vertical) {
         (_, Vertical::DepthAverage) => {
             return Err(nc.unsupported("a depth average is only available from ROMS ubar/vbar; choose the surface or a level"))
+        }
+        (_, Vertical::Depth { .. } | Vertical::Band { .. }) => {
+            return Err(Error::Internal("choose_level asked for a depth: depths are planned by depth::plan_levels".into()))
         }
         (None, Vertical::Level(k)) if k > 0 => {
             return Err(Error::invalid(format!("{}: level {k} requested but `{u_name}` has no vertical dimension", nc.path.display())))

@@ -38,6 +38,7 @@
 
 pub mod cf;
 mod coast;
+mod depth;
 mod limits;
 mod options;
 mod projected;
@@ -48,7 +49,7 @@ mod source;
 pub mod series;
 pub(crate) mod time;
 
-pub use options::{Convention, NetcdfOptions, VariableNames, Vertical};
+pub use options::{BandCoverage, Convention, NetcdfOptions, VariableNames, Vertical};
 pub use series::{expand_glob, load_netcdf_series, load_netcdf_spec};
 #[allow(unused_imports)]
 pub(crate) use source::{select_time, select_time_relative, Layout, Source};

@@ -21,7 +21,7 @@ pub enum Convention {
 }
 
 /// Which vertical level to load.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Vertical {
     /// The surface: ROMS `u_sur`/`v_sur` when present, else the last `s_rho` level of `u`/`v`;
     /// for CF products the level whose depth is nearest zero.
@@ -31,6 +31,26 @@ pub enum Vertical {
     Level(usize),
     /// ROMS depth-averaged `ubar`/`vbar`.
     DepthAverage,
+    /// The current at `depth_m` metres below the sea surface (ROMS/CROCO: below the free
+    /// surface ζ), interpolated linearly in depth between the file's levels (z-level products)
+    /// or between the s-levels' depths (ROMS/CROCO, from `Vtransform`, `h`, `zeta`, `hc`,
+    /// `Cs_r`, `s_rho`); see [`super::depth`]. Land where the seabed is shallower.
+    Depth { depth_m: f64 },
+    /// The mean current over the depth band `[top_m, bottom_m]` (m below the sea surface), as a
+    /// glider feels it over a dive: the integral of the same piecewise-linear profile as
+    /// [`Vertical::Depth`] over the band's part above the seabed, divided by its length.
+    Band { top_m: f64, bottom_m: f64, coverage: BandCoverage },
+}
+
+/// Where the seabed is shallower than a depth band's top ([`Vertical::Band`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BandCoverage {
+    /// Land there: a glider flying the band cannot be there. Where the seabed lies inside the
+    /// band, the mean is over the band's part above it.
+    #[default]
+    Strict,
+    /// The mean over the water column that exists there (surface to seabed).
+    WaterColumn,
 }
 
 /// Variable names that replace auto-detection (`None`: detect).
@@ -73,6 +93,34 @@ pub struct NetcdfOptions {
     pub grid_file: Option<PathBuf>,
 }
 
+/// Deepest depth (m) an option may name: below the deepest ocean trench.
+pub(crate) const MAX_DEPTH_M: f64 = 12_000.0;
+
+impl Vertical {
+    pub(crate) fn validate(&self) -> Result<()> {
+        let depth = |name: &str, d: f64| -> Result<()> {
+            if !(0.0..=MAX_DEPTH_M).contains(&d) {
+                return Err(Error::invalid(format!("{name} must be a depth in [0, {MAX_DEPTH_M}] m below the sea surface, got {d}")));
+            }
+            Ok(())
+        };
+        match *self {
+            Vertical::Depth { depth_m } => depth("depth_m", depth_m),
+            Vertical::Band { top_m, bottom_m, .. } => {
+                depth("depth_top_m", top_m)?;
+                depth("depth_bottom_m", bottom_m)?;
+                if !(top_m < bottom_m) {
+                    return Err(Error::invalid(format!(
+                        "depth band [{top_m}, {bottom_m}] m: the top must be shallower than the bottom (for one depth, choose a depth)"
+                    )));
+                }
+                Ok(())
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 impl NetcdfOptions {
     pub(crate) fn validate(&self) -> Result<()> {
         if let Some((a, b)) = self.time_window_unix_s {
@@ -92,6 +140,7 @@ impl NetcdfOptions {
         if let Some(t) = self.time_reference_unix_s {
             crate::error::ensure_finite("time_reference_unix_s", t)?;
         }
+        self.vertical.validate()?;
         if let Some(g) = &self.grid_file {
             if g.as_os_str().is_empty() {
                 return Err(Error::invalid("grid_file is empty; leave it unset for none"));

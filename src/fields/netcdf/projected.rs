@@ -18,6 +18,7 @@
 use std::ops::Range;
 
 use super::cf::{choose_level, classify, coordinate_name, velocity, Axis};
+use super::depth::{plan_levels, read_pair, DepthChoice};
 use super::options::NetcdfOptions;
 use super::reader::{NcFile, VarInfo};
 use super::roms::{check_coordinates, grid_angle};
@@ -158,7 +159,9 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions, p: &Projected) -> Resul
             select_time_relative(nc, &t, options.time_window_unix_s, options.time_reference_unix_s)?
         }
     };
-    let level = choose_level(nc, &u_info, z_dims.first().copied(), options.vertical)?;
+    let depth = DepthChoice::of(options.vertical);
+    let plan = depth.map(|c| plan_levels(nc, &u_info, z_dims.first().copied(), c)).transpose()?;
+    let level = if depth.is_some() { None } else { choose_level(nc, &u_info, z_dims.first().copied(), options.vertical)? };
 
     let lat = nc.read_all(lat_name)?;
     let lon = nc.read_all(lon_name)?;
@@ -190,8 +193,7 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions, p: &Projected) -> Resul
     if let Some((zd, k)) = level {
         ranges[zd] = k..k + 1;
     }
-    let u = nc.read(u_name, &ranges)?;
-    let v = nc.read(v_name, &ranges)?;
+    let (u, v) = read_pair(nc, u_name, v_name, &mut ranges, plan.as_ref())?;
     // The hyperslab is (..., time, ..., y, x) with every other dimension of length 1, so a
     // step's plane starts at k·nj·ni whatever the order of the leading dimensions.
     let sel_lat: Vec<f64> = (j0..=j1).flat_map(|j| (i0..=i1).map(move |i| (j, i))).map(|(j, i)| lat[j * nx_all + i]).collect();
@@ -227,7 +229,10 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions, p: &Projected) -> Resul
         })
         .collect();
     let file_name = nc.path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let level_text = level.map_or("surface".to_string(), |(_, k)| format!("level {k}"));
+    let level_text = match (depth, level) {
+        (Some(d), _) => d.describe(),
+        (None, level) => level.map_or("surface".to_string(), |(_, k)| format!("level {k}")),
+    };
     let axes = if *along_grid { "x/y rotated to east/north" } else { "east/north" };
     Ok(Source {
         nj,

@@ -117,6 +117,20 @@ impl NcFile {
         numbers(value)
     }
 
+    /// A numeric global attribute, as f64 values.
+    pub fn global_numbers(&self, attr: &str) -> Option<Vec<f64>> {
+        numbers(self.file.attribute(attr)?.value().ok()?)
+    }
+
+    /// A text global attribute (trimmed of NULs).
+    pub fn global_string(&self, attr: &str) -> Option<String> {
+        match self.file.attribute(attr)?.value().ok()? {
+            AttributeValue::Str(s) => Some(s.trim_end_matches('\0').to_string()),
+            AttributeValue::Strs(v) => Some(v.join(" ")),
+            _ => None,
+        }
+    }
+
     pub fn attr_number(&self, var: &str, attr: &str) -> Option<f64> {
         self.attr_numbers(var, attr).and_then(|v| v.first().copied())
     }

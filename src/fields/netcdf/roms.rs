@@ -21,6 +21,7 @@
 //! carry `u_sur/v_sur` (ROMS) or `u_surf/v_surf` (CROCO/XIOS). Time is `ocean_time` (ROMS) or
 //! `time`/`scrum_time`/`time_counter` (CROCO).
 
+use super::depth::{check_columns, s_levels_needed, DepthChoice, SCoordinate};
 use super::options::{NetcdfOptions, Vertical};
 use super::reader::{NcFile, VarInfo};
 use super::source::{select_time_relative, Layout, Source};
@@ -79,9 +80,16 @@ pub(crate) fn read(nc: &NcFile, grid: Option<&NcFile>, options: &NetcdfOptions) 
 
     // Leading dimensions: time, then (3-D files) the vertical.
     let lead = &u_info.dims[..u_info.dims.len() - 2];
+    let depth = DepthChoice::of(options.vertical);
     let (time_dim, level) = match (lead.len(), options.vertical) {
         (1, Vertical::Level(_)) => {
             return Err(Error::invalid(format!("{}: `{u_name}` has no vertical dimension to choose a level from", nc.path.display())))
+        }
+        (1, _) if depth.is_some() => {
+            return Err(Error::invalid(format!(
+                "{}: `{u_name}` has no vertical dimension: a depth or depth band needs a 3-D history file with s_rho levels",
+                nc.path.display()
+            )))
         }
         (1, _) => (&lead[0], None),
         (2, vertical) => {
@@ -167,11 +175,25 @@ pub(crate) fn read(nc: &NcFile, grid: Option<&NcFile>, options: &NetcdfOptions) 
     let (nj, ni) = (j1 - j0 + 3, i1 - i0 + 3);
     let (rows, cols) = (j1 - j0 + 1, i1 - i0 + 1);
 
+    // Depths: the s-levels' depths at the selected rho-points, and the levels they need.
+    let vertical = match (depth, level) {
+        (Some(choice), Some(_)) => {
+            let water = |j: usize, i: usize| mask_rho.as_ref().is_none_or(|m| m[j * lp + i] != 0.0);
+            Some(SLevels::read(nc, grid, &choice, lead[1].1, (mp, lp), (k0, nt), (j0, j1, i0, i1), &water)?)
+        }
+        _ => None,
+    };
+    let levels = match (&vertical, level) {
+        (Some(z), _) => z.range.clone(),
+        (None, Some(k)) => k..k + 1,
+        (None, None) => 0..1,
+    };
+    let nl = levels.len();
     // The hyperslabs: u faces i0-1 ..= i1, v faces j0-1 ..= j1.
     let slab = |rows: std::ops::Range<usize>, cols: std::ops::Range<usize>| {
         let mut r = vec![k0..k0 + nt];
-        if let Some(k) = level {
-            r.push(k..k + 1);
+        if level.is_some() {
+            r.push(levels.clone());
         }
         r.push(rows);
         r.push(cols);
@@ -198,6 +220,8 @@ pub(crate) fn read(nc: &NcFile, grid: Option<&NcFile>, options: &NetcdfOptions) 
         }
     }
     let mut east_north = vec![vec![[0.0; 2]; nj * ni]; nt];
+    // One rho-point's east/north current on each read level (file order, 0 = deepest read).
+    let (mut east, mut north) = (Vec::with_capacity(nl), Vec::with_capacity(nl));
     for k in 0..nt {
         for j in j0..=j1 {
             for i in i0..=i1 {
@@ -205,21 +229,36 @@ pub(crate) fn read(nc: &NcFile, grid: Option<&NcFile>, options: &NetcdfOptions) 
                 if class[q] != NodeClass::Water {
                     continue;
                 }
-                // Faces: u west (i-1), u east (i), v south (j-1), v north (j).
-                let uw = face(u[(k * rows + (j - j0)) * nu_cols + (i - i0)], mask_u.as_ref().map(|m| m[j * (lp - 1) + i - 1]));
-                let ue = face(u[(k * rows + (j - j0)) * nu_cols + (i - i0) + 1], mask_u.as_ref().map(|m| m[j * (lp - 1) + i]));
-                let vs = face(v[(k * nv_rows + (j - j0)) * cols + (i - i0)], mask_v.as_ref().map(|m| m[(j - 1) * lp + i]));
-                let vn = face(v[(k * nv_rows + (j - j0) + 1) * cols + (i - i0)], mask_v.as_ref().map(|m| m[j * lp + i]));
-                let faces = [uw, ue, vs, vn];
-                let missing = faces.iter().any(|f| matches!(f, Face::Missing));
-                let all_walls = faces.iter().all(|f| matches!(f, Face::Wall));
-                if missing || (mask_rho.is_none() && all_walls) {
-                    class[q] = NodeClass::Land;
-                    continue;
-                }
-                let (ux, vy) = (0.5 * (uw.value() + ue.value()), 0.5 * (vs.value() + vn.value()));
+                east.clear();
+                north.clear();
                 let (s, c) = ang[j * lp + i].sin_cos();
-                east_north[k][q] = [c * ux - s * vy, s * ux + c * vy];
+                for l in 0..nl {
+                    // Faces: u west (i-1), u east (i), v south (j-1), v north (j).
+                    let ub = ((k * nl + l) * rows + (j - j0)) * nu_cols + (i - i0);
+                    let vb = ((k * nl + l) * nv_rows + (j - j0)) * cols + (i - i0);
+                    let uw = face(u[ub], mask_u.as_ref().map(|m| m[j * (lp - 1) + i - 1]));
+                    let ue = face(u[ub + 1], mask_u.as_ref().map(|m| m[j * (lp - 1) + i]));
+                    let vs = face(v[vb], mask_v.as_ref().map(|m| m[(j - 1) * lp + i]));
+                    let vn = face(v[vb + cols], mask_v.as_ref().map(|m| m[j * lp + i]));
+                    let faces = [uw, ue, vs, vn];
+                    let missing = faces.iter().any(|f| matches!(f, Face::Missing));
+                    let all_walls = faces.iter().all(|f| matches!(f, Face::Wall));
+                    if missing || (mask_rho.is_none() && all_walls) {
+                        break;
+                    }
+                    let (ux, vy) = (0.5 * (uw.value() + ue.value()), 0.5 * (vs.value() + vn.value()));
+                    east.push(c * ux - s * vy);
+                    north.push(s * ux + c * vy);
+                }
+                let value = match &vertical {
+                    _ if east.len() < nl => None,
+                    None => Some([east[0], north[0]]),
+                    Some(z) => z.reduce(k, j, i, &east, &north),
+                };
+                match value {
+                    Some(en) => east_north[k][q] = en,
+                    None => class[q] = NodeClass::Land,
+                }
             }
         }
     }
@@ -234,6 +273,7 @@ pub(crate) fn read(nc: &NcFile, grid: Option<&NcFile>, options: &NetcdfOptions) 
     let file_name = nc.path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let level_text = match (options.vertical, level) {
         (Vertical::DepthAverage, _) => "depth average".to_string(),
+        _ if depth.is_some() => depth.map(|d| d.describe()).unwrap_or_default(),
         (_, Some(k)) => format!("level {k}"),
         (_, None) => "surface".to_string(),
     };
@@ -295,7 +335,7 @@ fn velocity_names(nc: &NcFile, options: &NetcdfOptions) -> Result<(String, Strin
     let names = &options.variables;
     let (u_c, v_c): (&[&str], &[&str]) = match options.vertical {
         Vertical::Surface => (&["u_sur", "u_surf", "u_surface", "u"], &["v_sur", "v_surf", "v_surface", "v"]),
-        Vertical::Level(_) => (&["u"], &["v"]),
+        Vertical::Level(_) | Vertical::Depth { .. } | Vertical::Band { .. } => (&["u"], &["v"]),
         Vertical::DepthAverage => (&["ubar"], &["vbar"]),
     };
     let what = match options.vertical {
@@ -387,4 +427,114 @@ pub(crate) fn grid_angle(lon: &[f64], lat: &[f64], mp: usize, lp: usize) -> Vec<
         }
     }
     out
+}
+
+/// The s-levels of a 3-D file at the selected rho-points, for a depth choice: the bathymetry
+/// `h`, the free surface `zeta` of the kept steps (0 without it), the s-coordinate, and the
+/// levels the choice needs somewhere in the selection (see [`super::depth`]).
+struct SLevels {
+    choice: DepthChoice,
+    /// The s_rho levels to read (file indices, 0 = bottom).
+    range: std::ops::Range<usize>,
+    coordinate: SCoordinate,
+    /// `h` on the whole rho grid (`lp` columns).
+    h: Vec<f64>,
+    lp: usize,
+    /// `zeta` per kept step on the selected block of rho-points (first row/column, columns).
+    zeta: Option<Vec<f64>>,
+    block: (usize, usize, usize, usize),
+}
+
+impl SLevels {
+    #[allow(clippy::too_many_arguments)]
+    fn read(
+        nc: &NcFile,
+        grid: Option<&NcFile>,
+        choice: &DepthChoice,
+        n: usize,
+        (mp, lp): (usize, usize),
+        (k0, nt): (usize, usize),
+        (j0, j1, i0, i1): (usize, usize, usize, usize),
+        water: &dyn Fn(usize, usize) -> bool,
+    ) -> Result<Self> {
+        let g = grid.unwrap_or(nc);
+        let h_file = if g.has_var("h") { g } else { nc };
+        let h_info = h_file.var_info("h").ok_or_else(|| {
+            nc.missing("no `h` (bathymetry) variable, needed for depths on ROMS/CROCO s-coordinates (in the file or its grid file)")
+        })?;
+        if h_info.shape() != [mp, lp] {
+            return Err(h_file.mismatch(format!("`h` has shape {:?}; the rho grid is {mp} x {lp}", h_info.shape())));
+        }
+        let h = h_file.read_all("h")?;
+        let (rows, cols) = (j1 - j0 + 1, i1 - i0 + 1);
+        let zeta = match nc.var_info("zeta") {
+            None => None,
+            Some(info) if info.dims.len() == 3 && info.shape()[1..] == [mp, lp] => {
+                Some(nc.read("zeta", &[k0..k0 + nt, j0..j1 + 1, i0..i1 + 1])?)
+            }
+            Some(info) => {
+                return Err(nc.mismatch(format!("`zeta` has shape {:?}; expected (time, {mp}, {lp})", info.shape())));
+            }
+        };
+        let coordinate = SCoordinate::read(nc, grid, n)?;
+        let mut levels = SLevels { choice: *choice, range: 0..n, coordinate, h, lp, zeta, block: (j0, i0, rows, cols) };
+        let (mut lo, mut hi, mut deepest) = (n, 0, f64::NEG_INFINITY);
+        let mut depths = vec![0.0; n];
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                if !water(j, i) {
+                    continue;
+                }
+                let h = levels.h[j * lp + i];
+                if !(h.is_finite() && h > 0.0) {
+                    return Err(h_file.format_error(format!("`h` is {h} at water rho point (j {j}, i {i}); the bathymetry must be > 0")));
+                }
+                for k in 0..nt {
+                    let zeta = levels.zeta_at(k, j, i);
+                    if !zeta.is_finite() || h + zeta <= 0.0 {
+                        continue;
+                    }
+                    deepest = deepest.max(h + zeta);
+                    for (l, d) in depths.iter_mut().enumerate() {
+                        *d = zeta - levels.coordinate.z_rho(l, h, zeta);
+                    }
+                    if depths.windows(2).any(|w| !(w[1] < w[0])) {
+                        return Err(nc.format_error(format!(
+                            "the s-levels are not in order of height at rho point (j {j}, i {i}) (h {h} m): check `Cs_r`, `s_rho` and `hc`"
+                        )));
+                    }
+                    let (a, b) = s_levels_needed(choice, &depths);
+                    (lo, hi) = (lo.min(a), hi.max(b));
+                }
+            }
+        }
+        if lo > hi {
+            // No water anywhere: one level, and the field reports the empty selection.
+            levels.range = n - 1..n;
+            return Ok(levels);
+        }
+        check_columns(nc, choice, deepest)?;
+        levels.range = lo..hi + 1;
+        Ok(levels)
+    }
+
+    fn zeta_at(&self, k: usize, j: usize, i: usize) -> f64 {
+        let (j0, i0, rows, cols) = self.block;
+        self.zeta.as_ref().map_or(0.0, |z| z[(k * rows + (j - j0)) * cols + (i - i0)])
+    }
+
+    /// The current of rho-point (j, i) at step `k` for the choice, from its east/north values on
+    /// the read levels (file order); `None` where it is land for the choice.
+    fn reduce(&self, k: usize, j: usize, i: usize, east: &[f64], north: &[f64]) -> Option<[f64; 2]> {
+        let h = self.h[j * self.lp + i];
+        let zeta = self.zeta_at(k, j, i);
+        if !(zeta.is_finite() && h.is_finite()) {
+            return None;
+        }
+        // Shallowest first.
+        let depths: Vec<f64> = self.range.clone().rev().map(|l| zeta - self.coordinate.z_rho(l, h, zeta)).collect();
+        let e: Vec<f64> = east.iter().rev().copied().collect();
+        let n: Vec<f64> = north.iter().rev().copied().collect();
+        Some([self.choice.reduce(&depths, &e, h + zeta)?, self.choice.reduce(&depths, &n, h + zeta)?])
+    }
 }

@@ -1,0 +1,488 @@
+//! Currents at a depth, and averaged over a depth band (a glider's dive), from 3-D files.
+//!
+//! Depths are metres below the sea surface. A point's vertical profile is the piecewise-linear
+//! interpolant of its levels in depth, held constant from the shallowest level up to the
+//! surface and from the deepest level down to the seabed; [`Vertical::Depth`] samples it and
+//! [`Vertical::Band`] integrates it exactly over the band (clipped at the seabed) and divides
+//! by the clipped length. Where the seabed is shallower than the depth (or than the band's
+//! top, with [`BandCoverage::Strict`]) the point is land; with [`BandCoverage::WaterColumn`]
+//! such a point takes the mean of its whole water column.
+//!
+//! Where the levels come from:
+//! - **z-level products** (CF: Copernicus, HYCOM, projected): the vertical coordinate variable
+//!   (depth positive down, or height with `positive = "up"`). A point's seabed is its deepest
+//!   level holding data (the levels below it are fill); only the levels bracketing the depth
+//!   or band are read.
+//! - **ROMS/CROCO s-coordinates**: the depth of level `k` at a rho-point is `ζ − z(k)` with
+//!   `Vtransform` 1: `z₀ = hc·s + (h − hc)·C`, `z = z₀ + ζ·(1 + z₀/h)`, or 2:
+//!   `z₀ = (hc·s + h·C)/(hc + h)`, `z = ζ + (ζ + h)·z₀`, where `s = s_rho(k)`, `C = Cs_r(k)`,
+//!   `h` the bathymetry, `ζ` the free surface (`zeta`, 0 when the file has none) and the seabed
+//!   lies `h + ζ` below the surface. `Cs_r` comes from the file (variable or global attribute),
+//!   else from `Vstretching` (1, 2 or 4) with `theta_s`/`theta_b`; `s_rho` (or CROCO's `sc_r`)
+//!   from the file, else the standard `(k − N + ½)/N`. Velocities are averaged from the faces
+//!   to the rho-points on each s-level, then interpolated at the rho-point's level depths.
+//!
+//! Errors: a depth or band beyond the data (deeper than the file's deepest level or than every
+//! water column of the selection) and a file without levels are `InvalidArgument`; missing
+//! `h`, `Cs_r`, `hc` or `Vtransform` are `MissingVariable`; values that make no s-coordinate
+//! (`h ≤ 0` at water, `s_rho`/`Cs_r` outside [-1, 0]) are `Format`.
+
+use std::ops::Range;
+
+use super::options::{BandCoverage, Vertical};
+use super::reader::{NcFile, VarInfo};
+use crate::error::{Error, Result};
+
+/// What a depth choice asks of each vertical profile.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum DepthChoice {
+    At(f64),
+    Band { top_m: f64, bottom_m: f64, coverage: BandCoverage },
+}
+
+impl DepthChoice {
+    /// The depth choice of a vertical option, `None` for the level choices.
+    pub fn of(vertical: Vertical) -> Option<Self> {
+        match vertical {
+            Vertical::Depth { depth_m } => Some(DepthChoice::At(depth_m)),
+            Vertical::Band { top_m, bottom_m, coverage } => Some(DepthChoice::Band { top_m, bottom_m, coverage }),
+            _ => None,
+        }
+    }
+
+    /// The depths the profile is needed over: `[from, to]`.
+    fn span(&self) -> (f64, f64) {
+        match *self {
+            DepthChoice::At(d) => (d, d),
+            DepthChoice::Band { bottom_m, coverage: BandCoverage::WaterColumn, .. } => (0.0, bottom_m),
+            DepthChoice::Band { top_m, bottom_m, .. } => (top_m, bottom_m),
+        }
+    }
+
+    /// For the field's description.
+    pub fn describe(&self) -> String {
+        match *self {
+            DepthChoice::At(d) => format!("at {d} m depth"),
+            DepthChoice::Band { top_m, bottom_m, coverage: BandCoverage::Strict } => format!("mean over {top_m}-{bottom_m} m"),
+            DepthChoice::Band { top_m, bottom_m, coverage: BandCoverage::WaterColumn } => {
+                format!("mean over {top_m}-{bottom_m} m, or the water column where shallower")
+            }
+        }
+    }
+
+    /// The error for a choice deeper than the data reach (`deepest_m`).
+    fn outside(&self, nc: &NcFile, what: &str, deepest_m: f64) -> Error {
+        let asked = match *self {
+            DepthChoice::At(d) => format!("depth {d} m"),
+            DepthChoice::Band { top_m, bottom_m, .. } => format!("depth band [{top_m}, {bottom_m}] m"),
+        };
+        Error::invalid(format!("{}: {asked} lies below the data: {what} reach {deepest_m:.2} m", nc.path.display()))
+    }
+
+    /// Whether the data reaching `deepest_m` hold the choice (checked before reading).
+    fn check_reach(&self, nc: &NcFile, what: &str, deepest_m: f64) -> Result<()> {
+        let ok = match *self {
+            DepthChoice::At(d) => d <= deepest_m,
+            DepthChoice::Band { top_m, .. } => top_m < deepest_m,
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(self.outside(nc, what, deepest_m))
+        }
+    }
+
+    /// The value of a profile (`depths_m` strictly increasing, `values` finite, the seabed at
+    /// `column_m` ≥ the last depth), or `None` where the point is land for this choice.
+    pub fn reduce(&self, depths_m: &[f64], values: &[f64], column_m: f64) -> Option<f64> {
+        if depths_m.is_empty() || !(column_m > 0.0) {
+            return None;
+        }
+        match *self {
+            DepthChoice::At(d) => (d <= column_m).then(|| interpolate(depths_m, values, d)),
+            DepthChoice::Band { top_m, bottom_m, coverage } => {
+                let (a, b) = if top_m < column_m {
+                    (top_m, bottom_m.min(column_m))
+                } else if coverage == BandCoverage::WaterColumn {
+                    (0.0, column_m)
+                } else {
+                    return None;
+                };
+                Some((primitive(depths_m, values, b) - primitive(depths_m, values, a)) / (b - a))
+            }
+        }
+    }
+
+    /// The levels of a profile sorted by depth (`sorted_m`, increasing) that the choice needs:
+    /// `lo..=hi`, from the deepest level at or above the span's start (the shallowest if none)
+    /// to the shallowest level at or below its end (the deepest if none).
+    fn needed(&self, sorted_m: &[f64]) -> (usize, usize) {
+        let (from, to) = self.span();
+        let lo = sorted_m.iter().rposition(|&d| d <= from).unwrap_or(0);
+        let hi = sorted_m.iter().position(|&d| d >= to).unwrap_or(sorted_m.len() - 1);
+        (lo, hi.max(lo))
+    }
+}
+
+/// The profile's value at depth `d` (constant beyond its first and last levels).
+fn interpolate(depths: &[f64], values: &[f64], d: f64) -> f64 {
+    let n = depths.len();
+    if d <= depths[0] {
+        return values[0];
+    }
+    if d >= depths[n - 1] {
+        return values[n - 1];
+    }
+    let k = depths.partition_point(|&z| z <= d).clamp(1, n - 1) - 1;
+    let f = (d - depths[k]) / (depths[k + 1] - depths[k]);
+    values[k] + f * (values[k + 1] - values[k])
+}
+
+/// `∫ P(s) ds` from the first level's depth to `x` (negative below it) of the profile `P`.
+fn primitive(depths: &[f64], values: &[f64], x: f64) -> f64 {
+    let n = depths.len();
+    if x <= depths[0] {
+        return values[0] * (x - depths[0]);
+    }
+    let mut acc = 0.0;
+    for k in 0..n - 1 {
+        let (d0, d1) = (depths[k], depths[k + 1]);
+        if x < d1 {
+            let vx = values[k] + (x - d0) / (d1 - d0) * (values[k + 1] - values[k]);
+            return acc + 0.5 * (values[k] + vx) * (x - d0);
+        }
+        acc += 0.5 * (values[k] + values[k + 1]) * (d1 - d0);
+    }
+    acc + values[n - 1] * (x - depths[n - 1])
+}
+
+// ------------------------------------------------------------------ z-level products
+
+/// The levels of a z-level product to read for a depth choice, and how to combine them.
+pub(crate) struct ZPlan {
+    /// The vertical dimension's position among the velocity's dimensions.
+    pub dim: usize,
+    /// File indices to read along it.
+    pub range: Range<usize>,
+    /// The needed levels, shallowest first: (index within `range`, depth in m).
+    levels: Vec<(usize, f64)>,
+    choice: DepthChoice,
+}
+
+/// Plans the read of a CF velocity `u_info` with vertical dimension `z_dim` (its position) for
+/// `choice`: the level depths from the dimension's coordinate variable (positive down, or up
+/// when `positive = "up"` or the standard name is a height), checked to reach the choice.
+pub(crate) fn plan_levels(nc: &NcFile, u_info: &VarInfo, z_dim: Option<usize>, choice: DepthChoice) -> Result<ZPlan> {
+    let u_name = &u_info.name;
+    let Some(zd) = z_dim else {
+        let scalar = nc
+            .attr_string(u_name, "coordinates")
+            .into_iter()
+            .flat_map(|c| c.split_whitespace().map(str::to_string).collect::<Vec<_>>())
+            .chain(["depth".to_string()])
+            .find(|c| nc.var_info(c).is_some_and(|v| v.dims.is_empty()))
+            .and_then(|c| nc.read_all(&c).ok().and_then(|v| v.first().copied()).map(|d| format!(" (one level, at {d} m)")))
+            .unwrap_or_default();
+        return Err(Error::invalid(format!(
+            "{}: `{u_name}` has no vertical dimension{scalar}: a depth or depth band needs a file with levels",
+            nc.path.display()
+        )));
+    };
+    let (dim_name, n) = (&u_info.dims[zd].0, u_info.dims[zd].1);
+    let z_name = dim_name.clone();
+    if !nc.var_info(&z_name).is_some_and(|v| v.dims.len() == 1 && v.dims[0].0 == *dim_name) {
+        return Err(nc.missing(format!("vertical dimension `{dim_name}` has no coordinate variable giving the levels' depths")));
+    }
+    let raw = nc.read_all(&z_name)?;
+    if raw.len() != n || raw.iter().any(|d| !d.is_finite()) {
+        return Err(nc.format_error(format!("vertical coordinate `{z_name}` holds missing or non-finite values")));
+    }
+    let positive = nc.attr_string(&z_name, "positive").map(|s| s.trim().to_ascii_lowercase());
+    let standard = nc.attr_string(&z_name, "standard_name").map(|s| s.trim().to_ascii_lowercase());
+    let up = match positive.as_deref() {
+        Some("up") => true,
+        Some("down") => false,
+        _ => standard.as_deref().is_some_and(|s| matches!(s, "height" | "altitude")) || raw.iter().all(|&d| d <= 0.0),
+    };
+    let depths: Vec<f64> = raw.iter().map(|&d| if up { -d } else { d }).collect();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| depths[a].total_cmp(&depths[b]));
+    if order.windows(2).any(|w| depths[w[0]] == depths[w[1]]) {
+        return Err(nc.format_error(format!("vertical coordinate `{z_name}` repeats a depth")));
+    }
+    let sorted: Vec<f64> = order.iter().map(|&k| depths[k]).collect();
+    choice.check_reach(nc, &format!("the levels of `{z_name}` (from {} m)", sorted[0]), sorted[n - 1])?;
+    let (lo, hi) = choice.needed(&sorted);
+    let files: Vec<usize> = order[lo..=hi].to_vec();
+    let (first, last) = (*files.iter().min().unwrap_or(&0), *files.iter().max().unwrap_or(&0));
+    let levels = files.iter().map(|&k| (k - first, depths[k])).collect();
+    Ok(ZPlan { dim: zd, range: first..last + 1, levels, choice })
+}
+
+/// Reads `u` and `v` over `ranges` (one per dimension); with a plan, reads its levels and
+/// reduces them to one value per point (NaN where the point is land for the choice), so that
+/// the result is laid out as a read of a single level (`ranges[plan.dim]` becomes `0..1`).
+pub(crate) fn read_pair(
+    nc: &NcFile,
+    u_name: &str,
+    v_name: &str,
+    ranges: &mut [Range<usize>],
+    plan: Option<&ZPlan>,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    let Some(plan) = plan else { return Ok((nc.read(u_name, ranges)?, nc.read(v_name, ranges)?)) };
+    ranges[plan.dim] = plan.range.clone();
+    let u = nc.read(u_name, ranges)?;
+    let v = nc.read(v_name, ranges)?;
+    let outer: usize = ranges[..plan.dim].iter().map(|r| r.len()).product();
+    let inner: usize = ranges[plan.dim + 1..].iter().map(|r| r.len()).product();
+    let nz = plan.range.len();
+    ranges[plan.dim] = 0..1;
+    let (mut ou, mut ov) = (vec![f64::NAN; outer * inner], vec![f64::NAN; outer * inner]);
+    let (mut depths, mut pu, mut pv) = (Vec::new(), Vec::new(), Vec::new());
+    for o in 0..outer {
+        for i in 0..inner {
+            depths.clear();
+            pu.clear();
+            pv.clear();
+            // The levels holding data from the shallowest down: the seabed is the last of them.
+            for &(k, d) in &plan.levels {
+                let at = (o * nz + k) * inner + i;
+                if !(u[at].is_finite() && v[at].is_finite()) {
+                    break;
+                }
+                depths.push(d);
+                pu.push(u[at]);
+                pv.push(v[at]);
+            }
+            let Some(&column) = depths.last() else { continue };
+            // A seabed at the shallowest level itself still holds a thin column there.
+            let column = if column > 0.0 { column } else { f64::MIN_POSITIVE };
+            if let (Some(a), Some(b)) = (plan.choice.reduce(&depths, &pu, column), plan.choice.reduce(&depths, &pv, column)) {
+                ou[o * inner + i] = a;
+                ov[o * inner + i] = b;
+            }
+        }
+    }
+    Ok((ou, ov))
+}
+
+// ------------------------------------------------------------------ ROMS/CROCO s-coordinates
+
+/// The vertical s-coordinate of a ROMS/CROCO file with `N` rho levels (index 0 = bottom).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct SCoordinate {
+    pub vtransform: u8,
+    pub hc_m: f64,
+    pub s_rho: Vec<f64>,
+    pub cs_r: Vec<f64>,
+}
+
+impl SCoordinate {
+    /// Reads the s-coordinate for `n` levels from the data file `nc`, then the grid file.
+    pub fn read(nc: &NcFile, grid: Option<&NcFile>, n: usize) -> Result<Self> {
+        let files: Vec<&NcFile> = std::iter::once(nc).chain(grid).collect();
+        // A variable, else a global attribute, in the data file then the grid file.
+        let lookup = |names: &[&str]| -> Result<Option<Vec<f64>>> {
+            for f in &files {
+                for name in names {
+                    if f.has_var(name) {
+                        return f.read_all(name).map(Some);
+                    }
+                    if let Some(v) = f.global_numbers(name) {
+                        return Ok(Some(v));
+                    }
+                }
+            }
+            Ok(None)
+        };
+        let missing = |what: &str| {
+            nc.missing(format!("{what}, needed for depths on ROMS/CROCO s-coordinates (choose the surface or a level instead)"))
+        };
+        let vtransform = match lookup(&["Vtransform"])?.and_then(|v| v.first().copied()) {
+            Some(v) if v == 1.0 || v == 2.0 => v as u8,
+            Some(v) => return Err(nc.unsupported(format!("Vtransform {v} is not supported (1 or 2)"))),
+            None => match files.iter().find_map(|f| f.global_string("VertCoordType")).map(|s| s.trim().to_ascii_uppercase()) {
+                Some(t) if t == "NEW" => 2,
+                Some(t) if t == "OLD" || t == "SH94" => 1,
+                _ => return Err(missing("no `Vtransform` variable or attribute (nor CROCO's VertCoordType)")),
+            },
+        };
+        let hc_m = lookup(&["hc"])?.and_then(|v| v.first().copied()).ok_or_else(|| missing("no `hc` (critical depth) variable or attribute"))?;
+        if !(hc_m.is_finite() && hc_m >= 0.0) {
+            return Err(nc.format_error(format!("`hc` is {hc_m}; the critical depth must be finite and >= 0")));
+        }
+        let s_rho = match lookup(&["s_rho", "sc_r"])? {
+            Some(s) => s,
+            None => (0..n).map(|k| (k as f64 - n as f64 + 0.5) / n as f64).collect(),
+        };
+        let cs_r = match lookup(&["Cs_r"])? {
+            Some(c) => c,
+            None => {
+                let number = |name: &str| -> Result<Option<f64>> { Ok(lookup(&[name])?.and_then(|v| v.first().copied())) };
+                match (number("Vstretching")?, number("theta_s")?, number("theta_b")?) {
+                    (Some(vs), Some(ts), Some(tb)) => {
+                        s_rho.iter().map(|&s| stretching(vs, ts, tb, s)).collect::<Option<Vec<f64>>>().ok_or_else(|| {
+                            nc.unsupported(format!(
+                                "`Cs_r` is missing and Vstretching {vs} (theta_s {ts}, theta_b {tb}) cannot be computed here (1, 2 or 4)"
+                            ))
+                        })?
+                    }
+                    _ => return Err(missing("no `Cs_r` (stretching curve) variable or attribute, nor Vstretching with theta_s and theta_b")),
+                }
+            }
+        };
+        for (name, values) in [("s_rho", &s_rho), ("Cs_r", &cs_r)] {
+            if values.len() != n {
+                return Err(nc.mismatch(format!("`{name}` has {} values for {n} s_rho levels", values.len())));
+            }
+            if let Some(x) = values.iter().find(|x| !(x.is_finite() && (-1.0..=0.0).contains(*x))) {
+                return Err(nc.format_error(format!("`{name}` holds {x}, outside [-1, 0]")));
+            }
+        }
+        if s_rho.windows(2).any(|w| !(w[1] > w[0])) {
+            return Err(nc.format_error("`s_rho` does not increase from the bottom level to the top one"));
+        }
+        Ok(SCoordinate { vtransform, hc_m, s_rho, cs_r })
+    }
+
+    /// The height `z` (m, positive up from mean sea level) of rho level `k` where the
+    /// bathymetry is `h_m` and the free surface `zeta_m`.
+    pub fn z_rho(&self, k: usize, h_m: f64, zeta_m: f64) -> f64 {
+        let (s, c, hc) = (self.s_rho[k], self.cs_r[k], self.hc_m);
+        if self.vtransform == 1 {
+            let z0 = hc * s + (h_m - hc) * c;
+            z0 + zeta_m * (1.0 + z0 / h_m)
+        } else {
+            let z0 = (hc * s + h_m * c) / (hc + h_m);
+            zeta_m + (zeta_m + h_m) * z0
+        }
+    }
+}
+
+/// The stretching curve `C(s)` of ROMS's `Vstretching` 1 (Song and Haidvogel 1994), 2
+/// (Shchepetkin 2005, with Aweight = Bweight = 1) or 4 (Shchepetkin 2010); `None` for others.
+pub(crate) fn stretching(vstretching: f64, theta_s: f64, theta_b: f64, s: f64) -> Option<f64> {
+    let surface = || if theta_s > 0.0 { (1.0 - (theta_s * s).cosh()) / (theta_s.cosh() - 1.0) } else { -s * s };
+    Some(match vstretching {
+        v if v == 1.0 => {
+            if theta_s > 0.0 {
+                (1.0 - theta_b) * (theta_s * s).sinh() / theta_s.sinh()
+                    + theta_b * ((theta_s * (s + 0.5)).tanh() / (2.0 * (0.5 * theta_s).tanh()) - 0.5)
+            } else {
+                s
+            }
+        }
+        v if v == 2.0 => {
+            let c_sur = surface();
+            if theta_b > 0.0 {
+                let c_bot = (theta_b * (s + 1.0)).sinh() / theta_b.sinh() - 1.0;
+                let mu = (s + 1.0) * (1.0 + (1.0 - (s + 1.0)));
+                mu * c_sur + (1.0 - mu) * c_bot
+            } else {
+                c_sur
+            }
+        }
+        v if v == 4.0 => {
+            let c = surface();
+            if theta_b > 0.0 {
+                ((theta_b * c).exp() - 1.0) / (1.0 - (-theta_b).exp())
+            } else {
+                c
+            }
+        }
+        _ => return None,
+    })
+}
+
+/// Which s-levels (file indices, 0 = bottom) a choice needs at a rho-point whose level depths
+/// (m below the surface, file order) are `depths_m`: `lo..=hi`.
+pub(crate) fn s_levels_needed(choice: &DepthChoice, depths_m: &[f64]) -> (usize, usize) {
+    let n = depths_m.len();
+    let sorted: Vec<f64> = depths_m.iter().rev().copied().collect();
+    let (a, b) = choice.needed(&sorted);
+    (n - 1 - b, n - 1 - a)
+}
+
+/// Checks that some water column of the selection (deepest `deepest_m`) holds the choice.
+pub(crate) fn check_columns(nc: &NcFile, choice: &DepthChoice, deepest_m: f64) -> Result<()> {
+    choice.check_reach(nc, "the water columns of the selection (h + zeta)", deepest_m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BAND: DepthChoice = DepthChoice::Band { top_m: 0.0, bottom_m: 200.0, coverage: BandCoverage::Strict };
+
+    #[test]
+    fn a_linear_profile_is_sampled_and_averaged_exactly() {
+        // u = 0.5 - 0.002 d at levels 5, 40, 120, 300 m: the band average over [20, 250] is
+        // the value at its middle depth, 135 m.
+        let depths = [5.0, 40.0, 120.0, 300.0];
+        let u: Vec<f64> = depths.iter().map(|d| 0.5 - 0.002 * d).collect();
+        let band = DepthChoice::Band { top_m: 20.0, bottom_m: 250.0, coverage: BandCoverage::Strict };
+        assert!((band.reduce(&depths, &u, 400.0).unwrap() - (0.5 - 0.002 * 135.0)).abs() < 1e-14);
+        assert!((DepthChoice::At(77.0).reduce(&depths, &u, 400.0).unwrap() - (0.5 - 0.002 * 77.0)).abs() < 1e-14);
+        // Above the first level and below the last the profile is held: [0, 5] at 0.49.
+        assert_eq!(DepthChoice::At(1.0).reduce(&depths, &u, 400.0), Some(u[0]));
+        assert_eq!(DepthChoice::At(350.0).reduce(&depths, &u, 400.0), Some(u[3]));
+        let all = DepthChoice::Band { top_m: 0.0, bottom_m: 400.0, coverage: BandCoverage::Strict };
+        let exact = (5.0 * u[0] + (300.0 - 5.0) * (0.5 - 0.002 * 152.5) + 100.0 * u[3]) / 400.0;
+        assert!((all.reduce(&depths, &u, 400.0).unwrap() - exact).abs() < 1e-14);
+    }
+
+    #[test]
+    fn the_seabed_clips_the_band_and_makes_land_below_it() {
+        let depths = [10.0, 30.0];
+        let u = [1.0, 3.0];
+        // Seabed at 50 m: the band 0-200 averages [0, 50]: (10·1 + 20·2 + 20·3) / 50.
+        assert!((BAND.reduce(&depths, &u, 50.0).unwrap() - 110.0 / 50.0).abs() < 1e-14);
+        assert_eq!(DepthChoice::At(60.0).reduce(&depths, &u, 50.0), None);
+        let deep = DepthChoice::Band { top_m: 60.0, bottom_m: 100.0, coverage: BandCoverage::Strict };
+        assert_eq!(deep.reduce(&depths, &u, 50.0), None, "seabed above the band's top: land");
+        let column = DepthChoice::Band { top_m: 60.0, bottom_m: 100.0, coverage: BandCoverage::WaterColumn };
+        assert!((column.reduce(&depths, &u, 50.0).unwrap() - 110.0 / 50.0).abs() < 1e-14, "the water column's mean");
+        assert_eq!(BAND.reduce(&depths, &u, 0.0), None, "a dry column is land");
+    }
+
+    #[test]
+    fn needed_levels_bracket_the_span() {
+        let sorted = [0.5, 10.0, 50.0, 100.0, 500.0];
+        assert_eq!(BAND.needed(&sorted), (0, 4));
+        assert_eq!(DepthChoice::At(60.0).needed(&sorted), (2, 3));
+        assert_eq!(DepthChoice::At(50.0).needed(&sorted), (2, 2));
+        assert_eq!(DepthChoice::At(0.1).needed(&sorted), (0, 0));
+        assert_eq!(DepthChoice::At(900.0).needed(&sorted), (4, 4));
+        let mid = DepthChoice::Band { top_m: 20.0, bottom_m: 80.0, coverage: BandCoverage::Strict };
+        assert_eq!(mid.needed(&sorted), (1, 3));
+        let column = DepthChoice::Band { top_m: 20.0, bottom_m: 80.0, coverage: BandCoverage::WaterColumn };
+        assert_eq!(column.needed(&sorted), (0, 3));
+        // s-levels in file order: bottom first.
+        assert_eq!(s_levels_needed(&DepthChoice::At(60.0), &[500.0, 100.0, 50.0, 10.0, 0.5]), (1, 2));
+    }
+
+    #[test]
+    fn s_coordinate_formulas_reach_seabed_and_surface() {
+        // Uniform (sigma-like) stretching C = s: Vtransform 2 gives z = ζ + (ζ + h) s exactly,
+        // Vtransform 1 too when hc = 0.
+        let n = 10;
+        let s: Vec<f64> = (0..n).map(|k| (k as f64 - n as f64 + 0.5) / n as f64).collect();
+        for vt in [1u8, 2] {
+            let sc = SCoordinate { vtransform: vt, hc_m: if vt == 1 { 0.0 } else { 20.0 }, s_rho: s.clone(), cs_r: s.clone() };
+            for k in 0..n {
+                let z = sc.z_rho(k, 80.0, 0.7);
+                assert!((z - (0.7 + 80.7 * s[k])).abs() < 1e-12, "Vtransform {vt}, level {k}: {z}");
+            }
+        }
+        // Vtransform 1 with hc > 0, ζ = 0: z = hc·s + (h − hc)·C.
+        let sc = SCoordinate { vtransform: 1, hc_m: 10.0, s_rho: vec![-0.75, -0.25], cs_r: vec![-0.9, -0.1] };
+        assert!((sc.z_rho(0, 100.0, 0.0) - (-7.5 - 81.0)).abs() < 1e-12);
+        // Stretching curves run from -1 at the bottom to 0 at the surface, increasing.
+        for vs in [1.0, 2.0, 4.0] {
+            let c: Vec<f64> = (0..=40).map(|k| stretching(vs, 5.0, 0.4, -1.0 + k as f64 / 40.0).unwrap()).collect();
+            assert!((c[0] + 1.0).abs() < 1e-12 && c[40].abs() < 1e-12, "Vstretching {vs}: {} {}", c[0], c[40]);
+            assert!(c.windows(2).all(|w| w[1] > w[0]), "Vstretching {vs} increases");
+        }
+        assert_eq!(stretching(3.0, 5.0, 0.4, -0.5), None);
+    }
+}
