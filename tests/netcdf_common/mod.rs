@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use ocean_nav::fields::{load_netcdf, CurrentField, GriddedField, LatLon, Medium, NetcdfOptions};
+use ocean_nav::fields::{load_netcdf, BandCoverage, CurrentField, GriddedField, LatLon, Medium, NetcdfOptions, Vertical};
 use ocean_nav::geo::{LatLonBox, LocalFrame};
 use serde_json::json;
 
@@ -348,6 +348,19 @@ pub fn query_points(field: &GriddedField, n: usize, seed: u64) -> Vec<[f64; 3]> 
         .collect()
 }
 
+/// A depth choice as the Python reference takes it (`null` for the level choices).
+pub fn vertical_json(vertical: Vertical) -> serde_json::Value {
+    match vertical {
+        Vertical::Depth { depth_m } => json!({ "depth_m": depth_m }),
+        Vertical::Band { top_m, bottom_m, coverage } => json!({
+            "top_m": top_m,
+            "bottom_m": bottom_m,
+            "coverage": if coverage == BandCoverage::WaterColumn { "water_column" } else { "strict" },
+        }),
+        _ => serde_json::Value::Null,
+    }
+}
+
 fn medium_code(m: Medium) -> i64 {
     m as i64
 }
@@ -375,6 +388,7 @@ pub fn compare_with_reference(
         "grid": grid,
         "subdivision": field.mask_subdivision(),
         "points": points,
+        "vertical": vertical_json(options.vertical),
     });
     let dir = scratch(&format!("real_{tag}"));
     let answer = run_reference(&dir, &request);

@@ -9,6 +9,9 @@ with scipy:
   fill value on a face the mask calls water makes the rho-point land), the outer ring of
   rho-points kept as geometry without data, rotation by `angle` to east/north;
 - CF: NaN/fill is land, the level nearest the surface;
+- depths (ROMS s-coordinates, request key "vertical"): z of the rho levels from Vtransform 1 or
+  2 (numpy, broadcast over the grid), Cs_r from the file or Vstretching 1/2/4; each profile
+  sampled with np.interp or averaged over the band with the trapezoid rule on its breakpoints;
 - a point is water only if it is water at every kept step;
 - projection: PROJ's transverse Mercator on WGS84 about the reference point (pyproj), and the
   east/north current rotated at each node by the meridian convergence, which is measured here
@@ -26,6 +29,7 @@ field reports. Usage:
 
     netcdf_reference.py request.json answer.json     # JSON in, JSON out (tests)
     netcdf_reference.py --write-projected out.nc MAPPING   # a synthetic projected product
+    netcdf_reference.py --write-roms3d out.nc VTRANSFORM [no-cs-r]  # a synthetic 3-D ROMS file
     netcdf_reference.py --bench request.json          # timing run (benchmark), see bench()
 """
 
@@ -77,18 +81,19 @@ def in_box(lat, lon, area):
 # --------------------------------------------------------------------------- sources
 
 
-def roms_source(path, area, window):
+def roms_source(path, area, window, vertical=None):
     ds = xr.open_dataset(path)
-    u_name = "u_sur" if "u_sur" in ds else "u"
-    v_name = "v_sur" if "v_sur" in ds else "v"
+    u_name = "u" if vertical else ("u_sur" if "u_sur" in ds else "u")
+    v_name = "v" if vertical else ("v_sur" if "v_sur" in ds else "v")
     u = ds[u_name]
     v = ds[v_name]
     tdim = u.dims[0]
     times = unix_seconds(ds[tdim].values)
     k0, k1 = select_steps(times, window)
-    if u.ndim == 4:  # surface = last s_rho
+    if u.ndim == 4 and not vertical:  # surface = last s_rho
         u = u.isel({u.dims[1]: -1})
         v = v.isel({v.dims[1]: -1})
+    # With a depth choice u, v keep their levels: (time, s_rho, eta, xi).
     u = u.isel({tdim: slice(k0, k1 + 1)}).values
     v = v.isel({tdim: slice(k0, k1 + 1)}).values
     lon = ds["lon_rho"].values
@@ -110,7 +115,7 @@ def roms_source(path, area, window):
     GJ, GI = np.meshgrid(np.arange(j0 - 1, j1 + 2), np.arange(i0 - 1, i1 + 2), indexing="ij")
 
     def faces(values, mask, jsel, isel):
-        val = values[:, jsel, isel]
+        val = values[..., jsel, isel]
         if mask is None:
             wall = np.isnan(val)
             missing = np.zeros_like(wall)
@@ -124,22 +129,188 @@ def roms_source(path, area, window):
     ue, we, me = faces(u, mask_u, J, I)
     vs, ws, ms = faces(v, mask_v, J - 1, I)
     vn, wn, mn = faces(v, mask_v, J, I)
-    missing = (mw | me | ms | mn).any(axis=0)
+    lead = tuple(range(u.ndim - 2))  # time (and levels)
+    missing = (mw | me | ms | mn).any(axis=lead)
     if mask_rho is not None:
         water = (mask_rho[J, I] != 0) & ~missing
     else:
-        water = ~(ww & we & ws & wn).any(axis=0) & ~missing
+        water = ~(ww & we & ws & wn).any(axis=lead) & ~missing
     ubar = 0.5 * (uw + ue)
     vbar = 0.5 * (vs + vn)
     a = angle[J, I]
-    east = np.where(water, ubar * np.cos(a) - vbar * np.sin(a), 0.0)
-    north = np.where(water, ubar * np.sin(a) + vbar * np.cos(a), 0.0)
+    east = ubar * np.cos(a) - vbar * np.sin(a)
+    north = ubar * np.sin(a) + vbar * np.cos(a)
+    if vertical:
+        # Levels -> one value per rho-point and step, from the s-coordinate's depths.
+        h = ds["h"].values[J, I]
+        zeta = ds["zeta"].isel({ds["zeta"].dims[0]: slice(k0, k1 + 1)}).values[:, J, I] if "zeta" in ds else np.zeros((len(u),) + h.shape)
+        east, north, ok = depth_reduce(s_coordinate(ds, u.shape[1]), h, zeta, east, north, vertical)
+        water &= ok
+    east = np.where(water, east, 0.0)
+    north = np.where(water, north, 0.0)
     # The ring around the selection: geometry, no data.
     pad = lambda x, v: np.pad(x, [(0, 0)] * (x.ndim - 2) + [(1, 1), (1, 1)], constant_values=v)
     cls = pad(np.where(water, WATER, LAND), NODATA)
     return dict(
         kind="curvilinear", lat=lat[GJ, GI], lon=lon[GJ, GI], cls=cls, east=pad(east, 0.0), north=pad(north, 0.0), times=times[k0 : k1 + 1]
     )
+
+
+def stretching(vstretching, theta_s, theta_b, s):
+    """ROMS's stretching curves C(s) (set_scoord.F): Vstretching 1, 2 (Aweight = Bweight = 1), 4."""
+    s = np.asarray(s, float)
+    c_sur = (1 - np.cosh(theta_s * s)) / (np.cosh(theta_s) - 1) if theta_s > 0 else -(s**2)
+    if vstretching == 1:
+        if theta_s == 0:
+            return s
+        return (1 - theta_b) * np.sinh(theta_s * s) / np.sinh(theta_s) + theta_b * (
+            0.5 * np.tanh(theta_s * (s + 0.5)) / np.tanh(0.5 * theta_s) - 0.5
+        )
+    if vstretching == 2:
+        if theta_b <= 0:
+            return c_sur
+        c_bot = np.sinh(theta_b * (s + 1)) / np.sinh(theta_b) - 1
+        weight = (s + 1) * (1 + (1 - (s + 1)))
+        return weight * c_sur + (1 - weight) * c_bot
+    if vstretching == 4:
+        return (np.exp(theta_b * c_sur) - 1) / (1 - np.exp(-theta_b)) if theta_b > 0 else c_sur
+    raise ValueError(f"Vstretching {vstretching}")
+
+
+def s_coordinate(ds, n):
+    """(Vtransform, hc, s_rho, Cs_r) of a ROMS file: variables, else computed (s_rho standard,
+    Cs_r from Vstretching/theta_s/theta_b)."""
+    scalar = lambda name: float(ds[name].values) if name in ds else None
+    s_rho = ds["s_rho"].values.astype(float) if "s_rho" in ds else (np.arange(n) - n + 0.5) / n
+    if "Cs_r" in ds:
+        cs_r = ds["Cs_r"].values.astype(float)
+    else:
+        cs_r = stretching(scalar("Vstretching"), scalar("theta_s"), scalar("theta_b"), s_rho)
+    return int(scalar("Vtransform")), scalar("hc"), s_rho, cs_r
+
+
+def roms_z(vtransform, hc, s_rho, cs_r, h, zeta):
+    """Heights z (m, up) of the rho levels: shape (N,) + broadcast(h, zeta).shape (ROMS
+    Vtransform 1: Song and Haidvogel; 2: Shchepetkin)."""
+    shape = (-1,) + (1,) * np.ndim(zeta)
+    s, c = np.reshape(s_rho, shape), np.reshape(cs_r, shape)
+    if vtransform == 1:
+        z0 = hc * s + (h - hc) * c
+        return z0 + zeta * (1 + z0 / h)
+    z0 = (hc * s + h * c) / (hc + h)
+    return zeta + (zeta + h) * z0
+
+
+def profile_value(depths, values, column, vertical):
+    """One profile (depths increasing) at a depth or averaged over a band: np.interp (held
+    constant beyond the first and last level) sampled or integrated by the trapezoid rule over
+    the band's breakpoints (exact for the piecewise-linear profile); None where it is land."""
+    if not column > 0:
+        return None
+    if "depth_m" in vertical:
+        d = vertical["depth_m"]
+        return float(np.interp(d, depths, values)) if d <= column else None
+    top, bottom = vertical["top_m"], vertical["bottom_m"]
+    if top < column:
+        a, b = top, min(bottom, column)
+    elif vertical.get("coverage") == "water_column":
+        a, b = 0.0, column
+    else:
+        return None
+    knots = np.concatenate([[a], depths[(depths > a) & (depths < b)], [b]])
+    return float(np.trapezoid(np.interp(knots, depths, values), knots) / (b - a))
+
+
+def depth_reduce(coord, h, zeta, east, north, vertical):
+    """east/north (t, N, J, I) on s-levels -> (t, J, I) at the depth choice, and where every
+    step has a value."""
+    vt, hc, s_rho, cs_r = coord
+    nt, n = east.shape[:2]
+    out_e = np.zeros((nt,) + h.shape)
+    out_n = np.zeros((nt,) + h.shape)
+    ok = np.ones(h.shape, bool)
+    for k in range(nt):
+        z = roms_z(vt, hc, s_rho, cs_r, h, zeta[k])  # (N, J, I)
+        for j, i in np.ndindex(h.shape):
+            if not ok[j, i] or not np.isfinite(zeta[k, j, i]) or not h[j, i] > 0:
+                ok[j, i] = False
+                continue
+            depths = (zeta[k, j, i] - z[:, j, i])[::-1]
+            column = h[j, i] + zeta[k, j, i]
+            e = profile_value(depths, east[k, ::-1, j, i], column, vertical)
+            nn = profile_value(depths, north[k, ::-1, j, i], column, vertical)
+            if e is None or not (np.isfinite(east[k, :, j, i]).all() and np.isfinite(north[k, :, j, i]).all()):
+                ok[j, i] = False
+                continue
+            out_e[k, j, i], out_n[k, j, i] = e, nn
+    return out_e, out_n, ok
+
+
+def write_roms3d(path, vtransform, with_cs_r=True):
+    """A synthetic 3-D ROMS history file: 14 x 16 rho-points 2 km apart, turned 25°, off
+    Oregon; land in the three western columns and an island; h from 15 m at the coast to 300 m
+    offshore; a free surface varying in space and time; 12 s-levels of Vstretching 4
+    (theta_s 5, theta_b 0.4), hc 10 m; u and v decaying with depth (functions of each face's
+    own z), three hourly steps; land faces hold the fill value."""
+    nj, ni, n, nt = 14, 16, 12, 3
+    rot = np.radians(25.0)
+    proj = tmerc(44.5, -124.5)
+    jj, ii = np.meshgrid(np.arange(nj), np.arange(ni), indexing="ij")
+    a, b = (ii - (ni - 1) / 2) * 2000.0, (jj - (nj - 1) / 2) * 2000.0
+    lon, lat = proj(np.cos(rot) * a - np.sin(rot) * b, np.sin(rot) * a + np.cos(rot) * b, inverse=True)
+    mask = np.ones((nj, ni))
+    mask[:, :3] = 0
+    mask[6:8, 9:11] = 0
+    h = 15.0 + 285.0 * np.clip((ii - 3) / 12.0, 0, 1) ** 1.5 + 3.0 * jj
+    h = np.where(mask == 1, h, 10.0)
+    t = np.arange(nt)
+    zeta = 0.3 * np.sin(0.4 * ii[None] + t[:, None, None]) + 0.1 * jj[None] / nj
+    s_rho = (np.arange(n) - n + 0.5) / n
+    cs_r = stretching(4, 5.0, 0.4, s_rho)
+    hc = 10.0
+
+    def face(avg, m):
+        hf, zf = avg(h), avg(zeta)
+        z = np.moveaxis(roms_z(vtransform, hc, s_rho, cs_r, hf[None], zf), 0, 1)  # (t, N, ., .)
+        return z, np.broadcast_to(m, z.shape)
+
+    zu, mu = face(lambda x: 0.5 * (x[..., :, :-1] + x[..., :, 1:]), mask[:, :-1] * mask[:, 1:])
+    zv, mv = face(lambda x: 0.5 * (x[..., :-1, :] + x[..., 1:, :]), mask[:-1, :] * mask[1:, :])
+    tt = t[:, None, None, None]
+    u = 0.05 + 0.4 * np.exp(zu / 60.0) * np.cos(0.3 * jj[None, None, :, :-1]) + 0.02 * tt
+    v = -0.03 + 0.25 * np.exp(zv / 90.0) * np.sin(0.2 * ii[None, None, :-1, :]) - 0.01 * tt
+    u = np.where(mu == 1, u, np.nan)
+    v = np.where(mv == 1, v, np.nan)
+    zeta = np.where(mask[None] == 1, zeta, np.nan)
+    rho, uu, vv = ("eta_rho", "xi_rho"), ("eta_u", "xi_u"), ("eta_v", "xi_v")
+    data = {
+        "lon_rho": (rho, lon),
+        "lat_rho": (rho, lat),
+        "angle": (rho, np.full((nj, ni), rot)),
+        "mask_rho": (rho, mask),
+        "mask_u": (uu, mask[:, :-1] * mask[:, 1:]),
+        "mask_v": (vv, mask[:-1, :] * mask[1:, :]),
+        "h": (rho, h),
+        "zeta": (("ocean_time",) + rho, zeta),
+        "u": (("ocean_time", "s_rho") + uu, u),
+        "v": (("ocean_time", "s_rho") + vv, v),
+        "Vtransform": ((), np.int32(vtransform)),
+        "Vstretching": ((), np.int32(4)),
+        "theta_s": ((), 5.0),
+        "theta_b": ((), 0.4),
+        "hc": ((), hc),
+    }
+    if with_cs_r:
+        data["Cs_r"] = (("s_rho",), cs_r)
+    ds = xr.Dataset(
+        data,
+        coords={
+            "ocean_time": ("ocean_time", t * 3600.0, dict(units="seconds since 2020-01-01 00:00:00", calendar="gregorian")),
+            "s_rho": ("s_rho", s_rho),
+        },
+    )
+    fill = {"_FillValue": 1e37}
+    ds.to_netcdf(path, encoding={"u": fill, "v": fill, "zeta": fill, "ocean_time": {"dtype": "f8"}})
 
 
 def cf_source(path, area, window):
@@ -499,13 +670,19 @@ def sample(field, pts):
 def build(req):
     window = req.get("time_window_unix_s")
     source = {"roms": roms_source, "cf": cf_source, "projected": projected_source}[req["kind"]]
-    src = source(req["file"], req.get("area"), window)
+    if req.get("vertical"):
+        src = roms_source(req["file"], req.get("area"), window, req["vertical"])
+    else:
+        src = source(req["file"], req.get("area"), window)
     return regrid(src, req["reference"], req["grid"], int(req.get("subdivision", 1)))
 
 
 def main(argv):
     if argv[1] == "--bench":
         return bench(argv[2])
+    if argv[1] == "--write-roms3d":
+        write_roms3d(argv[2], int(argv[3]), with_cs_r=len(argv) < 5 or argv[4] != "no-cs-r")
+        return 0
     if argv[1] == "--write-projected":
         write_projected(argv[2], argv[3])
         return 0

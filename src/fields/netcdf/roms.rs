@@ -340,6 +340,7 @@ fn velocity_names(nc: &NcFile, options: &NetcdfOptions) -> Result<(String, Strin
     };
     let what = match options.vertical {
         Vertical::DepthAverage => "depth-averaged velocity",
+        Vertical::Depth { .. } | Vertical::Band { .. } => "velocity on s-levels (3-D, as a history file has it) for a depth",
         _ => "velocity",
     };
     Ok((pick(nc, names.u.as_deref(), u_c, &format!("ξ-{what}"))?, pick(nc, names.v.as_deref(), v_c, &format!("η-{what}"))?))
