@@ -432,6 +432,19 @@ enum {
    * ROMS depth-averaged `ubar`/`vbar`.
    */
   OCEAN_NAV_VERTICAL_DEPTH_AVERAGE = 2,
+  /**
+   * The current at `OceanNavNetcdfOptions.depth_m` metres below the sea surface,
+   * interpolated linearly in depth between the levels (z-level products) or the s-levels
+   * (ROMS/CROCO: from `Vtransform`, `h`, `zeta`, `hc`, `Cs_r`, `s_rho`); land where the
+   * seabed is shallower.
+   */
+  OCEAN_NAV_VERTICAL_DEPTH = 3,
+  /**
+   * The mean current over the band `[depth_top_m, depth_bottom_m]` (m below the surface: a
+   * glider's dive), clipped at the seabed; where the seabed is shallower than the top, land
+   * or the water column's mean (`band_coverage`).
+   */
+  OCEAN_NAV_VERTICAL_DEPTH_BAND = 4,
 };
 
 /**
@@ -447,6 +460,21 @@ enum {
    * The first or last time step's current, held.
    */
   OCEAN_NAV_TIME_OUTSIDE_HOLD_ENDS = 1,
+};
+
+/**
+ * Where the seabed is shallower than a depth band's top (`OceanNavNetcdfOptions.band_coverage`).
+ */
+typedef int32_t OceanNavBandCoverage;
+enum {
+  /**
+   * Land there (a glider flying the band cannot be there).
+   */
+  OCEAN_NAV_BAND_COVERAGE_STRICT = 0,
+  /**
+   * The mean over the water column that exists there (surface to seabed).
+   */
+  OCEAN_NAV_BAND_COVERAGE_WATER_COLUMN = 1,
 };
 
 /**
@@ -1055,6 +1083,22 @@ typedef struct {
    * rho-point coordinates, `angle` and the masks; empty (the default) for none.
    */
   char grid_file[OCEAN_NAV_NETCDF_PATH_LEN];
+  /**
+   * Depth (m below the sea surface, 0 to 12000) for `OCEAN_NAV_VERTICAL_DEPTH`; NaN (the
+   * default) otherwise.
+   */
+  double depth_m;
+  /**
+   * The band `[depth_top_m, depth_bottom_m]` (m below the sea surface, top < bottom) for
+   * `OCEAN_NAV_VERTICAL_DEPTH_BAND`; NaN (the default) otherwise. A depth or band below the
+   * data (the deepest level, or every water column of the selection) is `INVALID_ARGUMENT`.
+   */
+  double depth_top_m;
+  double depth_bottom_m;
+  /**
+   * One of `OceanNavBandCoverage` (default STRICT).
+   */
+  int32_t band_coverage;
 } OceanNavNetcdfOptions;
 
 /**

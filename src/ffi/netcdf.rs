@@ -418,10 +418,7 @@ mod tests {
         let o = OceanNavNetcdfOptions { vertical: 3, depth_m: 50.0, ..Default::default() };
         assert_eq!(o.to_rust().unwrap().vertical, Vertical::Depth { depth_m: 50.0 });
         let o = OceanNavNetcdfOptions { vertical: 4, depth_top_m: 0.0, depth_bottom_m: 200.0, band_coverage: 1, ..Default::default() };
-        assert_eq!(
-            o.to_rust().unwrap().vertical,
-            Vertical::Band { top_m: 0.0, bottom_m: 200.0, coverage: BandCoverage::WaterColumn }
-        );
+        assert_eq!(o.to_rust().unwrap().vertical, Vertical::Band { top_m: 0.0, bottom_m: 200.0, coverage: BandCoverage::WaterColumn });
         for bad in [
             OceanNavNetcdfOptions { vertical: 3, ..Default::default() },
             OceanNavNetcdfOptions { vertical: 3, depth_m: -1.0, ..Default::default() },
@@ -440,7 +437,9 @@ mod tests {
         let mut o = OceanNavNetcdfOptions { depth_m: 7.0, band_coverage: 9, ..Default::default() };
         o.struct_size = old as u32;
         let read = unsafe { read_options(&o, "options") }.unwrap();
-        assert!(read.depth_m.is_nan() && read.band_coverage == 0 && read.struct_size as usize == std::mem::size_of::<OceanNavNetcdfOptions>());
+        assert!(
+            read.depth_m.is_nan() && read.band_coverage == 0 && read.struct_size as usize == std::mem::size_of::<OceanNavNetcdfOptions>()
+        );
         assert_eq!(read.to_rust().unwrap(), NetcdfOptions::default());
         let mut short = OceanNavNetcdfOptions { struct_size: old as u32, ..Default::default() };
         short.depth_m = 3.0;

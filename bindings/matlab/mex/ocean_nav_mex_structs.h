@@ -132,6 +132,10 @@ static const FieldDesc NETCDF_OPTIONS_FIELDS[] = {
     FIELD(OceanNavNetcdfOptions, lat_variable, T_CHARS),
     FIELD(OceanNavNetcdfOptions, time_reference_unix_s, T_F64),
     FIELD(OceanNavNetcdfOptions, grid_file, T_CHARS),
+    FIELD(OceanNavNetcdfOptions, depth_m, T_F64),
+    FIELD(OceanNavNetcdfOptions, depth_top_m, T_F64),
+    FIELD(OceanNavNetcdfOptions, depth_bottom_m, T_F64),
+    FIELD(OceanNavNetcdfOptions, band_coverage, T_I32),
 };
 static const StructDesc NETCDF_OPTIONS = DESCRIBE(OceanNavNetcdfOptions, NETCDF_OPTIONS_FIELDS);
 

@@ -14,6 +14,7 @@ project's ``target/release`` (see :func:`ocean_nav._native.candidate_paths`).
 from ._native import (
     ActionSelection,
     ArrayGrid,
+    BandCoverage,
     ControllerKind,
     InitialGuess,
     Integrator,
@@ -99,6 +100,7 @@ __all__ = [
     "PolicyOptions",
     "TimeOutside",
     "Vertical",
+    "BandCoverage",
     "netcdf_options",
     "onnxruntime_library",
     "AnalyticOptions",

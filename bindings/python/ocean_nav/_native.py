@@ -134,6 +134,15 @@ class Vertical(enum.IntEnum):
     SURFACE = 0
     LEVEL = 1
     DEPTH_AVERAGE = 2
+    DEPTH = 3
+    DEPTH_BAND = 4
+
+
+class BandCoverage(enum.IntEnum):
+    """``OceanNavBandCoverage``: where the seabed is shallower than a depth band's top."""
+
+    STRICT = 0
+    WATER_COLUMN = 1
 
 
 class TimeOutside(enum.IntEnum):
@@ -203,6 +212,7 @@ ENUMS = {
     "OceanNavNetcdfConvention": (NetcdfConvention, "OCEAN_NAV_NETCDF_CONVENTION_"),
     "OceanNavVertical": (Vertical, "OCEAN_NAV_VERTICAL_"),
     "OceanNavTimeOutside": (TimeOutside, "OCEAN_NAV_TIME_OUTSIDE_"),
+    "OceanNavBandCoverage": (BandCoverage, "OCEAN_NAV_BAND_COVERAGE_"),
     "OceanNavActionSelection": (ActionSelection, "OCEAN_NAV_ACTION_SELECTION_"),
     "OceanNavPolicyBackend": (PolicyBackend, "OCEAN_NAV_POLICY_BACKEND_"),
     "OceanNavInitialGuess": (InitialGuess, "OCEAN_NAV_INITIAL_GUESS_"),
@@ -463,6 +473,10 @@ class OceanNavNetcdfOptions(_Struct):
         ("lat_variable", c_char * NETCDF_NAME_LEN),
         ("time_reference_unix_s", c_double),
         ("grid_file", c_char * NETCDF_PATH_LEN),
+        ("depth_m", c_double),
+        ("depth_top_m", c_double),
+        ("depth_bottom_m", c_double),
+        ("band_coverage", c_int32),
     ]
 
 

@@ -40,7 +40,15 @@ def netcdf_options(base: NetcdfOptions | None = None, **overrides) -> NetcdfOpti
     ``overrides``; the variable-name fields (``u_variable``, ...) and ``grid_file`` (a separate
     CROCO grid file) take str (or a path); ``time_reference_unix_s`` is the model's
     initialisation time for files whose times have no reference date (NaN: an artificial
-    epoch, Unix 0, and ``info().times_are_relative`` is 1)."""
+    epoch, Unix 0, and ``info().times_are_relative`` is 1).
+
+    Depths (m below the sea surface): ``depth_m=50`` loads the current at 50 m, and
+    ``depth_top_m=0, depth_bottom_m=200`` its mean over that band (a glider's dive), from
+    z-level products or ROMS/CROCO s-coordinates; without a ``vertical`` they choose
+    ``Vertical.DEPTH``/``Vertical.DEPTH_BAND`` themselves. ``band_coverage`` (a
+    :class:`~ocean_nav.BandCoverage` or its name) says what becomes of points whose seabed is
+    above the band's top: land (``"strict"``, the default) or their water column's mean
+    (``"water_column"``)."""
     out = NetcdfOptions()
     if base is None:
         check(lib.ocean_nav_netcdf_options_default(ctypes.byref(out)), "ocean_nav_netcdf_options_default")
@@ -56,6 +64,15 @@ def netcdf_options(base: NetcdfOptions | None = None, **overrides) -> NetcdfOpti
             if len(value) >= names[key]:
                 raise ValueError(f"{key} {value!r} is longer than {names[key] - 1} bytes")
         converted[key] = value
+    if "vertical" not in converted:
+        if "depth_top_m" in converted or "depth_bottom_m" in converted:
+            converted["vertical"] = N.Vertical.DEPTH_BAND
+        elif "depth_m" in converted:
+            converted["vertical"] = N.Vertical.DEPTH
+    if "vertical" in converted:
+        converted["vertical"] = enum_code(N.Vertical, converted["vertical"])
+    if "band_coverage" in converted:
+        converted["band_coverage"] = enum_code(N.BandCoverage, converted["band_coverage"])
     return struct_with(NetcdfOptions, out, converted)
 
 

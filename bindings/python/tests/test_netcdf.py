@@ -147,3 +147,60 @@ def test_croco_options_and_relative_time_flag(wcofs, tmp_path):
     # A grid file that does not exist is named in the error.
     with pytest.raises(on.OceanNavError, match="no_grd.nc"):
         on.Field.load_netcdf(ocean_data("WCOFS_subset.nc"), grid_file=str(tmp_path / "no_grd.nc"))
+
+
+def _z_level_file(path):
+    """A regular lat/lon product with levels at 0, 20 and 100 m: uo = 0.5 - 0.002 depth,
+    vo = 0.1 + 0.001 depth (m/s), one step; NaN below 20 m in the first column (a shelf)."""
+    import xarray as xr
+
+    depth = np.array([0.0, 20.0, 100.0])
+    lat, lon = np.linspace(40.0, 41.0, 11), np.linspace(-70.0, -69.0, 11)
+    uo = np.broadcast_to((0.5 - 0.002 * depth)[None, :, None, None], (1, 3, 11, 11)).copy()
+    vo = np.broadcast_to((0.1 + 0.001 * depth)[None, :, None, None], (1, 3, 11, 11)).copy()
+    uo[:, 2, :, 0] = vo[:, 2, :, 0] = np.nan
+    ds = xr.Dataset(
+        {"uo": (("time", "depth", "latitude", "longitude"), uo), "vo": (("time", "depth", "latitude", "longitude"), vo)},
+        coords={
+            "time": ("time", [0.0], {"units": "hours since 2024-01-01"}),
+            "depth": ("depth", depth, {"positive": "down", "units": "m"}),
+            "latitude": ("latitude", lat, {"units": "degrees_north"}),
+            "longitude": ("longitude", lon, {"units": "degrees_east"}),
+        },
+    )
+    ds.to_netcdf(path)
+
+
+def test_depth_and_depth_band_options(tmp_path):
+    path = tmp_path / "zlevels.nc"
+    _z_level_file(path)
+    o = on.netcdf_options(depth_top_m=0.0, depth_bottom_m=100.0, band_coverage="water_column")
+    assert (o.vertical, o.band_coverage) == (on.Vertical.DEPTH_BAND, on.BandCoverage.WATER_COLUMN)
+    assert on.netcdf_options(depth_m=10.0).vertical == on.Vertical.DEPTH
+    assert math.isnan(on.netcdf_options().depth_m) and on.netcdf_options().band_coverage == on.BandCoverage.STRICT
+
+    def current(field, lon):
+        x, y = field.lonlat_to_xy(lon, 40.5)
+        s = field.sample(np.atleast_1d(x), np.atleast_1d(y), 0.0)
+        return s.medium[0], s.velocity_mps[0]
+
+    with on.Field.load_netcdf(path, depth_m=10.0) as f:
+        i = f.info()
+        medium, uv = current(f, 0.5 * (i.lon_min_deg + i.lon_max_deg))
+        assert medium == on.Medium.WATER and np.allclose(uv, [0.48, 0.11], atol=1e-6)
+    # 0-100 m: the mean of the linear profile is its value at 50 m.
+    with on.Field.load_netcdf(path, depth_top_m=0.0, depth_bottom_m=100.0) as f:
+        i = f.info()
+        medium, uv = current(f, 0.5 * (i.lon_min_deg + i.lon_max_deg))
+        assert medium == on.Medium.WATER and np.allclose(uv, [0.4, 0.15], atol=1e-6)
+    # The shelf column (data to 20 m) is land below 20 m.
+    with on.Field.load_netcdf(path, depth_m=60.0) as f:
+        assert current(f, -70.0)[0] == on.Medium.LAND
+    with pytest.raises(on.InvalidArgumentError, match="below the data"):
+        on.Field.load_netcdf(path, depth_top_m=150.0, depth_bottom_m=200.0)
+    with pytest.raises(on.InvalidArgumentError, match="shallower than the bottom"):
+        on.Field.load_netcdf(path, depth_top_m=50.0, depth_bottom_m=10.0)
+    with pytest.raises(on.InvalidArgumentError):
+        on.Field.load_netcdf(path, depth_m=math.nan)
+    with pytest.raises(on.InvalidArgumentError, match="no vertical dimension"):
+        on.Field.load_netcdf(ocean_data("cmems_glo_cur_2024-01_1deg_5day.nc"), depth_m=10.0)

@@ -307,7 +307,8 @@ impl SCoordinate {
                 _ => return Err(missing("no `Vtransform` variable or attribute (nor CROCO's VertCoordType)")),
             },
         };
-        let hc_m = lookup(&["hc"])?.and_then(|v| v.first().copied()).ok_or_else(|| missing("no `hc` (critical depth) variable or attribute"))?;
+        let hc_m =
+            lookup(&["hc"])?.and_then(|v| v.first().copied()).ok_or_else(|| missing("no `hc` (critical depth) variable or attribute"))?;
         if !(hc_m.is_finite() && hc_m >= 0.0) {
             return Err(nc.format_error(format!("`hc` is {hc_m}; the critical depth must be finite and >= 0")));
         }
@@ -327,7 +328,9 @@ impl SCoordinate {
                             ))
                         })?
                     }
-                    _ => return Err(missing("no `Cs_r` (stretching curve) variable or attribute, nor Vstretching with theta_s and theta_b")),
+                    _ => {
+                        return Err(missing("no `Cs_r` (stretching curve) variable or attribute, nor Vstretching with theta_s and theta_b"))
+                    }
                 }
             }
         };
