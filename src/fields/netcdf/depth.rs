@@ -94,21 +94,65 @@ impl DepthChoice {
 
     /// The value of a profile (`depths_m` strictly increasing, `values` finite, the seabed at
     /// `column_m` ≥ the last depth), or `None` where the point is land for this choice.
+    #[cfg(test)]
     pub fn reduce(&self, depths_m: &[f64], values: &[f64], column_m: f64) -> Option<f64> {
-        if depths_m.is_empty() || !(column_m > 0.0) {
-            return None;
+        let mut w = vec![0.0; depths_m.len()];
+        self.weights(depths_m, column_m, &mut w).then(|| w.iter().zip(values).map(|(a, b)| a * b).sum())
+    }
+
+    /// The choice is linear in a profile's values: writes the weights `w` (one per level of
+    /// `depths_m`, strictly increasing) with value = Σ w·values, and returns whether the point
+    /// is water for the choice (the seabed at `column_m` ≥ the last depth). The profile is the
+    /// piecewise-linear interpolant, held constant above the first level and below the last.
+    pub fn weights(&self, depths_m: &[f64], column_m: f64, w: &mut [f64]) -> bool {
+        let n = depths_m.len();
+        w.iter_mut().for_each(|x| *x = 0.0);
+        if n == 0 || !(column_m > 0.0) {
+            return false;
         }
         match *self {
-            DepthChoice::At(d) => (d <= column_m).then(|| interpolate(depths_m, values, d)),
+            DepthChoice::At(d) => {
+                if d > column_m {
+                    return false;
+                }
+                if d <= depths_m[0] {
+                    w[0] = 1.0;
+                } else if d >= depths_m[n - 1] {
+                    w[n - 1] = 1.0;
+                } else {
+                    let k = depths_m.partition_point(|&z| z <= d).clamp(1, n - 1) - 1;
+                    let f = (d - depths_m[k]) / (depths_m[k + 1] - depths_m[k]);
+                    w[k] = 1.0 - f;
+                    w[k + 1] = f;
+                }
+                true
+            }
             DepthChoice::Band { top_m, bottom_m, coverage } => {
                 let (a, b) = if top_m < column_m {
                     (top_m, bottom_m.min(column_m))
                 } else if coverage == BandCoverage::WaterColumn {
                     (0.0, column_m)
                 } else {
-                    return None;
+                    return false;
                 };
-                Some((primitive(depths_m, values, b) - primitive(depths_m, values, a)) / (b - a))
+                let length = b - a;
+                // Held ends: above the first level and below the last.
+                w[0] += (depths_m[0].min(b) - a).max(0.0);
+                w[n - 1] += (b - depths_m[n - 1].max(a)).max(0.0);
+                // Each segment's overlap [x0, x1] with the band: ∫(1 − f) to its top level,
+                // ∫f to its bottom one, f linear from 0 to 1 along the segment.
+                for k in 0..n - 1 {
+                    let (d0, d1) = (depths_m[k], depths_m[k + 1]);
+                    let (x0, x1) = (a.max(d0), b.min(d1));
+                    if x1 <= x0 {
+                        continue;
+                    }
+                    let mean_f = 0.5 * ((x0 - d0) + (x1 - d0)) / (d1 - d0);
+                    w[k] += (x1 - x0) * (1.0 - mean_f);
+                    w[k + 1] += (x1 - x0) * mean_f;
+                }
+                w.iter_mut().for_each(|x| *x /= length);
+                true
             }
         }
     }
@@ -122,38 +166,6 @@ impl DepthChoice {
         let hi = sorted_m.iter().position(|&d| d >= to).unwrap_or(sorted_m.len() - 1);
         (lo, hi.max(lo))
     }
-}
-
-/// The profile's value at depth `d` (constant beyond its first and last levels).
-fn interpolate(depths: &[f64], values: &[f64], d: f64) -> f64 {
-    let n = depths.len();
-    if d <= depths[0] {
-        return values[0];
-    }
-    if d >= depths[n - 1] {
-        return values[n - 1];
-    }
-    let k = depths.partition_point(|&z| z <= d).clamp(1, n - 1) - 1;
-    let f = (d - depths[k]) / (depths[k + 1] - depths[k]);
-    values[k] + f * (values[k + 1] - values[k])
-}
-
-/// `∫ P(s) ds` from the first level's depth to `x` (negative below it) of the profile `P`.
-fn primitive(depths: &[f64], values: &[f64], x: f64) -> f64 {
-    let n = depths.len();
-    if x <= depths[0] {
-        return values[0] * (x - depths[0]);
-    }
-    let mut acc = 0.0;
-    for k in 0..n - 1 {
-        let (d0, d1) = (depths[k], depths[k + 1]);
-        if x < d1 {
-            let vx = values[k] + (x - d0) / (d1 - d0) * (values[k + 1] - values[k]);
-            return acc + 0.5 * (values[k] + vx) * (x - d0);
-        }
-        acc += 0.5 * (values[k] + values[k + 1]) * (d1 - d0);
-    }
-    acc + values[n - 1] * (x - depths[n - 1])
 }
 
 // ------------------------------------------------------------------ z-level products
@@ -238,28 +250,27 @@ pub(crate) fn read_pair(
     let nz = plan.range.len();
     ranges[plan.dim] = 0..1;
     let (mut ou, mut ov) = (vec![f64::NAN; outer * inner], vec![f64::NAN; outer * inner]);
-    let (mut depths, mut pu, mut pv) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut depths, mut at, mut w) = (Vec::new(), Vec::new(), vec![0.0; plan.levels.len()]);
     for o in 0..outer {
         for i in 0..inner {
             depths.clear();
-            pu.clear();
-            pv.clear();
+            at.clear();
             // The levels holding data from the shallowest down: the seabed is the last of them.
             for &(k, d) in &plan.levels {
-                let at = (o * nz + k) * inner + i;
-                if !(u[at].is_finite() && v[at].is_finite()) {
+                let q = (o * nz + k) * inner + i;
+                if !(u[q].is_finite() && v[q].is_finite()) {
                     break;
                 }
                 depths.push(d);
-                pu.push(u[at]);
-                pv.push(v[at]);
+                at.push(q);
             }
             let Some(&column) = depths.last() else { continue };
             // A seabed at the shallowest level itself still holds a thin column there.
             let column = if column > 0.0 { column } else { f64::MIN_POSITIVE };
-            if let (Some(a), Some(b)) = (plan.choice.reduce(&depths, &pu, column), plan.choice.reduce(&depths, &pv, column)) {
-                ou[o * inner + i] = a;
-                ov[o * inner + i] = b;
+            let w = &mut w[..depths.len()];
+            if plan.choice.weights(&depths, column, w) {
+                ou[o * inner + i] = at.iter().zip(w.iter()).map(|(&q, c)| c * u[q]).sum();
+                ov[o * inner + i] = at.iter().zip(w.iter()).map(|(&q, c)| c * v[q]).sum();
             }
         }
     }

@@ -220,8 +220,10 @@ pub(crate) fn read(nc: &NcFile, grid: Option<&NcFile>, options: &NetcdfOptions) 
         }
     }
     let mut east_north = vec![vec![[0.0; 2]; nj * ni]; nt];
-    // One rho-point's east/north current on each read level (file order, 0 = deepest read).
-    let (mut east, mut north) = (Vec::with_capacity(nl), Vec::with_capacity(nl));
+    // The weights of the read levels (file order) in the rho-point's value: one level, or the
+    // depth choice's (linear in the levels' values, see `depth`).
+    let mut weights = vec![1.0; nl];
+    let mut scratch = Vec::with_capacity(nl);
     for k in 0..nt {
         for j in j0..=j1 {
             for i in i0..=i1 {
@@ -229,36 +231,39 @@ pub(crate) fn read(nc: &NcFile, grid: Option<&NcFile>, options: &NetcdfOptions) 
                 if class[q] != NodeClass::Water {
                     continue;
                 }
-                east.clear();
-                north.clear();
-                let (s, c) = ang[j * lp + i].sin_cos();
-                for l in 0..nl {
+                if let Some(z) = &vertical {
+                    if !z.weights(k, j, i, &mut scratch, &mut weights) {
+                        class[q] = NodeClass::Land;
+                        continue;
+                    }
+                }
+                let masks = [
+                    mask_u.as_ref().map(|m| m[j * (lp - 1) + i - 1]),
+                    mask_u.as_ref().map(|m| m[j * (lp - 1) + i]),
+                    mask_v.as_ref().map(|m| m[(j - 1) * lp + i]),
+                    mask_v.as_ref().map(|m| m[j * lp + i]),
+                ];
+                let (mut ux, mut vy, mut land) = (0.0, 0.0, false);
+                for (l, w) in weights.iter().enumerate() {
                     // Faces: u west (i-1), u east (i), v south (j-1), v north (j).
                     let ub = ((k * nl + l) * rows + (j - j0)) * nu_cols + (i - i0);
                     let vb = ((k * nl + l) * nv_rows + (j - j0)) * cols + (i - i0);
-                    let uw = face(u[ub], mask_u.as_ref().map(|m| m[j * (lp - 1) + i - 1]));
-                    let ue = face(u[ub + 1], mask_u.as_ref().map(|m| m[j * (lp - 1) + i]));
-                    let vs = face(v[vb], mask_v.as_ref().map(|m| m[(j - 1) * lp + i]));
-                    let vn = face(v[vb + cols], mask_v.as_ref().map(|m| m[j * lp + i]));
-                    let faces = [uw, ue, vs, vn];
+                    let faces = [face(u[ub], masks[0]), face(u[ub + 1], masks[1]), face(v[vb], masks[2]), face(v[vb + cols], masks[3])];
                     let missing = faces.iter().any(|f| matches!(f, Face::Missing));
                     let all_walls = faces.iter().all(|f| matches!(f, Face::Wall));
                     if missing || (mask_rho.is_none() && all_walls) {
+                        land = true;
                         break;
                     }
-                    let (ux, vy) = (0.5 * (uw.value() + ue.value()), 0.5 * (vs.value() + vn.value()));
-                    east.push(c * ux - s * vy);
-                    north.push(s * ux + c * vy);
+                    ux += w * 0.5 * (faces[0].value() + faces[1].value());
+                    vy += w * 0.5 * (faces[2].value() + faces[3].value());
                 }
-                let value = match &vertical {
-                    _ if east.len() < nl => None,
-                    None => Some([east[0], north[0]]),
-                    Some(z) => z.reduce(k, j, i, &east, &north),
-                };
-                match value {
-                    Some(en) => east_north[k][q] = en,
-                    None => class[q] = NodeClass::Land,
+                if land {
+                    class[q] = NodeClass::Land;
+                    continue;
                 }
+                let (s, c) = ang[j * lp + i].sin_cos();
+                east_north[k][q] = [c * ux - s * vy, s * ux + c * vy];
             }
         }
     }
@@ -524,18 +529,19 @@ impl SLevels {
         self.zeta.as_ref().map_or(0.0, |z| z[(k * rows + (j - j0)) * cols + (i - i0)])
     }
 
-    /// The current of rho-point (j, i) at step `k` for the choice, from its east/north values on
-    /// the read levels (file order); `None` where it is land for the choice.
-    fn reduce(&self, k: usize, j: usize, i: usize, east: &[f64], north: &[f64]) -> Option<[f64; 2]> {
+    /// The weights of the read levels (file order, `weights.len()` = the range's) in the value
+    /// of rho-point (j, i) at step `k`; false where it is land for the choice.
+    fn weights(&self, k: usize, j: usize, i: usize, scratch: &mut Vec<f64>, weights: &mut [f64]) -> bool {
         let h = self.h[j * self.lp + i];
         let zeta = self.zeta_at(k, j, i);
         if !(zeta.is_finite() && h.is_finite()) {
-            return None;
+            return false;
         }
-        // Shallowest first.
-        let depths: Vec<f64> = self.range.clone().rev().map(|l| zeta - self.coordinate.z_rho(l, h, zeta)).collect();
-        let e: Vec<f64> = east.iter().rev().copied().collect();
-        let n: Vec<f64> = north.iter().rev().copied().collect();
-        Some([self.choice.reduce(&depths, &e, h + zeta)?, self.choice.reduce(&depths, &n, h + zeta)?])
+        // Shallowest first, then back to file order.
+        scratch.clear();
+        scratch.extend(self.range.clone().rev().map(|l| zeta - self.coordinate.z_rho(l, h, zeta)));
+        let water = self.choice.weights(scratch, h + zeta, weights);
+        weights.reverse();
+        water
     }
 }
