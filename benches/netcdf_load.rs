@@ -225,20 +225,29 @@ fn depth_benchmark() {
     let path = dir.join("roms3d.nc");
     let (mp, lp, n, nt) = (120, 160, 30, 4);
     write_roms3d(&path, mp, lp, n, nt);
+    // Wall time, and this process's CPU time (user + system), which a busy machine disturbs less.
+    let cpu_s = || {
+        // SAFETY: getrusage writes the struct it is given.
+        let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+        unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut usage) };
+        let t = |v: libc::timeval| v.tv_sec as f64 + v.tv_usec as f64 * 1e-6;
+        t(usage.ru_utime) + t(usage.ru_stime)
+    };
     let time = |vertical: Vertical| {
         let options = NetcdfOptions { vertical, ..Default::default() };
-        let mut best = f64::INFINITY;
+        let (mut best, mut best_cpu) = (f64::INFINITY, f64::INFINITY);
         let mut field = None;
         for _ in 0..REPEATS {
-            let t0 = Instant::now();
+            let (t0, c0) = (Instant::now(), cpu_s());
             let f = load_netcdf(&path, &options).expect("load the 3-D file");
             best = best.min(t0.elapsed().as_secs_f64());
+            best_cpu = best_cpu.min(cpu_s() - c0);
             field = Some(f);
         }
-        (best, field.expect("loaded"))
+        ((best, best_cpu), field.expect("loaded"))
     };
-    let (surface_s, surface) = time(Vertical::Surface);
-    let (band_s, band) = time(Vertical::Band { top_m: 0.0, bottom_m: 200.0, coverage: BandCoverage::Strict });
+    let ((surface_s, surface_cpu), surface) = time(Vertical::Surface);
+    let ((band_s, band_cpu), band) = time(Vertical::Band { top_m: 0.0, bottom_m: 200.0, coverage: BandCoverage::Strict });
     let _ = std::fs::remove_dir_all(&dir);
     let g = band.grid();
     println!(
@@ -252,5 +261,11 @@ fn depth_benchmark() {
         band_s * 1e3,
         band.water_nodes(),
         band_s / surface_s
+    );
+    println!(
+        "  CPU time     {:9.3} ms                       {:9.3} ms                       ratio {:5.2}x",
+        surface_cpu * 1e3,
+        band_cpu * 1e3,
+        band_cpu / surface_cpu
     );
 }

@@ -244,7 +244,8 @@ pub(crate) fn read(nc: &NcFile, grid: Option<&NcFile>, options: &NetcdfOptions) 
                     mask_v.as_ref().map(|m| m[j * lp + i]),
                 ];
                 let (mut ux, mut vy, mut land) = (0.0, 0.0, false);
-                for (l, w) in weights.iter().enumerate() {
+                // Levels that do not count at this point (outside its band) are not looked at.
+                for (l, w) in weights.iter().enumerate().filter(|(_, w)| **w != 0.0) {
                     // Faces: u west (i-1), u east (i), v south (j-1), v north (j).
                     let ub = ((k * nl + l) * rows + (j - j0)) * nu_cols + (i - i0);
                     let vb = ((k * nl + l) * nv_rows + (j - j0)) * cols + (i - i0);
