@@ -31,10 +31,17 @@ pub fn python() -> PathBuf {
     py
 }
 
-/// A fresh directory for this test's files, under the target directory.
+/// A fresh directory for this test's files, under the target directory; one per process, so
+/// that two runs of the same test binary (two `cargo test`s in one tree) never remove or rewrite
+/// the files the other is reading (HDF5 then reports a bare "HDF error").
 pub fn scratch(name: &str) -> PathBuf {
     let exe = std::env::current_exe().expect("test executable path");
-    let dir = exe.parent().and_then(Path::parent).expect("target/<profile>").join("netcdf-tests").join(name);
+    let dir = exe
+        .parent()
+        .and_then(Path::parent)
+        .expect("target/<profile>")
+        .join("netcdf-tests")
+        .join(format!("{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("create scratch dir");
     dir
