@@ -138,6 +138,9 @@ struct EvalArgs {
     /// parameters are in the suite's note). Each kind at most once.
     #[arg(long, value_delimiter = ',')]
     forecast: Vec<String>,
+    /// Sharded runs (`ocean_nav.distributed`): a plan, a range of trials, or a merge of shards.
+    #[command(flatten)]
+    shard: evaluation::shard::ShardArgs,
 }
 
 /// Where installed and source-tree files are looked for: the working directory, the
@@ -287,7 +290,11 @@ fn eval(args: &EvalArgs) -> Result<()> {
         progress: !args.quiet,
         keep_trajectories: if args.no_trajectories { args.pictures } else { usize::MAX },
     };
-    let result = evaluation::run(&suites, &methods, (!args.no_reference).then_some(&reference as &dyn ReferenceTime), options)?;
+    let reference = (!args.no_reference).then_some(&reference as &dyn ReferenceTime);
+    // Without sharding options the whole run; a plan or a shard writes its file and stops here.
+    let Some(result) = evaluation::shard::run(&args.shard, &suites, &methods, reference, options)? else {
+        return Ok(());
+    };
     let flown_s = started.elapsed().as_secs_f64();
     std::fs::create_dir_all(&args.out).map_err(|e| Error::FileNotFound { path: args.out.clone(), message: e.to_string() })?;
     let markdown = report::markdown(&result);

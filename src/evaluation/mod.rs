@@ -9,6 +9,7 @@ pub mod methods;
 pub mod plots;
 pub mod real;
 pub mod report;
+pub mod shard;
 pub mod tracks;
 pub mod trials;
 
