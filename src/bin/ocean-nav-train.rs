@@ -20,7 +20,7 @@ use ocean_nav::fields::PatternKind;
 use ocean_nav::training::episodes::{ActionChoice, CandleController};
 use ocean_nav::training::evaluate::{evaluate, held_out_rules, PatternResult};
 use ocean_nav::training::scenario::ScenarioConfig;
-use ocean_nav::training::{run, RunPaths, TrainConfig, Trainer};
+use ocean_nav::training::{RunPaths, TrainConfig, Trainer};
 use ocean_nav::vehicle::Glider;
 use ocean_nav::{Error, Result};
 
@@ -37,6 +37,8 @@ enum Command {
     Train(TrainArgs),
     /// Success rates of a model on held-out missions per artificial pattern.
     Evaluate(EvalArgs),
+    /// Fly a range of a training job's episodes (the worker side of --episode-runner).
+    Episodes(ocean_nav::training::remote::EpisodesArgs),
 }
 
 #[derive(Args)]
@@ -73,6 +75,10 @@ struct TrainArgs {
     /// Also evaluate the trained network on this many held-out missions per pattern.
     #[arg(long, default_value_t = 0)]
     evaluate: usize,
+    /// Fly the episodes through this episode runner, a shell command (e.g. `python -m
+    /// ocean_nav.distributed episode-runner --workers 2`, on Ray); the model does not depend on it.
+    #[arg(long, value_name = "COMMAND")]
+    episode_runner: Option<String>,
 }
 
 #[derive(Args)]
@@ -144,7 +150,11 @@ fn train(args: TrainArgs) -> Result<()> {
     }
     let config = config.validated()?;
     let paths = RunPaths::in_dir(&args.run_dir);
-    let trainer = run(config, &paths, args.resume, !args.quiet)?;
+    let episodes = match &args.episode_runner {
+        Some(command) => ocean_nav::training::remote::EpisodeSource::Runner(Box::new(ocean_nav::training::remote::Runner::new(command)?)),
+        None => ocean_nav::training::remote::EpisodeSource::Local,
+    };
+    let trainer = ocean_nav::training::run_with(config, &paths, args.resume, !args.quiet, episodes)?;
     let total_s = trainer.training_time_s();
     let command: Vec<String> = std::env::args().collect();
     let provenance = serde_json::json!({
@@ -236,6 +246,7 @@ fn main() -> ExitCode {
     let r = match cli.command {
         Command::Train(a) => train(a),
         Command::Evaluate(a) => evaluate_cmd(a),
+        Command::Episodes(a) => ocean_nav::training::remote::episodes_command(&a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -151,7 +151,8 @@ fn same_bits(a: &TrialResult, b: &TrialResult) -> bool {
 
 /// Merges shard files into the evaluation one run over every unit makes.
 pub fn merge(plan: &Value, suites: &[Suite], methods: &[Arc<dyn Method>], files: &[PathBuf]) -> Result<Evaluation> {
-    let mut header: Evaluation = serde_json::from_value(plan["header"].clone()).map_err(|e| Error::Internal(format!("plan header: {e}")))?;
+    let mut header: Evaluation =
+        serde_json::from_value(plan["header"].clone()).map_err(|e| Error::Internal(format!("plan header: {e}")))?;
     let all = units(suites);
     let method_names: Vec<String> = methods.iter().map(|m| m.name()).collect();
     // Results by unit, each in method order.

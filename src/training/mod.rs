@@ -12,6 +12,7 @@ pub mod loss;
 pub mod network;
 pub mod optim;
 pub mod pool;
+pub mod remote;
 pub mod replay;
 pub mod reward;
 pub mod scenario;
@@ -19,7 +20,7 @@ pub mod trainer;
 
 pub use config::{GuideConfig, TrainConfig};
 pub use network::PolicyNet;
-pub use trainer::{run, RoundLog, RunPaths, Trainer};
+pub use trainer::{run, run_with, RoundLog, RunPaths, Trainer};
 
 /// Asks the C allocator to keep freed memory for reuse instead of returning it to the system.
 ///

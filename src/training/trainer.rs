@@ -27,7 +27,7 @@ use super::episodes::{
 use super::loss::{chosen_probabilities, chunk_loss, imitation_loss, policy_gradient_coefficients, LossStats};
 use super::network::{dropout_mask, PolicyNet};
 use super::optim::Adam;
-use super::pool::run_indexed;
+use super::remote::{self, EpisodeJob, EpisodeSource, JobKind};
 use super::replay::ReplayBuffer;
 use super::scenario::draw_scenario;
 
@@ -118,6 +118,8 @@ pub struct Trainer {
     completed_round: Option<usize>,
     elapsed_before_s: f64,
     logs: Vec<RoundLog>,
+    /// Where episodes are flown (here, by an external runner, or a worker's range): `remote`.
+    episodes: EpisodeSource,
 }
 
 /// The contract a configuration trains for.
@@ -145,7 +147,18 @@ impl Trainer {
         let net = PolicyNet::random(&contract.network, init_seed, DType::F32)?;
         let adam = Adam::new(net.params(), config.optimiser)?;
         let replay = ReplayBuffer::new(config.replay_capacity)?;
-        Ok(Trainer { config, contract, builder, net, adam, replay, completed_round: None, elapsed_before_s: 0.0, logs: Vec::new() })
+        Ok(Trainer {
+            config,
+            contract,
+            builder,
+            net,
+            adam,
+            replay,
+            completed_round: None,
+            elapsed_before_s: 0.0,
+            logs: Vec::new(),
+            episodes: EpisodeSource::Local,
+        })
     }
 
     pub fn config(&self) -> &TrainConfig {
@@ -187,18 +200,34 @@ impl Trainer {
         self.elapsed_before_s + since.elapsed().as_secs_f64()
     }
 
-    /// Runs `count` episodes in parallel on `threads` workers; results in index order.
-    fn collect<F>(&self, count: usize, run: F) -> Result<Vec<Episode>>
+    /// Runs `count` episodes in parallel on `threads` workers; results in index order. With an
+    /// episode runner, `job` (which batch this is) is flown by it instead (`remote`).
+    fn collect<F>(&self, job: EpisodeJob<'_>, count: usize, run: F) -> Result<Vec<Episode>>
     where
         F: Fn(usize) -> Result<Episode> + Sync,
     {
-        run_indexed(count, self.config.threads, || (), |_, i| run(i))
+        remote::collect(&self.episodes, &self.config, &self.net, &self.builder, job, count, run)
+    }
+
+    /// Where this trainer's episodes are flown (`remote`): here by default.
+    pub fn set_episode_source(&mut self, source: EpisodeSource) {
+        self.episodes = source;
+    }
+
+    /// The batch of episodes `kind` of `round`, by the methods a round calls (the worker side of
+    /// `remote`; `policy` is the round's on-policy episodes, for restarts).
+    pub(super) fn job_episodes(&self, kind: JobKind, round: usize, count: usize, policy: &[Episode]) -> Result<Vec<Episode>> {
+        match kind {
+            JobKind::Guide => self.guide_episodes(round, count),
+            JobKind::Policy => self.policy_episodes(round, count),
+            JobKind::Restart => self.guide_restarts(round, policy, count),
+        }
     }
 
     fn guide_episodes(&self, round: usize, count: usize) -> Result<Vec<Episode>> {
         let c = &self.config;
         let rates = &self.contract.actions.turn_rates_radps;
-        self.collect(count, |i| {
+        self.collect(EpisodeJob::Guide { round, count }, count, |i| {
             let scenario = draw_scenario(&c.scenario, &mut rng_for(c.seed, Purpose::GuideScenario, round as u64, i as u64))?;
             run_guide_episode(&c.guide, &self.builder, rates, &scenario, &c.reward)
         })
@@ -234,13 +263,15 @@ impl Trainer {
                 scenarios.push(scenario);
             }
         }
-        self.collect(scenarios.len(), |i| run_guide_episode(&c.guide, &self.builder, rates, &scenarios[i], &c.reward))
+        self.collect(EpisodeJob::Restart { round, count, policy }, scenarios.len(), |i| {
+            run_guide_episode(&c.guide, &self.builder, rates, &scenarios[i], &c.reward)
+        })
     }
 
     fn policy_episodes(&self, round: usize, count: usize) -> Result<Vec<Episode>> {
         let c = &self.config;
         let rates = &self.contract.actions.turn_rates_radps;
-        self.collect(count, |i| {
+        self.collect(EpisodeJob::Policy { round, count }, count, |i| {
             let scenario = draw_scenario(&c.scenario, &mut rng_for(c.seed, Purpose::PolicyScenario, round as u64, i as u64))?;
             let rng = rng_for(c.seed, Purpose::ActionSampling, round as u64, i as u64);
             let shadow = c.relabel_policy_states.then_some(&c.guide);
@@ -562,6 +593,11 @@ impl RunPaths {
 /// With `resume`, training continues from `paths.checkpoint_dir` (which must hold a checkpoint);
 /// the configuration is the checkpoint's, except that `rounds` may be raised to train further.
 pub fn run(config: TrainConfig, paths: &RunPaths, resume: bool, progress: bool) -> Result<Trainer> {
+    run_with(config, paths, resume, progress, EpisodeSource::Local)
+}
+
+/// [`run`] with the episodes flown where `episodes` says (e.g. by a Ray episode runner, `remote`).
+pub fn run_with(config: TrainConfig, paths: &RunPaths, resume: bool, progress: bool, episodes: EpisodeSource) -> Result<Trainer> {
     let started = Instant::now();
     let mut trainer = if resume {
         let mut t = Trainer::load_checkpoint(&paths.checkpoint_dir)?;
@@ -577,6 +613,7 @@ pub fn run(config: TrainConfig, paths: &RunPaths, resume: bool, progress: bool) 
         std::fs::write(&paths.log_path, "").map_err(|e| Error::FileNotFound { path: paths.log_path.clone(), message: e.to_string() })?;
         Trainer::new(config)?
     };
+    trainer.episodes = episodes;
     let total = trainer.config.rounds as u64 + 1;
     let bar = if progress { indicatif::ProgressBar::new(total) } else { indicatif::ProgressBar::hidden() };
     bar.set_style(
