@@ -16,6 +16,9 @@ if compgen -G "bindings/*/tests/test_*.py" > /dev/null || compgen -G "tests/pyth
   # The Python bindings load the library the cargo run above built and tested (cargo test
   # leaves it in target/release/deps; the copy in target/release is cargo build's, maybe stale).
   export OCEAN_NAV_LIB="${CARGO_TARGET_DIR:-$PWD/target}/release/deps/libocean_nav.so"
+  # The binaries the same run built (bindings/python/tests/test_distributed.py runs a sharded
+  # `ocean-nav eval` and Ray training episodes on a local Ray with 2 workers against them).
+  export OCEAN_NAV_BIN_DIR="${CARGO_TARGET_DIR:-$PWD/target}/release"
   set +e
   .venv/bin/python -m pytest -q $(ls -d bindings/python/tests bindings/matlab/tests tests/python 2>/dev/null)
   rc=$?

@@ -4,7 +4,8 @@
 //!
 //! The unit of work is one trial of one suite: the evaluation's trials are numbered in suite
 //! order, then trial order (the order [`super::run`] reports them in), and a shard is a range
-//! `A..B` of those numbers. Every trial's result depends only on the suite's field, its seed
+//! `A..B` of those numbers, or every S-th of them, `A..B:S` (units A, A + S, ... below B: dealt
+//! round-robin, shards mix cheap and costly suites evenly). Every trial's result depends only on the suite's field, its seed
 //! and the methods (each trial has its own seed and fresh controllers), so where a trial runs
 //! does not change it. Wall-clock times never enter a shard's results: only the printed
 //! summary line of `ocean-nav eval` carries them.
@@ -41,9 +42,10 @@ pub struct ShardArgs {
     /// FILE and exit without flying: the first step of a sharded run.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["shard", "merge_shards"])]
     pub shard_plan: Option<PathBuf>,
-    /// Fly only trial units `A..B` (units numbered in suite, then trial order, from 0) and
-    /// write their per-trial results to --shard-out instead of the outputs.
-    #[arg(long, value_name = "A..B", requires = "shard_out", conflicts_with = "merge_shards")]
+    /// Fly only trial units `A..B` (units numbered in suite, then trial order, from 0), or
+    /// every S-th of them, `A..B:S`, and write their per-trial results to --shard-out instead of
+    /// the outputs.
+    #[arg(long, value_name = "A..B[:S]", requires = "shard_out", conflicts_with = "merge_shards")]
     pub shard: Option<String>,
     /// Where --shard writes its results (JSON).
     #[arg(long, value_name = "FILE", requires = "shard")]
@@ -54,12 +56,49 @@ pub struct ShardArgs {
     pub merge_shards: Vec<PathBuf>,
 }
 
-/// Parses `A..B` (`A < B`).
-pub fn parse_range(text: &str) -> Result<Range<usize>> {
-    let parsed = text.split_once("..").and_then(|(a, b)| Some((a.trim().parse::<usize>().ok()?, b.trim().parse::<usize>().ok()?)));
+/// The units of a shard: `start, start + step, ...` below `end`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct UnitRange {
+    pub start: usize,
+    pub end: usize,
+    pub step: usize,
+}
+
+impl UnitRange {
+    pub fn contains(&self, unit: usize) -> bool {
+        (self.start..self.end).contains(&unit) && (unit - self.start) % self.step == 0
+    }
+
+    pub fn iter(&self) -> impl Iterator<Item = usize> {
+        (self.start..self.end).step_by(self.step)
+    }
+}
+
+impl From<Range<usize>> for UnitRange {
+    fn from(r: Range<usize>) -> Self {
+        UnitRange { start: r.start, end: r.end, step: 1 }
+    }
+}
+
+impl std::fmt::Display for UnitRange {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}..{}", self.start, self.end)?;
+        if self.step != 1 {
+            write!(f, ":{}", self.step)?;
+        }
+        Ok(())
+    }
+}
+
+/// Parses `A..B` or `A..B:S` (`A < B`, `S ≥ 1`).
+pub fn parse_range(text: &str) -> Result<UnitRange> {
+    let (range, step) = text.split_once(':').map_or((text, Some(1)), |(r, s)| (r, s.trim().parse::<usize>().ok()));
+    let parsed = range.split_once("..").and_then(|(a, b)| Some((a.trim().parse::<usize>().ok()?, b.trim().parse::<usize>().ok()?, step?)));
     match parsed {
-        Some((a, b)) if a < b => Ok(a..b),
-        _ => Err(Error::invalid(format!("--shard `{text}`: expected A..B with whole numbers A < B, e.g. 0..10"))),
+        Some((start, end, step)) if start < end && step >= 1 => Ok(UnitRange { start, end, step }),
+        _ => Err(Error::invalid(format!(
+            "--shard `{text}`: expected A..B or A..B:S with whole numbers A < B, S >= 1, e.g. 0..10 or 1..40:4"
+        ))),
     }
 }
 
@@ -69,14 +108,14 @@ fn units(suites: &[Suite]) -> Vec<(usize, usize)> {
 }
 
 /// The suites with only the trials of `range` (suites without one stay, empty).
-fn restrict(suites: &[Suite], range: &Range<usize>) -> Vec<Suite> {
+fn restrict(suites: &[Suite], range: &UnitRange) -> Vec<Suite> {
     let mut unit = 0;
     suites
         .iter()
         .map(|suite| {
             let mut s = suite.clone();
             s.trials.retain(|_| {
-                let keep = range.contains(&unit);
+                let keep = range.contains(unit);
                 unit += 1;
                 keep
             });
@@ -110,24 +149,24 @@ fn read_json(path: &Path) -> Result<Value> {
     serde_json::from_str(&text).map_err(|e| Error::Format { path: path.to_path_buf(), message: e.to_string() })
 }
 
-/// The results of units `range`: the trials flown by [`super::run`] itself.
+/// The results of the units of `range`: the trials flown by [`super::run`] itself.
 pub fn run_shard(
     suites: &[Suite],
     methods: &[Arc<dyn Method>],
     reference: Option<&dyn ReferenceTime>,
     options: RunOptions,
-    range: Range<usize>,
+    range: UnitRange,
 ) -> Result<Vec<TrialResult>> {
     let n = units(suites).len();
     if range.end > n {
-        return Err(Error::invalid(format!("--shard {}..{}: the evaluation has {n} trial units (0..{n})", range.start, range.end)));
+        return Err(Error::invalid(format!("--shard {range}: the evaluation has {n} trial units (0..{n})")));
     }
     Ok(run_all(&restrict(suites, &range), methods, reference, options)?.results)
 }
 
 /// A shard file: the plan, the range and its results. Each result is checked to read back
 /// exactly as it is (JSON holds no NaN or infinity).
-pub fn shard_file(plan: &Value, range: &Range<usize>, results: &[TrialResult]) -> Result<Value> {
+pub fn shard_file(plan: &Value, range: &UnitRange, results: &[TrialResult]) -> Result<Value> {
     let mut values = Vec::with_capacity(results.len());
     for r in results {
         let value = serde_json::to_value(r).map_err(|e| Error::Internal(format!("serialising a trial result: {e}")))?;
@@ -141,7 +180,7 @@ pub fn shard_file(plan: &Value, range: &Range<usize>, results: &[TrialResult]) -
         }
         values.push(value);
     }
-    Ok(json!({"format": FORMAT, "plan": plan, "range": [range.start, range.end], "results": values}))
+    Ok(json!({"format": FORMAT, "plan": plan, "range": [range.start, range.end, range.step], "results": values}))
 }
 
 /// Equal, and the same bits where `==` cannot tell (−0.0 and 0.0 print differently).
@@ -169,10 +208,13 @@ pub fn merge(plan: &Value, suites: &[Suite], methods: &[Arc<dyn Method>], files:
         }
         let range = shard["range"]
             .as_array()
-            .and_then(|r| Some(r.first()?.as_u64()? as usize..r.get(1)?.as_u64()? as usize))
-            .filter(|r| r.start < r.end && r.end <= all.len())
+            .and_then(|r| {
+                let at = |k: usize| r.get(k).and_then(Value::as_u64).map(|v| v as usize);
+                Some(UnitRange { start: at(0)?, end: at(1)?, step: at(2)? })
+            })
+            .filter(|r| r.start < r.end && r.end <= all.len() && r.step >= 1)
             .ok_or_else(|| bad(format!("bad range {}", shard["range"])))?;
-        for u in range.clone() {
+        for u in range.iter() {
             if let Some(other) = owner[u] {
                 return Err(bad(format!("unit {u} is also in {}", files[other].display())));
             }
@@ -181,9 +223,9 @@ pub fn merge(plan: &Value, suites: &[Suite], methods: &[Arc<dyn Method>], files:
         let results: Vec<TrialResult> = serde_json::from_value(shard["results"].clone()).map_err(|e| bad(e.to_string()))?;
         for r in results {
             let unit = range
-                .clone()
+                .iter()
                 .find(|&u| suites[all[u].0].name == r.suite && all[u].1 == r.trial)
-                .ok_or_else(|| bad(format!("trial {} of `{}` is outside its range {}..{}", r.trial, r.suite, range.start, range.end)))?;
+                .ok_or_else(|| bad(format!("trial {} of `{}` is outside its range {range}", r.trial, r.suite)))?;
             let m = method_names.iter().position(|n| *n == r.method).ok_or_else(|| bad(format!("unknown method `{}`", r.method)))?;
             let slot = &mut slots[unit][m];
             if slot.is_some() {
@@ -226,7 +268,7 @@ pub fn run(
         let out = args.shard_out.as_ref().ok_or_else(|| Error::invalid("--shard needs --shard-out FILE"))?;
         let range = parse_range(text)?;
         let plan = plan(suites, methods, reference, options)?;
-        let results = run_shard(suites, methods, reference, options, range.clone())?;
+        let results = run_shard(suites, methods, reference, options, range)?;
         write_json(out, &shard_file(&plan, &range, &results)?)?;
         return Ok(None);
     }
@@ -279,10 +321,11 @@ mod tests {
         let plan = plan(&suites, &methods, reference, options).unwrap();
         assert_eq!(plan["units"], 7);
         let dir = scratch("merge");
-        // Uneven ranges, one crossing the suites, given out of order.
+        // Uneven ranges, one crossing the suites, one strided, given out of order.
         let mut files = Vec::new();
-        for (k, range) in [5..7, 0..1, 1..5].into_iter().enumerate() {
-            let results = run_shard(&suites, &methods, reference, RunOptions { threads: 1, ..options }, range.clone()).unwrap();
+        let strided = UnitRange { start: 1, end: 5, step: 2 };
+        for (k, range) in [(5..7).into(), (0..1).into(), strided, (2..3).into(), (4..5).into()].into_iter().enumerate() {
+            let results = run_shard(&suites, &methods, reference, RunOptions { threads: 1, ..options }, range).unwrap();
             let path = dir.join(format!("s{k}.json"));
             write_json(&path, &shard_file(&plan, &range, &results).unwrap()).unwrap();
             files.push(path);
@@ -296,23 +339,27 @@ mod tests {
         // A missing unit, a unit twice, a shard of another plan: refused, naming the problem.
         let err = merge(&plan, &suites, &methods, &files[..2]).unwrap_err().to_string();
         assert!(err.contains("no shard holds unit 1"), "{err}");
-        let err = merge(&plan, &suites, &methods, &[files[0].clone(), files[1].clone(), files[2].clone(), files[1].clone()])
-            .unwrap_err()
-            .to_string();
+        let mut twice = files.clone();
+        twice.push(files[1].clone());
+        let err = merge(&plan, &suites, &methods, &twice).unwrap_err().to_string();
         assert!(err.contains("unit 0 is also in"), "{err}");
         let other = vec![suite(PatternKind::Vortex, 4), suite(PatternKind::Spin, 3)];
         let other_plan = super::plan(&other, &methods, reference, options).unwrap();
         let err = merge(&other_plan, &other, &methods, &files).unwrap_err().to_string();
         assert!(err.contains("made with other suites"), "{err}");
-        let err = run_shard(&suites, &methods, reference, options, 3..8).unwrap_err().to_string();
+        let err = run_shard(&suites, &methods, reference, options, (3..8).into()).unwrap_err().to_string();
         assert!(err.contains("has 7 trial units"), "{err}");
         std::fs::remove_dir_all(dir).ok();
     }
 
     #[test]
     fn ranges_are_parsed_and_checked() {
-        assert_eq!(parse_range("3..10").unwrap(), 3..10);
-        for bad in ["3..3", "4..2", "3", "a..b", "-1..2", ""] {
+        assert_eq!(parse_range("3..10").unwrap(), (3..10).into());
+        let strided = parse_range("3..10:3").unwrap();
+        assert_eq!(strided.iter().collect::<Vec<_>>(), [3, 6, 9]);
+        assert!(strided.contains(6) && !strided.contains(7) && !strided.contains(12) && !strided.contains(0));
+        assert_eq!(strided.to_string(), "3..10:3");
+        for bad in ["3..3", "4..2", "3", "a..b", "-1..2", "", "0..4:0", "0..4:x", "0..4:"] {
             assert!(parse_range(bad).is_err(), "{bad}");
         }
     }
@@ -323,10 +370,10 @@ mod tests {
         let methods = baseline_methods();
         let options = RunOptions { threads: 1, progress: false, keep_trajectories: 0 };
         let plan = plan(&suites, &methods, None, options).unwrap();
-        let mut results = run_shard(&suites, &methods, None, options, 0..1).unwrap();
-        assert!(shard_file(&plan, &(0..1), &results).is_ok());
+        let mut results = run_shard(&suites, &methods, None, options, (0..1).into()).unwrap();
+        assert!(shard_file(&plan, &(0..1).into(), &results).is_ok());
         results[0].metrics.control_effort = f64::NAN;
-        let err = shard_file(&plan, &(0..1), &results).unwrap_err().to_string();
+        let err = shard_file(&plan, &(0..1).into(), &results).unwrap_err().to_string();
         assert!(err.contains("NaN or infinity"), "{err}");
     }
 }

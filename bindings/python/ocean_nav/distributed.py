@@ -3,9 +3,10 @@
 Two commands (``python -m ocean_nav.distributed --help``):
 
 ``eval [--ray ADDRESS] [--workers N] [--shards K] -- <ocean-nav eval arguments>``
-    Splits the evaluation's trials into ``K`` ranges (units numbered in suite, then trial
-    order; see ``src/evaluation/shard.rs``), runs ``ocean-nav eval ... --shard A..B`` for each
-    as a Ray task (one CPU, one thread each), and merges the per-trial results with
+    Splits the evaluation's trials into ``K`` shards (units numbered in suite, then trial
+    order, see ``src/evaluation/shard.rs``; shard k takes every K-th unit from k, so that each
+    gets its share of costly suites), runs ``ocean-nav eval ... --shard k..N:K`` for each as a
+    Ray task (one CPU, one thread each), and merges the per-trial results with
     ``ocean-nav eval ... --merge-shards``: the tables, JSON, CSV, trajectories and pictures in
     ``--out`` are those of the single-machine run with the same arguments, byte for byte.
     Wall-clock times are not in those files; this driver reports its own (plan, shards, merge)
@@ -202,25 +203,28 @@ def sharded_eval(
         ray = start_ray(address, workers)
         try:
             cpus = int(ray.cluster_resources().get("CPU", 1))
-            ranges = split_range(units, shards or 4 * cpus)
+            # Shard k flies units k, k + S, k + 2S, ... (round-robin over the suites' trials, so
+            # that every shard gets its share of the costly suites).
+            stride = max(1, min(units, shards or 4 * cpus))
+            ranges = [(k, units, stride) for k in range(stride)]
             run_command = _tasks(ray)
             shard_args = _strip(eval_args, {"--threads": True, "--quiet": False})
             cwd, env = os.getcwd(), _forwarded_env()
             refs = [
                 run_command.remote(
-                    [binary, "eval", *shard_args, "--quiet", "--threads", "1", "--shard", f"{a}..{b}", "--shard-out", f"{WORK}/shard.json"],
+                    [binary, "eval", *shard_args, "--quiet", "--threads", "1", "--shard", f"{a}..{b}:{s}", "--shard-out", f"{WORK}/shard.json"],
                     cwd,
                     env,
                     ["shard.json"],
                     [],
                 )
-                for a, b in ranges
+                for a, b, s in ranges
             ]
             ray_started = time.monotonic()
             files, task_s = [], []
-            for (a, b), ref in zip(ranges, refs):
+            for (a, b, s), ref in zip(ranges, refs):
                 out, elapsed = ray.get(ref)
-                path = work / f"shard-{a}-{b}.json"
+                path = work / f"shard-{a}-{b}-{s}.json"
                 path.write_bytes(out["shard.json"])
                 files.append(str(path))
                 task_s.append(elapsed)
