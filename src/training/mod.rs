@@ -13,6 +13,7 @@ pub mod loss;
 pub mod network;
 pub mod optim;
 pub mod pool;
+pub mod remote;
 pub mod replay;
 pub mod reward;
 pub mod scenario;
@@ -21,7 +22,7 @@ pub mod trainer;
 
 pub use config::{Curriculum, GuideConfig, GuideKind, TrainConfig};
 pub use network::PolicyNet;
-pub use trainer::{run, RoundLog, RunPaths, Trainer};
+pub use trainer::{run, run_with, RoundLog, RunPaths, Trainer};
 
 /// Asks the C allocator to keep freed memory for reuse instead of returning it to the system.
 ///
