@@ -124,6 +124,8 @@ pub struct LocalFrame {
     e2m: f64,
     alpha: [f64; 6],
     beta: [f64; 6],
+    /// Coefficients of the conformal → geodetic latitude series `φ = χ + Σ_j c_j sin(2jχ)`.
+    chi_to_phi: [f64; 6],
 }
 
 impl LocalFrame {
@@ -156,9 +158,30 @@ impl LocalFrame {
             4583.0 * n5 / 161280.0 - 108847.0 * n6 / 3991680.0,
             20648693.0 * n6 / 638668800.0,
         ];
+        // Conformal to geodetic latitude to sixth order in n (Karney 2011, eq. 37 as series in
+        // n; the Gaussian → geodetic coefficients of PROJ's tmerc): the next term is about
+        // n^7 ≈ 4e-20 rad, far below rounding, so it replaces Newton's method on τ(τ') (the
+        // test `the_latitude_series_equals_newtons_solution` compares both).
+        let chi_to_phi = [
+            n * (2.0 + n * (-2.0 / 3.0 + n * (-2.0 + n * (116.0 / 45.0 + n * (26.0 / 45.0 + n * (-2854.0 / 675.0)))))),
+            n2 * (7.0 / 3.0 + n * (-8.0 / 5.0 + n * (-227.0 / 45.0 + n * (2704.0 / 315.0 + n * (2323.0 / 945.0))))),
+            n3 * (56.0 / 15.0 + n * (-136.0 / 35.0 + n * (-1262.0 / 105.0 + n * (73814.0 / 2835.0)))),
+            n4 * (4279.0 / 630.0 + n * (-332.0 / 35.0 + n * (-399572.0 / 14175.0))),
+            n5 * (4174.0 / 315.0 + n * (-144838.0 / 6237.0)),
+            n6 * (601676.0 / 22275.0),
+        ];
         let origin = LatLon { lat_deg: origin.lat_deg, lon_deg: wrap_lon_deg(origin.lon_deg) };
-        let mut frame =
-            LocalFrame { origin, lon0_rad: origin.lon_deg.to_radians(), y0_m: 0.0, a_rect_m, e: e2.sqrt(), e2m: 1.0 - e2, alpha, beta };
+        let mut frame = LocalFrame {
+            origin,
+            lon0_rad: origin.lon_deg.to_radians(),
+            y0_m: 0.0,
+            a_rect_m,
+            e: e2.sqrt(),
+            e2m: 1.0 - e2,
+            alpha,
+            beta,
+            chi_to_phi,
+        };
         let (_, y0) = frame.forward_xy(origin.lat_deg.to_radians(), 0.0);
         frame.y0_m = y0;
         Ok(frame)
@@ -178,25 +201,40 @@ impl LocalFrame {
         Some((x, y - self.y0_m))
     }
 
-    /// Latitude/longitude of plane point `(x, y)` (m); `None` for non-finite input.
+    /// Latitude/longitude of plane point `(x, y)` (m); `None` for non-finite input (or a
+    /// point so far out that the series overflows).
+    ///
+    /// Four transcendental calls per point: sin/cos of ξ and exp(η) serve both Clenshaw's sums
+    /// (by the double-angle formulas) and ξ', η' (by angle addition over the small Krüger
+    /// corrections); the conformal-latitude equation is solved with [`sigma`]'s polynomial;
+    /// then atan and atan2.
     pub fn to_latlon(&self, x_m: f64, y_m: f64) -> Option<LatLon> {
         if !x_m.is_finite() || !y_m.is_finite() {
             return None;
         }
         let xi = (y_m + self.y0_m) / self.a_rect_m;
         let eta = x_m / self.a_rect_m;
-        let (sum_xi, sum_eta) = clenshaw_sin(&self.beta, xi, eta);
-        let (xip, etap) = (xi - sum_xi, eta - sum_eta);
-        let s = etap.sinh();
-        let c = xip.cos().max(0.0);
-        let r = s.hypot(c);
-        let (lat, lam) = if r != 0.0 {
-            let taup = xip.sin() / r;
-            (self.tau_from_taup(taup).atan(), s.atan2(c))
-        } else {
-            (std::f64::consts::FRAC_PI_2.copysign(xip), 0.0)
-        };
-        Some(LatLon { lat_deg: lat.to_degrees(), lon_deg: wrap_lon_deg((self.lon0_rad + lam).to_degrees()) })
+        let (s1, c1) = xi.sin_cos();
+        let ex = eta.exp();
+        let ex2 = ex * ex;
+        let (s2, c2) = (2.0 * s1 * c1, (c1 - s1) * (c1 + s1));
+        let (sh2, ch2) = (0.5 * (ex2 - 1.0 / ex2), 0.5 * (ex2 + 1.0 / ex2));
+        let (sum_xi, sum_eta) = clenshaw_sin(&self.beta, s2, c2, sh2, ch2);
+        // ξ' = ξ − Σ_ξ and η' = η − Σ_η, through sin/cos and exp of the (small) sums.
+        let (sd, cd) = small_sin_cos(sum_xi);
+        let (sin_xip, cos_xip) = (s1 * cd - c1 * sd, c1 * cd + s1 * sd);
+        let exp_etap = ex * small_exp(-sum_eta);
+        let s = 0.5 * (exp_etap - 1.0 / exp_etap);
+        let c = cos_xip.max(0.0);
+        let r = norm(s, c);
+        // The conformal latitude χ (tan χ = sin ξ' / r), then the geodetic one by its series.
+        let chi = sin_xip.atan2(r);
+        let h2 = r * r + sin_xip * sin_xip;
+        let (s2chi, c2chi) = (2.0 * sin_xip * r / h2, (r - sin_xip) * (r + sin_xip) / h2);
+        let lat = chi + clenshaw_sin_real(&self.chi_to_phi, s2chi, c2chi);
+        let lam = if r != 0.0 { s.atan2(c) } else { 0.0 };
+        let out = LatLon { lat_deg: lat.to_degrees(), lon_deg: wrap_lon_deg((self.lon0_rad + lam).to_degrees()) };
+        (out.lat_deg.is_finite() && out.lon_deg.is_finite()).then_some(out)
     }
 
     /// Meridian convergence `γ` (rad) at a point: the angle, counter-clockwise, from the
@@ -230,21 +268,37 @@ impl LocalFrame {
         if !point.lat_deg.is_finite() || !point.lon_deg.is_finite() || point.lat_deg.abs() > 90.0 {
             return None;
         }
-        let dlon = wrap_lon_deg(point.lon_deg - self.origin.lon_deg);
+        let d = point.lon_deg - self.origin.lon_deg;
+        // `rem_euclid` only when needed: it costs as much as a sine.
+        let dlon = if (-180.0..180.0).contains(&d) { d } else { wrap_lon_deg(d) };
         (dlon.abs() < 90.0).then(|| dlon.to_radians())
     }
 
     /// Forward projection without the northing offset, plane coordinates only (what
-    /// [`LocalFrame::to_xy`] needs; [`LocalFrame::forward_raw`] also gives γ and k).
+    /// [`LocalFrame::to_xy`] needs; [`LocalFrame::forward_raw`], the reference it is tested
+    /// against, also gives γ and k).
+    ///
+    /// Four transcendental calls per point (sin/cos of φ and λ, atan2, log1p): with
+    /// `T = τ'·cos φ = sin φ·√(1+σ²) − σ` ([`sigma`], a polynomial) no tangent is needed and
+    /// the poles need no special case; sin/cos of 2ξ' and sinh/cosh of 2η' for Clenshaw's sums
+    /// come from the same quantities algebraically.
     fn forward_xy(&self, phi: f64, lam: f64) -> (f64, f64) {
-        let (xip, etap) = if (phi.abs() - std::f64::consts::FRAC_PI_2).abs() < 1e-15 {
-            (std::f64::consts::FRAC_PI_2.copysign(phi), 0.0)
-        } else {
-            let (sin_lam, cos_lam) = lam.sin_cos();
-            let taup = taup_from_tau(phi.tan(), self.e);
-            (taup.atan2(cos_lam), (sin_lam / norm(taup, cos_lam)).asinh())
-        };
-        let (sum_xi, sum_eta) = clenshaw_sin(&self.alpha, xip, etap);
+        let (sin_phi, cos_phi) = phi.sin_cos();
+        let cos_phi = cos_phi.max(0.0);
+        let (sin_lam, cos_lam) = lam.sin_cos();
+        let sig = sigma(sin_phi, self.e);
+        let t = sin_phi * (1.0 + sig * sig).sqrt() - sig;
+        let c = cos_phi * cos_lam;
+        let r2 = t * t + c * c;
+        let inv_r2 = 1.0 / r2;
+        let xip = t.atan2(c);
+        // sinh η' and cosh η'.
+        let sh = cos_phi * sin_lam * (r2.sqrt() * inv_r2);
+        let ch = (1.0 + sh * sh).sqrt();
+        let etap = (sh.abs() + sh * sh / (1.0 + ch)).ln_1p().copysign(sh);
+        let (s2, c2) = (2.0 * t * c * inv_r2, (c - t) * (c + t) * inv_r2);
+        let (sh2, ch2) = (2.0 * sh * ch, 1.0 + 2.0 * sh * sh);
+        let (sum_xi, sum_eta) = clenshaw_sin(&self.alpha, s2, c2, sh2, ch2);
         (self.a_rect_m * (etap + sum_eta), self.a_rect_m * (xip + sum_xi))
     }
 
@@ -281,7 +335,9 @@ impl LocalFrame {
         ((self.a_rect_m * eta, self.a_rect_m * xi), (gamma, k))
     }
 
-    /// Solves `taup = τ'(τ)` for `τ` by Newton's method (Karney 2011, eq. 19-21).
+    /// Solves `taup = τ'(τ)` for `τ` by Newton's method (Karney 2011, eq. 19-21): the
+    /// reference the latitude series of [`LocalFrame::to_latlon`] is tested against.
+    #[cfg(test)]
     fn tau_from_taup(&self, taup: f64) -> f64 {
         let tol = f64::EPSILON.sqrt() / 10.0;
         let stol = tol * taup.abs().max(1.0);
@@ -310,14 +366,11 @@ fn norm(a: f64, b: f64) -> f64 {
 }
 
 /// `Σ_j c_j sin(2 j ζ)` for complex `ζ = ξ + iη` (the Krüger series), as `(re, im)`, by
-/// Clenshaw's recurrence `b_j = c_j + 2 cos(2ζ) b_{j+1} − b_{j+2}`, sum `= b_1 sin(2ζ)`: one
-/// sin/cos and one sinh/cosh instead of six of each.
-fn clenshaw_sin(c: &[f64; 6], xi: f64, eta: f64) -> (f64, f64) {
-    let (s2, c2) = (2.0 * xi).sin_cos();
-    // sinh and cosh from one exponential (|2η| < 8 on a plane within 90° of its meridian);
-    // absolute error 1e-16, which is what the series needs.
-    let ex = (2.0 * eta).exp();
-    let (sh2, ch2) = (0.5 * (ex - 1.0 / ex), 0.5 * (ex + 1.0 / ex));
+/// Clenshaw's recurrence `b_j = c_j + 2 cos(2ζ) b_{j+1} − b_{j+2}`, sum `= b_1 sin(2ζ)`, from
+/// `sin 2ξ, cos 2ξ, sinh 2η, cosh 2η` (the callers get them without further transcendental
+/// calls).
+#[inline]
+fn clenshaw_sin(c: &[f64; 6], s2: f64, c2: f64, sh2: f64, ch2: f64) -> (f64, f64) {
     // 2 cos(2ζ) and sin(2ζ).
     let (ar, ai) = (2.0 * c2 * ch2, -2.0 * s2 * sh2);
     let (sr, si) = (s2 * ch2, c2 * sh2);
@@ -329,10 +382,64 @@ fn clenshaw_sin(c: &[f64; 6], xi: f64, eta: f64) -> (f64, f64) {
     (sr * b1r - si * b1i, sr * b1i + si * b1r)
 }
 
+/// `Σ_j c_j sin(2 j χ)` for real `χ`, by Clenshaw's recurrence, from `sin 2χ`, `cos 2χ`.
+#[inline]
+fn clenshaw_sin_real(c: &[f64; 6], s2: f64, c2: f64) -> f64 {
+    let a = 2.0 * c2;
+    let (mut b1, mut b2) = (0.0, 0.0);
+    for &cj in c.iter().rev() {
+        (b2, b1) = (b1, cj + a * b1 - b2);
+    }
+    b1 * s2
+}
+
+/// `σ = sinh(e·atanh(e·sin φ))` from `sin φ`, by the Taylor series of atanh and sinh: for
+/// WGS84 (`e < 0.0819`, so `(e sin φ)² < 0.0067` and `σ² < 4.5e-5`) the terms kept leave a
+/// relative error below 1e-18, so this equals the closed form to rounding (tested) at a
+/// fraction of its cost.
+#[inline]
+fn sigma(sin_phi: f64, e: f64) -> f64 {
+    debug_assert!(e < 0.1);
+    let x = e * sin_phi;
+    let x2 = x * x;
+    let atanh = x
+        * (1.0
+            + x2 * (1.0 / 3.0
+                + x2 * (1.0 / 5.0
+                    + x2 * (1.0 / 7.0 + x2 * (1.0 / 9.0 + x2 * (1.0 / 11.0 + x2 * (1.0 / 13.0 + x2 * (1.0 / 15.0 + x2 / 17.0))))))));
+    let y = e * atanh;
+    let y2 = y * y;
+    y * (1.0 + y2 * (1.0 / 6.0 + y2 * (1.0 / 120.0 + y2 / 5040.0)))
+}
+
+/// `(sin d, cos d)`; by Taylor polynomials for the small angles of the Krüger corrections
+/// (|d| < 0.01: error below 1e-22), else by the library.
+#[inline]
+fn small_sin_cos(d: f64) -> (f64, f64) {
+    if d.abs() < 0.01 {
+        let d2 = d * d;
+        let s = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
+        let c = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+        (s, c)
+    } else {
+        d.sin_cos()
+    }
+}
+
+/// `exp(d)`; by its Taylor polynomial for |d| < 0.01 (error below 1e-19), else by the library.
+#[inline]
+fn small_exp(d: f64) -> f64 {
+    if d.abs() < 0.01 {
+        1.0 + d * (1.0 + d / 2.0 * (1.0 + d / 3.0 * (1.0 + d / 4.0 * (1.0 + d / 5.0 * (1.0 + d / 6.0 * (1.0 + d / 7.0 * (1.0 + d / 8.0)))))))
+    } else {
+        d.exp()
+    }
+}
+
 /// Tangent of the conformal latitude from the tangent of the geographic latitude.
 fn taup_from_tau(tau: f64, e: f64) -> f64 {
     let tau1 = norm(tau, 1.0);
-    let sig = (e * (e * tau / tau1).atanh()).sinh();
+    let sig = sigma(tau / tau1, e);
     norm(sig, 1.0) * tau - sig * tau1
 }
 
@@ -361,6 +468,43 @@ mod tests {
                 assert!((direct.0 - fast.0).abs() < 1e-8 && (direct.1 - fast.1).abs() < 1e-8, "{p:?}: {direct:?} {fast:?}");
             }
         }
+    }
+
+    #[test]
+    fn the_fast_pieces_equal_their_closed_forms() {
+        let e = LocalFrame::new(ll(0.0, 0.0)).unwrap().e;
+        for k in 0..=2000 {
+            let s = -1.0 + k as f64 / 1000.0;
+            let closed = (e * (e * s).atanh()).sinh();
+            assert!((sigma(s, e) - closed).abs() <= 1e-15 * closed.abs().max(1e-300), "σ({s}): {} vs {closed}", sigma(s, e));
+            let d = 0.0101 * s;
+            let (sd, cd) = small_sin_cos(d);
+            assert!((sd - d.sin()).abs() < 2e-18 && (cd - d.cos()).abs() < 2e-16, "sin/cos {d}");
+            assert!((small_exp(d) - d.exp()).abs() < 3e-16, "exp {d}");
+        }
+        // The forward map needs no pole case: every longitude goes to the meridian's end.
+        let f = LocalFrame::new(ll(44.8, -124.5)).unwrap();
+        let north = f.to_xy(ll(90.0, -124.5)).unwrap();
+        for lon in [-200.0, -150.0, -124.5, -100.0, -40.0] {
+            let (x, y) = f.to_xy(ll(90.0, lon)).unwrap();
+            assert!(x.abs() < 1e-6 && (y - north.1).abs() < 1e-6, "{lon}: {x} {y}");
+        }
+        let pole = f.to_latlon(north.0, north.1).unwrap();
+        assert!((pole.lat_deg - 90.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_latitude_series_equals_newtons_solution() {
+        let f = LocalFrame::new(ll(44.8, -124.5)).unwrap();
+        let mut worst: f64 = 0.0;
+        for k in 0..=4000 {
+            let chi = (-90.0 + 180.0 * k as f64 / 4000.0).to_radians();
+            let (s2, c2) = (2.0 * chi).sin_cos();
+            let series = chi + clenshaw_sin_real(&f.chi_to_phi, s2, c2);
+            let newton = f.tau_from_taup(chi.tan()).atan();
+            worst = worst.max((series - newton).abs());
+        }
+        assert!(worst < 5e-16, "worst latitude difference {worst} rad");
     }
 
     #[test]
