@@ -9,7 +9,10 @@
 //! - every input is checked before anything is written: NaN or infinite coordinates fail the
 //!   whole call with `INVALID_ARGUMENT` (the message names the first bad index) and leave the
 //!   outputs untouched, exactly like the per-point call on that point;
-//! - the results equal the per-point calls' results bit for bit (same code path).
+//! - the results equal the per-point calls' results bit for bit (same code path);
+//! - a large batch is split into contiguous chunks run on a few scoped threads
+//!   ([`in_chunks`]); every point is computed by the same function as serially, so the
+//!   outputs do not depend on the split (tested).
 
 use super::abi::read_options;
 use super::field::{OceanNavCurrentSample, OceanNavField};
@@ -82,6 +85,84 @@ unsafe fn borrow_out_optional<'a, T>(ptr: *mut T, count: usize) -> Option<&'a mu
     }
 }
 
+/// A batch runs on more threads only with at least this many points per thread.
+const POINTS_PER_THREAD: usize = 16_384;
+/// At most this many threads for one batch.
+const MAX_THREADS: usize = 4;
+
+/// Threads for `count` points: bounded by the machine, [`MAX_THREADS`] and
+/// [`POINTS_PER_THREAD`]; 1 runs on the calling thread.
+fn threads_for(count: usize) -> usize {
+    #[cfg(test)]
+    if let Some(n) = tests::FORCED_THREADS.with(|t| t.get()) {
+        return n;
+    }
+    let machine = std::thread::available_parallelism().map_or(1, |n| n.get());
+    machine.min(MAX_THREADS).min(count / POINTS_PER_THREAD).max(1)
+}
+
+/// Runs `run(start, part)` over contiguous chunks of `count` points: `parts` holds the
+/// outputs of all points and `split(parts, n)` cuts off the first `n` points' outputs. With
+/// `threads > 1` the chunks run on scoped threads; the results come back in point order.
+fn in_chunks<P: Send, R: Send>(
+    count: usize,
+    threads: usize,
+    parts: P,
+    split: impl Fn(P, usize) -> (P, P),
+    run: impl Fn(usize, P) -> R + Sync,
+) -> Vec<R> {
+    if threads <= 1 {
+        return vec![run(0, parts)];
+    }
+    let chunk = count.div_ceil(threads);
+    let run = &run;
+    std::thread::scope(|scope| {
+        let mut handles = Vec::with_capacity(threads);
+        let (mut rest, mut start) = (parts, 0);
+        while start < count {
+            let n = chunk.min(count - start);
+            let (head, tail) = split(rest, n);
+            rest = tail;
+            let s = start;
+            handles.push(scope.spawn(move || run(s, head)));
+            start += n;
+        }
+        // A panic in a chunk is re-raised here, on the calling thread, where `guard` reports it.
+        handles.into_iter().map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p))).collect()
+    })
+}
+
+/// Splits an optional output holding `per` elements per point after `n` points.
+fn split_optional<T>(v: Option<&mut [T]>, n: usize, per: usize) -> (Option<&mut [T]>, Option<&mut [T]>) {
+    match v {
+        None => (None, None),
+        Some(v) => {
+            let (a, b) = v.split_at_mut(n * per);
+            (Some(a), Some(b))
+        }
+    }
+}
+
+/// The outputs of a coordinate batch: two coordinates and the optional statuses.
+type ConversionOutputs<'a> = (&'a mut [f64], &'a mut [f64], Option<&'a mut [i32]>);
+
+fn split_conversion(p: ConversionOutputs<'_>, n: usize) -> (ConversionOutputs<'_>, ConversionOutputs<'_>) {
+    let (oa, ob, st) = p;
+    let ((oa, ra), (ob, rb), (st, rs)) = (oa.split_at_mut(n), ob.split_at_mut(n), split_optional(st, n, 1));
+    ((oa, ob, st), (ra, rb, rs))
+}
+
+/// The outputs of a glider step batch: states, the optional Jacobians (9 and 3 per vehicle)
+/// and media.
+type StepOutputs<'a> = (&'a mut [OceanNavState], Option<&'a mut [f64]>, Option<&'a mut [f64]>, Option<&'a mut [i32]>);
+
+fn split_steps(p: StepOutputs<'_>, n: usize) -> (StepOutputs<'_>, StepOutputs<'_>) {
+    let (next, a, b, m) = p;
+    let ((next, rn), (a, ra), (b, rb), (m, rm)) =
+        (next.split_at_mut(n), split_optional(a, n, 9), split_optional(b, n, 3), split_optional(m, n, 1));
+    ((next, a, b, m), (rn, ra, rb, rm))
+}
+
 fn geographic(f: &dyn CurrentField) -> Result<()> {
     match f.geo_reference() {
         Some(_) => Ok(()),
@@ -119,9 +200,17 @@ pub extern "C" fn ocean_nav_field_sample_batch(
         ensure_all_finite("y_m", y)?;
         ensure_all_finite("t_s", t)?;
         let f = field.inner.as_ref();
-        for (k, o) in out.iter_mut().enumerate() {
-            *o = f.sample(x[k], y[k], t[k]).into();
-        }
+        in_chunks(
+            count,
+            threads_for(count),
+            out,
+            |o, n| o.split_at_mut(n),
+            |start, out| {
+                for (k, o) in (start..).zip(out.iter_mut()) {
+                    *o = f.sample(x[k], y[k], t[k]).into();
+                }
+            },
+        );
         Ok(())
     })
 }
@@ -158,32 +247,37 @@ unsafe fn convert_batch(
     // SAFETY: as above, writable, not aliasing the inputs.
     let (oa, ob) = unsafe { (borrow_out(out_a, count, names[2])?, borrow_out(out_b, count, names[3])?) };
     // SAFETY: as above.
-    let mut statuses = unsafe { borrow_out_optional(point_status, count) };
+    let statuses = unsafe { borrow_out_optional(point_status, count) };
     ensure_all_finite(names[0], a)?;
     ensure_all_finite(names[1], b)?;
-    geographic(f.as_ref())?;
-    let mut failed = 0usize;
-    let mut first_failed = None;
-    for k in 0..count {
-        let converted = match conversion {
-            Conversion::LonLatToXy => f.latlon_to_xy(LatLon { lon_deg: a[k], lat_deg: b[k] }),
-            Conversion::XyToLonLat => f.xy_to_latlon(a[k], b[k]).map(|p| (p.lon_deg, p.lat_deg)),
-        };
-        let (va, vb, status) = match converted {
-            Some((va, vb)) => (va, vb, OceanNavStatus::Ok),
-            None => {
-                failed += 1;
-                first_failed.get_or_insert(k);
-                (f64::NAN, f64::NAN, OceanNavStatus::OutsideDomain)
+    let f = f.as_ref();
+    geographic(f)?;
+    let parts = (oa, ob, statuses);
+    let chunks = in_chunks(count, threads_for(count), parts, split_conversion, |start, (oa, ob, mut st)| {
+        let (mut failed, mut first_failed) = (0usize, None);
+        for (i, k) in (start..start + oa.len()).enumerate() {
+            let converted = match conversion {
+                Conversion::LonLatToXy => f.latlon_to_xy(LatLon { lon_deg: a[k], lat_deg: b[k] }),
+                Conversion::XyToLonLat => f.xy_to_latlon(a[k], b[k]).map(|p| (p.lon_deg, p.lat_deg)),
+            };
+            let (va, vb, status) = match converted {
+                Some((va, vb)) => (va, vb, OceanNavStatus::Ok),
+                None => {
+                    failed += 1;
+                    first_failed.get_or_insert(k);
+                    (f64::NAN, f64::NAN, OceanNavStatus::OutsideDomain)
+                }
+            };
+            oa[i] = va;
+            ob[i] = vb;
+            if let Some(s) = st.as_deref_mut() {
+                s[i] = status as i32;
             }
-        };
-        oa[k] = va;
-        ob[k] = vb;
-        if let Some(s) = statuses.as_deref_mut() {
-            s[k] = status as i32;
         }
-    }
-    match first_failed {
+        (failed, first_failed)
+    });
+    let failed: usize = chunks.iter().map(|c| c.0).sum();
+    match chunks.iter().find_map(|c| c.1) {
         None => Ok(()),
         Some(k) => Err(Error::OutsideDomain(format!(
             "{failed} of {count} points cannot be converted on the plane of {} (the first is index {k}: ({}, {})); their outputs are NaN",
@@ -311,32 +405,35 @@ pub extern "C" fn ocean_nav_glider_step_batch(
         ensure_all_finite("turn_rates_radps", rates)?;
         ensure_all_finite("t_s", times)?;
         let f = field.inner.as_ref();
-        let (mut jac_state, mut jac_control, mut medium) = (jac_state, jac_control, medium);
-        for k in 0..count {
-            let state: GliderState = states[k].into();
-            let lin = glider.step_linearised(f, &state, rates[k], times[k], dt_s).map_err(|e| match e {
-                Error::InvalidArgument(m) => Error::InvalidArgument(format!("vehicle {k}: {m}")),
-                Error::Internal(m) => Error::Internal(format!("vehicle {k}: {m}")),
-                other => other,
-            })?;
-            next[k] = lin.step.next.into();
-            if let Some(a) = jac_state.as_deref_mut() {
-                for i in 0..3 {
-                    for j in 0..3 {
-                        a[9 * k + 3 * i + j] = lin.a[(i, j)];
+        let run = |start: usize, (next, mut jac_state, mut jac_control, mut medium): StepOutputs| -> Result<()> {
+            for (i, k) in (start..start + next.len()).enumerate() {
+                let state: GliderState = states[k].into();
+                let lin = glider.step_linearised(f, &state, rates[k], times[k], dt_s).map_err(|e| match e {
+                    Error::InvalidArgument(m) => Error::InvalidArgument(format!("vehicle {k}: {m}")),
+                    Error::Internal(m) => Error::Internal(format!("vehicle {k}: {m}")),
+                    other => other,
+                })?;
+                next[i] = lin.step.next.into();
+                if let Some(a) = jac_state.as_deref_mut() {
+                    for r in 0..3 {
+                        for c in 0..3 {
+                            a[9 * i + 3 * r + c] = lin.a[(r, c)];
+                        }
                     }
                 }
-            }
-            if let Some(b) = jac_control.as_deref_mut() {
-                for i in 0..3 {
-                    b[3 * k + i] = lin.b[i];
+                if let Some(b) = jac_control.as_deref_mut() {
+                    for r in 0..3 {
+                        b[3 * i + r] = lin.b[r];
+                    }
+                }
+                if let Some(m) = medium.as_deref_mut() {
+                    m[i] = lin.step.medium as i32;
                 }
             }
-            if let Some(m) = medium.as_deref_mut() {
-                m[k] = lin.step.medium as i32;
-            }
-        }
-        Ok(())
+            Ok(())
+        };
+        // The first failing vehicle's error, as serially.
+        in_chunks(count, threads_for(count), (next, jac_state, jac_control, medium), split_steps, run).into_iter().collect()
     })
 }
 
@@ -353,6 +450,88 @@ mod tests {
     use std::ffi::CString;
     use std::mem::MaybeUninit;
     use std::ptr::{null, null_mut};
+
+    thread_local! {
+        /// Threads the batches on this test thread use (`None`: as in production).
+        pub(super) static FORCED_THREADS: std::cell::Cell<Option<usize>> = const { std::cell::Cell::new(None) };
+    }
+
+    /// Every batch kind gives the same bits, statuses and messages whatever the split.
+    #[test]
+    fn results_do_not_depend_on_the_number_of_threads() {
+        let path = CString::new(ocean_data("WCOFS_subset.nc").to_str().unwrap()).unwrap();
+        let mut geo = null_mut();
+        assert_eq!(ocean_nav_field_load_netcdf(path.as_ptr(), null(), &mut geo), OceanNavStatus::Ok);
+        let vortex = vortex();
+        let mut params = MaybeUninit::uninit();
+        assert_eq!(ocean_nav_glider_params_default(params.as_mut_ptr()), OceanNavStatus::Ok);
+        // SAFETY: written on success.
+        let params = unsafe { params.assume_init() };
+        let n = 1001;
+        let lon: Vec<f64> = (0..n).map(|k| if k % 97 == 5 { 60.0 } else { -125.0 + 0.0013 * k as f64 }).collect();
+        let lat: Vec<f64> = (0..n).map(|k| 44.0 + 0.0011 * k as f64).collect();
+        let xs: Vec<f64> = (0..n).map(|k| -300.0 + 6.1 * k as f64).collect();
+        let ys: Vec<f64> = (0..n).map(|k| 5200.0 - 5.3 * k as f64).collect();
+        let ts: Vec<f64> = (0..n).map(|k| 7.0 * k as f64).collect();
+        let states: Vec<OceanNavState> = (0..n).map(|k| OceanNavState { x_m: xs[k], y_m: ys[k], heading_rad: 0.01 * k as f64 }).collect();
+        let rates: Vec<f64> = (0..n).map(|k| 1e-4 * k as f64 - 0.05).collect();
+        let run = |threads: usize| {
+            FORCED_THREADS.with(|t| t.set(Some(threads)));
+            let (mut x, mut y, mut st) = (vec![0.0; n], vec![0.0; n], vec![-1; n]);
+            let s1 =
+                ocean_nav_field_lonlat_to_xy_batch(geo, lon.as_ptr(), lat.as_ptr(), n, x.as_mut_ptr(), y.as_mut_ptr(), st.as_mut_ptr());
+            let m1 = {
+                let mut buf = vec![0 as std::ffi::c_char; 1024];
+                let mut needed = 0usize;
+                assert_eq!(crate::ffi::ocean_nav_last_error(buf.as_mut_ptr(), buf.len(), &mut needed), OceanNavStatus::Ok);
+                // SAFETY: NUL-terminated on success.
+                unsafe { std::ffi::CStr::from_ptr(buf.as_ptr()) }.to_string_lossy().into_owned()
+            };
+            let (mut lo, mut la) = (vec![0.0; n], vec![0.0; n]);
+            let s2 = ocean_nav_field_xy_to_lonlat_batch(geo, xs.as_ptr(), ys.as_ptr(), n, lo.as_mut_ptr(), la.as_mut_ptr(), null_mut());
+            let mut samples = vec![OceanNavCurrentSample::default(); n];
+            let s3 = ocean_nav_field_sample_batch(vortex, xs.as_ptr(), ys.as_ptr(), ts.as_ptr(), n, samples.as_mut_ptr());
+            let mut next = vec![OceanNavState::default(); n];
+            let (mut a, mut b, mut m) = (vec![0.0; 9 * n], vec![0.0; 3 * n], vec![-1; n]);
+            let s4 = ocean_nav_glider_step_batch(
+                vortex,
+                &params,
+                states.as_ptr(),
+                rates.as_ptr(),
+                ts.as_ptr(),
+                n,
+                20.0,
+                next.as_mut_ptr(),
+                a.as_mut_ptr(),
+                b.as_mut_ptr(),
+                m.as_mut_ptr(),
+            );
+            FORCED_THREADS.with(|t| t.set(None));
+            let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<u64>>();
+            let next: Vec<[u64; 3]> = next.iter().map(|s| [s.x_m.to_bits(), s.y_m.to_bits(), s.heading_rad.to_bits()]).collect();
+            (
+                [s1, s2, s3, s4],
+                m1,
+                [bits(&x), bits(&y), bits(&lo), bits(&la), bits(&a), bits(&b)],
+                st,
+                m,
+                samples.iter().map(bits_of).collect::<Vec<_>>(),
+                next,
+            )
+        };
+        let serial = run(1);
+        assert_eq!(serial.0, [OceanNavStatus::OutsideDomain, OceanNavStatus::Ok, OceanNavStatus::Ok, OceanNavStatus::Ok]);
+        assert_eq!(serial.3.iter().filter(|&&s| s != 0).count(), (0..n).filter(|k| k % 97 == 5).count());
+        for threads in [2, 3, 4, 7] {
+            assert!(run(threads) == serial, "{threads} threads differ from the serial batch");
+        }
+        ocean_nav_field_free(geo);
+        ocean_nav_field_free(vortex);
+    }
+
+    fn bits_of(s: &OceanNavCurrentSample) -> [u64; 7] {
+        bits(s)
+    }
 
     fn vortex() -> *mut OceanNavField {
         let mut o = MaybeUninit::uninit();
