@@ -284,13 +284,10 @@ pub extern "C" fn ocean_nav_min_travel_time(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fields::{AnalyticField, AnalyticOptions, Obstacles, PatternKind};
     use std::sync::Arc;
 
     fn field() -> *mut OceanNavField {
-        let mut o = AnalyticOptions::new(PatternKind::Uniform);
-        o.peak_speed_mps = 0.0;
-        OceanNavField::boxed(Arc::new(AnalyticField::new(o, Obstacles::none()).unwrap()))
+        OceanNavField::boxed(Arc::new(crate::fields::testing::still_water()))
     }
 
     #[test]
@@ -314,58 +311,43 @@ mod tests {
         let mut o = OceanNavMinTravelTimeOptions::from(MinTimeOptions::default());
         o.cell_size_m = 100.0;
         let (mut t, mut needed) = (-1.0, 7usize);
-        let s = ocean_nav_min_travel_time(
-            f,
-            100.0,
-            100.0,
-            0.0,
-            4000.0,
-            100.0,
-            0.0,
-            &o,
-            &mut t,
-            std::ptr::null_mut(),
-            0,
-            &mut needed,
-            std::ptr::null_mut(),
-        );
+        let s = min_time_from_100_100(f, 0.0, &o, 0, &mut t, &mut needed);
         assert_eq!(s, OceanNavStatus::InvalidArgument);
         assert_eq!((t, needed), (-1.0, 7));
-        let s = ocean_nav_min_travel_time(
-            f,
-            100.0,
-            100.0,
-            0.0,
-            4000.0,
-            100.0,
-            1.0,
-            &o,
-            &mut t,
-            std::ptr::null_mut(),
-            5,
-            &mut needed,
-            std::ptr::null_mut(),
-        );
+        let s = min_time_from_100_100(f, 1.0, &o, 5, &mut t, &mut needed);
         assert_eq!(s, OceanNavStatus::NullPointer);
-        let s = ocean_nav_min_travel_time(
-            f,
-            100.0,
-            100.0,
-            0.0,
-            4000.0,
-            100.0,
-            1.0,
-            &o,
-            &mut t,
-            std::ptr::null_mut(),
-            0,
-            &mut needed,
-            std::ptr::null_mut(),
-        );
+        let s = min_time_from_100_100(f, 1.0, &o, 0, &mut t, &mut needed);
         assert_eq!(s, OceanNavStatus::Ok);
         assert!((t - 3900.0).abs() < 0.01 * 3900.0, "{t}");
         assert!(needed >= 390 && needed <= (t / o.path_interval_s) as usize + 3);
         crate::ffi::ocean_nav_field_free(f);
+    }
+
+    /// `ocean_nav_min_travel_time` from (100, 100) m at t = 0 to (4000, 100) m, at `speed_mps`,
+    /// with a NULL path buffer of declared length `path_len`.
+    fn min_time_from_100_100(
+        f: *mut OceanNavField,
+        speed_mps: f64,
+        o: &OceanNavMinTravelTimeOptions,
+        path_len: usize,
+        t: &mut f64,
+        needed: &mut usize,
+    ) -> OceanNavStatus {
+        ocean_nav_min_travel_time(
+            f,
+            100.0,
+            100.0,
+            0.0,
+            4000.0,
+            100.0,
+            speed_mps,
+            o,
+            t,
+            std::ptr::null_mut(),
+            path_len,
+            needed,
+            std::ptr::null_mut(),
+        )
     }
 
     /// Options whose sizes would not fit in memory or time are refused up front.
@@ -374,21 +356,7 @@ mod tests {
         let f = field();
         let solve = |o: &OceanNavMinTravelTimeOptions| {
             let (mut t, mut needed) = (-1.0, 0usize);
-            let s = ocean_nav_min_travel_time(
-                f,
-                100.0,
-                100.0,
-                0.0,
-                4000.0,
-                100.0,
-                1.0,
-                o,
-                &mut t,
-                std::ptr::null_mut(),
-                0,
-                &mut needed,
-                std::ptr::null_mut(),
-            );
+            let s = min_time_from_100_100(f, 1.0, o, 0, &mut t, &mut needed);
             let mut needed = 0usize;
             let _ = crate::ffi::status::copy_last_error(std::ptr::null_mut(), 0, &mut needed);
             let mut buf = vec![0 as std::ffi::c_char; needed];

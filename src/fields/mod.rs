@@ -191,8 +191,20 @@ impl<F: CurrentField + ?Sized> CurrentField for std::sync::Arc<F> {
 
 #[cfg(test)]
 pub(crate) mod testing {
-    //! Shared checks for every field implementation.
+    //! Shared checks for every field implementation, and the fields tests build on.
     use super::*;
+
+    /// Still water (a uniform pattern of zero speed) around `obstacles`.
+    pub fn still_water_with(obstacles: Obstacles) -> AnalyticField {
+        let mut o = AnalyticOptions::new(PatternKind::Uniform);
+        o.peak_speed_mps = 0.0;
+        AnalyticField::new(o, obstacles).expect("still water is a valid field")
+    }
+
+    /// Still water without obstacles.
+    pub fn still_water() -> AnalyticField {
+        still_water_with(Obstacles::none())
+    }
 
     /// Largest absolute deviation (1/s) between a field's Jacobian and central finite
     /// differences with step `h_m`, over the water points among `points`.

@@ -218,11 +218,7 @@ mod tests {
     use crate::controllers::{CurrentCompensating, StraightToGoal};
     use crate::fields::{AnalyticField, AnalyticOptions, Obstacle, Obstacles, PatternKind};
 
-    fn still_water() -> AnalyticField {
-        let mut o = AnalyticOptions::new(PatternKind::Uniform);
-        o.peak_speed_mps = 0.0;
-        AnalyticField::new(o, Obstacles::none()).unwrap()
-    }
+    use crate::fields::testing::still_water;
 
     #[test]
     fn straight_line_in_still_water_takes_distance_over_speed() {

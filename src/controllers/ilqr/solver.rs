@@ -508,14 +508,8 @@ impl Ilqr {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fields::{AnalyticField, AnalyticOptions, Obstacles, PatternKind};
+    use crate::fields::testing::still_water;
     use crate::vehicle::Glider;
-
-    fn still_water() -> AnalyticField {
-        let mut o = AnalyticOptions::new(PatternKind::Uniform);
-        o.peak_speed_mps = 0.0;
-        AnalyticField::new(o, Obstacles::none()).unwrap()
-    }
 
     #[test]
     fn straight_ahead_in_still_water_stays_straight() {
@@ -541,14 +535,9 @@ mod tests {
 #[cfg(test)]
 mod land_tests {
     use super::*;
-    use crate::fields::{AnalyticField, AnalyticOptions, CurrentField, Obstacle, Obstacles, PatternKind};
+    use crate::fields::testing::still_water_with as field_with;
+    use crate::fields::{AnalyticField, CurrentField, Obstacle, Obstacles};
     use crate::vehicle::Glider;
-
-    fn field_with(obstacles: Obstacles) -> AnalyticField {
-        let mut o = AnalyticOptions::new(PatternKind::Uniform);
-        o.peak_speed_mps = 0.0;
-        AnalyticField::new(o, obstacles).unwrap()
-    }
 
     fn problem(field: &dyn CurrentField) -> Problem<'_> {
         Problem {
