@@ -324,3 +324,78 @@ fn real_basin_suites_fit_a_glider() {
     assert!(dir.join("trajectories/gulf_stream/trial0.geojson").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `--forecast file:PATH`: the methods decide on another file of the same area while the trials
+/// fly the truth. A still-water copy of the WCOFS file (written here with the test Python's
+/// netCDF4) makes current compensation fly exactly like straight-to-goal, straight-to-goal's
+/// results do not change (the trials fly the truth), and a copy of the truth itself changes
+/// nothing. Bad forecast files are refused with their name.
+#[test]
+fn a_forecast_file_is_decided_on_while_the_truth_is_flown() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let data = root.join("../shared/data/ocean");
+    if !data.join("WCOFS_subset.nc").exists() {
+        eprintln!("skipped: no shared ocean data at {}", data.display());
+        return;
+    }
+    let python = root.join(".venv/bin/python");
+    assert!(python.exists(), "{} is missing: run scripts/setup.sh to create the test virtual environment", python.display());
+    let dir = scratch("forecast-file");
+    std::fs::create_dir_all(&dir).unwrap();
+    let still = dir.join("wcofs_still.nc");
+    let script = "import shutil, sys, netCDF4\n\
+                  shutil.copyfile(sys.argv[1], sys.argv[2])\n\
+                  d = netCDF4.Dataset(sys.argv[2], 'a')\n\
+                  for name in ('u_sur', 'v_sur'):\n    v = d.variables[name]\n    v[:] = 0.0 * v[:]\n\
+                  d.close()\n";
+    let status = Command::new(&python).args(["-c", script]).arg(data.join("WCOFS_subset.nc")).arg(&still).status().unwrap();
+    assert!(status.success(), "writing the still-water copy failed");
+    let data_s = data.to_str().unwrap();
+    let common = ["--patterns", "none", "--real", "shelf", "--real-trials", "2", "--methods", "straight,compensating", "--no-reference"];
+    let load = |out: &Path, forecast: &Path| -> serde_json::Value {
+        let spec = format!("file:{}", forecast.display());
+        let mut args: Vec<&str> = common.to_vec();
+        args.extend(["--data-dir", data_s, "--forecast", &spec, "--no-trajectories"]);
+        run_eval(out, &args);
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap()
+    };
+    let time = |json: &serde_json::Value, suite: &str, method: &str, trial: u64| -> (String, f64) {
+        let t = json["trials"].as_array().unwrap().iter().find(|t| t["suite"] == suite && t["method"] == method && t["trial"] == trial);
+        let t = t.unwrap_or_else(|| panic!("no {suite} {method} #{trial}"));
+        (t["outcome"].to_string(), t["metrics"]["time_cost_s"].as_f64().unwrap())
+    };
+    let json = load(&dir.join("still"), &still);
+    check_summaries(&json, 6, 2, 2);
+    let mut compensation_mattered = false;
+    for suite in ["shelf_south", "shelf_central", "shelf_north"] {
+        let forecast_suite = format!("{suite}+file");
+        for trial in 0..2 {
+            let straight = time(&json, suite, "straight", trial);
+            assert_eq!(time(&json, &forecast_suite, "straight", trial), straight, "{suite} #{trial}: the truth is flown");
+            assert_eq!(time(&json, &forecast_suite, "compensating", trial), straight, "{suite} #{trial}: still water seen");
+            compensation_mattered |= time(&json, suite, "compensating", trial) != straight;
+        }
+    }
+    assert!(compensation_mattered, "with the truth's currents compensation changes some trial");
+    // The truth as its own forecast file: the same results as the truth suite.
+    let json = load(&dir.join("same"), &data.join("WCOFS_subset.nc"));
+    for suite in ["shelf_south", "shelf_central", "shelf_north"] {
+        for trial in 0..2 {
+            assert_eq!(time(&json, &format!("{suite}+file"), "compensating", trial), time(&json, suite, "compensating", trial));
+        }
+    }
+    // A missing file and a file that does not cover the areas: refused, naming the file.
+    for bad in [dir.join("missing.nc"), data.join("cmems_glo_cur_2024-01_1deg_5day.nc")] {
+        let spec = format!("file:{}", bad.display());
+        let mut args: Vec<&str> = vec!["eval", "--quiet", "--out", dir.join("bad").to_str().unwrap()];
+        args.extend(common);
+        args.extend(["--data-dir", data_s, "--forecast", &spec]);
+        let stderr = run_fail(root, &args, &[]);
+        assert!(stderr.contains(bad.file_name().unwrap().to_str().unwrap()), "{stderr}");
+    }
+    // Only real-data areas can take a forecast file.
+    let stderr =
+        run_fail(root, &["eval", "--quiet", "--patterns", "vortex", "--trials", "1", "--real", "none", "--forecast", "file:x.nc"], &[]);
+    assert!(stderr.contains("real-data areas"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -20,7 +20,15 @@ fn suite(kind: PatternKind, peak_mps: f64, trials: usize, seed: u64) -> Suite {
     let field: Arc<dyn CurrentField> = Arc::new(field);
     let template = MissionTemplate::for_domain(extent.width_m(), extent.height_m());
     let trials = generate_trials(field.as_ref(), &template, trials, seed ^ kind as u64).unwrap();
-    Suite { name: format!("{} {peak_mps} m/s", kind.name()), field, template, trials, note: String::new(), rejected_draws: 0 }
+    Suite {
+        name: format!("{} {peak_mps} m/s", kind.name()),
+        field,
+        template,
+        trials,
+        note: String::new(),
+        rejected_draws: 0,
+        forecast_field: None,
+    }
 }
 
 #[test]

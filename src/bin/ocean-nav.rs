@@ -135,7 +135,9 @@ struct EvalArgs {
     /// truth (T* stays the truth's), as suites `NAME+KIND`: `persistence`, `lag[:LAG_S]`,
     /// `smoothed[:SCALE_M]`, `eddies[:AMPLITUDE_MPS[:LENGTH_SCALE_M]]` (defaults: 6 h lag,
     /// 50 km smoothing, 0.1 m/s eddies 50 km across; each trial's seed seeds its eddies; the
-    /// parameters are in the suite's note). Each kind at most once.
+    /// parameters are in the suite's note). Each kind at most once. `file:PATH` (real-data areas
+    /// only) takes the forecast from another file of the same area, loaded with each area's box
+    /// and put on the truth's clock by the files' start times: suites `NAME+file`.
     #[arg(long, value_delimiter = ',')]
     forecast: Vec<String>,
 }
@@ -186,7 +188,7 @@ fn artificial_suite(name: &str, peak_speed_mps: f64, trials: usize, seed: u64) -
     let field: Arc<dyn CurrentField> = Arc::new(field);
     let template = MissionTemplate::for_domain(extent.width_m(), extent.height_m());
     let (trials, rejected_draws) = evaluation::trials::generate_trials_counted(field.as_ref(), &template, trials, seed ^ kind as u64)?;
-    Ok(Suite { name: kind.name().to_string(), field, template, trials, note: String::new(), rejected_draws })
+    Ok(Suite { name: kind.name().to_string(), field, template, trials, note: String::new(), rejected_draws, forecast_field: None })
 }
 
 /// The real-data areas the arguments ask for.
@@ -253,13 +255,30 @@ fn eval(args: &EvalArgs) -> Result<()> {
         .filter(|p| !p.is_empty() && p.as_str() != "none")
         .map(|p| artificial_suite(p, args.peak_speed, args.trials, args.seed))
         .collect::<Result<Vec<_>>>()?;
-    suites.extend(real::real_suites(&real_areas(args)?, args.real_trials, args.seed)?);
+    let areas = real_areas(args)?;
+    let artificial = suites.len();
+    suites.extend(real::real_suites(&areas, args.real_trials, args.seed)?);
     if suites.is_empty() {
         return Err(Error::invalid("no suites to evaluate: give --patterns, --real or --area"));
     }
     let truths = suites.clone();
     let mut kinds = Vec::new();
     for spec in args.forecast.iter().filter(|s| !s.is_empty()) {
+        if let Some(file) = spec.strip_prefix("file:") {
+            if kinds.contains(&"file") {
+                return Err(Error::invalid("--forecast names `file` twice: give one forecast file"));
+            }
+            kinds.push("file");
+            if file.is_empty() || areas.is_empty() {
+                return Err(Error::invalid(format!(
+                    "--forecast `{spec}`: a forecast file (file:PATH) is for the real-data areas (--real, --area), loaded with each area's box"
+                )));
+            }
+            for (suite, area) in truths[artificial..].iter().zip(&areas) {
+                suites.push(real::with_forecast_file(suite, area, Path::new(file))?);
+            }
+            continue;
+        }
         let forecast = ForecastOptions::parse(spec)?;
         let kind = forecast.kind.name();
         if kinds.contains(&kind) {

@@ -188,7 +188,8 @@ fn fly(suite: &Suite, trial: &Trial, method: &dyn Method, keep: bool) -> TrialRe
     }
     // The forecast the method decides on, issued at the trial's start and seeded by it; the
     // rollout flies the truth (and the reference T* is the truth's).
-    let forecast = suite.template.forecast.map(|o| {
+    let derived = suite.template.forecast.filter(|_| suite.forecast_field.is_none());
+    let forecast = derived.map(|o| {
         let o = ForecastOptions {
             issue_time_s: mission.start_time_s,
             seed: trial.seed,
@@ -197,6 +198,10 @@ fn fly(suite: &Suite, trial: &Trial, method: &dyn Method, keep: bool) -> TrialRe
         };
         ForecastField::new(Arc::clone(&suite.field), o).map(|f| Arc::new(f) as Arc<dyn CurrentField>)
     });
+    let forecast = match &suite.forecast_field {
+        Some(file) => Some(Ok(Arc::clone(file))),
+        None => forecast,
+    };
     let outcome = forecast.transpose().and_then(|forecast| {
         let seen = forecast.as_ref().unwrap_or(&suite.field);
         method
@@ -318,7 +323,7 @@ mod tests {
         let field: Arc<dyn CurrentField> = Arc::new(AnalyticField::with_defaults(kind).unwrap());
         let template = MissionTemplate::for_domain(5000.0, 5000.0);
         let trials = generate_trials(field.as_ref(), &template, count, 11).unwrap();
-        Suite { name: kind.name().into(), field, template, trials, note: String::new(), rejected_draws: 0 }
+        Suite { name: kind.name().into(), field, template, trials, note: String::new(), rejected_draws: 0, forecast_field: None }
     }
 
     #[test]

@@ -177,11 +177,44 @@ pub fn parse_area(spec: &str, default_file: &Path) -> Result<RealArea> {
     Ok(out)
 }
 
+/// Loads `file` (one file, or several of one time series: comma-separated or a glob) cropped
+/// to the area's box, as the area's own field is: a forecast file for the area is loaded so,
+/// and shares the truth's local frame.
+pub fn load_area_field(area: &RealArea, file: &Path) -> Result<crate::fields::GriddedField> {
+    let options = NetcdfOptions { area: Some(area.area), ..NetcdfOptions::default() };
+    load_netcdf_spec(&file.to_string_lossy(), &options)
+}
+
+/// The area's suite with the methods deciding on `file` (loaded with the area's box) while the
+/// trials fly the truth: named `NAME+file`, the truth suite's trials, T* the truth's. Fails
+/// with an error naming the file when it does not load for the area's box or its frame or
+/// times do not fit the truth.
+pub fn with_forecast_file(truth: &Suite, area: &RealArea, file: &Path) -> Result<Suite> {
+    let name = |e: Error| Error::invalid(format!("forecast file {} for area {}: {e}", file.display(), area.name));
+    let forecast = load_area_field(area, file).map_err(name)?;
+    // The same frame (refused otherwise) and times that cover the truth's missions.
+    crate::fields::align_forecast(truth.field.as_ref(), &forecast, |seen| {
+        let (t, e) = (truth.field.extent(), seen.extent());
+        if e.t_min_s > t.t_min_s + 1e-6 || e.t_max_s < t.t_max_s - 1e-6 {
+            return Err(Error::invalid(format!(
+                "its data span [{:.0}, {:.0}] s on the truth's clock does not cover the truth's [{:.0}, {:.0}] s",
+                e.t_min_s, e.t_max_s, t.t_min_s, t.t_max_s
+            )));
+        }
+        Ok(())
+    })
+    .map_err(name)?;
+    let mut s = truth.clone();
+    s.name = format!("{}+file", truth.name);
+    s.template.forecast = None;
+    s.forecast_field = Some(Arc::new(forecast));
+    s.note = format!("{} Methods decide on the forecast file {}.", truth.note, file.display()).trim().to_string();
+    Ok(s)
+}
+
 /// Loads the area's field and draws its trials.
 pub fn real_suite(area: &RealArea, trials: usize, seed: u64) -> Result<Suite> {
-    let options = NetcdfOptions { area: Some(area.area), ..NetcdfOptions::default() };
-    // One file, or several of one time series (comma-separated or a glob).
-    let field = load_netcdf_spec(&area.file.to_string_lossy(), &options)?;
+    let field = load_area_field(area, &area.file)?;
     let extent = field.extent();
     let span_s = extent.t_max_s - extent.t_min_s;
     let time_limit_s = area.time_limit_s.unwrap_or(span_s);
@@ -237,7 +270,7 @@ pub fn real_suite(area: &RealArea, trials: usize, seed: u64) -> Result<Suite> {
         area.dt_s,
         area.goal_radius_m / 1000.0,
     );
-    Ok(Suite { name: area.name.clone(), field, template, trials, note, rejected_draws })
+    Ok(Suite { name: area.name.clone(), field, template, trials, note, rejected_draws, forecast_field: None })
 }
 
 /// `12.50°N`, `3.00°S`, `72.00°W`: an angle with its hemisphere.

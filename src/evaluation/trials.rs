@@ -71,6 +71,10 @@ pub struct Suite {
     /// Random draws of start and goal rejected while placing the trials (on land, too close,
     /// too far): reported beside the tables, so a suite that is mostly land shows it.
     pub rejected_draws: usize,
+    /// A separately loaded forecast (another file of the same area, loaded with the same
+    /// bounding box) the methods decide on while the trials fly `field`; it takes the place of
+    /// `template.forecast`. Put on the truth's clock by the files' start times.
+    pub forecast_field: Option<Arc<dyn CurrentField>>,
 }
 
 /// Seed of trial `index` of a suite whose base seed is `base_seed`: independent streams per trial

@@ -8,6 +8,7 @@ use crate::controllers::{ControlContext, Controller};
 use crate::error::{Error, Result};
 use crate::fields::CurrentField;
 use crate::task::Mission;
+use crate::vehicle::{wrap_angle, Glider, GliderState};
 
 /// Flies the time-optimal path of the mission, re-solving from where it is when it drifts off.
 ///
@@ -18,10 +19,20 @@ use crate::task::Mission;
 /// ahead (so the turn over the step ends on it) plus a feedback `1/τ` on the position error
 /// against the path's position `x*(t)` at the same time.
 ///
+/// The level-set path assumes the heading can be chosen freely; the glider turns at most
+/// `max_turn_rate_radps`. Whenever it plans (on reset and on every re-solve) it therefore
+/// predicts the turn onto the path's first heading (at the turn-rate limit, with the glider's
+/// own dynamics in the field it decides on), solves again from where and when that turn ends,
+/// and repeats until the turn it predicted ends on the new path's heading (at most
+/// [`TimeOptimal::TURN_ITERATIONS`] times): it flies that turn, then the path, which thus starts
+/// where the glider really is (in a current as fast as the vehicle, the 2–3 minutes of a turn
+/// drift it hundreds of metres).
+///
 /// When the vehicle is farther than the re-solve distance from the path (the turn-rate limit,
-/// the grid's approximation and a current stronger than the vehicle can all put it there) or
-/// the path's arrival time has passed without arrival, it solves again from the measured
-/// state and time (at most [`TimeOptimal::MAX_RESOLVES`] times, at least
+/// the grid's approximation and a current stronger than the vehicle can all put it there; a
+/// glider that lags the path's schedule cannot catch it up, since the path is already the
+/// fastest) or the path's arrival time has passed without arrival, it solves again from the
+/// measured state and time (at most [`TimeOptimal::MAX_RESOLVES`] times, at least
 /// [`TimeOptimal::RESOLVE_EVERY_STEPS`] steps apart). When the goal can no longer be reached
 /// from there, it fails with [`Error::Unreachable`], which ends the mission with that error
 /// instead of a silent drift out of the domain.
@@ -42,6 +53,8 @@ pub struct TimeOptimal {
     mission_end_s: f64,
     resolves: usize,
     last_resolve_step: Option<usize>,
+    /// The heading of the predicted turn that the flown path starts after (flown until then).
+    turn_heading_rad: Option<f64>,
 }
 
 impl TimeOptimal {
@@ -53,6 +66,10 @@ impl TimeOptimal {
     ///
     /// cbindgen:ignore
     pub const RESOLVE_EVERY_STEPS: usize = 5;
+    /// Most re-solves from the predicted end of the turn onto a path's first heading, per plan.
+    ///
+    /// cbindgen:ignore
+    pub const TURN_ITERATIONS: usize = 3;
 
     /// Solves on every reset with these options (their goal radius is replaced by the mission's).
     pub fn new(options: MinTimeOptions) -> Self {
@@ -65,6 +82,7 @@ impl TimeOptimal {
             mission_end_s: f64::INFINITY,
             resolves: 0,
             last_resolve_step: None,
+            turn_heading_rad: None,
         }
     }
 
@@ -97,10 +115,48 @@ impl TimeOptimal {
         self.resolves
     }
 
-    /// Distance from the path beyond which the path is solved again (m): four grid cells, and
-    /// at least 100 m.
+    /// Distance from the path beyond which the path is solved again (m): two grid cells, and
+    /// at least 20 m. A path stays within about a cell of what the glider can fly; a glider
+    /// farther off (mostly: behind the path's schedule) is on a slower route than a fresh solve.
     fn resolve_distance_m(solution: &MinTimeSolution) -> f64 {
-        (4.0 * solution.stats.cell_x_m.max(solution.stats.cell_y_m)).max(100.0)
+        (2.0 * solution.stats.cell_x_m.max(solution.stats.cell_y_m)).max(20.0)
+    }
+
+    /// Solves from `state` at `t_s`, then again from where the turn onto the path's first
+    /// heading ends (see the type's documentation), and returns the last solution, whose path
+    /// starts when that turn ends. Only the first solve's errors are returned: a later one that
+    /// fails (the turn's end on land, outside the domain) keeps the solution before it.
+    /// Also returns the heading of the predicted turn (`None` without one).
+    fn plan(
+        &self,
+        field: &dyn CurrentField,
+        mission: &PlanRequest,
+        state: GliderState,
+        t_s: f64,
+    ) -> Result<(MinTimeSolution, Option<f64>)> {
+        let here = [state.x_m, state.y_m];
+        let mut solution = self.solve(field, here, t_s, mission.goal, mission.goal_radius_m, mission.glider.speed_mps)?;
+        let mut turn = None;
+        for _ in 0..Self::TURN_ITERATIONS {
+            let Some(first) = solution.path.first().copied() else { break };
+            let Some((turned, t_turned)) = predict_turn(field, &mission.glider, state, t_s, mission.dt_s, first.heading_rad) else { break };
+            if t_turned <= t_s || (t_turned - first.t_s).abs() < 1e-9 {
+                break;
+            }
+            match self.solve(field, [turned.x_m, turned.y_m], t_turned, mission.goal, mission.goal_radius_m, mission.glider.speed_mps) {
+                Ok(next) => {
+                    turn = Some(first.heading_rad);
+                    let change = wrap_angle(next.path.first().map_or(first.heading_rad, |p| p.heading_rad) - first.heading_rad);
+                    solution = next;
+                    // The predicted turn ends within one step's turn of the new heading.
+                    if change.abs() <= mission.glider.max_turn_rate_radps * mission.dt_s {
+                        break;
+                    }
+                }
+                Err(_) => break,
+            }
+        }
+        Ok((solution, turn))
     }
 
     /// Solves from `here` at `t_s` toward the mission's goal within what is left of the mission.
@@ -133,6 +189,7 @@ impl Controller for TimeOptimal {
         self.resolves = 0;
         self.last_resolve_step = None;
         self.resolved = None;
+        self.turn_heading_rad = None;
         if self.fixed {
             let s = self.solution.as_ref().ok_or_else(|| Error::Internal("fixed time-optimal controller without a solution".into()))?;
             let same = s.start_in_world == start
@@ -145,8 +202,22 @@ impl Controller for TimeOptimal {
             return Ok(());
         }
         self.solution = None;
-        self.solution =
-            Some(self.solve(field, start, mission.start_time_s, mission.goal_in_world, mission.goal_radius_m, mission.glider.speed_mps)?);
+        let solution =
+            self.solve(field, start, mission.start_time_s, mission.goal_in_world, mission.goal_radius_m, mission.glider.speed_mps)?;
+        let request =
+            PlanRequest { goal: mission.goal_in_world, goal_radius_m: mission.goal_radius_m, glider: mission.glider, dt_s: mission.dt_s };
+        // The path flown starts where the turn onto its first heading ends.
+        let needs_turn = solution.path.first().is_some_and(|p| {
+            wrap_angle(p.heading_rad - mission.start.heading_rad).abs() > mission.glider.max_turn_rate_radps * mission.dt_s
+        });
+        if needs_turn {
+            let (turned, heading) = self.plan(field, &request, mission.start, mission.start_time_s)?;
+            if heading.is_some() {
+                self.resolved = Some(turned);
+                self.turn_heading_rad = heading;
+            }
+        }
+        self.solution = Some(solution);
         Ok(())
     }
 
@@ -154,6 +225,10 @@ impl Controller for TimeOptimal {
         let s = self.current_solution().ok_or_else(|| Error::invalid("the time-optimal controller must be reset before use"))?;
         let t = ctx.t_s;
         let here = [ctx.state.x_m, ctx.state.y_m];
+        // Turning onto a path that starts when the turn ends.
+        if let Some(first) = s.path.first().filter(|p| t + 1e-6 < p.t_s) {
+            return Ok(turn_toward(ctx, self.turn_heading_rad.unwrap_or(first.heading_rad)));
+        }
         let overdue = t + ctx.dt_s >= s.arrival_time_s() || s.path.len() < 2;
         let off_path = {
             let (target, _) = Reference { points: &s.path }.at(t);
@@ -165,17 +240,21 @@ impl Controller for TimeOptimal {
         if (overdue || off_path) && may_resolve {
             self.resolves += 1;
             self.last_resolve_step = Some(ctx.step_index);
-            let fresh =
-                self.solve(ctx.field, here, t, ctx.goal_in_world, ctx.goal_radius_m, ctx.glider.speed_mps).map_err(|e| match e {
-                    Error::Unreachable(why) => Error::Unreachable(format!(
-                        "time-optimal: from ({:.1} m, {:.1} m) at t = {t:.1} s the goal can no longer be reached: {why}",
-                        here[0], here[1]
-                    )),
-                    other => other,
-                })?;
+            let request = PlanRequest { goal: ctx.goal_in_world, goal_radius_m: ctx.goal_radius_m, glider: *ctx.glider, dt_s: ctx.dt_s };
+            let (fresh, heading) = self.plan(ctx.field, &request, ctx.state, t).map_err(|e| match e {
+                Error::Unreachable(why) => Error::Unreachable(format!(
+                    "time-optimal: from ({:.1} m, {:.1} m) at t = {t:.1} s the goal can no longer be reached: {why}",
+                    here[0], here[1]
+                )),
+                other => other,
+            })?;
             self.resolved = Some(fresh);
+            self.turn_heading_rad = heading;
         }
         let s = self.current_solution().ok_or_else(|| Error::Internal("time-optimal controller lost its solution".into()))?;
+        if let Some(first) = s.path.first().filter(|p| t + 1e-6 < p.t_s) {
+            return Ok(turn_toward(ctx, self.turn_heading_rad.unwrap_or(first.heading_rad)));
+        }
         if t + ctx.dt_s >= s.arrival_time_s() || s.path.len() < 2 {
             let d = [ctx.goal_in_world[0] - here[0], ctx.goal_in_world[1] - here[1]];
             let n = d[0].hypot(d[1]);
@@ -193,6 +272,45 @@ impl Controller for TimeOptimal {
         let desired = [v * heading_ahead.cos() + k * (target[0] - here[0]), v * heading_ahead.sin() + k * (target[1] - here[1])];
         Ok(turn_toward(ctx, desired[1].atan2(desired[0])))
     }
+}
+
+/// What a plan needs of the mission besides the state it starts from.
+struct PlanRequest {
+    goal: [f64; 2],
+    goal_radius_m: f64,
+    glider: Glider,
+    dt_s: f64,
+}
+
+/// Where and when the glider ends a turn from `state` at `t_s` onto `heading_rad`, flown at
+/// steps of `dt_s` with the commands [`turn_toward`] gives (the turn-rate limit, then the rest
+/// of the angle in the last step) and the glider's own dynamics in `field`; `None` when a step
+/// fails (it leaves the field's domain or time span).
+fn predict_turn(
+    field: &dyn CurrentField,
+    glider: &Glider,
+    state: GliderState,
+    t_s: f64,
+    dt_s: f64,
+    heading_rad: f64,
+) -> Option<(GliderState, f64)> {
+    let step_turn = glider.max_turn_rate_radps * dt_s;
+    if !(step_turn > 0.0 && dt_s > 0.0) {
+        return None;
+    }
+    let (mut s, mut t) = (state, t_s);
+    // A turn of at most pi at the limit, and one step for the rest.
+    let steps = (std::f64::consts::PI / step_turn).ceil() as usize + 1;
+    for _ in 0..steps {
+        let left = wrap_angle(heading_rad - s.heading_rad);
+        if left.abs() <= 1e-9 {
+            break;
+        }
+        let rate = glider.saturate(left / dt_s);
+        s = glider.step(field, &s, rate, t, dt_s).ok()?.next;
+        t += dt_s;
+    }
+    Some((s, t))
 }
 
 #[cfg(test)]
@@ -236,7 +354,8 @@ mod tests {
     fn it_re_solves_from_where_it_is_and_reports_what_it_cannot_reach() {
         use crate::fields::{AnalyticOptions, Obstacles};
         // A 1.3 m/s current toward the east outruns the 1 m/s glider, which starts facing west:
-        // turning round (0.02 rad/s) takes it off the path, and it solves again from there.
+        // turning round (0.02 rad/s, about 150 s) carries it ~200 m east, so it plans from where
+        // that turn ends: the path it flies starts then, at the turn's predicted end.
         let mut o = AnalyticOptions::new(PatternKind::Uniform);
         o.peak_speed_mps = 1.3;
         let field = AnalyticField::new(o, Obstacles::none()).unwrap();
@@ -247,8 +366,14 @@ mod tests {
         let t_star = controller.solution().unwrap().travel_time_s;
         println!("reached in {:.1} s, T* {t_star:.1} s, {} re-solves", r.metrics.time_cost_s, controller.resolves());
         assert_eq!(r.outcome, Outcome::Reached);
-        assert!(controller.resolves() >= 1);
+        let flown = controller.current_solution().unwrap();
+        let turn_s = flown.path[0].t_s;
+        assert!(turn_s >= 120.0 && turn_s <= 180.0, "the flown path starts after the turn: {turn_s} s");
+        let turned = r.trajectory.iter().find(|p| (p.t_s - turn_s).abs() < 1e-6).expect("a trajectory point at the turn's end");
+        let start = flown.path[0];
+        assert!((turned.state.x_m - start.x_m).hypot(turned.state.y_m - start.y_m) < 1e-6, "the turn ends where it was predicted");
         assert!(r.metrics.time_cost_s >= 0.995 * t_star);
+        assert!(r.metrics.time_cost_s <= flown.arrival_time_s() + 2.0 * mission.dt_s);
         // Upstream of the start the goal is never reachable: the mission ends with that error,
         // not with a drift out of the domain.
         mission.goal_in_world = [200.0, 2000.0];

@@ -64,7 +64,7 @@ fn normal(map: &ArrivalTimeMap, p: [f64; 2], start: [f64; 2]) -> [f64; 2] {
 /// backtracking ended and where the run from the start gets in the same time. The backtracked
 /// part is corrected by a shift that decays linearly from that error at `t_init` to zero at the
 /// contact point, so the path is continuous.
-pub(crate) fn backtrack(
+fn backtrack_only(
     field: &dyn CurrentField,
     map: &ArrivalTimeMap,
     speed: f64,
@@ -169,6 +169,200 @@ pub(crate) fn backtrack(
     }
     points.extend(back);
     (points, closure)
+}
+
+/// The time-optimal path: the backtracked one (see [`backtrack_only`]), or, when it closes
+/// better, the path flown *forward* from the start along the same arrival-time gradient.
+///
+/// Backtracking integrates the extremals backward in time, which is unstable where the
+/// current converges (a sink, a front carried into a jet): there a tiny gradient error
+/// grows into hundreds of metres between where backtracking ends and the start (seen: 780 m
+/// after 4700 s in a 1.5 m/s centripetal pattern), and the linear closure shift then asks the
+/// vehicle for up to 1.3 times its speed. Forward integration is stable exactly there. The
+/// forward path is shot: the start's angle (the initial front's extremal, or the straight
+/// run's heading) is searched (a scan of the circle, then golden-section refinement) for the
+/// run that ends nearest the contact point at the arrival time, and its remaining miss is
+/// closed by the same linear shift, now growing from zero at the start to the miss at the
+/// contact point. The path whose shift is smaller is returned, with that shift as the
+/// closure error.
+pub(crate) fn backtrack(
+    field: &dyn CurrentField,
+    map: &ArrivalTimeMap,
+    speed: f64,
+    (start, start_time_s): ([f64; 2], f64),
+    (t_init, initial): (f64, Option<&InitialFront>),
+    (contact, arrival_s): ([f64; 2], f64),
+    interval_s: f64,
+) -> (Vec<PathPoint>, f64) {
+    let (back, closure) = backtrack_only(field, map, speed, (start, start_time_s), (t_init, initial), (contact, arrival_s), interval_s);
+    let t_join = t_init.clamp(start_time_s, arrival_s);
+    // Shot only when backtracking missed the start by more than a quarter cell.
+    let quarter_cell = 0.25 * map.grid.cell_x_m.min(map.grid.cell_y_m);
+    if !(closure > quarter_cell) || !(t_join > start_time_s) || !(arrival_s > t_join) {
+        return (back, closure);
+    }
+    let initial = initial.filter(|f| (f.t0_s + f.tau_s - t_join).abs() < 1e-9);
+    // The backtracked path's own start angle, then the circle, then refinement.
+    let alpha0 = match initial {
+        Some(front) => front.angle_toward(back.iter().find(|p| p.t_s >= t_join).map_or(contact, |p| p.position())),
+        None => back[0].heading_rad,
+    };
+    let shot = |alpha: f64, record: bool| {
+        forward(field, map, speed, (start, start_time_s), (t_join, initial), alpha, arrival_s, interval_s, record)
+    };
+    let miss = |alpha: f64| shot(alpha, false).map_or(f64::INFINITY, |(_, end)| (end[0] - contact[0]).hypot(end[1] - contact[1]));
+    const SCAN: usize = 48;
+    let mut best = (miss(alpha0), alpha0);
+    for k in 1..SCAN {
+        let a = alpha0 + std::f64::consts::TAU * k as f64 / SCAN as f64;
+        let m = miss(a);
+        if m < best.0 {
+            best = (m, a);
+        }
+    }
+    if !best.0.is_finite() {
+        return (back, closure);
+    }
+    let golden = 0.5 * (5f64.sqrt() - 1.0);
+    let half = std::f64::consts::TAU / SCAN as f64;
+    let (mut lo, mut hi) = (best.1 - half, best.1 + half);
+    let (mut a, mut b) = (hi - golden * (hi - lo), lo + golden * (hi - lo));
+    let (mut fa, mut fb) = (miss(a), miss(b));
+    for _ in 0..30 {
+        if fa < fb {
+            hi = b;
+            (b, fb) = (a, fa);
+            a = hi - golden * (hi - lo);
+            fa = miss(a);
+        } else {
+            lo = a;
+            (a, fa) = (b, fb);
+            b = lo + golden * (hi - lo);
+            fb = miss(b);
+        }
+    }
+    for (m, alpha) in [(fa, a), (fb, b)] {
+        if m < best.0 {
+            best = (m, alpha);
+        }
+    }
+    if !(best.0 < closure) {
+        return (back, closure);
+    }
+    let Some((mut points, end)) = shot(best.1, true) else { return (back, closure) };
+    let error = [contact[0] - end[0], contact[1] - end[1]];
+    let duration = arrival_s - start_time_s;
+    for q in &mut points {
+        let s = (q.t_s - start_time_s) / duration;
+        q.x_m += s * error[0];
+        q.y_m += s * error[1];
+    }
+    (points, error[0].hypot(error[1]))
+}
+
+/// Flies from the start at `start_time_s` to `arrival_s`: until `t_join` the initial front's
+/// extremal of angle `alpha` (or, without one, the straight run at heading `alpha` that the
+/// initial disk models), then `ẋ = V n(x) + ω(x, t)` along the arrival-time gradient (RK4).
+/// Returns the points every `interval_s` when `record` (else none) and where it ends; `None`
+/// when the initial extremal stops (land, a caustic).
+#[allow(clippy::too_many_arguments)]
+fn forward(
+    field: &dyn CurrentField,
+    map: &ArrivalTimeMap,
+    speed: f64,
+    (start, start_time_s): ([f64; 2], f64),
+    (t_join, initial): (f64, Option<&InitialFront>),
+    alpha: f64,
+    arrival_s: f64,
+    interval_s: f64,
+    record: bool,
+) -> Option<(Vec<PathPoint>, [f64; 2])> {
+    let heading_at = |p: [f64; 2]| {
+        let n = normal(map, p, start);
+        n[1].atan2(n[0])
+    };
+    let mut points = Vec::new();
+    let tau = t_join - start_time_s;
+    let runs = (tau / interval_s).ceil().max(1.0) as usize;
+    let joint = match initial {
+        Some(front) => {
+            let mut track: Vec<(f64, [f64; 2], f64)> = Vec::new();
+            let end = front.follow(field, alpha, |t, x, h| {
+                if record {
+                    track.push((t, x, h))
+                }
+            })?;
+            if record && track.len() >= 2 {
+                for k in 0..runs {
+                    let t = start_time_s + tau * k as f64 / runs as f64;
+                    let i = track.partition_point(|q| q.0 <= t).clamp(1, track.len() - 1);
+                    let (a, b) = (track[i - 1], track[i]);
+                    let s = if b.0 > a.0 { (t - a.0) / (b.0 - a.0) } else { 0.0 };
+                    points.push(PathPoint {
+                        t_s: t,
+                        x_m: a.1[0] + s * (b.1[0] - a.1[0]),
+                        y_m: a.1[1] + s * (b.1[1] - a.1[1]),
+                        heading_rad: wrap_angle(a.2 + s * wrap_angle(b.2 - a.2)),
+                    });
+                }
+            }
+            end
+        }
+        None => {
+            let w = current(field, start, start_time_s + 0.5 * tau);
+            let v = [speed * alpha.cos() + w[0], speed * alpha.sin() + w[1]];
+            if record {
+                for k in 0..runs {
+                    let s = k as f64 / runs as f64;
+                    points.push(PathPoint {
+                        t_s: start_time_s + tau * s,
+                        x_m: start[0] + s * v[0] * tau,
+                        y_m: start[1] + s * v[1] * tau,
+                        heading_rad: wrap_angle(alpha),
+                    });
+                }
+            }
+            [start[0] + v[0] * tau, start[1] + v[1] * tau]
+        }
+    };
+    let g = &map.grid;
+    let max_substep = 0.25 * g.cell_x_m.min(g.cell_y_m) / speed;
+    let velocity = |p: [f64; 2], t: f64| {
+        let n = normal(map, p, start);
+        let w = current(field, p, t);
+        [speed * n[0] + w[0], speed * n[1] + w[1]]
+    };
+    let span_total = arrival_s - t_join;
+    let intervals = (span_total / interval_s).ceil().max(1.0) as usize;
+    let (mut p, mut t) = (joint, t_join);
+    if record {
+        points.push(PathPoint { t_s: t, x_m: p[0], y_m: p[1], heading_rad: heading_at(p) });
+    }
+    for k in 1..=intervals {
+        let t_next = if k == intervals { arrival_s } else { t_join + k as f64 * interval_s };
+        let span = t_next - t;
+        let substeps = (span / max_substep).ceil().max(1.0) as usize;
+        let d = span / substeps as f64;
+        for _ in 0..substeps {
+            let k1 = velocity(p, t);
+            let k2 = velocity([p[0] + 0.5 * d * k1[0], p[1] + 0.5 * d * k1[1]], t + 0.5 * d);
+            let k3 = velocity([p[0] + 0.5 * d * k2[0], p[1] + 0.5 * d * k2[1]], t + 0.5 * d);
+            let k4 = velocity([p[0] + d * k3[0], p[1] + d * k3[1]], t + d);
+            p = [
+                p[0] + d / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+                p[1] + d / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+            ];
+            t += d;
+        }
+        t = t_next;
+        if record {
+            points.push(PathPoint { t_s: t, x_m: p[0], y_m: p[1], heading_rad: heading_at(p) });
+        }
+    }
+    if !(p[0].is_finite() && p[1].is_finite()) {
+        return None;
+    }
+    Some((points, p))
 }
 
 /// A path as a function of time: linear interpolation of position and heading.
