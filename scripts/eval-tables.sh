@@ -4,7 +4,9 @@
 #     (all methods, 50 trials each, T* for every trial and its failures counted);
 #   - the glider-scale real suites: the WCOFS shelf (0.5 m/s, 2-4 km in 3 h) and the CMEMS basin
 #     areas (Gulf Stream, equatorial Pacific, Antarctic Circumpolar Current; 0.4 m/s,
-#     300-800 km in 25 days), 15 trials per area.
+#     300-800 km in 25 days), 15 trials per area;
+#   - the same real areas with the methods deciding on forecasts (persistence, lag, smoothing,
+#     eddies) while the trials fly the truth (REAL_TRIALS trials per area, default 15).
 # Writes every run to $OUT/<run>/ (tables.md, results.json, trials.csv, trajectories/, pictures/)
 # and the assembled Markdown to $OUT/tables.md, with each run's command and its wall and CPU time.
 #
@@ -61,4 +63,15 @@ for peak in 0.9 1.2 1.5; do
     run "peak-$peak" "Artificial patterns, peak current $peak m/s, vehicle 1 m/s" --peak-speed "$peak" --real none "$@"
 done
 run real "Real data at a glider's scale: WCOFS shelf (0.5 m/s) and CMEMS basins (0.4 m/s)" --patterns none --real shelf,basin "$@"
+# Forecast vs truth at a glider's scale (the methods other than the learned policy; the
+# policy's rows come from the `real` run's suites). Forecast scales follow each file: the WCOFS
+# shelf (3.8 km cells, 3 h of hourly data) and the CMEMS month (1 degree, 5-day steps).
+REAL_TRIALS=${REAL_TRIALS:-15}
+FORECAST_METHODS=${FORECAST_METHODS:-ilqr-mpc,time-optimal,straight,compensating}
+run real-forecast-shelf "Forecast vs truth, WCOFS shelf, 0.5 m/s glider" --patterns none --real shelf \
+    --real-trials "$REAL_TRIALS" --methods "$FORECAST_METHODS" \
+    --forecast persistence,lag:3600,smoothed:10000,eddies:0.1:10000 "$@"
+run real-forecast-basin "Forecast vs truth, CMEMS basins, 0.4 m/s glider" --patterns none --real basin \
+    --real-trials "$REAL_TRIALS" --methods "$FORECAST_METHODS" \
+    --forecast persistence,lag:432000,smoothed:200000,eddies:0.2:200000 "$@"
 echo "wrote $summary" >&2
