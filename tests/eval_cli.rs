@@ -355,7 +355,7 @@ fn a_forecast_file_is_decided_on_while_the_truth_is_flown() {
     let load = |out: &Path, forecast: &Path| -> serde_json::Value {
         let spec = format!("file:{}", forecast.display());
         let mut args: Vec<&str> = common.to_vec();
-        args.extend(["--data-dir", data_s, "--forecast", &spec, "--no-trajectories"]);
+        args.extend(["--data-dir", data_s, "--forecast", spec.as_str(), "--no-trajectories"]);
         run_eval(out, &args);
         serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap()
     };
@@ -372,8 +372,14 @@ fn a_forecast_file_is_decided_on_while_the_truth_is_flown() {
         for trial in 0..2 {
             let straight = time(&json, suite, "straight", trial);
             assert_eq!(time(&json, &forecast_suite, "straight", trial), straight, "{suite} #{trial}: the truth is flown");
-            assert_eq!(time(&json, &forecast_suite, "compensating", trial), straight, "{suite} #{trial}: still water seen");
-            compensation_mattered |= time(&json, suite, "compensating", trial) != straight;
+            // The same up to rounding (the compensating heading is computed through the zero current).
+            let seen = time(&json, &forecast_suite, "compensating", trial);
+            assert!(
+                seen.0 == straight.0 && (seen.1 - straight.1).abs() < 1e-6,
+                "{suite} #{trial}: still water seen: {seen:?} vs {straight:?}"
+            );
+            let truth = time(&json, suite, "compensating", trial);
+            compensation_mattered |= truth.0 != straight.0 || (truth.1 - straight.1).abs() > 1.0;
         }
     }
     assert!(compensation_mattered, "with the truth's currents compensation changes some trial");
@@ -387,9 +393,10 @@ fn a_forecast_file_is_decided_on_while_the_truth_is_flown() {
     // A missing file and a file that does not cover the areas: refused, naming the file.
     for bad in [dir.join("missing.nc"), data.join("cmems_glo_cur_2024-01_1deg_5day.nc")] {
         let spec = format!("file:{}", bad.display());
-        let mut args: Vec<&str> = vec!["eval", "--quiet", "--out", dir.join("bad").to_str().unwrap()];
+        let out = dir.join("bad");
+        let mut args: Vec<&str> = vec!["eval", "--quiet", "--out", out.to_str().unwrap()];
         args.extend(common);
-        args.extend(["--data-dir", data_s, "--forecast", &spec]);
+        args.extend(["--data-dir", data_s, "--forecast", spec.as_str()]);
         let stderr = run_fail(root, &args, &[]);
         assert!(stderr.contains(bad.file_name().unwrap().to_str().unwrap()), "{stderr}");
     }
