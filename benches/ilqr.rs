@@ -52,7 +52,7 @@ fn main() {
                     glider,
                     start: GliderState::new(x, y, th),
                     start_time_s: 0.0,
-                    goal_in_world: goal,
+                    goal_in_world_m: goal,
                     dt_s: 20.0,
                     horizon_steps: n,
                 })
@@ -145,7 +145,7 @@ fn main() {
                     glider: &glider,
                     state,
                     t_s: t,
-                    goal_in_world: goal,
+                    goal_in_world_m: goal,
                     goal_radius_m: 100.0,
                     dt_s: 20.0,
                     step_index: k,

@@ -81,7 +81,7 @@ fn main() {
                     }
                 };
                 let problem =
-                    Problem { field: &f, glider, start, start_time_s: 0.0, goal_in_world: goal, dt_s: DT_S, horizon_steps: HORIZON };
+                    Problem { field: &f, glider, start, start_time_s: 0.0, goal_in_world_m: goal, dt_s: DT_S, horizon_steps: HORIZON };
                 let ratio = |options: &IlqrOptions| {
                     let p = plan(&problem, GOAL_RADIUS_M, options, None).expect("valid problem");
                     let t = if p.status == PlanStatus::Reached {
@@ -131,7 +131,8 @@ fn main() {
         let f = field(kind, 1.0);
         for i in 0..per_cell {
             let (start, goal) = mission(kind, 1.0, i);
-            let problem = Problem { field: &f, glider, start, start_time_s: 0.0, goal_in_world: goal, dt_s: DT_S, horizon_steps: n_steps };
+            let problem =
+                Problem { field: &f, glider, start, start_time_s: 0.0, goal_in_world_m: goal, dt_s: DT_S, horizon_steps: n_steps };
             for _ in 0..rounds {
                 let c = thread_cpu_s();
                 let _ = plan(&problem, GOAL_RADIUS_M, &plain, None).expect("valid problem");

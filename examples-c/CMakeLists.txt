@@ -9,7 +9,7 @@
 cmake_minimum_required(VERSION 3.16)
 project(ocean_nav_examples LANGUAGES C CXX)
 
-find_package(ocean_nav 0.2 REQUIRED)
+find_package(ocean_nav 0.3 REQUIRED)
 find_package(Threads REQUIRED)
 
 option(OCEAN_NAV_EXAMPLES_STATIC "Also link every C example to the static library" ON)

@@ -87,7 +87,7 @@
 /**
  * Minor version of the library.
  */
-#define OCEAN_NAV_VERSION_MINOR 2
+#define OCEAN_NAV_VERSION_MINOR 3
 
 /**
  * Patch version of the library.
@@ -602,112 +602,6 @@ typedef struct OceanNavPlanner OceanNavPlanner;
 typedef struct OceanNavPolicy OceanNavPolicy;
 
 /**
- * How `ocean_nav_field_new_from_arrays` reads the caller's arrays (scalars only, so that the
- * struct crosses every FFI, MATLAB's `loadlibrary` included). Initialise with
- * `ocean_nav_array_field_options_default`.
- */
-typedef struct {
-  /**
-   * `sizeof(OceanNavArrayFieldOptions)`, set by `ocean_nav_array_field_options_default`.
-   */
-  uint32_t struct_size;
-  /**
-   * One of `OceanNavArrayGrid` (default LON_LAT).
-   */
-  int32_t grid;
-  /**
-   * One of `OceanNavTimeOutside` (default STRICT).
-   */
-  int32_t time_outside;
-  /**
-   * Grid cell of the field (m); 0 (the default) for the data's native resolution (lon/lat:
-   * as the file loader computes it; x/y: the spacing, which is the only value accepted).
-   */
-  double cell_size_m;
-  /**
-   * The point the plane's origin stands for (degrees). Lon/lat grids: NaN (the default) for
-   * the centre of the data, as the loader does. x/y grids: the latitude/longitude of
-   * `(0, 0)` m, which makes the field geographic; NaN for a plain plane field.
-   */
-  double reference_lat_deg;
-  double reference_lon_deg;
-} OceanNavArrayFieldOptions;
-
-/**
- * The current at one point and time, as `ocean_nav_field_sample` returns it.
- */
-typedef struct {
-  /**
-   * One of `OceanNavMedium`: water, land, outside the domain, outside the time span.
-   */
-  int32_t medium;
-  /**
-   * Unused; 0.
-   */
-  int32_t reserved;
-  /**
-   * Eastward current, m/s.
-   */
-  double u_mps;
-  /**
-   * Northward current, m/s.
-   */
-  double v_mps;
-  /**
-   * ∂u/∂x, 1/s.
-   */
-  double du_dx_per_s;
-  /**
-   * ∂u/∂y, 1/s.
-   */
-  double du_dy_per_s;
-  /**
-   * ∂v/∂x, 1/s.
-   */
-  double dv_dx_per_s;
-  /**
-   * ∂v/∂y, 1/s.
-   */
-  double dv_dy_per_s;
-} OceanNavCurrentSample;
-
-/**
- * Vehicle parameters. Initialise with `ocean_nav_glider_params_default`.
- */
-typedef struct {
-  /**
-   * `sizeof(OceanNavGliderParams)`, set by `ocean_nav_glider_params_default`.
-   */
-  uint32_t struct_size;
-  /**
-   * Constant speed through the water, m/s (> 0).
-   */
-  double speed_mps;
-  /**
-   * Largest turn-rate magnitude, rad/s (> 0); commands beyond it are saturated.
-   */
-  double max_turn_rate_radps;
-  /**
-   * One of `OceanNavIntegrator` (RK4 by default).
-   */
-  int32_t integrator;
-  /**
-   * Unused; set to 0.
-   */
-  int32_t reserved;
-} OceanNavGliderParams;
-
-/**
- * Vehicle state: position in the local east-north frame (m) and heading (rad, counter-clockwise
- * from east).
- */
-typedef struct {
-  double x_m;
-  double y_m;
-  double heading_rad;
-} OceanNavState;
-
-/**
  * Parameters of an analytic field. Initialise with `ocean_nav_analytic_options_default`.
  * The domain is the rectangle `[0, width_m] × [0, height_m]`.
  */
@@ -781,6 +675,44 @@ typedef struct {
 } OceanNavObstacle;
 
 /**
+ * The current at one point and time, as `ocean_nav_field_sample` returns it.
+ */
+typedef struct {
+  /**
+   * One of `OceanNavMedium`: water, land, outside the domain, outside the time span.
+   */
+  int32_t medium;
+  /**
+   * Unused; 0.
+   */
+  int32_t reserved;
+  /**
+   * Eastward current, m/s.
+   */
+  double u_mps;
+  /**
+   * Northward current, m/s.
+   */
+  double v_mps;
+  /**
+   * ∂u/∂x, 1/s.
+   */
+  double du_dx_per_s;
+  /**
+   * ∂u/∂y, 1/s.
+   */
+  double du_dy_per_s;
+  /**
+   * ∂v/∂x, 1/s.
+   */
+  double dv_dx_per_s;
+  /**
+   * ∂v/∂y, 1/s.
+   */
+  double dv_dy_per_s;
+} OceanNavCurrentSample;
+
+/**
  * Everything `ocean_nav_field_info` tells about a field.
  */
 typedef struct {
@@ -852,6 +784,74 @@ typedef struct {
 } OceanNavFieldInfo;
 
 /**
+ * How `ocean_nav_field_new_from_arrays` reads the caller's arrays (scalars only, so that the
+ * struct crosses every FFI, MATLAB's `loadlibrary` included). Initialise with
+ * `ocean_nav_array_field_options_default`.
+ */
+typedef struct {
+  /**
+   * `sizeof(OceanNavArrayFieldOptions)`, set by `ocean_nav_array_field_options_default`.
+   */
+  uint32_t struct_size;
+  /**
+   * One of `OceanNavArrayGrid` (default LON_LAT).
+   */
+  int32_t grid;
+  /**
+   * One of `OceanNavTimeOutside` (default STRICT).
+   */
+  int32_t time_outside;
+  /**
+   * Grid cell of the field (m); 0 (the default) for the data's native resolution (lon/lat:
+   * as the file loader computes it; x/y: the spacing, which is the only value accepted).
+   */
+  double cell_size_m;
+  /**
+   * The point the plane's origin stands for (degrees). Lon/lat grids: NaN (the default) for
+   * the centre of the data, as the loader does. x/y grids: the latitude/longitude of
+   * `(0, 0)` m, which makes the field geographic; NaN for a plain plane field.
+   */
+  double reference_lat_deg;
+  double reference_lon_deg;
+} OceanNavArrayFieldOptions;
+
+/**
+ * Vehicle parameters. Initialise with `ocean_nav_glider_params_default`.
+ */
+typedef struct {
+  /**
+   * `sizeof(OceanNavGliderParams)`, set by `ocean_nav_glider_params_default`.
+   */
+  uint32_t struct_size;
+  /**
+   * Constant speed through the water, m/s (> 0).
+   */
+  double speed_mps;
+  /**
+   * Largest turn-rate magnitude, rad/s (> 0); commands beyond it are saturated.
+   */
+  double max_turn_rate_radps;
+  /**
+   * One of `OceanNavIntegrator` (RK4 by default).
+   */
+  int32_t integrator;
+  /**
+   * Unused; set to 0.
+   */
+  int32_t reserved;
+} OceanNavGliderParams;
+
+/**
+ * Vehicle state: position in the local east-north frame (m) and heading (rad, counter-clockwise
+ * from east).
+ */
+typedef struct {
+  double x_m;
+  double y_m;
+  double heading_rad;
+} OceanNavState;
+
+/**
  * Parameters of a derived forecast. Initialise with `ocean_nav_forecast_options_default`;
  * only the members of the chosen kind are used, but every number is checked (a NaN anywhere
  * is refused), so a mistake in an unused member does not go unnoticed.
@@ -908,6 +908,93 @@ typedef struct {
    */
   double eddy_period_s;
 } OceanNavForecastOptions;
+
+/**
+ * What to load from a NetCDF file. Initialise with `ocean_nav_netcdf_options_default`, then
+ * change what you need. NaN means "not set" for the floating-point fields.
+ */
+typedef struct {
+  /**
+   * `sizeof(OceanNavNetcdfOptions)`, set by `ocean_nav_netcdf_options_default`.
+   */
+  uint32_t struct_size;
+  /**
+   * One of `OceanNavNetcdfConvention` (default AUTO).
+   */
+  int32_t convention;
+  /**
+   * One of `OceanNavVertical` (default SURFACE).
+   */
+  int32_t vertical;
+  /**
+   * Level index for `OCEAN_NAV_VERTICAL_LEVEL`.
+   */
+  int32_t level;
+  /**
+   * One of `OceanNavTimeOutside` (default STRICT).
+   */
+  int32_t time_outside;
+  /**
+   * Time window, Unix seconds; the steps covering it are kept. NaN: open at that end.
+   */
+  double t_start_unix_s;
+  double t_end_unix_s;
+  /**
+   * Bounding box in degrees; all four NaN (the default) for the whole file. A box that
+   * crosses the antimeridian is written with `east_deg > 180`.
+   */
+  double south_deg;
+  double north_deg;
+  double west_deg;
+  double east_deg;
+  /**
+   * Grid cell of the loaded field (m); 0 (the default) for the file's native resolution.
+   */
+  double cell_size_m;
+  /**
+   * Origin of the field's plane; NaN (the default) for the centre of the box or data.
+   */
+  double reference_lat_deg;
+  double reference_lon_deg;
+  /**
+   * Variable names that replace auto-detection: NUL-terminated, empty (the default) to
+   * detect. `u`/`v` are the eastward/northward (CF) or ξ/η (ROMS) velocities; `lon`/`lat`
+   * the 1-D (CF) or rho-point (ROMS) coordinates.
+   */
+  char u_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  char v_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  char time_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  char lon_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  char lat_variable[OCEAN_NAV_NETCDF_NAME_LEN];
+  /**
+   * Unix time (s) of the model's initialisation, for files whose time has no reference
+   * date (CROCO `units = "second"`). NaN (the default): such times count from the artificial
+   * epoch 1970-01-01 00:00 UTC (Unix 0) and `OceanNavFieldInfo.times_are_relative` is 1.
+   * Refused (`INVALID_ARGUMENT`) for files whose time units name a date.
+   */
+  double time_reference_unix_s;
+  /**
+   * A separate ROMS/CROCO grid file (`croco_grd.nc`), NUL-terminated, that supplies the
+   * rho-point coordinates, `angle` and the masks; empty (the default) for none.
+   */
+  char grid_file[OCEAN_NAV_NETCDF_PATH_LEN];
+  /**
+   * Depth (m below the sea surface, 0 to 12000) for `OCEAN_NAV_VERTICAL_DEPTH`; NaN (the
+   * default) otherwise.
+   */
+  double depth_m;
+  /**
+   * The band `[depth_top_m, depth_bottom_m]` (m below the sea surface, top < bottom) for
+   * `OCEAN_NAV_VERTICAL_DEPTH_BAND`; NaN (the default) otherwise. A depth or band below the
+   * data (the deepest level, or every water column of the selection) is `INVALID_ARGUMENT`.
+   */
+  double depth_top_m;
+  double depth_bottom_m;
+  /**
+   * One of `OceanNavBandCoverage` (default STRICT).
+   */
+  int32_t band_coverage;
+} OceanNavNetcdfOptions;
 
 /**
  * One mission. Initialise with `ocean_nav_mission_options_default`, then set start and goal.
@@ -1013,93 +1100,6 @@ typedef struct {
    */
   double min_distance_m;
 } OceanNavRolloutSummary;
-
-/**
- * What to load from a NetCDF file. Initialise with `ocean_nav_netcdf_options_default`, then
- * change what you need. NaN means "not set" for the floating-point fields.
- */
-typedef struct {
-  /**
-   * `sizeof(OceanNavNetcdfOptions)`, set by `ocean_nav_netcdf_options_default`.
-   */
-  uint32_t struct_size;
-  /**
-   * One of `OceanNavNetcdfConvention` (default AUTO).
-   */
-  int32_t convention;
-  /**
-   * One of `OceanNavVertical` (default SURFACE).
-   */
-  int32_t vertical;
-  /**
-   * Level index for `OCEAN_NAV_VERTICAL_LEVEL`.
-   */
-  int32_t level;
-  /**
-   * One of `OceanNavTimeOutside` (default STRICT).
-   */
-  int32_t time_outside;
-  /**
-   * Time window, Unix seconds; the steps covering it are kept. NaN: open at that end.
-   */
-  double t_start_unix_s;
-  double t_end_unix_s;
-  /**
-   * Bounding box in degrees; all four NaN (the default) for the whole file. A box that
-   * crosses the antimeridian is written with `east_deg > 180`.
-   */
-  double south_deg;
-  double north_deg;
-  double west_deg;
-  double east_deg;
-  /**
-   * Grid cell of the loaded field (m); 0 (the default) for the file's native resolution.
-   */
-  double cell_size_m;
-  /**
-   * Origin of the field's plane; NaN (the default) for the centre of the box or data.
-   */
-  double reference_lat_deg;
-  double reference_lon_deg;
-  /**
-   * Variable names that replace auto-detection: NUL-terminated, empty (the default) to
-   * detect. `u`/`v` are the eastward/northward (CF) or ξ/η (ROMS) velocities; `lon`/`lat`
-   * the 1-D (CF) or rho-point (ROMS) coordinates.
-   */
-  char u_variable[OCEAN_NAV_NETCDF_NAME_LEN];
-  char v_variable[OCEAN_NAV_NETCDF_NAME_LEN];
-  char time_variable[OCEAN_NAV_NETCDF_NAME_LEN];
-  char lon_variable[OCEAN_NAV_NETCDF_NAME_LEN];
-  char lat_variable[OCEAN_NAV_NETCDF_NAME_LEN];
-  /**
-   * Unix time (s) of the model's initialisation, for files whose time has no reference
-   * date (CROCO `units = "second"`). NaN (the default): such times count from the artificial
-   * epoch 1970-01-01 00:00 UTC (Unix 0) and `OceanNavFieldInfo.times_are_relative` is 1.
-   * Refused (`INVALID_ARGUMENT`) for files whose time units name a date.
-   */
-  double time_reference_unix_s;
-  /**
-   * A separate ROMS/CROCO grid file (`croco_grd.nc`), NUL-terminated, that supplies the
-   * rho-point coordinates, `angle` and the masks; empty (the default) for none.
-   */
-  char grid_file[OCEAN_NAV_NETCDF_PATH_LEN];
-  /**
-   * Depth (m below the sea surface, 0 to 12000) for `OCEAN_NAV_VERTICAL_DEPTH`; NaN (the
-   * default) otherwise.
-   */
-  double depth_m;
-  /**
-   * The band `[depth_top_m, depth_bottom_m]` (m below the sea surface, top < bottom) for
-   * `OCEAN_NAV_VERTICAL_DEPTH_BAND`; NaN (the default) otherwise. A depth or band below the
-   * data (the deepest level, or every water column of the selection) is `INVALID_ARGUMENT`.
-   */
-  double depth_top_m;
-  double depth_bottom_m;
-  /**
-   * One of `OceanNavBandCoverage` (default STRICT).
-   */
-  int32_t band_coverage;
-} OceanNavNetcdfOptions;
 
 /**
  * Options of `ocean_nav_plan` and of a planner. Initialise with
@@ -1623,6 +1623,75 @@ OceanNavStatus ocean_nav_last_error(char *buf, size_t len, size_t *needed);
 OceanNavStatus ocean_nav_struct_size(const char *type_name, uint32_t *size);
 
 /**
+ * Fills `out` with the default options of analytic pattern `kind` (one of
+ * `OceanNavPatternKind`): a 5 km square domain with 100 m cells, peak speed 0.5 m/s, length
+ * scale 1 km, period 2 h.
+ */
+OceanNavStatus ocean_nav_analytic_options_default(int32_t kind, OceanNavAnalyticOptions *out);
+
+/**
+ * Makes an analytic current field: one of the paper's patterns (vortex, meander, spin,
+ * centripetal), uniform flow or the double gyre, with `obstacle_count` obstacles at
+ * `obstacles` (NULL when 0) that count as land.
+ *
+ * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for an unknown kind, a non-finite or
+ * out-of-range parameter, or a malformed obstacle. On success `*out` receives a new field to
+ * release with `ocean_nav_field_free`.
+ */
+OceanNavStatus ocean_nav_field_new_analytic(const OceanNavAnalyticOptions *options,
+                                            const OceanNavObstacle *obstacles,
+                                            size_t obstacle_count,
+                                            OceanNavField **out);
+
+/**
+ * Samples the field at `(x_m, y_m)` (local east-north metres) and time `t_s` (seconds from
+ * the field's start): the current, its spatial Jacobian, and the medium there. Points on land
+ * or outside the domain are not errors: `out->medium` says so.
+ *
+ * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` when a coordinate is NaN or infinite.
+ */
+OceanNavStatus ocean_nav_field_sample(const OceanNavField *field,
+                                      double x_m,
+                                      double y_m,
+                                      double t_s,
+                                      OceanNavCurrentSample *out);
+
+/**
+ * Releases a field made by this library. NULL is accepted and ignored.
+ */
+void ocean_nav_field_free(OceanNavField *field);
+
+/**
+ * Describes a field: its extent in metres (and, when geographic, in degrees), resolution,
+ * time span, number of time steps, start time and reference point.
+ */
+OceanNavStatus ocean_nav_field_info(const OceanNavField *field, OceanNavFieldInfo *out);
+
+/**
+ * Converts longitude/latitude (degrees) to the field's plane coordinates (m).
+ *
+ * Returns `INVALID_ARGUMENT` for a field without a geographic reference or non-finite input,
+ * `OUTSIDE_DOMAIN` for a point the plane cannot represent (90° of longitude or more from the
+ * reference, or beyond the poles).
+ */
+OceanNavStatus ocean_nav_field_lonlat_to_xy(const OceanNavField *field,
+                                            double lon_deg,
+                                            double lat_deg,
+                                            double *x_m,
+                                            double *y_m);
+
+/**
+ * Converts the field's plane coordinates (m) to longitude/latitude (degrees, longitude in
+ * [-180, 180)). Returns `INVALID_ARGUMENT` for a field without a geographic reference or
+ * non-finite input.
+ */
+OceanNavStatus ocean_nav_field_xy_to_lonlat(const OceanNavField *field,
+                                            double x_m,
+                                            double y_m,
+                                            double *lon_deg,
+                                            double *lat_deg);
+
+/**
  * Fills `out` with the default options of `ocean_nav_field_new_from_arrays`: a lon/lat grid,
  * native resolution, reference at the data's centre (NaN), strict time span.
  */
@@ -1758,75 +1827,6 @@ OceanNavStatus ocean_nav_glider_step_batch(const OceanNavField *field,
                                            int32_t *medium);
 
 /**
- * Fills `out` with the default options of analytic pattern `kind` (one of
- * `OceanNavPatternKind`): a 5 km square domain with 100 m cells, peak speed 0.5 m/s, length
- * scale 1 km, period 2 h.
- */
-OceanNavStatus ocean_nav_analytic_options_default(int32_t kind, OceanNavAnalyticOptions *out);
-
-/**
- * Makes an analytic current field: one of the paper's patterns (vortex, meander, spin,
- * centripetal), uniform flow or the double gyre, with `obstacle_count` obstacles at
- * `obstacles` (NULL when 0) that count as land.
- *
- * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` for an unknown kind, a non-finite or
- * out-of-range parameter, or a malformed obstacle. On success `*out` receives a new field to
- * release with `ocean_nav_field_free`.
- */
-OceanNavStatus ocean_nav_field_new_analytic(const OceanNavAnalyticOptions *options,
-                                            const OceanNavObstacle *obstacles,
-                                            size_t obstacle_count,
-                                            OceanNavField **out);
-
-/**
- * Samples the field at `(x_m, y_m)` (local east-north metres) and time `t_s` (seconds from
- * the field's start): the current, its spatial Jacobian, and the medium there. Points on land
- * or outside the domain are not errors: `out->medium` says so.
- *
- * Returns `OCEAN_NAV_STATUS_INVALID_ARGUMENT` when a coordinate is NaN or infinite.
- */
-OceanNavStatus ocean_nav_field_sample(const OceanNavField *field,
-                                      double x_m,
-                                      double y_m,
-                                      double t_s,
-                                      OceanNavCurrentSample *out);
-
-/**
- * Releases a field made by this library. NULL is accepted and ignored.
- */
-void ocean_nav_field_free(OceanNavField *field);
-
-/**
- * Describes a field: its extent in metres (and, when geographic, in degrees), resolution,
- * time span, number of time steps, start time and reference point.
- */
-OceanNavStatus ocean_nav_field_info(const OceanNavField *field, OceanNavFieldInfo *out);
-
-/**
- * Converts longitude/latitude (degrees) to the field's plane coordinates (m).
- *
- * Returns `INVALID_ARGUMENT` for a field without a geographic reference or non-finite input,
- * `OUTSIDE_DOMAIN` for a point the plane cannot represent (90° of longitude or more from the
- * reference, or beyond the poles).
- */
-OceanNavStatus ocean_nav_field_lonlat_to_xy(const OceanNavField *field,
-                                            double lon_deg,
-                                            double lat_deg,
-                                            double *x_m,
-                                            double *y_m);
-
-/**
- * Converts the field's plane coordinates (m) to longitude/latitude (degrees, longitude in
- * [-180, 180)). Returns `INVALID_ARGUMENT` for a field without a geographic reference or
- * non-finite input.
- */
-OceanNavStatus ocean_nav_field_xy_to_lonlat(const OceanNavField *field,
-                                            double x_m,
-                                            double y_m,
-                                            double *lon_deg,
-                                            double *lat_deg);
-
-/**
  * Fills `out` with the default forecast options: persistence issued at t = 0; 6 h lag; 50 km
  * smoothing with hourly snapshots up to the truth's end; 0.1 m/s eddies 50 km across, 16
  * modes turning over 5 days, seed 0.
@@ -1847,6 +1847,71 @@ OceanNavStatus ocean_nav_forecast_options_default(OceanNavForecastOptions *out);
 OceanNavStatus ocean_nav_field_new_forecast(const OceanNavField *truth,
                                             const OceanNavForecastOptions *options,
                                             OceanNavField **out);
+
+/**
+ * Fills `out` with the default NetCDF options: auto-detected convention and variables, the
+ * surface, the whole file, every time step, native resolution, strict time span.
+ */
+OceanNavStatus ocean_nav_netcdf_options_default(OceanNavNetcdfOptions *out);
+
+/**
+ * Loads the ocean current of a NetCDF file into a new field.
+ *
+ * Reads native ROMS/CROCO output (curvilinear C-grid: `u`/`v` averaged to rho-points and
+ * rotated by `angle`; surface `u_sur`/`v_sur`, a level of 3-D `u`/`v`, or `ubar`/`vbar`) and
+ * regular CF latitude/longitude products (Copernicus `uo`/`vo`, HYCOM `water_u`/`water_v`, or
+ * `standard_name` eastward/northward_sea_water_velocity); a separate CROCO grid file may
+ * supply coordinates, angle and masks (`grid_file`). Masks, fill values and NaN become land,
+ * and the coastline stays where the model has it: each source point's model cell is water or
+ * land in the field (to a quarter of a source cell), and near the coast the current
+ * interpolates water values only. Packed values are unpacked; times follow the CF `units`
+ * (standard, gregorian, proleptic_gregorian, julian, noleap/365_day, all_leap/366_day or
+ * 360_day calendar; CROCO's time since initialisation from `time_reference_unix_s` or an
+ * artificial epoch). The data are regridded onto a regular grid in a local east-north plane
+ * (metres, transverse Mercator about the reference point; see `ocean_nav_field_info`),
+ * bilinear in space and linear in time. Only the selected slice is read.
+ *
+ * `path` is a NUL-terminated UTF-8 file name; `options` may be NULL for the defaults. On success
+ * `*out` receives a new field, to release with `ocean_nav_field_free`. A loaded field is
+ * immutable: it may be shared between threads and sampled from all of them at once.
+ *
+ * Errors (the message from `ocean_nav_last_error` names the file and the problem):
+ * `FILE_NOT_FOUND`, `MALFORMED_FILE` (not NetCDF, truncated, degenerate coordinates, bad
+ * dates), `MISSING_VARIABLE`, `GRID_MISMATCH` (u/v shapes that do not fit the rho grid),
+ * `UNSUPPORTED` (calendar, time unit, area too large for one plane), `EMPTY_SELECTION` (a
+ * window or box that selects nothing, all values fill), `INVALID_ARGUMENT` (bad options),
+ * `TOO_LARGE` (the data to read or the grid to build exceed the memory limit of
+ * `ocean_nav_set_memory_limit`).
+ *
+ * Before the file reaches libnetcdf/HDF5 its signature is checked, and before each read the
+ * declared size of what is read is checked against the file's size (a small file declaring
+ * gigabytes is `MALFORMED_FILE`, not read) and the memory limit. Values that are not finite or
+ * exceed 1000 m/s after unpacking (e.g. a wrong `scale_factor`) make the file `MALFORMED_FILE`.
+ * libnetcdf and HDF5 still parse the rest, and these C libraries have crashed on crafted or
+ * damaged files: load files from untrusted sources in a separate process.
+ */
+OceanNavStatus ocean_nav_field_load_netcdf(const char *path,
+                                           const OceanNavNetcdfOptions *options,
+                                           OceanNavField **out);
+
+/**
+ * Loads several NetCDF files that form one time series (daily files of a model, say) into one
+ * new field, as `ocean_nav_field_load_netcdf` loads one.
+ *
+ * `paths` is a NUL-terminated list of file names separated by newlines (`'\n'`), in time
+ * order; an entry whose file name (last component) holds `*`, `?` or `[set]` stands for the
+ * matching files of its directory, sorted by name. The files must share one grid and their
+ * times ascend strictly from file to file. `options` (NULL for the defaults) apply as to one
+ * file; the time window selects on the joined time axis, and files with no selected step are
+ * not read beyond their time axis.
+ *
+ * Errors name the file that does not fit: `GRID_MISMATCH` (another grid, or times that overlap
+ * or descend), `MISSING_VARIABLE`, `FILE_NOT_FOUND` (also a pattern that matches nothing),
+ * `EMPTY_SELECTION` (a window outside the series), and the single-file errors.
+ */
+OceanNavStatus ocean_nav_field_load_netcdf_series(const char *paths,
+                                                  const OceanNavNetcdfOptions *options,
+                                                  OceanNavField **out);
 
 /**
  * Fills `out` with the default vehicle: 1 m/s, 0.02 rad/s turn-rate limit, RK4.
@@ -1953,71 +2018,6 @@ OceanNavStatus ocean_nav_rollout_forecast(const OceanNavField *field,
                                           size_t capacity,
                                           size_t *needed,
                                           OceanNavRolloutSummary *summary);
-
-/**
- * Fills `out` with the default NetCDF options: auto-detected convention and variables, the
- * surface, the whole file, every time step, native resolution, strict time span.
- */
-OceanNavStatus ocean_nav_netcdf_options_default(OceanNavNetcdfOptions *out);
-
-/**
- * Loads the ocean current of a NetCDF file into a new field.
- *
- * Reads native ROMS/CROCO output (curvilinear C-grid: `u`/`v` averaged to rho-points and
- * rotated by `angle`; surface `u_sur`/`v_sur`, a level of 3-D `u`/`v`, or `ubar`/`vbar`) and
- * regular CF latitude/longitude products (Copernicus `uo`/`vo`, HYCOM `water_u`/`water_v`, or
- * `standard_name` eastward/northward_sea_water_velocity); a separate CROCO grid file may
- * supply coordinates, angle and masks (`grid_file`). Masks, fill values and NaN become land,
- * and the coastline stays where the model has it: each source point's model cell is water or
- * land in the field (to a quarter of a source cell), and near the coast the current
- * interpolates water values only. Packed values are unpacked; times follow the CF `units`
- * (standard, gregorian, proleptic_gregorian, julian, noleap/365_day, all_leap/366_day or
- * 360_day calendar; CROCO's time since initialisation from `time_reference_unix_s` or an
- * artificial epoch). The data are regridded onto a regular grid in a local east-north plane
- * (metres, transverse Mercator about the reference point; see `ocean_nav_field_info`),
- * bilinear in space and linear in time. Only the selected slice is read.
- *
- * `path` is a NUL-terminated UTF-8 file name; `options` may be NULL for the defaults. On success
- * `*out` receives a new field, to release with `ocean_nav_field_free`. A loaded field is
- * immutable: it may be shared between threads and sampled from all of them at once.
- *
- * Errors (the message from `ocean_nav_last_error` names the file and the problem):
- * `FILE_NOT_FOUND`, `MALFORMED_FILE` (not NetCDF, truncated, degenerate coordinates, bad
- * dates), `MISSING_VARIABLE`, `GRID_MISMATCH` (u/v shapes that do not fit the rho grid),
- * `UNSUPPORTED` (calendar, time unit, area too large for one plane), `EMPTY_SELECTION` (a
- * window or box that selects nothing, all values fill), `INVALID_ARGUMENT` (bad options),
- * `TOO_LARGE` (the data to read or the grid to build exceed the memory limit of
- * `ocean_nav_set_memory_limit`).
- *
- * Before the file reaches libnetcdf/HDF5 its signature is checked, and before each read the
- * declared size of what is read is checked against the file's size (a small file declaring
- * gigabytes is `MALFORMED_FILE`, not read) and the memory limit. Values that are not finite or
- * exceed 1000 m/s after unpacking (e.g. a wrong `scale_factor`) make the file `MALFORMED_FILE`.
- * libnetcdf and HDF5 still parse the rest, and these C libraries have crashed on crafted or
- * damaged files: load files from untrusted sources in a separate process.
- */
-OceanNavStatus ocean_nav_field_load_netcdf(const char *path,
-                                           const OceanNavNetcdfOptions *options,
-                                           OceanNavField **out);
-
-/**
- * Loads several NetCDF files that form one time series (daily files of a model, say) into one
- * new field, as `ocean_nav_field_load_netcdf` loads one.
- *
- * `paths` is a NUL-terminated list of file names separated by newlines (`'\n'`), in time
- * order; an entry whose file name (last component) holds `*`, `?` or `[set]` stands for the
- * matching files of its directory, sorted by name. The files must share one grid and their
- * times ascend strictly from file to file. `options` (NULL for the defaults) apply as to one
- * file; the time window selects on the joined time axis, and files with no selected step are
- * not read beyond their time axis.
- *
- * Errors name the file that does not fit: `GRID_MISMATCH` (another grid, or times that overlap
- * or descend), `MISSING_VARIABLE`, `FILE_NOT_FOUND` (also a pattern that matches nothing),
- * `EMPTY_SELECTION` (a window outside the series), and the single-file errors.
- */
-OceanNavStatus ocean_nav_field_load_netcdf_series(const char *paths,
-                                                  const OceanNavNetcdfOptions *options,
-                                                  OceanNavField **out);
 
 /**
  * Fills `out` with the default plan options: the default vehicle (1 m/s, 0.02 rad/s, RK4),

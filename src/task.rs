@@ -13,7 +13,9 @@ pub struct Mission {
     pub start: GliderState,
     /// Time of the start, seconds from the field's `t = 0`.
     pub start_time_s: f64,
-    pub goal_in_world: [f64; 2],
+    /// The goal in the field's x/y frame (m).
+    #[serde(alias = "goal_in_world")]
+    pub goal_in_world_m: [f64; 2],
     /// The goal counts as reached once the track comes within this distance (m).
     pub goal_radius_m: f64,
     pub glider: Glider,
@@ -26,11 +28,11 @@ pub struct Mission {
 impl Mission {
     /// A mission with the library's defaults: 100 m goal radius, 20 s steps, 300 steps (6000 s),
     /// as in the paper's episodes.
-    pub fn new(start: GliderState, goal_in_world: [f64; 2]) -> Self {
+    pub fn new(start: GliderState, goal_in_world_m: [f64; 2]) -> Self {
         Mission {
             start,
             start_time_s: 0.0,
-            goal_in_world,
+            goal_in_world_m,
             goal_radius_m: 100.0,
             glider: Glider::default(),
             dt_s: 20.0,
@@ -47,8 +49,8 @@ impl Mission {
     pub fn validate(&self, field: &dyn CurrentField) -> Result<()> {
         self.start.validated()?;
         ensure_finite("start_time_s", self.start_time_s)?;
-        ensure_finite("goal x", self.goal_in_world[0])?;
-        ensure_finite("goal y", self.goal_in_world[1])?;
+        ensure_finite("goal x", self.goal_in_world_m[0])?;
+        ensure_finite("goal y", self.goal_in_world_m[1])?;
         ensure_positive("goal_radius_m", self.goal_radius_m)?;
         ensure_positive("dt_s", self.dt_s)?;
         ensure_positive("time_limit_s", self.time_limit_s)?;
@@ -57,6 +59,6 @@ impl Mission {
             return Err(Error::invalid(format!("time_limit_s / dt_s = {} steps is more than 10 million", self.max_steps())));
         }
         crate::fields::land::require_water(field, "start", [self.start.x_m, self.start.y_m], self.start_time_s)?;
-        crate::fields::land::require_water(field, "goal", self.goal_in_world, self.start_time_s)
+        crate::fields::land::require_water(field, "goal", self.goal_in_world_m, self.start_time_s)
     }
 }

@@ -311,8 +311,8 @@ fn real_basin_suites_fit_a_glider() {
     check_summaries(&json, 3, 2, 1);
     for t in json["trials"].as_array().unwrap() {
         let m = &t["mission"];
-        let d = (m["goal_in_world"][0].as_f64().unwrap() - m["start"]["x_m"].as_f64().unwrap())
-            .hypot(m["goal_in_world"][1].as_f64().unwrap() - m["start"]["y_m"].as_f64().unwrap());
+        let d = (m["goal_in_world_m"][0].as_f64().unwrap() - m["start"]["x_m"].as_f64().unwrap())
+            .hypot(m["goal_in_world_m"][1].as_f64().unwrap() - m["start"]["y_m"].as_f64().unwrap());
         assert!((300e3..=800e3).contains(&d), "{d} m");
         assert_eq!(m["glider"]["speed_mps"], 0.4);
         assert!((m["time_limit_s"].as_f64().unwrap() - 25.0 * 86400.0).abs() < 1.0);

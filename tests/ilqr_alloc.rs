@@ -58,7 +58,7 @@ fn solves_and_mpc_steps_do_not_allocate_once_warm() {
         glider,
         start,
         start_time_s: t,
-        goal_in_world: [4300.0, 4000.0],
+        goal_in_world_m: [4300.0, 4000.0],
         dt_s: 20.0,
         horizon_steps: 200,
     };
@@ -87,7 +87,7 @@ fn solves_and_mpc_steps_do_not_allocate_once_warm() {
             glider: &glider,
             state: *state,
             t_s: t,
-            goal_in_world: [4300.0, 4000.0],
+            goal_in_world_m: [4300.0, 4000.0],
             goal_radius_m: 100.0,
             dt_s: 20.0,
             step_index: k,

@@ -33,7 +33,7 @@ fn problem<'a>(field: &'a dyn CurrentField, integrator: Integrator, start: Glide
         glider: Glider { integrator, ..Glider::default() },
         start,
         start_time_s: 333.0,
-        goal_in_world: [3900.0, 3600.0],
+        goal_in_world_m: [3900.0, 3600.0],
         dt_s: 20.0,
         horizon_steps: n,
     }

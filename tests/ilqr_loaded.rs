@@ -38,7 +38,7 @@ fn problem(field: &GriddedField, integrator: Integrator, n: usize) -> Problem<'_
         glider: Glider { integrator, ..Glider::default() },
         start: GliderState::new(START.0, START.1, START.2),
         start_time_s: 500.0,
-        goal_in_world: GOAL,
+        goal_in_world_m: GOAL,
         dt_s: 20.0,
         horizon_steps: n,
     }

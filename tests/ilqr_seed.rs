@@ -64,7 +64,8 @@ fn seeded_plans_land_within_ten_percent_of_t_star() {
                 let t_star = min_travel_time(&f, [start.x_m, start.y_m], 0.0, goal, glider.speed_mps, &reference)
                     .unwrap_or_else(|e| panic!("{} {peak}: T* failed: {e}", kind.name()))
                     .travel_time_s;
-                let problem = Problem { field: &f, glider, start, start_time_s: 0.0, goal_in_world: goal, dt_s: DT_S, horizon_steps: 300 };
+                let problem =
+                    Problem { field: &f, glider, start, start_time_s: 0.0, goal_in_world_m: goal, dt_s: DT_S, horizon_steps: 300 };
                 if t_star > 300.0 * DT_S {
                     // Out of reach within the horizon even for the free-heading vehicle.
                     continue;
@@ -111,7 +112,7 @@ fn without_seeding_the_old_plan_is_reproduced() {
         glider: Glider::default(),
         start: GliderState::new(700.0, 900.0, 0.4),
         start_time_s: 0.0,
-        goal_in_world: [4100.0, 3800.0],
+        goal_in_world_m: [4100.0, 3800.0],
         dt_s: DT_S,
         horizon_steps: 250,
     };
@@ -149,7 +150,7 @@ fn when_t_star_fails_the_solve_falls_back_to_the_plain_initialisation() {
         glider: Glider::default(),
         start: GliderState::new(4000.0, 2500.0, 3.0),
         start_time_s: 0.0,
-        goal_in_world: [1000.0, 2500.0],
+        goal_in_world_m: [1000.0, 2500.0],
         dt_s: DT_S,
         horizon_steps: 100,
     };
@@ -169,7 +170,7 @@ fn when_t_star_fails_the_solve_falls_back_to_the_plain_initialisation() {
         glider: Glider::default(),
         start: GliderState::new(600.0, 600.0, 0.0),
         start_time_s: 0.0,
-        goal_in_world: [4300.0, 4000.0],
+        goal_in_world_m: [4300.0, 4000.0],
         dt_s: DT_S,
         horizon_steps: 10,
     };

@@ -18,7 +18,7 @@ fn still_water() -> AnalyticField {
 }
 
 fn problem(field: &dyn CurrentField, start: GliderState, goal: [f64; 2], n: usize) -> Problem<'_> {
-    Problem { field, glider: Glider::default(), start, start_time_s: 0.0, goal_in_world: goal, dt_s: 20.0, horizon_steps: n }
+    Problem { field, glider: Glider::default(), start, start_time_s: 0.0, goal_in_world_m: goal, dt_s: 20.0, horizon_steps: n }
 }
 
 /// Start/goal pairs whose goal lies 3–5 km away across each pattern.
@@ -453,7 +453,7 @@ fn bad_input_is_an_error_not_a_crash() {
     assert!(matches!(solver.solve(&bad_dt, None), Err(Error::InvalidArgument(_))));
     assert!(matches!(solver.solve(&ok, Some(&[0.0; 49])), Err(Error::InvalidArgument(_))));
     assert!(matches!(solver.solve(&ok, Some(&[f64::NAN; 50])), Err(Error::InvalidArgument(_))));
-    let goal_on_land = Problem { goal_in_world: [2500.0, 2400.0], ..ok };
+    let goal_on_land = Problem { goal_in_world_m: [2500.0, 2400.0], ..ok };
     assert!(matches!(plan(&goal_on_land, 100.0, &IlqrOptions::default(), None), Err(Error::OnLand(_))));
     let mut bad = IlqrOptions::default();
     bad.cost.control_weight = -1.0;

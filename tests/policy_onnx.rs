@@ -42,7 +42,7 @@ fn inputs(contract: &PolicyContract, n: usize) -> (Vec<f32>, Vec<f32>) {
     let builder = ocean_nav::controllers::policy::ObservationBuilder::new(contract).unwrap();
     let mut history = ObservationHistory::new(&builder);
     for (k, p) in track.iter().enumerate().take(n - 1 + 4) {
-        history.observe(&builder, &field, &p.state, 1.0, mission.goal_in_world, p.t_s).unwrap();
+        history.observe(&builder, &field, &p.state, 1.0, mission.goal_in_world_m, p.t_s).unwrap();
         if k >= 4 {
             let (mut fi, mut vi) = (vec![0.0; s.field_len()], vec![0.0; s.vehicle_len()]);
             history.write_inputs(&mut fi, &mut vi).unwrap();

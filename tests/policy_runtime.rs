@@ -35,7 +35,7 @@ fn recorded_inputs(builder: &ObservationBuilder, field: &AnalyticField, steps: u
     let (fl, vl) = (builder.history_length() * builder.patch_len(), builder.history_length() * builder.vehicle_len());
     let (mut f, mut v) = (Vec::new(), Vec::new());
     for p in track.iter().take(steps) {
-        history.observe(builder, field, &p.state, 1.0, mission.goal_in_world, p.t_s).unwrap();
+        history.observe(builder, field, &p.state, 1.0, mission.goal_in_world_m, p.t_s).unwrap();
         let (mut fi, mut vi) = (vec![0.0; fl], vec![0.0; vl]);
         history.write_inputs(&mut fi, &mut vi).unwrap();
         f.extend(fi);
@@ -181,7 +181,7 @@ fn the_policy_flies_missions_as_a_controller() {
     let mut agent = Agent::new(Arc::clone(&policy), AgentOptions::default()).unwrap();
     for p in &flown.trajectory[..flown.trajectory.len() - 1] {
         assert!(rates.contains(&p.turn_rate_radps), "{} is not an action", p.turn_rate_radps);
-        let d = agent.act(&field, &p.state, mission.goal_in_world, p.t_s).unwrap();
+        let d = agent.act(&field, &p.state, mission.goal_in_world_m, p.t_s).unwrap();
         assert_eq!(d.turn_rate_radps, p.turn_rate_radps);
     }
     // A second rollout starts afresh (reset clears the history): the same track.

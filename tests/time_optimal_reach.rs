@@ -29,7 +29,7 @@ fn a_centripetal_goal_lost_to_the_first_turn_is_reached() {
     let options = mission_options(&MinTimeOptions::default(), &mission);
     let start = [mission.start.x_m, mission.start.y_m];
     let reference = MinTimeOptions { target_relative_accuracy: 0.005, ..options };
-    let t_star = min_travel_time(&field, start, mission.start_time_s, mission.goal_in_world, mission.glider.speed_mps, &reference)
+    let t_star = min_travel_time(&field, start, mission.start_time_s, mission.goal_in_world_m, mission.glider.speed_mps, &reference)
         .expect("T* calls the goal reachable")
         .travel_time_s;
     let mut controller = TimeOptimal::new(options);

@@ -134,7 +134,7 @@ fn tiny_training_is_reproducible_resumable_and_exports_an_equivalent_onnx_model(
     let mut state = m.start;
     for step in 0..4 {
         let t = m.start_time_s + step as f64 * m.dt_s;
-        history.observe(a.builder(), field_model.as_ref(), &state, glider.speed_mps, m.goal_in_world, t).unwrap();
+        history.observe(a.builder(), field_model.as_ref(), &state, glider.speed_mps, m.goal_in_world_m, t).unwrap();
         let (fl, vl) = (spec.field_len(), spec.vehicle_len());
         history.write_inputs(&mut f_real[step * fl..(step + 1) * fl], &mut v_real[step * vl..(step + 1) * vl]).unwrap();
         state = glider.step(field_model.as_ref(), &state, 0.01, t, m.dt_s).unwrap().next;

@@ -20,8 +20,8 @@ impl Controller for StraightToGoal {
     }
 
     fn turn_rate(&mut self, ctx: &ControlContext<'_>) -> Result<f64> {
-        let dx = ctx.goal_in_world[0] - ctx.state.x_m;
-        let dy = ctx.goal_in_world[1] - ctx.state.y_m;
+        let dx = ctx.goal_in_world_m[0] - ctx.state.x_m;
+        let dy = ctx.goal_in_world_m[1] - ctx.state.y_m;
         Ok(turn_toward(ctx, dy.atan2(dx)))
     }
 }
@@ -42,9 +42,9 @@ impl CurrentCompensating {
         let w_across = current_mps[0] * across[0] + current_mps[1] * across[1];
         let h_across = (-w_across / speed_mps).clamp(-1.0, 1.0);
         let h_along = (1.0 - h_across * h_across).max(0.0).sqrt();
-        let hx = h_along * to_goal[0] + h_across * across[0];
-        let hy = h_along * to_goal[1] + h_across * across[1];
-        hy.atan2(hx)
+        let heading_x = h_along * to_goal[0] + h_across * across[0];
+        let heading_y = h_along * to_goal[1] + h_across * across[1];
+        heading_y.atan2(heading_x)
     }
 }
 
@@ -54,8 +54,8 @@ impl Controller for CurrentCompensating {
     }
 
     fn turn_rate(&mut self, ctx: &ControlContext<'_>) -> Result<f64> {
-        let dx = ctx.goal_in_world[0] - ctx.state.x_m;
-        let dy = ctx.goal_in_world[1] - ctx.state.y_m;
+        let dx = ctx.goal_in_world_m[0] - ctx.state.x_m;
+        let dy = ctx.goal_in_world_m[1] - ctx.state.y_m;
         let d = dx.hypot(dy);
         if d < 1e-9 {
             return Ok(0.0);

@@ -32,7 +32,7 @@ pub struct ControlContext<'a> {
     pub glider: &'a Glider,
     pub state: GliderState,
     pub t_s: f64,
-    pub goal_in_world: [f64; 2],
+    pub goal_in_world_m: [f64; 2],
     pub goal_radius_m: f64,
     pub dt_s: f64,
     pub step_index: usize,

@@ -165,7 +165,7 @@ impl IlqrMpc {
     /// API's "next control").
     pub fn command(&mut self, ctx: &ControlContext<'_>) -> Result<f64> {
         let horizon = self.horizon_at(ctx);
-        let key = PlanKey { t0_s: ctx.t_s, dt_s: ctx.dt_s, goal: ctx.goal_in_world, glider: *ctx.glider, horizon };
+        let key = PlanKey { t0_s: ctx.t_s, dt_s: ctx.dt_s, goal: ctx.goal_in_world_m, glider: *ctx.glider, horizon };
         let index = self.plan_index(&key, ctx.t_s);
         let j = match index {
             Some((j, true)) if j < self.options.replan_every_steps => j,
@@ -183,7 +183,7 @@ impl IlqrMpc {
     /// and step and `ctx.t_s` lies within it. Following [`IlqrMpc::command`] calls fly this plan.
     pub fn replan_now(&mut self, ctx: &ControlContext<'_>) -> Result<SolveReport> {
         let horizon = self.horizon_at(ctx);
-        let key = PlanKey { t0_s: ctx.t_s, dt_s: ctx.dt_s, goal: ctx.goal_in_world, glider: *ctx.glider, horizon };
+        let key = PlanKey { t0_s: ctx.t_s, dt_s: ctx.dt_s, goal: ctx.goal_in_world_m, glider: *ctx.glider, horizon };
         let shift = self.plan_index(&key, ctx.t_s).map(|(j, _)| j);
         self.replan(ctx, key, shift, self.ilqr.max_iterations)
     }
@@ -194,7 +194,7 @@ impl IlqrMpc {
             glider: *ctx.glider,
             start: ctx.state,
             start_time_s: ctx.t_s,
-            goal_in_world: ctx.goal_in_world,
+            goal_in_world_m: ctx.goal_in_world_m,
             dt_s: ctx.dt_s,
             horizon_steps: key.horizon,
         };

@@ -41,7 +41,7 @@ impl ReferenceTime for MinTimeReference {
     fn min_travel_time_s(&self, field: &dyn CurrentField, mission: &Mission) -> Result<Option<f64>> {
         let options = mission_options(&self.options, mission);
         let start = [mission.start.x_m, mission.start.y_m];
-        match min_travel_time(field, start, mission.start_time_s, mission.goal_in_world, mission.glider.speed_mps, &options) {
+        match min_travel_time(field, start, mission.start_time_s, mission.goal_in_world_m, mission.glider.speed_mps, &options) {
             Ok(solution) => Ok(Some(solution.travel_time_s)),
             Err(Error::Unreachable(_)) => Ok(None),
             Err(e) => Err(e),

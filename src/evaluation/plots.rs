@@ -193,9 +193,9 @@ where
     let scale = 0.9 * ax.min(ay) / peak;
     let arrow = |x: f64, y: f64, u: f64, v: f64| -> [Vec<(f64, f64)>; 2] {
         let tip = (x + u, y + v);
-        let (hx, hy) = (-0.3 * u, -0.3 * v);
-        let left = (tip.0 + hx - 0.5 * hy, tip.1 + hy + 0.5 * hx);
-        let right = (tip.0 + hx + 0.5 * hy, tip.1 + hy - 0.5 * hx);
+        let (head_dx, head_dy) = (-0.3 * u, -0.3 * v);
+        let left = (tip.0 + head_dx - 0.5 * head_dy, tip.1 + head_dy + 0.5 * head_dx);
+        let right = (tip.0 + head_dx + 0.5 * head_dy, tip.1 + head_dy - 0.5 * head_dx);
         [vec![at(x, y), at(tip.0, tip.1)], vec![at(left.0, left.1), at(tip.0, tip.1), at(right.0, right.1)]]
     };
     let mut arrows = Vec::new();
@@ -228,7 +228,7 @@ where
         let r = m.goal_radius_m;
         let goal: Vec<(f64, f64)> = (0..=40)
             .map(|k| k as f64 * std::f64::consts::TAU / 40.0)
-            .map(|a| at(m.goal_in_world[0] + r * a.cos(), m.goal_in_world[1] + r * a.sin()))
+            .map(|a| at(m.goal_in_world_m[0] + r * a.cos(), m.goal_in_world_m[1] + r * a.sin()))
             .collect();
         chart.draw_series(std::iter::once(PathElement::new(goal, BLACK.stroke_width(2)))).map_err(plot_err("goal"))?;
     }

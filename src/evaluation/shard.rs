@@ -290,14 +290,22 @@ mod tests {
         let field: Arc<dyn CurrentField> = Arc::new(AnalyticField::with_defaults(kind).unwrap());
         let template = MissionTemplate::for_domain(5000.0, 5000.0);
         let trials = generate_trials(field.as_ref(), &template, count, 5).unwrap();
-        Suite { name: kind.name().into(), field, template, trials, note: format!("{} note", kind.name()), rejected_draws: 3 }
+        Suite {
+            name: kind.name().into(),
+            field,
+            template,
+            trials,
+            note: format!("{} note", kind.name()),
+            rejected_draws: 3,
+            forecast_field: None,
+        }
     }
 
     /// T* from the mission alone (distance over speed), unreachable for every third trial.
     struct Straight;
     impl ReferenceTime for Straight {
         fn min_travel_time_s(&self, _field: &dyn CurrentField, m: &Mission) -> Result<Option<f64>> {
-            let d = m.start.distance_to(m.goal_in_world);
+            let d = m.start.distance_to(m.goal_in_world_m);
             Ok(((d as u64) % 3 != 0).then_some(d / m.glider.speed_mps))
         }
         fn tolerance(&self) -> f64 {

@@ -77,7 +77,7 @@ pub fn trial_geojson(field: &dyn CurrentField, results: &[&TrialResult]) -> Opti
     let mut features = vec![
         json!({"type": "Feature", "geometry": {"type": "Point", "coordinates": lonlat(m.start.x_m, m.start.y_m)?},
                "properties": {"role": "start", "utc": super::plots::utc_string(start_unix_s + m.start_time_s)}}),
-        json!({"type": "Feature", "geometry": {"type": "Point", "coordinates": lonlat(m.goal_in_world[0], m.goal_in_world[1])?},
+        json!({"type": "Feature", "geometry": {"type": "Point", "coordinates": lonlat(m.goal_in_world_m[0], m.goal_in_world_m[1])?},
                "properties": {"role": "goal", "goal_radius_m": m.goal_radius_m}}),
     ];
     for r in results {

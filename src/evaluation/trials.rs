@@ -132,7 +132,7 @@ pub fn generate_trials_counted(
                 let mission = Mission {
                     start: GliderState::new(start[0], start[1], heading_rad),
                     start_time_s,
-                    goal_in_world: goal,
+                    goal_in_world_m: goal,
                     goal_radius_m: template.goal_radius_m,
                     glider: template.glider,
                     dt_s: template.dt_s,
@@ -167,8 +167,8 @@ mod tests {
         for t in &a {
             let m = &t.mission;
             assert_eq!(field.medium(m.start.x_m, m.start.y_m, 0.0), Medium::Water);
-            assert_eq!(field.medium(m.goal_in_world[0], m.goal_in_world[1], 0.0), Medium::Water);
-            let d = m.start.distance_to(m.goal_in_world);
+            assert_eq!(field.medium(m.goal_in_world_m[0], m.goal_in_world_m[1], 0.0), Medium::Water);
+            let d = m.start.distance_to(m.goal_in_world_m);
             assert!((2000.0..=4000.0).contains(&d), "{d}");
         }
         // A prefix of a longer run is the shorter run: trials do not depend on the count.

@@ -145,7 +145,7 @@ pub fn plan_route(args: &PlanArgs) -> Result<PlanOutcome> {
                 glider,
                 start: state,
                 start_time_s,
-                goal_in_world: goal,
+                goal_in_world_m: goal,
                 dt_s: args.dt,
                 horizon_steps: steps.ceil() as usize,
             };
@@ -166,7 +166,7 @@ pub fn plan_route(args: &PlanArgs) -> Result<PlanOutcome> {
             let mission = Mission {
                 start: state,
                 start_time_s,
-                goal_in_world: goal,
+                goal_in_world_m: goal,
                 goal_radius_m: args.goal_radius,
                 glider,
                 dt_s: args.dt,

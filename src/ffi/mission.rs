@@ -47,7 +47,7 @@ impl OceanNavMissionOptions {
         Ok(Mission {
             start: GliderState::new(self.start_x_m, self.start_y_m, self.start_heading_rad),
             start_time_s: self.start_time_s,
-            goal_in_world: [self.goal_x_m, self.goal_y_m],
+            goal_in_world_m: [self.goal_x_m, self.goal_y_m],
             goal_radius_m: self.goal_radius_m,
             glider: Glider {
                 speed_mps: self.speed_mps,
@@ -68,8 +68,8 @@ impl From<Mission> for OceanNavMissionOptions {
             start_y_m: m.start.y_m,
             start_heading_rad: m.start.heading_rad,
             start_time_s: m.start_time_s,
-            goal_x_m: m.goal_in_world[0],
-            goal_y_m: m.goal_in_world[1],
+            goal_x_m: m.goal_in_world_m[0],
+            goal_y_m: m.goal_in_world_m[1],
             goal_radius_m: m.goal_radius_m,
             speed_mps: m.glider.speed_mps,
             max_turn_rate_radps: m.glider.max_turn_rate_radps,

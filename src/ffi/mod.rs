@@ -13,15 +13,13 @@
 //! (listed in the struct's `Versioned::OLDER_SIZES`); a breaking change bumps the major version.
 
 pub mod abi;
-pub mod arrays;
-pub mod batch;
 pub mod field;
-pub mod forecast;
+// The field calls of later work live beside `field`'s own, under `ffi/field/`; their old paths stay.
+pub use field::{arrays, batch, forecast, netcdf};
 pub mod glider;
 pub mod handle;
 pub mod limits;
 pub mod mission;
-pub mod netcdf;
 pub mod planner;
 pub mod policy;
 pub mod reachability;
@@ -50,7 +48,7 @@ use crate::error::{Error, Result};
 /// Major version of the library (matches `ocean_nav_version()`).
 pub const OCEAN_NAV_VERSION_MAJOR: u32 = 0;
 /// Minor version of the library.
-pub const OCEAN_NAV_VERSION_MINOR: u32 = 2;
+pub const OCEAN_NAV_VERSION_MINOR: u32 = 3;
 /// Patch version of the library.
 pub const OCEAN_NAV_VERSION_PATCH: u32 = 0;
 

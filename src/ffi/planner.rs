@@ -406,7 +406,7 @@ pub extern "C" fn ocean_nav_plan(
             glider: settings.glider,
             start,
             start_time_s,
-            goal_in_world: goal,
+            goal_in_world_m: goal,
             dt_s: settings.dt_s,
             horizon_steps: settings.horizon_steps,
         };
@@ -456,7 +456,7 @@ fn checked_context<'a>(
         glider: settings.glider,
         start: state,
         start_time_s: t_s,
-        goal_in_world: goal,
+        goal_in_world_m: goal,
         dt_s: settings.dt_s,
         horizon_steps: settings.horizon_steps,
     };
@@ -466,7 +466,7 @@ fn checked_context<'a>(
         glider: &settings.glider,
         state,
         t_s,
-        goal_in_world: goal,
+        goal_in_world_m: goal,
         goal_radius_m: settings.goal_radius_m,
         dt_s: settings.dt_s,
         step_index: 0,

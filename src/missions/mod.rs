@@ -136,7 +136,7 @@ fn fly(field: &dyn CurrentField, seen: &dyn CurrentField, mission: &Mission, con
     controller.reset(seen, mission)?;
     let extent = field.extent();
     let glider = mission.glider;
-    let goal = mission.goal_in_world;
+    let goal = mission.goal_in_world_m;
     let mut state = mission.start;
     let mut t = mission.start_time_s;
     let mut metrics = Metrics { min_distance_m: state.distance_to(goal), ..Metrics::default() };
@@ -153,7 +153,7 @@ fn fly(field: &dyn CurrentField, seen: &dyn CurrentField, mission: &Mission, con
                 glider: &glider,
                 state,
                 t_s: t,
-                goal_in_world: goal,
+                goal_in_world_m: goal,
                 goal_radius_m: mission.goal_radius_m,
                 dt_s: mission.dt_s,
                 step_index: k,

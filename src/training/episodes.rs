@@ -197,7 +197,7 @@ impl Controller for CandleController<'_> {
     }
 
     fn turn_rate(&mut self, ctx: &ControlContext<'_>) -> Result<f64> {
-        self.history.observe(self.builder, ctx.field, &ctx.state, ctx.glider.speed_mps, ctx.goal_in_world, ctx.t_s)?;
+        self.history.observe(self.builder, ctx.field, &ctx.state, ctx.glider.speed_mps, ctx.goal_in_world_m, ctx.t_s)?;
         self.frames.push(self.history.latest().cloned().ok_or_else(|| Error::Internal("empty observation history".into()))?);
         self.history.write_inputs(&mut self.field_buf, &mut self.vehicle_buf)?;
         let spec = self.net.spec();
@@ -264,7 +264,7 @@ impl Controller for GuideController<'_> {
     }
 
     fn turn_rate(&mut self, ctx: &ControlContext<'_>) -> Result<f64> {
-        self.frames.push(self.builder.build(ctx.field, &ctx.state, ctx.glider.speed_mps, ctx.goal_in_world, ctx.t_s)?);
+        self.frames.push(self.builder.build(ctx.field, &ctx.state, ctx.glider.speed_mps, ctx.goal_in_world_m, ctx.t_s)?);
         let u = self.mpc.turn_rate(ctx)?;
         let action = nearest_action(self.turn_rates_radps, u);
         let q = guiding_probabilities(self.turn_rates_radps, u, self.sigma_actions);
@@ -289,7 +289,7 @@ fn finish(
     time_cost_s: f64,
     reward: &RewardConfig,
 ) -> Result<EpisodeRecord> {
-    let goal = scenario.mission.goal_in_world;
+    let goal = scenario.mission.goal_in_world_m;
     let summary = EpisodeSummary {
         success: outcome == Outcome::Reached,
         action_probs: steps.iter().map(|s| s.behaviour_prob).collect(),
@@ -346,7 +346,7 @@ pub fn rebuild_frames(record: &EpisodeRecord, builder: &ObservationBuilder) -> R
     let (truth, forecast) = record.scenario.fields()?;
     let field = forecast.unwrap_or(truth);
     let m = &record.scenario.mission;
-    record.steps.iter().map(|s| builder.build(field.as_ref(), &s.state, m.glider.speed_mps, m.goal_in_world, s.t_s)).collect()
+    record.steps.iter().map(|s| builder.build(field.as_ref(), &s.state, m.glider.speed_mps, m.goal_in_world_m, s.t_s)).collect()
 }
 
 /// Writes the network inputs of step `step` of an episode with observations `frames` into the

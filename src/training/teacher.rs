@@ -71,7 +71,7 @@ impl TimeOptimalTeacher {
     /// Solves the problem of `mission` afresh; `Ok(false)` when its goal is unreachable.
     fn start(&mut self, field: &dyn CurrentField, mission: &Mission) -> Result<bool> {
         let bounds =
-            self.options.bounds.or_else(|| Self::local_bounds(field, [mission.start.x_m, mission.start.y_m], mission.goal_in_world));
+            self.options.bounds.or_else(|| Self::local_bounds(field, [mission.start.x_m, mission.start.y_m], mission.goal_in_world_m));
         let options = MinTimeOptions { goal_radius_m: mission.goal_radius_m, horizon_s: mission.time_limit_s, bounds, ..self.options };
         let mut controller = TimeOptimal::new(options);
         match controller.reset(field, mission) {
@@ -145,7 +145,7 @@ impl TimeOptimalTeacher {
     /// mission; `Ok(false)` (and compensating from then on) when the goal is unreachable.
     fn restart_here(&mut self, ctx: &ControlContext<'_>) -> Result<bool> {
         let left_s = self.mission_end_s - ctx.t_s;
-        let mut m = Mission::new(ctx.state, ctx.goal_in_world);
+        let mut m = Mission::new(ctx.state, ctx.goal_in_world_m);
         m.start_time_s = ctx.t_s;
         m.time_limit_s = left_s.max(ctx.dt_s);
         m.goal_radius_m = ctx.goal_radius_m;
@@ -202,7 +202,7 @@ mod tests {
         let r = rollout(&field, &mission, &mut teacher).unwrap();
         assert_eq!(r.outcome, Outcome::Reached);
         let o = MinTimeOptions { goal_radius_m: mission.goal_radius_m, ..MinTimeOptions::default() };
-        let t_star = min_travel_time(&field, [2500.0, 800.0], 0.0, mission.goal_in_world, 1.0, &o).unwrap().travel_time_s;
+        let t_star = min_travel_time(&field, [2500.0, 800.0], 0.0, mission.goal_in_world_m, 1.0, &o).unwrap().travel_time_s;
         assert!(r.metrics.time_cost_s <= 1.05 * t_star, "{} vs T* {t_star}", r.metrics.time_cost_s);
         // Closed form: heading west of north by asin(0.8) for a straight northward track.
         let mid = &r.trajectory[r.trajectory.len() / 2];

@@ -41,7 +41,7 @@ impl Case {
             glider: Glider::default(),
             start: self.start,
             start_time_s: self.start_time_s,
-            goal_in_world: self.goal,
+            goal_in_world_m: self.goal,
             dt_s: 20.0,
             horizon_steps: self.horizon_steps,
         }

@@ -36,12 +36,8 @@ pub fn python() -> PathBuf {
 /// the files the other is reading (HDF5 then reports a bare "HDF error").
 pub fn scratch(name: &str) -> PathBuf {
     let exe = std::env::current_exe().expect("test executable path");
-    let dir = exe
-        .parent()
-        .and_then(Path::parent)
-        .expect("target/<profile>")
-        .join("netcdf-tests")
-        .join(format!("{name}-{}", std::process::id()));
+    let dir =
+        exe.parent().and_then(Path::parent).expect("target/<profile>").join("netcdf-tests").join(format!("{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("create scratch dir");
     dir

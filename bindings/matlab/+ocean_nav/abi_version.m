@@ -3,5 +3,5 @@ function v = abi_version()
 %ABI evolution (the header's conventions): option and info structs start with struct_size and
 %grow only by appending fields; each growth bumps MINOR (checked by ocean_nav.init); the
 %gateway checks its compiled struct sizes against the library (ocean_nav.struct_size).
-v = [0 2];
+v = [0 3];
 end

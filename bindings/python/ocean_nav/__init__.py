@@ -62,7 +62,7 @@ def version() -> str:
     return lib.ocean_nav_version().decode()
 
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"
 library_path = lib.path
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 # and info structs start with `struct_size` and grow only by appending fields, each growth bumps
 # the minor version; at load every versioned struct's ctypes size is checked against the
 # library's own (`ocean_nav_struct_size`), so a binding of another layout fails at import.
-ABI_VERSION = (0, 2)
+ABI_VERSION = (0, 3)
 
 # ---------------------------------------------------------------------------------------------
 # Enumerations (int32_t codes in the ABI; values never renumbered)

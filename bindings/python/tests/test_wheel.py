@@ -81,7 +81,7 @@ def test_the_wheel_installs_offline_into_a_fresh_venv_and_runs(tmp_path, library
     built = subprocess.run(["bash", str(ROOT / "scripts" / "build-wheel.sh"), "--lib", library, "--out", str(tmp_path / "dist")], capture_output=True, text=True, timeout=600)
     assert built.returncode == 0, built.stderr
     wheel = Path(built.stdout.strip().splitlines()[-1])
-    assert wheel.is_file() and wheel.name.startswith("ocean_nav-0.2.0-py3-none-manylinux_"), wheel.name
+    assert wheel.is_file() and wheel.name.startswith("ocean_nav-0.3.0-py3-none-manylinux_"), wheel.name
     names = zipfile.ZipFile(wheel).namelist()
     assert "ocean_nav/libocean_nav.so" in names and "ocean_nav/py.typed" in names
     bundled = [n for n in names if n.startswith("ocean_nav.libs/")]

@@ -49,7 +49,7 @@ impl CostModel {
         let margin_y = options.domain_margin_m.min(0.25 * e.height_m());
         CostModel {
             absolute: c.running_cost == RunningCost::PaperAbsolute,
-            goal: Vector3::new(problem.goal_in_world[0], problem.goal_in_world[1], c.goal_heading_rad),
+            goal: Vector3::new(problem.goal_in_world_m[0], problem.goal_in_world_m[1], c.goal_heading_rad),
             wp: Vector3::from(c.running_state_weight),
             wf: Vector3::from(c.final_state_weight),
             rho: c.control_weight,
@@ -181,7 +181,7 @@ mod tests {
             glider: Glider::default(),
             start: GliderState::new(500.0, 500.0, 0.0),
             start_time_s: 0.0,
-            goal_in_world: [4500.0, 500.0],
+            goal_in_world_m: [4500.0, 500.0],
             dt_s: 20.0,
             horizon_steps: 10,
         };

@@ -107,7 +107,7 @@ mod tests {
                 glider,
                 start: GliderState::new(1000.0, 1000.0, 0.0),
                 start_time_s: 0.0,
-                goal_in_world: [0.0, 0.0],
+                goal_in_world_m: [0.0, 0.0],
                 dt_s: 20.0,
                 horizon_steps: 1,
             };

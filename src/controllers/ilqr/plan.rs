@@ -52,10 +52,10 @@ pub struct Plan {
 
 impl Ilqr {
     /// Turns the last solve into a [`Plan`] for a goal of radius `goal_radius_m`.
-    pub fn plan_from_last_solve(&self, field: &dyn CurrentField, goal_in_world: [f64; 2], goal_radius_m: f64) -> Result<Plan> {
+    pub fn plan_from_last_solve(&self, field: &dyn CurrentField, goal_in_world_m: [f64; 2], goal_radius_m: f64) -> Result<Plan> {
         let report = self.report.ok_or_else(|| Error::invalid("no solve has been run yet"))?;
         let n = self.horizon;
-        let arrival = (0..=n).find(|&k| self.state(k).distance_to(goal_in_world) <= goal_radius_m);
+        let arrival = (0..=n).find(|&k| self.state(k).distance_to(goal_in_world_m) <= goal_radius_m);
         let feasible_to =
             |end: usize| (1..=end).all(|k| field.medium(self.current.xs[k][0], self.current.xs[k][1], self.time_of(k)) == Medium::Water);
         let status = match arrival {
@@ -86,11 +86,11 @@ impl Ilqr {
 pub fn plan(problem: &Problem<'_>, goal_radius_m: f64, options: &IlqrOptions, warm_start: Option<&[f64]>) -> Result<Plan> {
     ensure_positive("goal_radius_m", goal_radius_m)?;
     problem.validate()?;
-    check_goal(problem.field, problem.goal_in_world, problem.start_time_s)?;
+    check_goal(problem.field, problem.goal_in_world_m, problem.start_time_s)?;
     let mut solver = Ilqr::new(*options)?;
     let n = available_horizon(problem.field, problem.start_time_s, problem.dt_s, problem.horizon_steps)?;
     let clipped = Problem { horizon_steps: n, ..*problem };
     let warm = warm_start.map(|w| &w[..n.min(w.len())]);
     solver.solve_toward(&clipped, goal_radius_m, warm)?;
-    solver.plan_from_last_solve(problem.field, problem.goal_in_world, goal_radius_m)
+    solver.plan_from_last_solve(problem.field, problem.goal_in_world_m, goal_radius_m)
 }

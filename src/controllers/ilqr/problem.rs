@@ -14,7 +14,7 @@ pub struct Problem<'a> {
     pub start: GliderState,
     /// Time of `s_0`, seconds from the field's start.
     pub start_time_s: f64,
-    pub goal_in_world: [f64; 2],
+    pub goal_in_world_m: [f64; 2],
     /// Step `Δt` (s).
     pub dt_s: f64,
     /// `N`, the number of controls.
@@ -27,8 +27,8 @@ impl Problem<'_> {
         self.glider.validated()?;
         self.start.validated()?;
         ensure_finite("start_time_s", self.start_time_s)?;
-        ensure_finite("goal x", self.goal_in_world[0])?;
-        ensure_finite("goal y", self.goal_in_world[1])?;
+        ensure_finite("goal x", self.goal_in_world_m[0])?;
+        ensure_finite("goal y", self.goal_in_world_m[1])?;
         ensure_positive("dt_s", self.dt_s)?;
         if self.horizon_steps == 0 || self.horizon_steps > 1_000_000 {
             return Err(Error::invalid(format!("horizon_steps must lie in 1..=1000000, got {}", self.horizon_steps)));
@@ -63,8 +63,8 @@ pub fn available_horizon(field: &dyn CurrentField, start_time_s: f64, dt_s: f64,
 
 /// Fails with [`Error::OnLand`] or [`Error::OutsideDomain`] unless the goal lies in water at
 /// `t_s`.
-pub fn check_goal(field: &dyn CurrentField, goal_in_world: [f64; 2], t_s: f64) -> Result<()> {
-    ensure_finite("goal x", goal_in_world[0])?;
-    ensure_finite("goal y", goal_in_world[1])?;
-    require_water(field, "goal", goal_in_world, t_s)
+pub fn check_goal(field: &dyn CurrentField, goal_in_world_m: [f64; 2], t_s: f64) -> Result<()> {
+    ensure_finite("goal x", goal_in_world_m[0])?;
+    ensure_finite("goal y", goal_in_world_m[1])?;
+    require_water(field, "goal", goal_in_world_m, t_s)
 }

@@ -31,7 +31,7 @@ const SEED_MARGIN_CELLS: f64 = 8.0;
 /// The minimum-time options of the seeding solve for `problem`.
 fn seed_options(problem: &Problem<'_>) -> MinTimeOptions {
     let e = problem.field.extent();
-    let (s, g) = ([problem.start.x_m, problem.start.y_m], problem.goal_in_world);
+    let (s, g) = ([problem.start.x_m, problem.start.y_m], problem.goal_in_world_m);
     let distance = (g[0] - s[0]).hypot(g[1] - s[1]);
     let margin = 0.5 * distance;
     let mut b = [s[0].min(g[0]) - margin, s[0].max(g[0]) + margin, s[1].min(g[1]) - margin, s[1].max(g[1]) + margin];
@@ -65,7 +65,8 @@ pub(super) fn failure_of(error: &Error) -> SeedFailure {
 pub(super) fn time_optimal_guess(problem: &Problem<'_>, controls: &mut [f64]) -> Result<f64> {
     let (s, glider) = (problem.start, problem.glider);
     let options = MinTimeOptions { horizon_s: 2.0 * problem.horizon_steps as f64 * problem.dt_s, ..seed_options(problem) };
-    let solution = min_travel_time(problem.field, [s.x_m, s.y_m], problem.start_time_s, problem.goal_in_world, glider.speed_mps, &options)?;
+    let solution =
+        min_travel_time(problem.field, [s.x_m, s.y_m], problem.start_time_s, problem.goal_in_world_m, glider.speed_mps, &options)?;
     let travel_time_s = solution.travel_time_s;
     if !travel_time_s.is_finite() {
         return Err(Error::Internal(format!("the seeding solve returned T* = {travel_time_s}")));
@@ -78,7 +79,7 @@ pub(super) fn time_optimal_guess(problem: &Problem<'_>, controls: &mut [f64]) ->
             glider: &glider,
             state,
             t_s: problem.time_of(k),
-            goal_in_world: problem.goal_in_world,
+            goal_in_world_m: problem.goal_in_world_m,
             goal_radius_m: 0.0,
             dt_s: problem.dt_s,
             step_index: k,

@@ -147,7 +147,7 @@ impl Ilqr {
                 glider: &problem.glider,
                 state,
                 t_s: problem.time_of(k),
-                goal_in_world: problem.goal_in_world,
+                goal_in_world_m: problem.goal_in_world_m,
                 goal_radius_m: 0.0,
                 dt_s: problem.dt_s,
                 step_index: k,
@@ -350,7 +350,7 @@ impl Ilqr {
         let InitialControls::TimeOptimal { travel_time_s, .. } = report.initial_controls else {
             return Ok(report);
         };
-        let goal = problem.goal_in_world;
+        let goal = problem.goal_in_world_m;
         let arrival = |t: &Trajectory| {
             let a = t.xs.iter().position(|x| (x[0] - goal[0]).hypot(x[1] - goal[1]) <= goal_radius_m)?;
             t.first_infeasible.is_none_or(|(k, _)| k > a).then_some(a)
@@ -519,7 +519,7 @@ mod tests {
             glider: Glider::default(),
             start: GliderState::new(500.0, 2500.0, 0.0),
             start_time_s: 0.0,
-            goal_in_world: [4500.0, 2500.0],
+            goal_in_world_m: [4500.0, 2500.0],
             dt_s: 20.0,
             horizon_steps: 60,
         };
@@ -545,7 +545,7 @@ mod land_tests {
             glider: Glider::default(),
             start: GliderState::new(500.0, 2500.0, 0.0),
             start_time_s: 0.0,
-            goal_in_world: [4500.0, 2500.0],
+            goal_in_world_m: [4500.0, 2500.0],
             dt_s: 20.0,
             horizon_steps: 60,
         }

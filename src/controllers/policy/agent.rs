@@ -193,8 +193,8 @@ impl Agent {
     }
 
     /// One decision for a one-vehicle agent: observe, run the model, choose.
-    pub fn act(&mut self, field: &dyn CurrentField, state: &GliderState, goal_in_world: [f64; 2], t_s: f64) -> Result<Decision> {
-        self.act_with_speed(field, state, goal_in_world, t_s, self.speed_mps())
+    pub fn act(&mut self, field: &dyn CurrentField, state: &GliderState, goal_in_world_m: [f64; 2], t_s: f64) -> Result<Decision> {
+        self.act_with_speed(field, state, goal_in_world_m, t_s, self.speed_mps())
     }
 
     fn act_with_speed(
@@ -321,7 +321,7 @@ impl Controller for PolicyController {
     }
 
     fn turn_rate(&mut self, ctx: &ControlContext<'_>) -> Result<f64> {
-        let d = self.agent.act_with_speed(ctx.field, &ctx.state, ctx.goal_in_world, ctx.t_s, ctx.glider.speed_mps)?;
+        let d = self.agent.act_with_speed(ctx.field, &ctx.state, ctx.goal_in_world_m, ctx.t_s, ctx.glider.speed_mps)?;
         Ok(d.turn_rate_radps)
     }
 }

@@ -112,21 +112,21 @@ impl ObservationBuilder {
     }
 
     /// Builds the observation of a vehicle at `state`, moving at `speed_mps` through the water,
-    /// heading for `goal_in_world`, at time `t_s`, into `out` (sized by
+    /// heading for `goal_in_world_m`, at time `t_s`, into `out` (sized by
     /// [`ObservationBuilder::empty_observation`]). On error `out` may be partly written.
     pub fn build_into(
         &self,
         field: &dyn CurrentField,
         state: &GliderState,
         speed_mps: f64,
-        goal_in_world: [f64; 2],
+        goal_in_world_m: [f64; 2],
         t_s: f64,
         out: &mut Observation,
     ) -> Result<()> {
         state.validated()?;
         ensure_positive("speed_mps", speed_mps)?;
-        ensure_finite("goal x", goal_in_world[0])?;
-        ensure_finite("goal y", goal_in_world[1])?;
+        ensure_finite("goal x", goal_in_world_m[0])?;
+        ensure_finite("goal y", goal_in_world_m[1])?;
         ensure_finite("t_s", t_s)?;
         if out.field.len() != self.patch_len() || out.vehicle.len() != self.vehicle_len() {
             return Err(Error::invalid(format!(
@@ -161,7 +161,7 @@ impl ObservationBuilder {
                 }
             }
         }
-        let (gr, gq) = goal_cell(p, [(goal_in_world[0] - state.x_m) / cell, (goal_in_world[1] - state.y_m) / cell]);
+        let (gr, gq) = goal_cell(p, [(goal_in_world_m[0] - state.x_m) / cell, (goal_in_world_m[1] - state.y_m) / cell]);
         map[gr * p + gq] = self.map.goal;
         let (lo, hi) = ((p - 1) / 2, p / 2);
         for r in lo..=hi {
@@ -169,7 +169,7 @@ impl ObservationBuilder {
                 map[r * p + q] = self.map.robot;
             }
         }
-        self.vehicle_vector(field, state, speed_mps, goal_in_world, t_s, cell, &mut out.vehicle);
+        self.vehicle_vector(field, state, speed_mps, goal_in_world_m, t_s, cell, &mut out.vehicle);
         Ok(())
     }
 
@@ -179,11 +179,11 @@ impl ObservationBuilder {
         field: &dyn CurrentField,
         state: &GliderState,
         speed_mps: f64,
-        goal_in_world: [f64; 2],
+        goal_in_world_m: [f64; 2],
         t_s: f64,
     ) -> Result<Observation> {
         let mut out = self.empty_observation();
-        self.build_into(field, state, speed_mps, goal_in_world, t_s, &mut out)?;
+        self.build_into(field, state, speed_mps, goal_in_world_m, t_s, &mut out)?;
         Ok(out)
     }
 
@@ -288,10 +288,10 @@ impl ObservationHistory {
         field: &dyn CurrentField,
         state: &GliderState,
         speed_mps: f64,
-        goal_in_world: [f64; 2],
+        goal_in_world_m: [f64; 2],
         t_s: f64,
     ) -> Result<()> {
-        builder.build_into(field, state, speed_mps, goal_in_world, t_s, &mut self.spare)?;
+        builder.build_into(field, state, speed_mps, goal_in_world_m, t_s, &mut self.spare)?;
         self.commit_spare();
         Ok(())
     }

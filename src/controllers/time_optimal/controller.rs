@@ -192,9 +192,9 @@ impl Controller for TimeOptimal {
         self.turn_heading_rad = None;
         if self.fixed {
             let s = self.solution.as_ref().ok_or_else(|| Error::Internal("fixed time-optimal controller without a solution".into()))?;
-            let same = s.start_in_world == start
+            let same = s.start_in_world_m == start
                 && s.start_time_s == mission.start_time_s
-                && s.goal_in_world == mission.goal_in_world
+                && s.goal_in_world_m == mission.goal_in_world_m
                 && s.speed_mps == mission.glider.speed_mps;
             if !same {
                 return Err(Error::invalid("the time-optimal solution was computed for another start, start time, goal or speed"));
@@ -203,9 +203,9 @@ impl Controller for TimeOptimal {
         }
         self.solution = None;
         let solution =
-            self.solve(field, start, mission.start_time_s, mission.goal_in_world, mission.goal_radius_m, mission.glider.speed_mps)?;
+            self.solve(field, start, mission.start_time_s, mission.goal_in_world_m, mission.goal_radius_m, mission.glider.speed_mps)?;
         let request =
-            PlanRequest { goal: mission.goal_in_world, goal_radius_m: mission.goal_radius_m, glider: mission.glider, dt_s: mission.dt_s };
+            PlanRequest { goal: mission.goal_in_world_m, goal_radius_m: mission.goal_radius_m, glider: mission.glider, dt_s: mission.dt_s };
         // The path flown starts where the turn onto its first heading ends.
         let needs_turn = solution.path.first().is_some_and(|p| {
             wrap_angle(p.heading_rad - mission.start.heading_rad).abs() > mission.glider.max_turn_rate_radps * mission.dt_s
@@ -240,7 +240,7 @@ impl Controller for TimeOptimal {
         if (overdue || off_path) && may_resolve {
             self.resolves += 1;
             self.last_resolve_step = Some(ctx.step_index);
-            let request = PlanRequest { goal: ctx.goal_in_world, goal_radius_m: ctx.goal_radius_m, glider: *ctx.glider, dt_s: ctx.dt_s };
+            let request = PlanRequest { goal: ctx.goal_in_world_m, goal_radius_m: ctx.goal_radius_m, glider: *ctx.glider, dt_s: ctx.dt_s };
             let (fresh, heading) = self.plan(ctx.field, &request, ctx.state, t).map_err(|e| match e {
                 Error::Unreachable(why) => Error::Unreachable(format!(
                     "time-optimal: from ({:.1} m, {:.1} m) at t = {t:.1} s the goal can no longer be reached: {why}",
@@ -256,7 +256,7 @@ impl Controller for TimeOptimal {
             return Ok(turn_toward(ctx, self.turn_heading_rad.unwrap_or(first.heading_rad)));
         }
         if t + ctx.dt_s >= s.arrival_time_s() || s.path.len() < 2 {
-            let d = [ctx.goal_in_world[0] - here[0], ctx.goal_in_world[1] - here[1]];
+            let d = [ctx.goal_in_world_m[0] - here[0], ctx.goal_in_world_m[1] - here[1]];
             let n = d[0].hypot(d[1]);
             if n < 1e-9 {
                 return Ok(0.0);
@@ -332,7 +332,7 @@ mod tests {
         let r = rollout(&field, &mission, &mut controller).unwrap();
         assert_eq!(r.outcome, Outcome::Reached);
         assert!(r.metrics.time_cost_s < 1.03 * t_star, "{} vs {t_star}", r.metrics.time_cost_s);
-        mission.goal_in_world = [4000.0, 4500.0];
+        mission.goal_in_world_m = [4000.0, 4500.0];
         assert!(matches!(rollout(&field, &mission, &mut controller), Err(Error::InvalidArgument(_))));
         assert!(TimeOptimal::new(options).with_feedback_time(0.0).is_err());
         // Without a reset there is nothing to fly.
@@ -342,7 +342,7 @@ mod tests {
             glider: &mission.glider,
             state: mission.start,
             t_s: 0.0,
-            goal_in_world: mission.goal_in_world,
+            goal_in_world_m: mission.goal_in_world_m,
             goal_radius_m: 100.0,
             dt_s: 20.0,
             step_index: 0,
@@ -376,10 +376,10 @@ mod tests {
         assert!(r.metrics.time_cost_s <= flown.arrival_time_s() + 2.0 * mission.dt_s);
         // Upstream of the start the goal is never reachable: the mission ends with that error,
         // not with a drift out of the domain.
-        mission.goal_in_world = [200.0, 2000.0];
+        mission.goal_in_world_m = [200.0, 2000.0];
         assert!(matches!(rollout(&field, &mission, &mut controller), Err(Error::Unreachable(_))));
         // Goals it could reach only after the mission's time limit: unreachable too.
-        mission.goal_in_world = [3800.0, 3200.0];
+        mission.goal_in_world_m = [3800.0, 3200.0];
         mission.time_limit_s = 600.0;
         assert!(matches!(rollout(&field, &mission, &mut controller), Err(Error::Unreachable(_))));
     }

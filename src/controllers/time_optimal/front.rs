@@ -40,8 +40,8 @@ pub struct SolveStats {
 
 /// Where and when the front reached the goal.
 pub(super) struct FrontArrival {
-    /// The time the initial front stood for.
-    pub t_init: f64,
+    /// The time the initial front stood for (s from the field's start).
+    pub initial_front_time_s: f64,
     /// The extremals the initial front came from, when it did.
     pub initial: Option<InitialFront>,
     /// Absolute arrival time (s from the field's start).
@@ -542,19 +542,19 @@ impl<'a> FrontSolver<'a> {
         }
     }
 
-    /// Evolves the front from `t_init` until it comes within `goal_radius_m` of `goal`, or until
+    /// Evolves the front from `initial_front_time_s` until it comes within `goal_radius_m` of `goal`, or until
     /// `t_end`. Fails with [`Error::Unreachable`] when the goal is not reached.
     pub fn run(
         mut self,
         goal: [f64; 2],
         goal_radius_m: f64,
-        (t_init, initial): (f64, Option<InitialFront>),
+        (initial_front_time_s, initial): (f64, Option<InitialFront>),
         t_end: f64,
     ) -> Result<FrontArrival> {
         let g = self.grid;
         let h = g.h_max();
         let watch = goal_radius_m + 3.0 * h;
-        let mut t = t_init;
+        let mut t = initial_front_time_s;
         let mut previous = self.gap(goal, watch);
         let mut found: Option<(f64, [f64; 2])> = None;
         let mut extra_steps = 0usize;
@@ -636,7 +636,14 @@ impl<'a> FrontSolver<'a> {
                 times.push(self.arrival[g.index(i, j)]);
             }
         }
-        Ok(FrontArrival { t_init, initial, arrival_s, contact, map: ArrivalTimeMap { grid: g, times_s: times }, stats: self.stats })
+        Ok(FrontArrival {
+            initial_front_time_s,
+            initial,
+            arrival_s,
+            contact,
+            map: ArrivalTimeMap { grid: g, times_s: times },
+            stats: self.stats,
+        })
     }
 }
 

@@ -125,15 +125,15 @@ fn node_curvature(grid: &Grid, value: &impl Fn(usize, usize) -> f64, i: usize, j
         return None;
     }
     let v = |di: isize, dj: isize| value((i as isize + di) as usize, (j as isize + dj) as usize);
-    let (hx, hy) = (grid.cell_x_m, grid.cell_y_m);
+    let (dx_m, dy_m) = (grid.cell_x_m, grid.cell_y_m);
     let c = v(0, 0);
     let (e, w, n, s) = (v(1, 0), v(-1, 0), v(0, 1), v(0, -1));
     let (ne, nw, se, sw) = (v(1, 1), v(-1, 1), v(1, -1), v(-1, -1));
-    let px = (e - w) / (2.0 * hx);
-    let py = (n - s) / (2.0 * hy);
-    let pxx = (e - 2.0 * c + w) / (hx * hx);
-    let pyy = (n - 2.0 * c + s) / (hy * hy);
-    let pxy = (ne - nw - se + sw) / (4.0 * hx * hy);
+    let px = (e - w) / (2.0 * dx_m);
+    let py = (n - s) / (2.0 * dy_m);
+    let pxx = (e - 2.0 * c + w) / (dx_m * dx_m);
+    let pyy = (n - 2.0 * c + s) / (dy_m * dy_m);
+    let pxy = (ne - nw - se + sw) / (4.0 * dx_m * dy_m);
     let g2 = px * px + py * py;
     let k = (pxx * py * py - 2.0 * px * py * pxy + pyy * px * px) / (g2 * g2.sqrt());
     k.is_finite().then_some(k)

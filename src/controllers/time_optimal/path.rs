@@ -54,7 +54,7 @@ fn normal(map: &ArrivalTimeMap, p: [f64; 2], start: [f64; 2]) -> [f64; 2] {
     }
 }
 
-/// Backtracks the optimal path from `contact` at `arrival_s` to `t_init`, the time the level
+/// Backtracks the optimal path from `contact` at `arrival_s` to `initial_front_time_s`, the time the level
 /// set's initial front stands for, then joins it to `start` at `start_time_s` along the
 /// extremal that ends there (when the initial front came from extremals) or by the straight,
 /// constant-heading run that the initial disk models.
@@ -62,14 +62,14 @@ fn normal(map: &ArrivalTimeMap, p: [f64; 2], start: [f64; 2]) -> [f64; 2] {
 /// Returns the path from the start to the contact point, sampled every `interval_s` (shorter
 /// intervals at the joint and the end), and the closure error: the distance between where the
 /// backtracking ended and where the run from the start gets in the same time. The backtracked
-/// part is corrected by a shift that decays linearly from that error at `t_init` to zero at the
+/// part is corrected by a shift that decays linearly from that error at `initial_front_time_s` to zero at the
 /// contact point, so the path is continuous.
 fn backtrack_only(
     field: &dyn CurrentField,
     map: &ArrivalTimeMap,
     speed: f64,
     (start, start_time_s): ([f64; 2], f64),
-    (t_init, initial): (f64, Option<&InitialFront>),
+    (initial_front_time_s, initial): (f64, Option<&InitialFront>),
     (contact, arrival_s): ([f64; 2], f64),
     interval_s: f64,
 ) -> (Vec<PathPoint>, f64) {
@@ -77,7 +77,7 @@ fn backtrack_only(
         let n = normal(map, p, start);
         n[1].atan2(n[0])
     };
-    let t_join = t_init.clamp(start_time_s, arrival_s);
+    let t_join = initial_front_time_s.clamp(start_time_s, arrival_s);
     // Backtracked part, from the contact point back to t_join.
     let g = &map.grid;
     let max_substep = 0.25 * g.cell_x_m.min(g.cell_y_m) / speed;
@@ -190,12 +190,13 @@ pub(crate) fn backtrack(
     map: &ArrivalTimeMap,
     speed: f64,
     (start, start_time_s): ([f64; 2], f64),
-    (t_init, initial): (f64, Option<&InitialFront>),
+    (initial_front_time_s, initial): (f64, Option<&InitialFront>),
     (contact, arrival_s): ([f64; 2], f64),
     interval_s: f64,
 ) -> (Vec<PathPoint>, f64) {
-    let (back, closure) = backtrack_only(field, map, speed, (start, start_time_s), (t_init, initial), (contact, arrival_s), interval_s);
-    let t_join = t_init.clamp(start_time_s, arrival_s);
+    let (back, closure) =
+        backtrack_only(field, map, speed, (start, start_time_s), (initial_front_time_s, initial), (contact, arrival_s), interval_s);
+    let t_join = initial_front_time_s.clamp(start_time_s, arrival_s);
     // Shot only when backtracking missed the start by more than a quarter cell.
     let quarter_cell = 0.25 * map.grid.cell_x_m.min(map.grid.cell_y_m);
     if !(closure > quarter_cell) || !(t_join > start_time_s) || !(arrival_s > t_join) {

@@ -19,8 +19,11 @@ pub struct MinTimeSolution {
     pub travel_time_s: f64,
     /// When the vehicle leaves (s from the field's start).
     pub start_time_s: f64,
-    pub start_in_world: [f64; 2],
-    pub goal_in_world: [f64; 2],
+    /// Start and goal in the field's x/y frame (m).
+    #[serde(alias = "start_in_world")]
+    pub start_in_world_m: [f64; 2],
+    #[serde(alias = "goal_in_world")]
+    pub goal_in_world_m: [f64; 2],
     pub goal_radius_m: f64,
     pub speed_mps: f64,
     /// Where the time-optimal path first touches the goal circle (the goal when the radius is 0).
@@ -180,8 +183,8 @@ fn solve_on(field: &dyn CurrentField, problem: &Problem, grid: Grid, options: &M
     let base = |travel: f64, contact: [f64; 2], path: Vec<PathPoint>, arrival: Option<ArrivalTimeMap>, stats: SolveStats| MinTimeSolution {
         travel_time_s: travel,
         start_time_s,
-        start_in_world: start,
-        goal_in_world: goal,
+        start_in_world_m: start,
+        goal_in_world_m: goal,
         goal_radius_m: radius,
         speed_mps,
         contact_in_world: contact,
@@ -232,7 +235,7 @@ fn solve_on(field: &dyn CurrentField, problem: &Problem, grid: Grid, options: &M
         &front.map,
         speed_mps,
         (start, start_time_s),
-        (front.t_init, front.initial.as_ref()),
+        (front.initial_front_time_s, front.initial.as_ref()),
         (front.contact, front.arrival_s),
         options.path_interval_s,
     );

@@ -1,6 +1,8 @@
 //! C API for current fields: make (analytic), sample, describe, convert coordinates, free.
-//! Every `ocean_nav_field_*` call is here except the loaders (`ffi/netcdf.rs`), which only
-//! make a field.
+//! Every `ocean_nav_field_*` call is in this folder: the handle and the one-point calls here,
+//! the file loaders in `netcdf`, fields from caller arrays in `arrays`, forecasts in
+//! `forecast`, and the batched calls in `batch` (with the glider's batched step, which shares
+//! their array checks).
 
 use std::sync::Arc;
 
@@ -9,6 +11,11 @@ use super::handle::{free_box, to_boxed_mut_ptr};
 use super::status::{guard, OceanNavStatus};
 use super::{borrow, borrow_slice, require_out, write_out};
 use crate::error::{ensure_finite, Error, Result};
+pub mod arrays;
+pub mod batch;
+pub mod forecast;
+pub mod netcdf;
+
 use crate::fields::{AnalyticField, AnalyticOptions, CurrentField, GriddedField, LatLon, Obstacle, Obstacles, PatternKind};
 
 /// A current field (analytic or loaded from a file).

@@ -11,12 +11,12 @@ use std::sync::Arc;
 
 use ndarray::{Array2, Array3};
 
-use super::abi::{read_options, size_u32, versioned, write_default};
-use super::field::OceanNavField;
 use super::netcdf::OceanNavTimeOutside;
-use super::status::{guard, OceanNavStatus};
-use super::{borrow_slice, require_out, write_out};
+use super::OceanNavField;
 use crate::error::{Error, Result};
+use crate::ffi::abi::{read_options, size_u32, versioned, write_default};
+use crate::ffi::status::{guard, OceanNavStatus};
+use crate::ffi::{borrow_slice, require_out, write_out};
 use crate::fields::gridded::{GriddedField, GriddedSpec, NodeClass, RegularGrid, TimeOutside};
 use crate::fields::netcdf::{build_field, Layout, NetcdfOptions, Source, SourceOrigin, MAX_VALUES};
 use crate::fields::LatLon;
@@ -489,6 +489,6 @@ mod tests {
         assert!(out.is_null());
         assert_eq!(call(4, d.u.as_ptr(), 12, &mut out), OceanNavStatus::Ok);
         assert!(!out.is_null());
-        super::super::field::ocean_nav_field_free(out);
+        super::super::ocean_nav_field_free(out);
     }
 }

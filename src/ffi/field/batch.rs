@@ -14,12 +14,12 @@
 //!   ([`in_chunks`]); every point is computed by the same function as serially, so the
 //!   outputs do not depend on the split (tested).
 
-use super::abi::read_options;
-use super::field::{OceanNavCurrentSample, OceanNavField};
-use super::glider::{OceanNavGliderParams, OceanNavState};
-use super::status::{guard, OceanNavStatus};
-use super::{borrow, borrow_slice};
 use crate::error::{Error, Result};
+use crate::ffi::abi::read_options;
+use crate::ffi::glider::{OceanNavGliderParams, OceanNavState};
+use crate::ffi::status::{guard, OceanNavStatus};
+use crate::ffi::{borrow, borrow_slice};
+use crate::ffi::{OceanNavCurrentSample, OceanNavField};
 use crate::fields::{CurrentField, CurrentSample, LatLon};
 use crate::vehicle::GliderState;
 

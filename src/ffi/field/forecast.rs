@@ -2,11 +2,11 @@
 
 use std::sync::Arc;
 
-use super::abi::{read_options, size_u32, versioned, write_default};
-use super::field::OceanNavField;
-use super::status::{guard, OceanNavStatus};
-use super::{borrow, require_out, write_out};
+use super::OceanNavField;
 use crate::error::{Error, Result};
+use crate::ffi::abi::{read_options, size_u32, versioned, write_default};
+use crate::ffi::status::{guard, OceanNavStatus};
+use crate::ffi::{borrow, require_out, write_out};
 use crate::fields::{ForecastField, ForecastKind, ForecastOptions};
 
 /// Parameters of a derived forecast. Initialise with `ocean_nav_forecast_options_default`;

@@ -1,15 +1,15 @@
 //! C API for real ocean data: load a NetCDF file into a field, and the options of that load.
-//! The field's own calls (info, coordinate conversions, sampling, free) are in `ffi/field.rs`.
+//! The field's own calls (info, coordinate conversions, sampling, free) are in `ffi/field/mod.rs`.
 
 use std::ffi::c_char;
 use std::sync::Arc;
 
-use super::abi::{read_options, size_u32, versioned, write_default};
-use super::field::OceanNavField;
-use super::handle::path_from_c;
-use super::status::{guard, OceanNavStatus};
-use super::{require_out, write_out};
+use super::OceanNavField;
 use crate::error::{ensure_finite, Error, Result};
+use crate::ffi::abi::{read_options, size_u32, versioned, write_default};
+use crate::ffi::handle::path_from_c;
+use crate::ffi::status::{guard, OceanNavStatus};
+use crate::ffi::{require_out, write_out};
 use crate::fields::netcdf::{load_netcdf, BandCoverage, Convention, NetcdfOptions, VariableNames, Vertical};
 use crate::fields::{LatLon, TimeOutside};
 use crate::geo::LatLonBox;
@@ -466,6 +466,6 @@ mod tests {
         assert!((lon + 124.9).abs() < 1e-9 && (lat - 44.2).abs() < 1e-9);
         assert_eq!(ocean_nav_field_lonlat_to_xy(field, f64::NAN, 44.2, &mut x, &mut y), OceanNavStatus::InvalidArgument);
         assert_eq!(ocean_nav_field_lonlat_to_xy(field, 60.0, 44.2, &mut x, &mut y), OceanNavStatus::OutsideDomain);
-        super::super::field::ocean_nav_field_free(field);
+        super::super::ocean_nav_field_free(field);
     }
 }
