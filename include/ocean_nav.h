@@ -20,9 +20,10 @@
  *    and a message naming the struct and both sizes, so a program built against another header is
  *    detected instead of read past its end. Structs grow only by appending fields at the end (never
  *    reordered, resized or removed); each growth bumps OCEAN_NAV_VERSION_MINOR, and the library keeps
- *    accepting the older sizes (the fields an older caller lacks take their defaults). A caller that
- *    may run against a newer library sets struct_size = sizeof before calling _default(), which then
- *    fills only that many bytes. A change that breaks this bumps OCEAN_NAV_VERSION_MAJOR.
+ *    accepting the older sizes (the fields an older caller lacks take their defaults). _default()
+ *    writes the whole struct and never reads the caller's storage (it may be uninitialised): in 0.x
+ *    the soname carries the minor version, so a program never runs against a library whose structs
+ *    are larger than its header's. A change that breaks this bumps OCEAN_NAV_VERSION_MAJOR.
  *    ocean_nav_struct_size() tells the library's size of each struct (bindings check theirs).
  */
 

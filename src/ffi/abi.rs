@@ -8,9 +8,9 @@
 //!   fields they do not know take their defaults.
 //! - Options (inputs): `_default()` sets `struct_size`; an export refuses a size it does not
 //!   know (not one of the published layouts: smaller than the first, larger than its own) with
-//!   `OCEAN_NAV_STATUS_INVALID_ARGUMENT` and a message naming the struct and both sizes. A caller
-//!   that may run against a newer library sets `struct_size = sizeof` before calling
-//!   `_default()`, which then fills only that many bytes.
+//!   `OCEAN_NAV_STATUS_INVALID_ARGUMENT` and a message naming the struct and both sizes.
+//!   `_default()` writes the whole struct without reading the caller's storage first (see
+//!   [`write_default`]).
 //! - Info (outputs): the caller sets `struct_size = sizeof` (the Python binding does it when a
 //!   struct is made; MATLAB asks `ocean_nav_struct_size`); the library writes that many bytes.
 
@@ -114,24 +114,20 @@ pub(crate) unsafe fn write_info<T: Versioned>(ptr: *mut T, size: usize, mut valu
     }
 }
 
-/// Fills an options struct with `value` for a `_default()` function: the whole struct, or
-/// only the first `struct_size` bytes when the caller set it to an older size it knows.
+/// Fills an options struct with `value` for a `_default()` function: the whole struct of this
+/// library's header. It never reads the caller's storage first (it is uninitialised when a
+/// caller asks for defaults, so its `struct_size` cannot tell an older caller: valgrind caught
+/// the conditional jump on it). Older callers never get here with a smaller struct: in 0.x the
+/// soname carries the minor version (`libocean_nav.so.0.3`), so a program built against an
+/// older header, whose structs are smaller, does not load this library at all; the older sizes
+/// a struct lists ([`Versioned::OLDER_SIZES`]) are accepted where a filled struct is *read*.
 ///
 /// # Safety
-/// `ptr` must be NULL or valid for writing `size_of::<T>()` bytes, or (when its `struct_size`
-/// holds an older published size) that many.
+/// `ptr` must be NULL or valid for writing `size_of::<T>()` bytes.
 pub(crate) unsafe fn write_default<T: Versioned>(ptr: *mut T, value: T) -> Result<()> {
     require_out(ptr, "out")?;
-    // SAFETY: non-NULL; 4 bytes of caller storage are readable (possibly uninitialised numbers,
-    // any bit pattern of which is a u32).
-    let declared = unsafe { declared_size(ptr) } as usize;
-    if T::OLDER_SIZES.contains(&declared) {
-        // SAFETY: the caller declared `declared` writable bytes.
-        unsafe { write_info(ptr, declared, value) };
-    } else {
-        // SAFETY: the caller provides a whole `T`.
-        unsafe { write_out(ptr, value) };
-    }
+    // SAFETY: the caller provides a whole `T`.
+    unsafe { write_out(ptr, value) };
     Ok(())
 }
 

@@ -236,7 +236,11 @@ for b = 1:numel(backends)
     check(isequal(size(patch), [3 p p]) && numel(vehicle) == double(policy.Info.vehicle_features) && isa(patch, 'single'), 'observation shapes');
     agent = ocean_nav.Agent(policy);
     [u, probabilities] = agent.act(field, [800 900 0], [4200 4000], 0);
-    check(abs(sum(probabilities) - 1) < 1e-5 && any(abs(policy.TurnRates - u) < 1e-12), 'greedy action is one of the turn rates');
+    % The greedy command: the most probable turn rate (decode "argmax"), or the
+    % probability-weighted mean (decode "expectation", the shipped model's).
+    [~, best] = max(probabilities);
+    rates = double(policy.TurnRates(:)');
+    check(abs(sum(probabilities) - 1) < 1e-5 && (abs(rates(best) - u) < 1e-12 || abs(sum(double(probabilities(:)') .* rates) - u) < 1e-6), 'greedy action is the decoded turn rate');
     decisions{end + 1} = probabilities; %#ok<AGROW>
     batch = ocean_nav.Agent(policy, 'vehicle_count', 2);
     [us, ps] = batch.act_batch(field, [800 900 0; 800 900 0], [4200 4000; 4200 4000], 0);

@@ -441,10 +441,12 @@ mod tests {
             read.depth_m.is_nan() && read.band_coverage == 0 && read.struct_size as usize == std::mem::size_of::<OceanNavNetcdfOptions>()
         );
         assert_eq!(read.to_rust().unwrap(), NetcdfOptions::default());
-        let mut short = OceanNavNetcdfOptions { struct_size: old as u32, ..Default::default() };
-        short.depth_m = 3.0;
-        assert_eq!(ocean_nav_netcdf_options_default(&mut short), OceanNavStatus::Ok);
-        assert_eq!((short.struct_size as usize, short.depth_m), (old, 3.0), "_default() fills only the older size");
+        // `_default()` never reads what the storage held (a caller's uninitialised struct).
+        let mut filled = OceanNavNetcdfOptions { struct_size: old as u32, ..Default::default() };
+        filled.depth_m = 3.0;
+        assert_eq!(ocean_nav_netcdf_options_default(&mut filled), OceanNavStatus::Ok);
+        assert_eq!(filled.struct_size as usize, std::mem::size_of::<OceanNavNetcdfOptions>());
+        assert!(filled.depth_m.is_nan(), "_default() writes the whole struct");
         o.struct_size = old as u32 + 8;
         assert!(unsafe { read_options(&o, "options") }.is_err(), "a size between the layouts is refused");
     }
