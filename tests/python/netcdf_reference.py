@@ -572,8 +572,45 @@ def nearest_class(cls, idx, w, inside):
     return np.where(inside, cls[safe[np.arange(len(q)), q]], NODATA)
 
 
+def grown_grid(src, proj, grid, margin=2):
+    """`grid` grown by `margin` nodes on every side as far as the lattice over the source points
+    reaches, and the grid's offset in it: the loader regrids there and cuts back, so that a
+    box's edge nodes come out as without the box (the coast fill looks at neighbours)."""
+    h = grid["cell_size_m"]
+    if src["kind"] == "curvilinear":
+        xs, ys = proj(src["lon"], src["lat"])
+    else:
+        LON, LAT = np.meshgrid(src["lon1"], src["lat1"])
+        xs, ys = proj(LON, LAT)
+    xs, ys = np.asarray(xs, float).ravel(), np.asarray(ys, float).ravel()
+    ok = np.isfinite(xs) & np.isfinite(ys)
+    if not ok.any():
+        return grid, 0, 0
+    xs, ys = xs[ok], ys[ok]
+    wi0, wi1 = np.ceil(xs.min() / h - 1e-9), np.floor(xs.max() / h + 1e-9)
+    wj0, wj1 = np.ceil(ys.min() / h - 1e-9), np.floor(ys.max() / h + 1e-9)
+    if not (wi1 > wi0 and wj1 > wj0):
+        return grid, 0, 0
+    i0, j0 = round(grid["x0_m"] / h), round(grid["y0_m"] / h)
+    nx, ny = grid["nx"], grid["ny"]
+    lo_i, lo_j = min(max(i0 - margin, wi0), i0), min(max(j0 - margin, wj0), j0)
+    hi_i = max(min(i0 + nx - 1 + margin, wi1), i0 + nx - 1)
+    hi_j = max(min(j0 + ny - 1 + margin, wj1), j0 + ny - 1)
+    work = dict(x0_m=lo_i * h, y0_m=lo_j * h, cell_size_m=h, nx=int(hi_i - lo_i) + 1, ny=int(hi_j - lo_j) + 1)
+    return work, int(i0 - lo_i), int(j0 - lo_j)
+
+
 def regrid(src, ref, grid, sub):
     proj = tmerc(ref["lat_deg"], ref["lon_deg"])
+    work, off_x, off_y = grown_grid(src, proj, grid)
+    f = regrid_on(src, proj, work, sub)
+    nx, ny = grid["nx"], grid["ny"]
+    ys, xs = slice(off_y, off_y + ny), slice(off_x, off_x + nx)
+    cells = f["cells"][off_y * sub : (off_y + ny - 1) * sub, off_x * sub : (off_x + nx - 1) * sub]
+    return dict(f, x=f["x"][xs], y=f["y"][ys], cls=f["cls"][ys, xs], cells=cells, U=f["U"][:, ys, xs], V=f["V"][:, ys, xs])
+
+
+def regrid_on(src, proj, grid, sub):
     nx, ny, h = grid["nx"], grid["ny"], grid["cell_size_m"]
     x0, y0 = grid["x0_m"], grid["y0_m"]
     xn = x0 + h * np.arange(nx)

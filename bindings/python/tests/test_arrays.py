@@ -46,15 +46,18 @@ def test_a_real_files_arrays_give_the_loaded_field(cmems):
         # The loader clips its grid to the box; nodes lie on one lattice, so the loaded extent
         # is inside this one and every point of it samples the same nodes.
         assert fi.x_min_m <= li.x_min_m and fi.x_max_m >= li.x_max_m and fi.y_min_m <= li.y_min_m and fi.y_max_m >= li.y_max_m
+        # Over the whole loaded extent, its edge included (the loader regrids beyond its box
+        # and cuts, so the coast fill at the edge sees the same neighbours), and at the nodes
+        # of its edge rows and columns.
         x, y, t = points(li, 5000, 1)
-        # Within one source cell (1°, ~80-110 km) of the loaded extent's edge the coast-keeping
-        # regrid fills nodes without water corners from neighbours the loader's clipped
-        # selection lacks (3 of 5000 points near the NE corner differ by up to 1.7 mm/s): a
-        # known gap, compared here away from that band.
-        edge_m = 120e3
-        inside = (x > li.x_min_m + edge_m) & (x < li.x_max_m - edge_m) & (y > li.y_min_m + edge_m) & (y < li.y_max_m - edge_m)
-        x, y, t = x[inside], y[inside], t[inside]
-        assert len(x) > 3000
+        h = li.cell_size_m
+        ex = np.concatenate((np.arange(li.x_min_m, li.x_max_m + h / 2, h), np.full(li.ny, li.x_min_m), np.full(li.ny, li.x_max_m)))
+        ey = np.concatenate((np.full(li.nx, li.y_min_m), np.linspace(li.y_min_m, li.y_max_m, li.ny), np.linspace(li.y_min_m, li.y_max_m, li.ny)))
+        ex = np.concatenate((ex, np.arange(li.x_min_m, li.x_max_m + h / 2, h)))
+        ey = np.concatenate((ey, np.full(li.nx, li.y_max_m)))
+        # 1 mm inside: the far edges themselves are outside the loaded grid (half-open cells).
+        ex, ey = np.clip(ex, li.x_min_m + 1e-3, li.x_max_m - 1e-3), np.clip(ey, li.y_min_m + 1e-3, li.y_max_m - 1e-3)
+        x, y, t = np.concatenate((x, ex)), np.concatenate((y, ey)), np.concatenate((t, np.full(ex.size, 0.5 * li.t_max_s)))
         a, b = loaded.sample(x, y, t), field.sample(x, y, t)
         assert np.array_equal(a.medium, b.medium)
         assert {int(m) for m in np.unique(a.medium)} >= {on.Medium.WATER, on.Medium.LAND}
@@ -88,11 +91,9 @@ def test_native_resolution_and_plain_arrays_match_too(cmems):
     with on.Field.from_arrays(uo, vo, time=time, lon=lon, lat=lat, reference_lat_deg=li.reference_lat_deg, reference_lon_deg=li.reference_lon_deg) as field:
         # The native resolution is computed from the same points: the same as the load's.
         assert field.info().cell_size_m == li.cell_size_m
+        # Everywhere in the loaded extent (see the test above).
         x, y, t = points(li, 2000, 2)
-        # Away from the edge band of the coast-keeping regrid (see the test above).
-        edge_m = 120e3
-        inside = (x > li.x_min_m + edge_m) & (x < li.x_max_m - edge_m) & (y > li.y_min_m + edge_m) & (y < li.y_max_m - edge_m)
-        x, y, t = x[inside], y[inside], t[inside]
+        assert np.array_equal(field.sample(x, y, t).medium, loaded.sample(x, y, t).medium)
         np.testing.assert_allclose(field.sample(x, y, t).velocity_mps, loaded.sample(x, y, t).velocity_mps, rtol=0, atol=1e-12)
     # A water mask makes land where the data have water.
     mask = np.ones((nj, ni), dtype=bool)

@@ -47,6 +47,24 @@ pub(crate) struct Regridded {
     pub mask: CellMask,
 }
 
+impl Regridded {
+    /// The part of nodes `[off_y, off_y + ny) × [off_x, off_x + nx)` (and the cells between them).
+    pub(crate) fn cut(self, off_x: usize, off_y: usize, nx: usize, ny: usize) -> Regridded {
+        use ndarray::s;
+        let sub = self.mask.subdivision;
+        let (xs, ys) = (off_x..off_x + nx, off_y..off_y + ny);
+        Regridded {
+            nodes: self.nodes.slice(s![ys.clone(), xs.clone()]).to_owned(),
+            east: self.east.slice(s![.., ys.clone(), xs.clone()]).to_owned(),
+            north: self.north.slice(s![.., ys, xs]).to_owned(),
+            mask: CellMask {
+                subdivision: sub,
+                classes: self.mask.classes.slice(s![off_y * sub..(off_y + ny - 1) * sub, off_x * sub..(off_x + nx - 1) * sub]).to_owned(),
+            },
+        }
+    }
+}
+
 /// The source as the regridding sees it.
 pub(crate) struct SourcePoints<'a> {
     /// Plane positions (NaN where unknown).

@@ -200,7 +200,8 @@ pub(crate) fn build_field(nc: &impl SourceOrigin, options: &NetcdfOptions, sourc
         .ok_or_else(|| nc.format_error("the grid coordinates do not separate the points (all equal?): no usable grid"))?;
     let cell_size_m = options.cell_size_m.unwrap_or(native_m);
     // The rectangle: the projected data, clipped to the projected box.
-    let (mut x0, mut x1, mut y0, mut y1) = bounds(xy.iter().copied());
+    let data_bounds = bounds(xy.iter().copied());
+    let (mut x0, mut x1, mut y0, mut y1) = data_bounds;
     if let Some(area) = &options.area {
         let pts: Vec<(f64, f64)> = area.boundary(64).into_iter().filter_map(|p| frame.to_xy(p)).collect();
         let (bx0, bx1, by0, by1) = bounds(pts.into_iter());
@@ -216,10 +217,17 @@ pub(crate) fn build_field(nc: &impl SourceOrigin, options: &NetcdfOptions, sourc
             (y1 - y0).max(0.0)
         ))
     })?;
+    // The regrid runs on the data's lattice up to two nodes beyond the kept grid, then is cut
+    // to it: a node's value and class depend on the nodes and cells around it (the coast
+    // fill), so a box's edge comes out as without the box (the same data from
+    // `ffi::arrays` agree everywhere).
+    let (dx0, dx1, dy0, dy1) = data_bounds;
+    let work = regrid::lattice_grid(dx0, dx1, dy0, dy1, cell_size_m).map_or(grid, |full| regrid::grown_within(&grid, &full, 2));
+    let (off_x, off_y) = regrid::offset_in(&grid, &work);
     let nt = times_unix_s.len();
     let sub = coast::subdivision(cell_size_m, native_m);
-    let values = grid.nx.saturating_mul(grid.ny).saturating_mul(nt);
-    let mask_cells = grid.nx.saturating_mul(grid.ny).saturating_mul(sub * sub);
+    let values = work.nx.saturating_mul(work.ny).saturating_mul(nt);
+    let mask_cells = work.nx.saturating_mul(work.ny).saturating_mul(sub * sub);
     if values > MAX_VALUES || mask_cells > MAX_VALUES {
         return Err(Error::invalid(format!(
             "{}: a {} x {} grid of {} steps is too large; choose a larger cell size, a box or a time window",
@@ -230,12 +238,13 @@ pub(crate) fn build_field(nc: &impl SourceOrigin, options: &NetcdfOptions, sourc
         )));
     }
     let stencils: Vec<Option<Stencil>> = match &layout {
-        Layout::Curvilinear => regrid::curvilinear_stencils(&grid, &xy, nj, ni),
-        Layout::Regular { lat, lon } => regrid::latlon_stencils(&grid, &frame, lat, lon),
+        Layout::Curvilinear => regrid::curvilinear_stencils(&work, &xy, nj, ni),
+        Layout::Regular { lat, lon } => regrid::latlon_stencils(&work, &frame, lat, lon),
     };
     let points = coast::SourcePoints { xy: &xy, nj, ni, class: &class, east_north: &east_north, layout: &layout };
-    let coast::Regridded { nodes, east, north, mask } = coast::regrid(&grid, &frame, &points, &stencils, sub);
+    let regridded = coast::regrid(&work, &frame, &points, &stencils, sub);
     let (nx, ny) = (grid.nx, grid.ny);
+    let coast::Regridded { nodes, east, north, mask } = regridded.cut(off_x, off_y, nx, ny);
     let mut u = Array3::<f64>::zeros((nt, ny, nx));
     let mut v = Array3::<f64>::zeros((nt, ny, nx));
     for tj in 0..ny {

@@ -33,6 +33,37 @@ pub(crate) fn lattice_grid(x_min: f64, x_max: f64, y_min: f64, y_max: f64, cell_
     })
 }
 
+/// `grid` grown by `margin` nodes on every side, as far as `within` reaches (both lattices of
+/// one cell size aligned on multiples of it, as [`lattice_grid`] makes them; `grid` inside
+/// `within`).
+pub(crate) fn grown_within(grid: &RegularGrid, within: &RegularGrid, margin: usize) -> RegularGrid {
+    let h = grid.cell_size_m;
+    let index = |v: f64| (v / h).round() as i64;
+    let m = margin as i64;
+    let (i0, j0) = (index(grid.x0_m), index(grid.y0_m));
+    let (wi0, wj0) = (index(within.x0_m), index(within.y0_m));
+    let lo_i = (i0 - m).max(wi0);
+    let lo_j = (j0 - m).max(wj0);
+    let hi_i = (i0 + grid.nx as i64 - 1 + m).min(wi0 + within.nx as i64 - 1).max(i0 + grid.nx as i64 - 1);
+    let hi_j = (j0 + grid.ny as i64 - 1 + m).min(wj0 + within.ny as i64 - 1).max(j0 + grid.ny as i64 - 1);
+    let (lo_i, lo_j) = (lo_i.min(i0), lo_j.min(j0));
+    RegularGrid {
+        x0_m: lo_i as f64 * h,
+        y0_m: lo_j as f64 * h,
+        cell_size_m: h,
+        nx: (hi_i - lo_i) as usize + 1,
+        ny: (hi_j - lo_j) as usize + 1,
+    }
+}
+
+/// Column and row of `grid`'s first node in `outer` (aligned lattices of one cell size,
+/// `grid` inside `outer`).
+pub(crate) fn offset_in(grid: &RegularGrid, outer: &RegularGrid) -> (usize, usize) {
+    let h = grid.cell_size_m;
+    let steps = |a: f64, b: f64| ((a - b) / h).round().max(0.0) as usize;
+    (steps(grid.x0_m, outer.x0_m), steps(grid.y0_m, outer.y0_m))
+}
+
 /// Median over the source points of the distance to the nearer of the next point along each
 /// grid direction (points `nj × ni`, row-major, in plane metres): the native resolution.
 pub(crate) fn native_spacing_m(xy: &[(f64, f64)], nj: usize, ni: usize) -> Option<f64> {
