@@ -14,13 +14,14 @@
 //!   ([`in_chunks`]); every point is computed by the same function as serially, so the
 //!   outputs do not depend on the split (tested).
 
+use super::geographic;
 use crate::error::{Error, Result};
 use crate::ffi::abi::read_options;
 use crate::ffi::glider::{OceanNavGliderParams, OceanNavState};
 use crate::ffi::status::{guard, OceanNavStatus};
 use crate::ffi::{borrow, borrow_slice};
 use crate::ffi::{OceanNavCurrentSample, OceanNavField};
-use crate::fields::{CurrentField, CurrentSample, LatLon};
+use crate::fields::{CurrentSample, LatLon};
 use crate::vehicle::GliderState;
 
 /// Largest `count` a batched call accepts (2^30 points: 8 GiB per input array of doubles).
@@ -161,13 +162,6 @@ fn split_steps(p: StepOutputs<'_>, n: usize) -> (StepOutputs<'_>, StepOutputs<'_
     let ((next, rn), (a, ra), (b, rb), (m, rm)) =
         (next.split_at_mut(n), split_optional(a, n, 9), split_optional(b, n, 3), split_optional(m, n, 1));
     ((next, a, b, m), (rn, ra, rb, rm))
-}
-
-fn geographic(f: &dyn CurrentField) -> Result<()> {
-    match f.geo_reference() {
-        Some(_) => Ok(()),
-        None => Err(Error::invalid(format!("{} has no geographic reference (it was not loaded from latitude/longitude)", f.describe()))),
-    }
 }
 
 /// Samples the field at `count` points: `x_m[k]`, `y_m[k]` (local east-north metres) at time

@@ -9,7 +9,7 @@
 
 use std::ops::Range;
 
-use super::depth::{plan_levels, read_pair, DepthChoice};
+use super::depth::{plan_levels, read_pair, DepthChoice, ZPlan};
 use super::options::{NetcdfOptions, Vertical};
 use super::reader::{NcFile, VarInfo};
 use super::source::{select_time_relative, Layout, Source};
@@ -80,27 +80,10 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions) -> Result<Source> {
     }
 
     // Time: the time dimension's coordinate, or a scalar time for a single snapshot.
-    let (k0, times_unix_s, times_relative) = match time_dims.first() {
-        Some(&td) => {
-            let t = coordinate_name(&u_info, td, names.time.as_deref());
-            if !nc.has_var(&t) {
-                return Err(nc.missing(format!("time dimension `{}` has no coordinate variable", u_info.dims[td].0)));
-            }
-            select_time_relative(nc, &t, options.time_window_unix_s, options.time_reference_unix_s)?
-        }
-        None => {
-            let t = names.time.clone().unwrap_or_else(|| "time".into());
-            if !nc.var_info(&t).is_some_and(|v| v.dims.is_empty() || v.shape() == [1]) {
-                return Err(nc.missing(format!("`{u_name}` has no time dimension and the file no scalar `{t}` variable")));
-            }
-            select_time_relative(nc, &t, options.time_window_unix_s, options.time_reference_unix_s)?
-        }
-    };
+    let (k0, times_unix_s, times_relative) = select_u_times(nc, &u_info, time_dims.first().copied(), options)?;
 
     // Vertical level, or the levels a depth needs.
-    let depth = DepthChoice::of(options.vertical);
-    let plan = depth.map(|c| plan_levels(nc, &u_info, z_dims.first().copied(), c)).transpose()?;
-    let level = if depth.is_some() { None } else { choose_level(nc, &u_info, z_dims.first().copied(), options.vertical)? };
+    let (plan, level) = vertical_selection(nc, &u_info, z_dims.first().copied(), options.vertical)?;
 
     // Box: latitude and longitude index ranges, one more on each side.
     let (lat_range, lon_range) = match &options.area {
@@ -168,10 +151,7 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions) -> Result<Source> {
         })
         .collect();
     let file_name = nc.path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let level_text = match (depth, level) {
-        (Some(d), _) => d.describe(),
-        (None, level) => level.map_or("surface".to_string(), |(_, k)| format!("level {k}")),
-    };
+    let level_text = describe_vertical(options.vertical, level);
     Ok(Source {
         nj,
         ni,
@@ -273,8 +253,59 @@ fn monotonic(nc: &NcFile, v: &[f64], name: &str, increasing_only: bool) -> Resul
     Ok(())
 }
 
+/// The selected time steps of `u` (`(first index, Unix times, whether they are relative)`): from
+/// the coordinate of its time dimension `time_dim`, or, without one, from a scalar time
+/// variable for a single snapshot. Shared by the CF and the projected readers.
+pub(crate) fn select_u_times(
+    nc: &NcFile,
+    u_info: &VarInfo,
+    time_dim: Option<usize>,
+    options: &NetcdfOptions,
+) -> Result<(usize, Vec<f64>, bool)> {
+    let chosen = options.variables.time.as_deref();
+    let t = match time_dim {
+        Some(td) => {
+            let t = coordinate_name(u_info, td, chosen);
+            if !nc.has_var(&t) {
+                return Err(nc.missing(format!("time dimension `{}` has no coordinate variable", u_info.dims[td].0)));
+            }
+            t
+        }
+        None => {
+            let t = chosen.unwrap_or("time").to_string();
+            if !nc.var_info(&t).is_some_and(|v| v.dims.is_empty() || v.shape() == [1]) {
+                return Err(nc.missing(format!("`{}` has no time dimension and the file no scalar `{t}` variable", u_info.name)));
+            }
+            t
+        }
+    };
+    select_time_relative(nc, &t, options.time_window_unix_s, options.time_reference_unix_s)
+}
+
+/// What to read of `u`'s vertical dimension `z_dim`: the levels a depth or depth band needs
+/// (a plan), or one level (`(dimension, index)`, `None` without a vertical dimension).
+pub(crate) fn vertical_selection(
+    nc: &NcFile,
+    u_info: &VarInfo,
+    z_dim: Option<usize>,
+    vertical: Vertical,
+) -> Result<(Option<ZPlan>, Option<(usize, usize)>)> {
+    match DepthChoice::of(vertical) {
+        Some(choice) => Ok((Some(plan_levels(nc, u_info, z_dim, choice)?), None)),
+        None => Ok((None, choose_level(nc, u_info, z_dim, vertical)?)),
+    }
+}
+
+/// The vertical choice in a source's description: the depth or band, the level, or "surface".
+pub(crate) fn describe_vertical(vertical: Vertical, level: Option<(usize, usize)>) -> String {
+    match DepthChoice::of(vertical) {
+        Some(d) => d.describe(),
+        None => level.map_or("surface".to_string(), |(_, k)| format!("level {k}")),
+    }
+}
+
 /// The vertical level to read: `(dimension, index)`, or `None` without a vertical dimension.
-pub(crate) fn choose_level(nc: &NcFile, u_info: &VarInfo, z_dim: Option<usize>, vertical: Vertical) -> Result<Option<(usize, usize)>> {
+fn choose_level(nc: &NcFile, u_info: &VarInfo, z_dim: Option<usize>, vertical: Vertical) -> Result<Option<(usize, usize)>> {
     let u_name = &u_info.name;
     Ok(match (z_dim.as_ref(), vertical) {
         (_, Vertical::DepthAverage) => {

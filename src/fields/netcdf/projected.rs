@@ -17,12 +17,12 @@
 
 use std::ops::Range;
 
-use super::cf::{choose_level, classify, coordinate_name, velocity, Axis};
-use super::depth::{plan_levels, read_pair, DepthChoice};
+use super::cf::{classify, describe_vertical, select_u_times, velocity, vertical_selection, Axis};
+use super::depth::read_pair;
 use super::options::NetcdfOptions;
 use super::reader::{NcFile, VarInfo};
 use super::roms::{check_coordinates, grid_angle};
-use super::source::{select_time_relative, Layout, Source};
+use super::source::{Layout, Source};
 use crate::error::Result;
 use crate::fields::gridded::NodeClass;
 use crate::fields::LatLon;
@@ -143,25 +143,8 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions, p: &Projected) -> Resul
             );
         }
     }
-    let (k0, times_unix_s, times_relative) = match time_dims.first() {
-        Some(&td) => {
-            let t = coordinate_name(&u_info, td, options.variables.time.as_deref());
-            if !nc.has_var(&t) {
-                return Err(nc.missing(format!("time dimension `{}` has no coordinate variable", u_info.dims[td].0)));
-            }
-            select_time_relative(nc, &t, options.time_window_unix_s, options.time_reference_unix_s)?
-        }
-        None => {
-            let t = options.variables.time.clone().unwrap_or_else(|| "time".into());
-            if !nc.var_info(&t).is_some_and(|v| v.dims.is_empty() || v.shape() == [1]) {
-                return Err(nc.missing(format!("`{u_name}` has no time dimension and the file no scalar `{t}` variable")));
-            }
-            select_time_relative(nc, &t, options.time_window_unix_s, options.time_reference_unix_s)?
-        }
-    };
-    let depth = DepthChoice::of(options.vertical);
-    let plan = depth.map(|c| plan_levels(nc, &u_info, z_dims.first().copied(), c)).transpose()?;
-    let level = if depth.is_some() { None } else { choose_level(nc, &u_info, z_dims.first().copied(), options.vertical)? };
+    let (k0, times_unix_s, times_relative) = select_u_times(nc, &u_info, time_dims.first().copied(), options)?;
+    let (plan, level) = vertical_selection(nc, &u_info, z_dims.first().copied(), options.vertical)?;
 
     let lat = nc.read_all(lat_name)?;
     let lon = nc.read_all(lon_name)?;
@@ -229,10 +212,7 @@ pub(crate) fn read(nc: &NcFile, options: &NetcdfOptions, p: &Projected) -> Resul
         })
         .collect();
     let file_name = nc.path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let level_text = match (depth, level) {
-        (Some(d), _) => d.describe(),
-        (None, level) => level.map_or("surface".to_string(), |(_, k)| format!("level {k}")),
-    };
+    let level_text = describe_vertical(options.vertical, level);
     let axes = if *along_grid { "x/y rotated to east/north" } else { "east/north" };
     Ok(Source {
         nj,
