@@ -252,12 +252,15 @@ fn z_levels_are_interpolated_in_depth() {
 }
 
 fn write_reference_file(dir: &Path, vtransform: u8, with_cs_r: bool) -> std::path::PathBuf {
-    let path = dir.join(format!("roms3d_vt{vtransform}{}.nc", if with_cs_r { "" } else { "_no_cs_r" }));
+    write_reference_file_with(dir, vtransform, if with_cs_r { &[] } else { &["no-cs-r"] })
+}
+
+/// The synthetic 3-D ROMS file of the Python reference, with its writer's flags (`no-cs-r`,
+/// `no-s-rho`, `vs3`, `vs5`, `holes`).
+fn write_reference_file_with(dir: &Path, vtransform: u8, flags: &[&str]) -> std::path::PathBuf {
+    let path = dir.join(format!("roms3d_vt{vtransform}{}.nc", flags.iter().map(|f| format!("_{f}")).collect::<String>()));
     let mut cmd = Command::new(python());
-    cmd.arg(root().join("tests/python/netcdf_reference.py")).arg("--write-roms3d").arg(&path).arg(vtransform.to_string());
-    if !with_cs_r {
-        cmd.arg("no-cs-r");
-    }
+    cmd.arg(root().join("tests/python/netcdf_reference.py")).arg("--write-roms3d").arg(&path).arg(vtransform.to_string()).args(flags);
     let out = cmd.output().expect("run python");
     assert!(out.status.success(), "writing the file failed: {}", String::from_utf8_lossy(&out.stderr));
     path
@@ -284,4 +287,159 @@ fn roms_depths_match_the_python_reference() {
     // Cs_r computed from Vstretching 4, theta_s and theta_b in both.
     let path = write_reference_file(&dir, 2, false);
     compare_with_reference("depth_no_cs_r", &path, "roms", NetcdfOptions { vertical: band(0.0, 200.0), ..Default::default() }, None, 1e-6);
+}
+
+/// Vstretching 3 (Geyer) and 5 (Souza et al., with its quadratic s-levels when the file has no
+/// `s_rho`) computed without `Cs_r`, against the reference's own numpy curves.
+#[test]
+fn vstretching_3_and_5_match_the_python_reference() {
+    let dir = scratch("depth_vstretching");
+    for (vt, flags) in
+        [(2u8, &["vs3", "no-cs-r"][..]), (1, &["vs3", "no-cs-r"]), (2, &["vs5", "no-cs-r", "no-s-rho"]), (2, &["vs5", "no-cs-r"])]
+    {
+        let path = write_reference_file_with(&dir, vt, flags);
+        for (tag, vertical) in [("at35", Vertical::Depth { depth_m: 35.0 }), ("band0_200", band(0.0, 200.0))] {
+            let options = NetcdfOptions { vertical, ..Default::default() };
+            compare_with_reference(&format!("depth_vt{vt}_{}_{tag}", flags.join("_")), &path, "roms", options, None, 1e-6);
+        }
+    }
+}
+
+/// Water faces without data at some levels only (the writer's `holes`: u at (eta 5, xi 12) on
+/// the three deepest levels at the second step, v at (eta 9, xi 13) on the top level at the
+/// third): the rho-points beside them are land for the choices that use those levels (0-200
+/// m reaches the surface and the seabed of their 215-250 m columns) and water for those that
+/// do not (35 m), in the library and the reference alike.
+#[test]
+fn missing_faces_count_only_at_the_levels_a_point_uses() {
+    let dir = scratch("depth_holes");
+    let path = write_reference_file_with(&dir, 2, &["holes"]);
+    let file = netcdf::open(&path).unwrap();
+    let (lon, lat): (Vec<f64>, Vec<f64>) = (
+        file.variable("lon_rho").unwrap().get_values::<f64, _>(..).unwrap(),
+        file.variable("lat_rho").unwrap().get_values::<f64, _>(..).unwrap(),
+    );
+    let lp = 16;
+    let at = |j: usize, i: usize| LatLon { lat_deg: lat[j * lp + i], lon_deg: lon[j * lp + i] };
+    // Beside the u hole: rho (5, 12) and (5, 13); beside the v hole: rho (9, 13) and (10, 13).
+    let beside = [at(5, 12), at(5, 13), at(9, 13), at(10, 13)];
+    let shallow = compare_with_reference(
+        "depth_holes_at35",
+        &path,
+        "roms",
+        NetcdfOptions { vertical: Vertical::Depth { depth_m: 35.0 }, ..Default::default() },
+        None,
+        1e-6,
+    );
+    let whole = compare_with_reference(
+        "depth_holes_band0_200",
+        &path,
+        "roms",
+        NetcdfOptions { vertical: band(0.0, 200.0), ..Default::default() },
+        None,
+        1e-6,
+    );
+    for p in beside {
+        assert_eq!(medium(&shallow, p), Medium::Water, "{p:?}: 35 m does not use the levels without data");
+        assert_eq!(medium(&whole, p), Medium::Land, "{p:?}: 0-200 m uses them");
+    }
+}
+
+#[test]
+fn bad_stretching_parameters_are_named() {
+    for (vs, ts, tb, unsupported) in [(6.0, 5.0, 0.4, true), (3.0, 0.65, 0.0, false), (4.0, f64::NAN, 0.4, false)] {
+        let (path, spec) = history(&format!("vstretching_{vs}_{tb}"), linear_uv::<2>);
+        add_s_coordinate(&path, &spec, &|_, _| H_M, true, false, Some(2.0));
+        {
+            let mut file = netcdf::append(&path).unwrap();
+            put2(&mut file, "Vstretching", &[], &[vs]);
+            put2(&mut file, "theta_s", &[], &[ts]);
+            put2(&mut file, "theta_b", &[], &[tb]);
+        }
+        let e = load(&path, band(0.0, 50.0)).unwrap_err();
+        if unsupported {
+            assert!(matches!(&e, Error::Unsupported(m) if m.contains("Vstretching 6") && m.contains("roms_his.nc")), "{e}");
+        } else {
+            assert!(matches!(&e, Error::Format { message, .. } if message.contains("theta_s")), "{vs} {ts} {tb}: {e}");
+        }
+    }
+}
+
+/// u/v stored as packed shorts (scale 0.001, offset 0.1) are read as such and unpacked where
+/// used: the depth and band values equal the float file's within the packing's half step.
+#[test]
+fn packed_shorts_on_s_levels_unpack_where_used() {
+    let dir = scratch("depth_packed");
+    let mut loads = Vec::new();
+    for packed in [false, true] {
+        let path = dir.join(format!("roms_his_{packed}.nc"));
+        let spec = RomsFile { levels: N, uv: linear_uv::<2>, packed, ..Default::default() };
+        spec.write(&path);
+        add_s_coordinate(&path, &spec, &|_, _| H_M, true, true, Some(2.0));
+        loads.push((spec, path));
+    }
+    let p = rho(&loads[0].0, 3, 4);
+    for vertical in [Vertical::Depth { depth_m: 30.0 }, band(0.0, 200.0), band(20.0, 80.0)] {
+        let float = load(&loads[0].1, vertical).unwrap();
+        let packed = load(&loads[1].1, vertical).unwrap();
+        assert_eq!(float.water_nodes(), packed.water_nodes(), "{vertical:?}");
+        for t in [0.0, 3600.0, 7200.0] {
+            let (x, y) = float.latlon_to_xy(p).unwrap();
+            let (a, b) = (float.sample(x, y, t), packed.sample(x, y, t));
+            assert_eq!((a.medium, b.medium), (Medium::Water, Medium::Water));
+            for c in 0..2 {
+                assert!((a.velocity_mps[c] - b.velocity_mps[c]).abs() <= 0.0005 + 1e-9, "{vertical:?} t {t}: {a:?} vs {b:?}");
+            }
+        }
+    }
+}
+
+/// Mis-sized `h`, `zeta` or `Cs_r` are `GRID_MISMATCH` naming the variable; a `Cs_r` outside
+/// [-1, 0] or one that puts the levels out of order is `MALFORMED_FILE`.
+#[test]
+fn mis_sized_or_disordered_s_coordinates_are_named() {
+    let write = |tag: &str, edit: &dyn Fn(&mut netcdf::FileMut, &RomsFile)| {
+        let (path, spec) = history(tag, linear_uv::<2>);
+        {
+            let mut file = netcdf::append(&path).unwrap();
+            put2(&mut file, "hc", &[], &[HC_M]);
+            put2(&mut file, "Vtransform", &[], &[2.0]);
+            put2(&mut file, "s_rho", &["s_rho"], &(0..N).map(s_rho).collect::<Vec<_>>());
+            edit(&mut file, &spec);
+        }
+        load(&path, band(0.0, 50.0)).unwrap_err()
+    };
+    let h_rho = |file: &mut netcdf::FileMut, spec: &RomsFile| put2(file, "h", &["eta_rho", "xi_rho"], &vec![H_M; spec.mp * spec.lp]);
+    let cs = |file: &mut netcdf::FileMut, values: &[f64]| put2(file, "Cs_r", &["s_rho"], values);
+    let good: Vec<f64> = (0..N).map(cs_r).collect();
+    let e = write("h_u_grid", &|file, spec| {
+        put2(file, "h", &["eta_u", "xi_u"], &vec![H_M; spec.mp * (spec.lp - 1)]);
+        cs(file, &good);
+    });
+    assert!(matches!(&e, Error::GridMismatch { message, .. } if message.contains("`h`")), "{e}");
+    let e = write("zeta_2d", &|file, spec| {
+        h_rho(file, spec);
+        cs(file, &good);
+        put2(file, "zeta", &["eta_rho", "xi_rho"], &vec![0.0; spec.mp * spec.lp]);
+    });
+    assert!(matches!(&e, Error::GridMismatch { message, .. } if message.contains("`zeta`")), "{e}");
+    let e = write("cs_r_short", &|file, spec| {
+        h_rho(file, spec);
+        file.add_dimension("s_short", N - 1).unwrap();
+        put2(file, "Cs_r", &["s_short"], &good[..N - 1]);
+    });
+    assert!(matches!(&e, Error::GridMismatch { message, .. } if message.contains("`Cs_r`")), "{e}");
+    let e = write("cs_r_range", &|file, spec| {
+        h_rho(file, spec);
+        let mut bad = good.clone();
+        bad[2] = -1.5;
+        cs(file, &bad);
+    });
+    assert!(matches!(&e, Error::Format { message, .. } if message.contains("`Cs_r` holds -1.5")), "{e}");
+    // Cs_r falling from the bottom to the top: with hc = 10 m and h = 100 m the levels fall.
+    let e = write("cs_r_reversed", &|file, spec| {
+        h_rho(file, spec);
+        cs(file, &(0..N).map(|l| -1.0 - cs_r(l)).collect::<Vec<_>>());
+    });
+    assert!(matches!(&e, Error::Format { message, .. } if message.contains("not in order")), "{e}");
 }

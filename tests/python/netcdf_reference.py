@@ -10,8 +10,12 @@ with scipy:
   rho-points kept as geometry without data, rotation by `angle` to east/north;
 - CF: NaN/fill is land, the level nearest the surface;
 - depths (ROMS s-coordinates, request key "vertical"): z of the rho levels from Vtransform 1 or
-  2 (numpy, broadcast over the grid), Cs_r from the file or Vstretching 1/2/4; each profile
-  sampled with np.interp or averaged over the band with the trapezoid rule on its breakpoints;
+  2 (numpy, broadcast over the grid), Cs_r from the file or Vstretching 1 to 5 (written from
+  the ROMS wiki's "Vertical S-coordinate" formulas), s_rho from the file or the standard one
+  (Vstretching 5: Souza et al.'s quadratic); each profile sampled with np.interp or averaged
+  over the band with the trapezoid rule on its breakpoints; a rho-point is land where a face
+  lacks data (or, without mask_rho, all four are walls) at one of the levels its value uses:
+  the levels inside the band (or at the depth) and the nearest one at or beyond each end;
 - a point is water only if it is water at every kept step;
 - projection: PROJ's transverse Mercator on WGS84 about the reference point (pyproj), and the
   east/north current rotated at each node by the meridian convergence, which is measured here
@@ -29,7 +33,8 @@ field reports. Usage:
 
     netcdf_reference.py request.json answer.json     # JSON in, JSON out (tests)
     netcdf_reference.py --write-projected out.nc MAPPING   # a synthetic projected product
-    netcdf_reference.py --write-roms3d out.nc VTRANSFORM [no-cs-r]  # a synthetic 3-D ROMS file
+    netcdf_reference.py --write-roms3d out.nc VTRANSFORM [no-cs-r] [no-s-rho] [vs3|vs5] [holes]
+                                                      # a synthetic 3-D ROMS file
     netcdf_reference.py --bench request.json          # timing run (benchmark), see bench()
 """
 
@@ -129,12 +134,13 @@ def roms_source(path, area, window, vertical=None):
     ue, we, me = faces(u, mask_u, J, I)
     vs, ws, ms = faces(v, mask_v, J - 1, I)
     vn, wn, mn = faces(v, mask_v, J, I)
-    lead = tuple(range(u.ndim - 2))  # time (and levels)
-    missing = (mw | me | ms | mn).any(axis=lead)
-    if mask_rho is not None:
-        water = (mask_rho[J, I] != 0) & ~missing
-    else:
-        water = ~(ww & we & ws & wn).any(axis=lead) & ~missing
+    # Faces without data, and (without mask_rho) points walled in: per step (and level).
+    bad = mw | me | ms | mn
+    if mask_rho is None:
+        bad = bad | (ww & we & ws & wn)
+    water = mask_rho[J, I] != 0 if mask_rho is not None else np.ones(J.shape, bool)
+    if not vertical:
+        water = water & ~bad.any(axis=0)
     ubar = 0.5 * (uw + ue)
     vbar = 0.5 * (vs + vn)
     a = angle[J, I]
@@ -144,7 +150,7 @@ def roms_source(path, area, window, vertical=None):
         # Levels -> one value per rho-point and step, from the s-coordinate's depths.
         h = ds["h"].values[J, I]
         zeta = ds["zeta"].isel({ds["zeta"].dims[0]: slice(k0, k1 + 1)}).values[:, J, I] if "zeta" in ds else np.zeros((len(u),) + h.shape)
-        east, north, ok = depth_reduce(s_coordinate(ds, u.shape[1]), h, zeta, east, north, vertical)
+        east, north, ok = depth_reduce(s_coordinate(ds, u.shape[1]), h, zeta, east, north, vertical, bad)
         water &= ok
     east = np.where(water, east, 0.0)
     north = np.where(water, north, 0.0)
@@ -156,9 +162,24 @@ def roms_source(path, area, window, vertical=None):
     )
 
 
+def souza_s_rho(n):
+    """Vstretching 5's s at the rho levels k = 1..N (at k - 1/2): the ROMS wiki's quadratic
+    (Souza et al. 2015), -1 at the bottom interface, 0 at the surface."""
+    k = np.arange(1, n + 1) - 0.5
+    return -(k**2 - 2 * k * n + k + n**2 - n) / (n**2 - n) - 0.01 * (k**2 - k * n) / (1 - n)
+
+
 def stretching(vstretching, theta_s, theta_b, s):
-    """ROMS's stretching curves C(s) (set_scoord.F): Vstretching 1, 2 (Aweight = Bweight = 1), 4."""
+    """ROMS's stretching curves C(s) (set_scoord.F, the ROMS wiki): Vstretching 1, 2 (Aweight =
+    Bweight = 1), 3 (Geyer: theta_s, theta_b the exponents, Hscale 3), 4, 5 (4's curve on
+    Souza's s)."""
     s = np.asarray(s, float)
+    if vstretching == 3:
+        hscale = 3.0
+        c_sur = -np.log(np.cosh(hscale * np.abs(s) ** theta_s)) / np.log(np.cosh(hscale))
+        c_bot = np.log(np.cosh(hscale * (s + 1) ** theta_b)) / np.log(np.cosh(hscale)) - 1
+        weight = 0.5 * (1 - np.tanh(hscale * (s + 0.5)))
+        return weight * c_bot + (1 - weight) * c_sur
     c_sur = (1 - np.cosh(theta_s * s)) / (np.cosh(theta_s) - 1) if theta_s > 0 else -(s**2)
     if vstretching == 1:
         if theta_s == 0:
@@ -172,7 +193,7 @@ def stretching(vstretching, theta_s, theta_b, s):
         c_bot = np.sinh(theta_b * (s + 1)) / np.sinh(theta_b) - 1
         weight = (s + 1) * (1 + (1 - (s + 1)))
         return weight * c_sur + (1 - weight) * c_bot
-    if vstretching == 4:
+    if vstretching in (4, 5):
         return (np.exp(theta_b * c_sur) - 1) / (1 - np.exp(-theta_b)) if theta_b > 0 else c_sur
     raise ValueError(f"Vstretching {vstretching}")
 
@@ -181,7 +202,12 @@ def s_coordinate(ds, n):
     """(Vtransform, hc, s_rho, Cs_r) of a ROMS file: variables, else computed (s_rho standard,
     Cs_r from Vstretching/theta_s/theta_b)."""
     scalar = lambda name: float(ds[name].values) if name in ds else None
-    s_rho = ds["s_rho"].values.astype(float) if "s_rho" in ds else (np.arange(n) - n + 0.5) / n
+    if "s_rho" in ds:
+        s_rho = ds["s_rho"].values.astype(float)
+    elif scalar("Vstretching") == 5:
+        s_rho = souza_s_rho(n)
+    else:
+        s_rho = (np.arange(n) - n + 0.5) / n
     if "Cs_r" in ds:
         cs_r = ds["Cs_r"].values.astype(float)
     else:
@@ -201,29 +227,47 @@ def roms_z(vtransform, hc, s_rho, cs_r, h, zeta):
     return zeta + (zeta + h) * z0
 
 
-def profile_value(depths, values, column, vertical):
-    """One profile (depths increasing) at a depth or averaged over a band: np.interp (held
-    constant beyond the first and last level) sampled or integrated by the trapezoid rule over
-    the band's breakpoints (exact for the piecewise-linear profile); None where it is land."""
+def depth_interval(column, vertical):
+    """The depths (a, b) a point's value covers (a == b: at a depth), None where it is land:
+    the band clipped at the seabed, or the whole column when the coverage allows it."""
     if not column > 0:
         return None
     if "depth_m" in vertical:
         d = vertical["depth_m"]
-        return float(np.interp(d, depths, values)) if d <= column else None
+        return (d, d) if d <= column else None
     top, bottom = vertical["top_m"], vertical["bottom_m"]
     if top < column:
-        a, b = top, min(bottom, column)
-    elif vertical.get("coverage") == "water_column":
-        a, b = 0.0, column
-    else:
-        return None
+        return top, min(bottom, column)
+    if vertical.get("coverage") == "water_column":
+        return 0.0, column
+    return None
+
+
+def used_levels(depths, a, b):
+    """Which levels (depths increasing) a value over [a, b] is computed from: those strictly
+    inside, and the nearest level at or beyond each end (the first or last level if none)."""
+    used = (depths > a) & (depths < b)
+    at_or_above = np.nonzero(depths <= a)[0]
+    at_or_below = np.nonzero(depths >= b)[0]
+    used[at_or_above[-1] if len(at_or_above) else 0] = True
+    used[at_or_below[0] if len(at_or_below) else len(depths) - 1] = True
+    return used
+
+
+def profile_value(depths, values, a, b):
+    """One profile (depths increasing) at a depth (a == b) or averaged over [a, b]: np.interp
+    (held constant beyond the first and last level) sampled or integrated by the trapezoid rule
+    over the band's breakpoints (exact for the piecewise-linear profile)."""
+    if a == b:
+        return float(np.interp(a, depths, values))
     knots = np.concatenate([[a], depths[(depths > a) & (depths < b)], [b]])
     return float(np.trapezoid(np.interp(knots, depths, values), knots) / (b - a))
 
 
-def depth_reduce(coord, h, zeta, east, north, vertical):
+def depth_reduce(coord, h, zeta, east, north, vertical, bad):
     """east/north (t, N, J, I) on s-levels -> (t, J, I) at the depth choice, and where every
-    step has a value."""
+    step has a value: a point is land at a step where its column does not hold the choice or
+    `bad` (t, N, J, I: faces without data) holds at one of the levels its value uses."""
     vt, hc, s_rho, cs_r = coord
     nt, n = east.shape[:2]
     out_e = np.zeros((nt,) + h.shape)
@@ -236,22 +280,24 @@ def depth_reduce(coord, h, zeta, east, north, vertical):
                 ok[j, i] = False
                 continue
             depths = (zeta[k, j, i] - z[:, j, i])[::-1]
-            column = h[j, i] + zeta[k, j, i]
-            e = profile_value(depths, east[k, ::-1, j, i], column, vertical)
-            nn = profile_value(depths, north[k, ::-1, j, i], column, vertical)
-            if e is None or not (np.isfinite(east[k, :, j, i]).all() and np.isfinite(north[k, :, j, i]).all()):
+            span = depth_interval(h[j, i] + zeta[k, j, i], vertical)
+            if span is None or bad[k, ::-1, j, i][used_levels(depths, *span)].any():
                 ok[j, i] = False
                 continue
-            out_e[k, j, i], out_n[k, j, i] = e, nn
+            out_e[k, j, i] = profile_value(depths, east[k, ::-1, j, i], *span)
+            out_n[k, j, i] = profile_value(depths, north[k, ::-1, j, i], *span)
     return out_e, out_n, ok
 
 
-def write_roms3d(path, vtransform, with_cs_r=True):
+def write_roms3d(path, vtransform, with_cs_r=True, vstretching=4, with_s_rho=True, holes=False):
     """A synthetic 3-D ROMS history file: 14 x 16 rho-points 2 km apart, turned 25°, off
     Oregon; land in the three western columns and an island; h from 15 m at the coast to 300 m
     offshore; a free surface varying in space and time; 12 s-levels of Vstretching 4
-    (theta_s 5, theta_b 0.4), hc 10 m; u and v decaying with depth (functions of each face's
-    own z), three hourly steps; land faces hold the fill value."""
+    (theta_s 5, theta_b 0.4; or 3: exponents 0.65 and 1; or 5: theta_s 6, theta_b 2 on
+    Souza's s), hc 10 m; u and v decaying with depth (functions of each face's own z), three
+    hourly steps; land faces hold the fill value. `holes`: water faces without data, u at
+    (eta 5, xi 12) on the three deepest levels at the second step and v at (eta 9, xi 13) on the
+    top level at the third."""
     nj, ni, n, nt = 14, 16, 12, 3
     rot = np.radians(25.0)
     proj = tmerc(44.5, -124.5)
@@ -265,8 +311,9 @@ def write_roms3d(path, vtransform, with_cs_r=True):
     h = np.where(mask == 1, h, 10.0)
     t = np.arange(nt)
     zeta = 0.3 * np.sin(0.4 * ii[None] + t[:, None, None]) + 0.1 * jj[None] / nj
-    s_rho = (np.arange(n) - n + 0.5) / n
-    cs_r = stretching(4, 5.0, 0.4, s_rho)
+    theta_s, theta_b = {3: (0.65, 1.0), 4: (5.0, 0.4), 5: (6.0, 2.0)}[vstretching]
+    s_rho = souza_s_rho(n) if vstretching == 5 else (np.arange(n) - n + 0.5) / n
+    cs_r = stretching(vstretching, theta_s, theta_b, s_rho)
     hc = 10.0
 
     def face(avg, m):
@@ -281,6 +328,9 @@ def write_roms3d(path, vtransform, with_cs_r=True):
     v = -0.03 + 0.25 * np.exp(zv / 90.0) * np.sin(0.2 * ii[None, None, :-1, :]) - 0.01 * tt
     u = np.where(mu == 1, u, np.nan)
     v = np.where(mv == 1, v, np.nan)
+    if holes:
+        u[1, :3, 5, 12] = np.nan
+        v[2, n - 1, 9, 13] = np.nan
     zeta = np.where(mask[None] == 1, zeta, np.nan)
     rho, uu, vv = ("eta_rho", "xi_rho"), ("eta_u", "xi_u"), ("eta_v", "xi_v")
     data = {
@@ -295,20 +345,17 @@ def write_roms3d(path, vtransform, with_cs_r=True):
         "u": (("ocean_time", "s_rho") + uu, u),
         "v": (("ocean_time", "s_rho") + vv, v),
         "Vtransform": ((), np.int32(vtransform)),
-        "Vstretching": ((), np.int32(4)),
-        "theta_s": ((), 5.0),
-        "theta_b": ((), 0.4),
+        "Vstretching": ((), np.int32(vstretching)),
+        "theta_s": ((), theta_s),
+        "theta_b": ((), theta_b),
         "hc": ((), hc),
     }
     if with_cs_r:
         data["Cs_r"] = (("s_rho",), cs_r)
-    ds = xr.Dataset(
-        data,
-        coords={
-            "ocean_time": ("ocean_time", t * 3600.0, dict(units="seconds since 2020-01-01 00:00:00", calendar="gregorian")),
-            "s_rho": ("s_rho", s_rho),
-        },
-    )
+    coords = {"ocean_time": ("ocean_time", t * 3600.0, dict(units="seconds since 2020-01-01 00:00:00", calendar="gregorian"))}
+    if with_s_rho:
+        coords["s_rho"] = ("s_rho", s_rho)
+    ds = xr.Dataset(data, coords=coords)
     fill = {"_FillValue": 1e37}
     ds.to_netcdf(path, encoding={"u": fill, "v": fill, "zeta": fill, "ocean_time": {"dtype": "f8"}})
 
@@ -718,7 +765,11 @@ def main(argv):
     if argv[1] == "--bench":
         return bench(argv[2])
     if argv[1] == "--write-roms3d":
-        write_roms3d(argv[2], int(argv[3]), with_cs_r=len(argv) < 5 or argv[4] != "no-cs-r")
+        flags = set(argv[4:])
+        vstretching = 3 if "vs3" in flags else 5 if "vs5" in flags else 4
+        write_roms3d(
+            argv[2], int(argv[3]), "no-cs-r" not in flags, vstretching=vstretching, with_s_rho="no-s-rho" not in flags, holes="holes" in flags
+        )
         return 0
     if argv[1] == "--write-projected":
         write_projected(argv[2], argv[3])

@@ -18,9 +18,18 @@
 //!   `z₀ = (hc·s + h·C)/(hc + h)`, `z = ζ + (ζ + h)·z₀`, where `s = s_rho(k)`, `C = Cs_r(k)`,
 //!   `h` the bathymetry, `ζ` the free surface (`zeta`, 0 when the file has none) and the seabed
 //!   lies `h + ζ` below the surface. `Cs_r` comes from the file (variable or global attribute),
-//!   else from `Vstretching` (1, 2 or 4) with `theta_s`/`theta_b`; `s_rho` (or CROCO's `sc_r`)
-//!   from the file, else the standard `(k − N + ½)/N`. Velocities are averaged from the faces
-//!   to the rho-points on each s-level, then interpolated at the rho-point's level depths.
+//!   else from `Vstretching` 1 to 5 with `theta_s`/`theta_b` (see [`stretching`]); `s_rho` (or
+//!   CROCO's `sc_r`) from the file, else the standard `(k − N + ½)/N` (Vstretching 5: Souza et
+//!   al.'s quadratic spacing, [`quadratic_s_rho`]). Velocities are averaged from the faces to the
+//!   rho-points on each s-level, then interpolated at the rho-point's level depths.
+//!
+//! **The levels a point's value uses** (ROMS/CROCO): those whose depth lies inside the band
+//! (or at the depth), and the nearest level at or beyond each end (the shallowest or deepest
+//! level where there is none beyond): exactly the levels with a nonzero weight. Only these are
+//! read into the value, and only these must have data: a rho-point whose water faces lack
+//! data at one of its used levels (at a kept step) is land, data missing at levels it does not
+//! use do not matter. The file is read over the union of the used levels of the selection
+//! only (one hyperslab).
 //!
 //! Errors: a depth or band beyond the data (deeper than the file's deepest level or than every
 //! water column of the selection) and a file without levels are `InvalidArgument`; missing
@@ -92,6 +101,28 @@ impl DepthChoice {
         }
     }
 
+    /// The depths `[from, to]` the value at a point whose seabed lies `column_m` below the
+    /// surface is computed over (`from == to` for a depth), or `None` where the point is land
+    /// for the choice: the band clipped at the seabed, or the whole column where the seabed is
+    /// shallower than the band's top and the coverage allows it.
+    pub fn interval(&self, column_m: f64) -> Option<(f64, f64)> {
+        if !(column_m > 0.0) {
+            return None;
+        }
+        match *self {
+            DepthChoice::At(d) => (d <= column_m).then_some((d, d)),
+            DepthChoice::Band { top_m, bottom_m, coverage } => {
+                if top_m < column_m {
+                    Some((top_m, bottom_m.min(column_m)))
+                } else if coverage == BandCoverage::WaterColumn {
+                    Some((0.0, column_m))
+                } else {
+                    None
+                }
+            }
+        }
+    }
+
     /// The value of a profile (`depths_m` strictly increasing, `values` finite, the seabed at
     /// `column_m` ≥ the last depth), or `None` where the point is land for this choice.
     #[cfg(test)]
@@ -107,14 +138,12 @@ impl DepthChoice {
     pub fn weights(&self, depths_m: &[f64], column_m: f64, w: &mut [f64]) -> bool {
         let n = depths_m.len();
         w.iter_mut().for_each(|x| *x = 0.0);
-        if n == 0 || !(column_m > 0.0) {
+        if n == 0 {
             return false;
         }
+        let Some((a, b)) = self.interval(column_m) else { return false };
         match *self {
             DepthChoice::At(d) => {
-                if d > column_m {
-                    return false;
-                }
                 if d <= depths_m[0] {
                     w[0] = 1.0;
                 } else if d >= depths_m[n - 1] {
@@ -127,14 +156,7 @@ impl DepthChoice {
                 }
                 true
             }
-            DepthChoice::Band { top_m, bottom_m, coverage } => {
-                let (a, b) = if top_m < column_m {
-                    (top_m, bottom_m.min(column_m))
-                } else if coverage == BandCoverage::WaterColumn {
-                    (0.0, column_m)
-                } else {
-                    return false;
-                };
+            DepthChoice::Band { .. } => {
                 let length = b - a;
                 // Held ends: above the first level and below the last.
                 w[0] += (depths_m[0].min(b) - a).max(0.0);
@@ -161,7 +183,11 @@ impl DepthChoice {
     /// `lo..=hi`, from the deepest level at or above the span's start (the shallowest if none)
     /// to the shallowest level at or below its end (the deepest if none).
     fn needed(&self, sorted_m: &[f64]) -> (usize, usize) {
-        let (from, to) = self.span();
+        Self::needed_between(sorted_m, self.span())
+    }
+
+    /// [`Self::needed`] for the depths `[from, to]`.
+    fn needed_between(sorted_m: &[f64], (from, to): (f64, f64)) -> (usize, usize) {
         let lo = sorted_m.iter().rposition(|&d| d <= from).unwrap_or(0);
         let hi = sorted_m.iter().position(|&d| d >= to).unwrap_or(sorted_m.len() - 1);
         (lo, hi.max(lo))
@@ -291,6 +317,9 @@ pub(crate) struct SCoordinate {
 impl SCoordinate {
     /// Reads the s-coordinate for `n` levels from the data file `nc`, then the grid file.
     pub fn read(nc: &NcFile, grid: Option<&NcFile>, n: usize) -> Result<Self> {
+        if n == 0 {
+            return Err(nc.format_error("the s_rho dimension has no levels"));
+        }
         let files: Vec<&NcFile> = std::iter::once(nc).chain(grid).collect();
         // A variable, else a global attribute, in the data file then the grid file.
         let lookup = |names: &[&str]| -> Result<Option<Vec<f64>>> {
@@ -323,27 +352,32 @@ impl SCoordinate {
         if !(hc_m.is_finite() && hc_m >= 0.0) {
             return Err(nc.format_error(format!("`hc` is {hc_m}; the critical depth must be finite and >= 0")));
         }
+        let number = |name: &str| -> Result<Option<f64>> { Ok(lookup(&[name])?.and_then(|v| v.first().copied())) };
+        let vstretching = number("Vstretching")?;
         let s_rho = match lookup(&["s_rho", "sc_r"])? {
             Some(s) => s,
+            // Souza et al.'s stretching places its s-levels itself.
+            None if vstretching == Some(5.0) => quadratic_s_rho(n)
+                .ok_or_else(|| nc.format_error(format!("Vstretching 5 without `s_rho` needs at least 2 levels; the file has {n}")))?,
             None => (0..n).map(|k| (k as f64 - n as f64 + 0.5) / n as f64).collect(),
         };
         let cs_r = match lookup(&["Cs_r"])? {
             Some(c) => c,
-            None => {
-                let number = |name: &str| -> Result<Option<f64>> { Ok(lookup(&[name])?.and_then(|v| v.first().copied())) };
-                match (number("Vstretching")?, number("theta_s")?, number("theta_b")?) {
-                    (Some(vs), Some(ts), Some(tb)) => {
-                        s_rho.iter().map(|&s| stretching(vs, ts, tb, s)).collect::<Option<Vec<f64>>>().ok_or_else(|| {
-                            nc.unsupported(format!(
-                                "`Cs_r` is missing and Vstretching {vs} (theta_s {ts}, theta_b {tb}) cannot be computed here (1, 2 or 4)"
-                            ))
-                        })?
+            None => match (vstretching, number("theta_s")?, number("theta_b")?) {
+                (Some(vs), Some(ts), Some(tb)) => {
+                    if !(ts.is_finite() && tb.is_finite() && ts >= 0.0 && tb >= 0.0) || (vs == 3.0 && !(ts > 0.0 && tb > 0.0)) {
+                        return Err(nc.format_error(format!(
+                            "theta_s {ts} and theta_b {tb} make no Vstretching {vs} curve (finite and >= 0; Vstretching 3's exponents > 0)"
+                        )));
                     }
-                    _ => {
-                        return Err(missing("no `Cs_r` (stretching curve) variable or attribute, nor Vstretching with theta_s and theta_b"))
-                    }
+                    s_rho.iter().map(|&s| stretching(vs, ts, tb, s)).collect::<Option<Vec<f64>>>().ok_or_else(|| {
+                        nc.unsupported(format!(
+                            "`Cs_r` is missing and Vstretching {vs} (theta_s {ts}, theta_b {tb}) cannot be computed here (1 to 5)"
+                        ))
+                    })?
                 }
-            }
+                _ => return Err(missing("no `Cs_r` (stretching curve) variable or attribute, nor Vstretching with theta_s and theta_b")),
+            },
         };
         for (name, values) in [("s_rho", &s_rho), ("Cs_r", &cs_r)] {
             if values.len() != n {
@@ -357,6 +391,20 @@ impl SCoordinate {
             return Err(nc.format_error("`s_rho` does not increase from the bottom level to the top one"));
         }
         Ok(SCoordinate { vtransform, hc_m, s_rho, cs_r })
+    }
+
+    /// Whether the rho levels rise strictly from the bottom one to the top one in a column of
+    /// bathymetry `h_m` (under any free surface above the seabed). The rise from level `k` to
+    /// `k + 1` has the sign of `hc·Δs + (h − hc)·ΔC` (Vtransform 1) or `hc·Δs + h·ΔC` (2), linear
+    /// in `h`: levels in order at the shallowest and deepest water columns are in order at every
+    /// one between.
+    pub fn in_order(&self, h_m: f64) -> bool {
+        let hc = self.hc_m;
+        (1..self.s_rho.len()).all(|k| {
+            let (ds, dc) = (self.s_rho[k] - self.s_rho[k - 1], self.cs_r[k] - self.cs_r[k - 1]);
+            let rise = if self.vtransform == 1 { hc * ds + (h_m - hc) * dc } else { hc * ds + h_m * dc };
+            rise > 0.0
+        })
     }
 
     /// The height `z` (m, positive up from mean sea level) of rho level `k` where the
@@ -373,8 +421,30 @@ impl SCoordinate {
     }
 }
 
-/// The stretching curve `C(s)` of ROMS's `Vstretching` 1 (Song and Haidvogel 1994), 2
-/// (Shchepetkin 2005, with Aweight = Bweight = 1) or 4 (Shchepetkin 2010); `None` for others.
+/// Souza et al.'s (2015) quadratic s-levels of ROMS's `Vstretching` 5 for `n` rho levels
+/// (index 0 = bottom), `None` for fewer than 2: with `r = k + ½` and `N = n`,
+/// `s = −(r² − 2rN + r + N² − N)/(N² − N) − 0.01·(r² − rN)/(1 − N)`, from −1 (r = 0) to 0 (r = N).
+pub(crate) fn quadratic_s_rho(n: usize) -> Option<Vec<f64>> {
+    if n < 2 {
+        return None;
+    }
+    let nn = n as f64;
+    Some(
+        (0..n)
+            .map(|k| {
+                let r = k as f64 + 0.5;
+                -(r * r - 2.0 * r * nn + r + nn * nn - nn) / (nn * nn - nn) - 0.01 * (r * r - r * nn) / (1.0 - nn)
+            })
+            .collect(),
+    )
+}
+
+/// The stretching curve `C(s)` of ROMS's `Vstretching` (set_scoord.F): 1 (Song and Haidvogel
+/// 1994), 2 (Shchepetkin 2005, with Aweight = Bweight = 1), 3 (Geyer: `theta_s`, `theta_b` are
+/// the surface and bottom exponents α, β; with γ = 3, `C_sur = −log cosh(γ|s|^α) / log cosh γ`,
+/// `C_bot = log cosh(γ(s + 1)^β) / log cosh γ − 1`, blended by `μ = ½(1 − tanh(γ(s + ½)))` as
+/// `μ·C_bot + (1 − μ)·C_sur`), 4 (Shchepetkin 2010) or 5 (Souza et al. 2015: Vstretching 4's
+/// curve, on the quadratic s of [`quadratic_s_rho`]); `None` for others.
 pub(crate) fn stretching(vstretching: f64, theta_s: f64, theta_b: f64, s: f64) -> Option<f64> {
     let surface = || if theta_s > 0.0 { (1.0 - (theta_s * s).cosh()) / (theta_s.cosh() - 1.0) } else { -s * s };
     Some(match vstretching {
@@ -396,7 +466,15 @@ pub(crate) fn stretching(vstretching: f64, theta_s: f64, theta_b: f64, s: f64) -
                 c_sur
             }
         }
-        v if v == 4.0 => {
+        v if v == 3.0 => {
+            let gamma: f64 = 3.0;
+            let log_cosh_gamma = gamma.cosh().ln();
+            let c_sur = -(gamma * s.abs().powf(theta_s)).cosh().ln() / log_cosh_gamma;
+            let c_bot = (gamma * (s + 1.0).powf(theta_b)).cosh().ln() / log_cosh_gamma - 1.0;
+            let mu = 0.5 * (1.0 - (gamma * (s + 0.5)).tanh());
+            mu * c_bot + (1.0 - mu) * c_sur
+        }
+        v if v == 4.0 || v == 5.0 => {
             let c = surface();
             if theta_b > 0.0 {
                 ((theta_b * c).exp() - 1.0) / (1.0 - (-theta_b).exp())
@@ -408,13 +486,27 @@ pub(crate) fn stretching(vstretching: f64, theta_s: f64, theta_b: f64, s: f64) -
     })
 }
 
-/// Which s-levels (file indices, 0 = bottom) a choice needs at a rho-point whose level depths
-/// (m below the surface, file order) are `depths_m`: `lo..=hi`.
-pub(crate) fn s_levels_needed(choice: &DepthChoice, depths_m: &[f64]) -> (usize, usize) {
-    let n = depths_m.len();
-    let sorted: Vec<f64> = depths_m.iter().rev().copied().collect();
-    let (a, b) = choice.needed(&sorted);
-    (n - 1 - b, n - 1 - a)
+/// The s-levels (file indices, 0 = bottom) `lo..=hi` a value over the depths `[from, to]`
+/// uses at a rho-point whose `n` levels lie `depth_m(k)` below the surface (decreasing in
+/// `k`): from the shallowest level at or below `to` (the bottom one if none) up to the deepest
+/// level at or above `from` (the top one if none). By bisection: O(log n) depths evaluated.
+pub(crate) fn s_levels_used(n: usize, (from, to): (f64, f64), depth_m: impl Fn(usize) -> f64) -> (usize, usize) {
+    // How many levels, from the bottom, satisfy `deeper` (true up to some level, then false).
+    let count = |deeper: &dyn Fn(usize) -> bool| {
+        let (mut lo, mut hi) = (0, n);
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            if deeper(mid) {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    };
+    let top = count(&|k| depth_m(k) > from).min(n.saturating_sub(1));
+    let bottom = count(&|k| depth_m(k) >= to).saturating_sub(1);
+    (bottom.min(top), top)
 }
 
 /// Checks that some water column of the selection (deepest `deepest_m`) holds the choice.
@@ -472,7 +564,38 @@ mod tests {
         let column = DepthChoice::Band { top_m: 20.0, bottom_m: 80.0, coverage: BandCoverage::WaterColumn };
         assert_eq!(column.needed(&sorted), (0, 3));
         // s-levels in file order: bottom first.
-        assert_eq!(s_levels_needed(&DepthChoice::At(60.0), &[500.0, 100.0, 50.0, 10.0, 0.5]), (1, 2));
+        let file = [500.0, 100.0, 50.0, 10.0, 0.5];
+        assert_eq!(s_levels_used(5, (60.0, 60.0), |k| file[k]), (1, 2));
+    }
+
+    /// The bisection over s-levels (file order) picks the levels `needed` picks on the sorted
+    /// profile, and exactly the levels with a nonzero weight, for depths and bands at, between
+    /// and beyond the levels.
+    #[test]
+    fn used_s_levels_are_the_weighted_ones() {
+        let sorted = [0.5, 10.0, 50.0, 100.0, 500.0];
+        let file: Vec<f64> = sorted.iter().rev().copied().collect();
+        let n = sorted.len();
+        let mut choices = Vec::new();
+        for &a in &[0.0, 0.5, 3.0, 10.0, 30.0, 100.0, 499.0, 500.0] {
+            choices.push(DepthChoice::At(a));
+            for &b in &[0.7, 10.0, 60.0, 100.0, 600.0] {
+                if b > a {
+                    choices.push(DepthChoice::Band { top_m: a, bottom_m: b, coverage: BandCoverage::Strict });
+                }
+            }
+        }
+        let mut w = vec![0.0; n];
+        for choice in choices {
+            let column = 700.0;
+            let span = choice.interval(column).unwrap();
+            let (lo, hi) = s_levels_used(n, span, |k| file[k]);
+            let (a, b) = DepthChoice::needed_between(&sorted, span);
+            assert_eq!((lo, hi), (n - 1 - b, n - 1 - a), "{choice:?}");
+            assert!(choice.weights(&sorted, column, &mut w));
+            let weighted: Vec<usize> = (0..n).filter(|&m| w[m] != 0.0).map(|m| n - 1 - m).collect();
+            assert_eq!(weighted, (lo..=hi).rev().collect::<Vec<_>>(), "{choice:?}: weights {w:?}");
+        }
     }
 
     #[test]
@@ -492,11 +615,26 @@ mod tests {
         let sc = SCoordinate { vtransform: 1, hc_m: 10.0, s_rho: vec![-0.75, -0.25], cs_r: vec![-0.9, -0.1] };
         assert!((sc.z_rho(0, 100.0, 0.0) - (-7.5 - 81.0)).abs() < 1e-12);
         // Stretching curves run from -1 at the bottom to 0 at the surface, increasing.
-        for vs in [1.0, 2.0, 4.0] {
-            let c: Vec<f64> = (0..=40).map(|k| stretching(vs, 5.0, 0.4, -1.0 + k as f64 / 40.0).unwrap()).collect();
+        for (vs, ts, tb) in [(1.0, 5.0, 0.4), (2.0, 5.0, 0.4), (3.0, 0.65, 1.0), (3.0, 1.0, 3.0), (4.0, 5.0, 0.4), (5.0, 6.0, 2.0)] {
+            let c: Vec<f64> = (0..=40).map(|k| stretching(vs, ts, tb, -1.0 + k as f64 / 40.0).unwrap()).collect();
             assert!((c[0] + 1.0).abs() < 1e-12 && c[40].abs() < 1e-12, "Vstretching {vs}: {} {}", c[0], c[40]);
             assert!(c.windows(2).all(|w| w[1] > w[0]), "Vstretching {vs} increases");
         }
-        assert_eq!(stretching(3.0, 5.0, 0.4, -0.5), None);
+        assert_eq!(stretching(6.0, 5.0, 0.4, -0.5), None);
+        // Vstretching 3 at s = -1/2: μ = 1/2, C = (C_bot + C_sur)/2 with both at (1/2)^exponent.
+        let g = 3f64.cosh().ln();
+        let want = 0.5 * (((3.0 * 0.5f64.powf(1.0)).cosh().ln() / g - 1.0) - (3.0 * 0.5f64.powf(0.65)).cosh().ln() / g);
+        assert!((stretching(3.0, 0.65, 1.0, -0.5).unwrap() - want).abs() < 1e-15);
+        // Vstretching 5: quadratic s from -1 to 0 (rho levels strictly inside), increasing,
+        // finer near the surface than the bottom; N = 1 has none.
+        let s = quadratic_s_rho(20).unwrap();
+        assert!(s[0] > -1.0 && s[19] < 0.0 && s.windows(2).all(|w| w[1] > w[0]), "{s:?}");
+        assert!(s[19] - s[18] < s[1] - s[0]);
+        let q = |r: f64| -(r * r - 40.0 * r + r + 400.0 - 20.0) / 380.0 - 0.01 * (r * r - 20.0 * r) / -19.0;
+        assert!((q(0.0) + 1.0).abs() < 1e-15 && q(20.0).abs() < 1e-15 && (s[3] - q(3.5)).abs() < 1e-15);
+        assert_eq!(quadratic_s_rho(1), None);
+        // Levels in order at the shallowest and deepest columns are in order between (linear in h).
+        let sc = SCoordinate { vtransform: 1, hc_m: 50.0, s_rho: vec![-0.75, -0.25], cs_r: vec![-0.9, -0.1] };
+        assert!(sc.in_order(50.0) && sc.in_order(1000.0) && !sc.in_order(5.0), "rise 25 + (h - 50)·0.8");
     }
 }

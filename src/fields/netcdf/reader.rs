@@ -175,6 +175,33 @@ impl NcFile {
         Ok(values)
     }
 
+    /// Reads a hyperslab in the variable's own storage type where that is float32, int16 or
+    /// float64 (others as float64), to be unpacked value by value where used ([`Slab::get`]):
+    /// no conversion pass over values a caller may not need, half the memory for float32 and
+    /// a quarter for packed shorts. The values equal [`NcFile::read`]'s bit for bit.
+    pub fn read_slab(&self, var: &str, ranges: &[Range<usize>]) -> Result<Slab> {
+        use ::netcdf::types::{FloatType, IntType, NcVariableType as T};
+        let v = self.file.variable(var).ok_or_else(|| self.missing(format!("variable `{var}` not found")))?;
+        let dims = v.dimensions();
+        if dims.len() != ranges.len() || ranges.is_empty() {
+            return Err(Error::Internal(format!("{var}: {} ranges for {} dimensions", ranges.len(), dims.len())));
+        }
+        for (d, r) in dims.iter().zip(ranges) {
+            if r.start >= r.end || r.end > d.len() {
+                return Err(Error::Internal(format!("{var}: range {r:?} outside dimension {} of length {}", d.name(), d.len())));
+            }
+        }
+        super::limits::check_read(&self.path, var, v.vartype().size(), ranges)?;
+        let extents = || -> Vec<::netcdf::Extent> { ranges.iter().map(|r| ::netcdf::Extent::from(r.clone())).collect() };
+        let error = |e: ::netcdf::Error| self.format_error(format!("cannot read variable `{var}` ({e})"));
+        let raw = match v.vartype() {
+            T::Float(FloatType::F32) => Raw::F32(v.get_values::<f32, _>(extents()).map_err(error)?),
+            T::Int(IntType::I16) => Raw::I16(v.get_values::<i16, _>(extents()).map_err(error)?),
+            _ => Raw::F64(v.get_values::<f64, _>(extents()).map_err(error)?),
+        };
+        Ok(Slab::new(raw, self.packing(var)))
+    }
+
     /// How a variable's stored values become physical ones.
     pub fn packing(&self, var: &str) -> Packing {
         let mut fills = Vec::new();
@@ -264,6 +291,60 @@ impl Packing {
     }
 }
 
+/// Stored values of a hyperslab in their file type.
+#[derive(Debug, Clone)]
+pub(crate) enum Raw {
+    F32(Vec<f32>),
+    I16(Vec<i16>),
+    F64(Vec<f64>),
+}
+
+/// A hyperslab read by [`NcFile::read_slab`]: stored values and how to unpack them.
+#[derive(Debug, Clone)]
+pub(crate) struct Slab {
+    raw: Raw,
+    packing: Packing,
+    /// Stored values of smaller magnitude are neither fill nor out of range (0 when that
+    /// cannot be said): they unpack without looking at the fill values.
+    plain_below: f64,
+}
+
+impl Slab {
+    fn new(raw: Raw, packing: Packing) -> Self {
+        let plain_below = if packing.valid_min.is_some() || packing.valid_max.is_some() {
+            0.0
+        } else {
+            // A fill `f` matches raw == f, or (|f| > 1e30) |raw - f| <= 1e-6 |f|: below
+            // |f| (1 - 2e-6) neither can hold.
+            packing.fills.iter().fold(f64::INFINITY, |m, f| m.min(if f.abs() > 1e30 { f.abs() * (1.0 - 2e-6) } else { f.abs() }))
+        };
+        Slab { raw, packing, plain_below }
+    }
+
+    pub fn len(&self) -> usize {
+        match &self.raw {
+            Raw::F32(v) => v.len(),
+            Raw::I16(v) => v.len(),
+            Raw::F64(v) => v.len(),
+        }
+    }
+
+    /// The physical value at flat index `q` (NaN where missing), as [`Packing::unpack`] gives it.
+    #[inline]
+    pub fn get(&self, q: usize) -> f64 {
+        let raw = match &self.raw {
+            Raw::F32(v) => v[q] as f64,
+            Raw::I16(v) => v[q] as f64,
+            Raw::F64(v) => v[q],
+        };
+        if raw.abs() < self.plain_below {
+            raw * self.packing.scale + self.packing.offset
+        } else {
+            self.packing.unpack(raw)
+        }
+    }
+}
+
 fn numbers(value: AttributeValue) -> Option<Vec<f64>> {
     use AttributeValue as A;
     Some(match value {
@@ -324,5 +405,30 @@ mod tests {
         let big = Packing { scale: 1.0, offset: 0.0, fills: vec![1e37], valid_min: None, valid_max: None };
         assert!(big.unpack(9.99999993381581e36).is_nan());
         assert_eq!(big.unpack(0.25), 0.25);
+    }
+    #[test]
+    fn slabs_unpack_as_the_packing_does() {
+        let packed = Packing { scale: 0.001, offset: 0.5, fills: vec![-32767.0], valid_min: None, valid_max: None };
+        let shorts = Slab::new(Raw::I16(vec![100, -32767, -32766, 32767, 0]), packed.clone());
+        for (q, raw) in [100.0, -32767.0, -32766.0, 32767.0, 0.0].into_iter().enumerate() {
+            assert_eq!(shorts.get(q).to_bits(), packed.unpack(raw).to_bits(), "{raw}");
+        }
+        assert!(shorts.get(1).is_nan());
+        let big = Packing { scale: 1.0, offset: 0.0, fills: vec![1e37], valid_min: None, valid_max: None };
+        let floats = Slab::new(Raw::F32(vec![0.25, 1e37, 9.999995e36, -3.5, f32::NAN, 9.9e36]), big.clone());
+        assert_eq!(floats.len(), 6);
+        for q in 0..6 {
+            let raw = [0.25f32, 1e37, 9.999995e36, -3.5, f32::NAN, 9.9e36][q] as f64;
+            assert_eq!(floats.get(q).is_nan(), big.unpack(raw).is_nan(), "{raw}");
+            if !floats.get(q).is_nan() {
+                assert_eq!(floats.get(q), big.unpack(raw));
+            }
+        }
+        assert!(floats.get(1).is_nan() && floats.get(2).is_nan() && floats.get(4).is_nan());
+        assert_eq!(floats.get(5), 9.9e36f32 as f64, "beyond the relative tolerance: a value");
+        let ranged = Packing { scale: 1.0, offset: 0.0, fills: vec![], valid_min: Some(-2.0), valid_max: Some(2.0) };
+        let f64s = Slab::new(Raw::F64(vec![1.0, 3.0]), ranged);
+        assert_eq!(f64s.get(0), 1.0);
+        assert!(f64s.get(1).is_nan());
     }
 }

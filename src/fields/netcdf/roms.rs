@@ -21,7 +21,7 @@
 //! carry `u_sur/v_sur` (ROMS) or `u_surf/v_surf` (CROCO/XIOS). Time is `ocean_time` (ROMS) or
 //! `time`/`scrum_time`/`time_counter` (CROCO).
 
-use super::depth::{check_columns, s_levels_needed, DepthChoice, SCoordinate};
+use super::depth::{check_columns, s_levels_used, DepthChoice, SCoordinate};
 use super::options::{NetcdfOptions, Vertical};
 use super::reader::{NcFile, VarInfo};
 use super::source::{select_time_relative, Layout, Source};
@@ -200,8 +200,9 @@ pub(crate) fn read(nc: &NcFile, grid: Option<&NcFile>, options: &NetcdfOptions) 
         r
     };
     let (nu_cols, nv_rows) = (cols + 1, rows + 1);
-    let u = nc.read(&u_name, &slab(j0..j1 + 1, i0 - 1..i1 + 1))?;
-    let v = nc.read(&v_name, &slab(j0 - 1..j1 + 1, i0..i1 + 1))?;
+    // In the file's own type (float32, packed shorts), unpacked where used.
+    let u = nc.read_slab(&u_name, &slab(j0..j1 + 1, i0 - 1..i1 + 1))?;
+    let v = nc.read_slab(&v_name, &slab(j0 - 1..j1 + 1, i0..i1 + 1))?;
 
     let ang = angle.unwrap_or_else(|| grid_angle(&lon, &lat, mp, lp));
     let mut latlon = Vec::with_capacity(nj * ni);
@@ -220,9 +221,11 @@ pub(crate) fn read(nc: &NcFile, grid: Option<&NcFile>, options: &NetcdfOptions) 
         }
     }
     let mut east_north = vec![vec![[0.0; 2]; nj * ni]; nt];
-    // The weights of the read levels (file order) in the rho-point's value: one level, or the
-    // depth choice's (linear in the levels' values, see `depth`).
-    let mut weights = vec![1.0; nl];
+    // The weights of the levels a rho-point uses (file order) in its value: the one read
+    // level, or the depth choice's (linear in the levels' values, see `depth`) over the levels
+    // its column uses, from `first` within the read ones.
+    let one = [1.0];
+    let mut weights = vec![0.0; nl];
     let mut scratch = Vec::with_capacity(nl);
     for k in 0..nt {
         for j in j0..=j1 {
@@ -231,12 +234,16 @@ pub(crate) fn read(nc: &NcFile, grid: Option<&NcFile>, options: &NetcdfOptions) 
                 if class[q] != NodeClass::Water {
                     continue;
                 }
-                if let Some(z) = &vertical {
-                    if !z.weights(k, j, i, &mut scratch, &mut weights) {
-                        class[q] = NodeClass::Land;
-                        continue;
-                    }
-                }
+                let (first, weights): (usize, &[f64]) = match &vertical {
+                    None => (0, &one),
+                    Some(z) => match z.column(nc, k, j, i, &mut scratch, &mut weights)? {
+                        Some((first, count)) => (first, &weights[..count]),
+                        None => {
+                            class[q] = NodeClass::Land;
+                            continue;
+                        }
+                    },
+                };
                 let masks = [
                     mask_u.as_ref().map(|m| m[j * (lp - 1) + i - 1]),
                     mask_u.as_ref().map(|m| m[j * (lp - 1) + i]),
@@ -244,12 +251,19 @@ pub(crate) fn read(nc: &NcFile, grid: Option<&NcFile>, options: &NetcdfOptions) 
                     mask_v.as_ref().map(|m| m[j * lp + i]),
                 ];
                 let (mut ux, mut vy, mut land) = (0.0, 0.0, false);
-                // Levels that do not count at this point (outside its band) are not looked at.
+                // Only the levels this point uses (nonzero weights) are looked at: data missing
+                // at others do not make it land (see `depth`).
                 for (l, w) in weights.iter().enumerate().filter(|(_, w)| **w != 0.0) {
+                    let l = first + l;
                     // Faces: u west (i-1), u east (i), v south (j-1), v north (j).
                     let ub = ((k * nl + l) * rows + (j - j0)) * nu_cols + (i - i0);
                     let vb = ((k * nl + l) * nv_rows + (j - j0)) * cols + (i - i0);
-                    let faces = [face(u[ub], masks[0]), face(u[ub + 1], masks[1]), face(v[vb], masks[2]), face(v[vb + cols], masks[3])];
+                    let faces = [
+                        face(u.get(ub), masks[0]),
+                        face(u.get(ub + 1), masks[1]),
+                        face(v.get(vb), masks[2]),
+                        face(v.get(vb + cols), masks[3]),
+                    ];
                     let missing = faces.iter().any(|f| matches!(f, Face::Missing));
                     let all_walls = faces.iter().all(|f| matches!(f, Face::Wall));
                     if missing || (mask_rho.is_none() && all_walls) {
@@ -438,10 +452,11 @@ pub(crate) fn grid_angle(lon: &[f64], lat: &[f64], mp: usize, lp: usize) -> Vec<
 
 /// The s-levels of a 3-D file at the selected rho-points, for a depth choice: the bathymetry
 /// `h`, the free surface `zeta` of the kept steps (0 without it), the s-coordinate, and the
-/// levels the choice needs somewhere in the selection (see [`super::depth`]).
+/// levels the choice uses somewhere in the selection (see [`super::depth`]).
 struct SLevels {
     choice: DepthChoice,
-    /// The s_rho levels to read (file indices, 0 = bottom).
+    /// The s_rho levels to read (file indices, 0 = bottom): the union of the levels the
+    /// rho-points of the selection use.
     range: std::ops::Range<usize>,
     coordinate: SCoordinate,
     /// `h` on the whole rho grid (`lp` columns).
@@ -485,8 +500,9 @@ impl SLevels {
         };
         let coordinate = SCoordinate::read(nc, grid, n)?;
         let mut levels = SLevels { choice: *choice, range: 0..n, coordinate, h, lp, zeta, block: (j0, i0, rows, cols) };
-        let (mut lo, mut hi, mut deepest) = (n, 0, f64::NEG_INFINITY);
-        let mut depths = vec![0.0; n];
+        // The bathymetry at water, and its shallowest and deepest columns, at which the order
+        // of the levels is checked (in order there, in order between: `SCoordinate::in_order`).
+        let mut extremes: Option<[(f64, usize, usize); 2]> = None;
         for j in j0..=j1 {
             for i in i0..=i1 {
                 if !water(j, i) {
@@ -496,33 +512,56 @@ impl SLevels {
                 if !(h.is_finite() && h > 0.0) {
                     return Err(h_file.format_error(format!("`h` is {h} at water rho point (j {j}, i {i}); the bathymetry must be > 0")));
                 }
+                let e = extremes.get_or_insert([(h, j, i); 2]);
+                if h < e[0].0 {
+                    e[0] = (h, j, i);
+                }
+                if h > e[1].0 {
+                    e[1] = (h, j, i);
+                }
+            }
+        }
+        for (h, j, i) in extremes.into_iter().flatten() {
+            if !levels.coordinate.in_order(h) {
+                return Err(levels.disorder(nc, j, i, h));
+            }
+        }
+        // The levels the choice uses at some water point and step.
+        let (mut lo, mut hi, mut deepest) = (n, 0, f64::NEG_INFINITY);
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                if !water(j, i) {
+                    continue;
+                }
+                let h = levels.h[j * lp + i];
                 for k in 0..nt {
                     let zeta = levels.zeta_at(k, j, i);
                     if !zeta.is_finite() || h + zeta <= 0.0 {
                         continue;
                     }
                     deepest = deepest.max(h + zeta);
-                    for (l, d) in depths.iter_mut().enumerate() {
-                        *d = zeta - levels.coordinate.z_rho(l, h, zeta);
+                    if let Some(span) = choice.interval(h + zeta) {
+                        let (a, b) = s_levels_used(n, span, |l| zeta - levels.coordinate.z_rho(l, h, zeta));
+                        (lo, hi) = (lo.min(a), hi.max(b));
                     }
-                    if depths.windows(2).any(|w| !(w[1] < w[0])) {
-                        return Err(nc.format_error(format!(
-                            "the s-levels are not in order of height at rho point (j {j}, i {i}) (h {h} m): check `Cs_r`, `s_rho` and `hc`"
-                        )));
-                    }
-                    let (a, b) = s_levels_needed(choice, &depths);
-                    (lo, hi) = (lo.min(a), hi.max(b));
                 }
             }
         }
-        if lo > hi {
+        if deepest == f64::NEG_INFINITY {
             // No water anywhere: one level, and the field reports the empty selection.
             levels.range = n - 1..n;
             return Ok(levels);
         }
         check_columns(nc, choice, deepest)?;
-        levels.range = lo..hi + 1;
+        // With no point holding the choice, all is land: one level, an empty selection.
+        levels.range = if lo > hi { n - 1..n } else { lo..hi + 1 };
         Ok(levels)
+    }
+
+    fn disorder(&self, nc: &NcFile, j: usize, i: usize, h: f64) -> Error {
+        nc.format_error(format!(
+            "the s-levels are not in order of height at rho point (j {j}, i {i}) (h {h} m): check `Cs_r`, `s_rho` and `hc`"
+        ))
     }
 
     fn zeta_at(&self, k: usize, j: usize, i: usize) -> f64 {
@@ -530,19 +569,43 @@ impl SLevels {
         self.zeta.as_ref().map_or(0.0, |z| z[(k * rows + (j - j0)) * cols + (i - i0)])
     }
 
-    /// The weights of the read levels (file order, `weights.len()` = the range's) in the value
-    /// of rho-point (j, i) at step `k`; false where it is land for the choice.
-    fn weights(&self, k: usize, j: usize, i: usize, scratch: &mut Vec<f64>, weights: &mut [f64]) -> bool {
+    /// The levels rho-point (j, i) uses at step `k`: `Some((first, count))`, their first index
+    /// within the read range and their number, with their weights (file order) written to
+    /// `weights[..count]`; `None` where the point is land for the choice. Only the depths of
+    /// the used levels are computed (found by bisection).
+    fn column(
+        &self,
+        nc: &NcFile,
+        k: usize,
+        j: usize,
+        i: usize,
+        scratch: &mut Vec<f64>,
+        weights: &mut [f64],
+    ) -> Result<Option<(usize, usize)>> {
         let h = self.h[j * self.lp + i];
         let zeta = self.zeta_at(k, j, i);
         if !(zeta.is_finite() && h.is_finite()) {
-            return false;
+            return Ok(None);
+        }
+        let column_m = h + zeta;
+        let Some(span) = self.choice.interval(column_m) else { return Ok(None) };
+        let depth = |l: usize| zeta - self.coordinate.z_rho(l, h, zeta);
+        let (a, b) = s_levels_used(self.coordinate.s_rho.len(), span, depth);
+        if a < self.range.start || b >= self.range.end {
+            return Err(Error::Internal(format!("s-levels {a}..={b} used outside the read ones {:?}", self.range)));
         }
         // Shallowest first, then back to file order.
         scratch.clear();
-        scratch.extend(self.range.clone().rev().map(|l| zeta - self.coordinate.z_rho(l, h, zeta)));
-        let water = self.choice.weights(scratch, h + zeta, weights);
-        weights.reverse();
-        water
+        scratch.extend((a..=b).rev().map(depth));
+        if scratch.windows(2).any(|w| !(w[1] > w[0])) {
+            return Err(self.disorder(nc, j, i, h));
+        }
+        let count = b - a + 1;
+        let w = &mut weights[..count];
+        if !self.choice.weights(scratch, column_m, w) {
+            return Ok(None);
+        }
+        w.reverse();
+        Ok(Some((a - self.range.start, count)))
     }
 }
