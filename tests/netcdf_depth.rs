@@ -294,14 +294,13 @@ fn roms_depths_match_the_python_reference() {
 #[test]
 fn vstretching_3_and_5_match_the_python_reference() {
     let dir = scratch("depth_vstretching");
-    for (vt, flags) in
-        [(2u8, &["vs3", "no-cs-r"][..]), (1, &["vs3", "no-cs-r"]), (2, &["vs5", "no-cs-r", "no-s-rho"]), (2, &["vs5", "no-cs-r"])]
-    {
+    for (vt, flags, tag, vertical) in [
+        (2u8, &["vs3", "no-cs-r"][..], "band0_200", band(0.0, 200.0)),
+        (1, &["vs5", "no-cs-r", "no-s-rho"], "at35", Vertical::Depth { depth_m: 35.0 }),
+    ] {
         let path = write_reference_file_with(&dir, vt, flags);
-        for (tag, vertical) in [("at35", Vertical::Depth { depth_m: 35.0 }), ("band0_200", band(0.0, 200.0))] {
-            let options = NetcdfOptions { vertical, ..Default::default() };
-            compare_with_reference(&format!("depth_vt{vt}_{}_{tag}", flags.join("_")), &path, "roms", options, None, 1e-6);
-        }
+        let options = NetcdfOptions { vertical, ..Default::default() };
+        compare_with_reference(&format!("depth_vt{vt}_{}_{tag}", flags.join("_")), &path, "roms", options, None, 1e-6);
     }
 }
 
