@@ -51,3 +51,24 @@ def test_real_file_times_follow_their_units():
     assert np.all(np.diff(cmems["times"]) == 5 * 86400.0)
     # NaN in the file is land.
     assert (cmems["cls"] == ref.LAND).sum() > 20
+
+
+def test_stretching_curves_3_and_5_run_from_the_bottom_to_the_surface():
+    s = np.linspace(-1, 0, 41)
+    for vs, ts, tb in [(3, 0.65, 1.0), (3, 1.0, 3.0), (5, 6.0, 2.0)]:
+        c = ref.stretching(vs, ts, tb, s)
+        assert abs(c[0] + 1) < 1e-12 and abs(c[-1]) < 1e-12 and np.all(np.diff(c) > 0), (vs, c)
+    # Geyer's blend is even at s = -1/2: the mean of its bottom and surface curves there.
+    lc = np.log(np.cosh(3.0))
+    half = 0.5 * ((np.log(np.cosh(3.0 * 0.5)) / lc - 1) - np.log(np.cosh(3.0 * 0.5**0.65)) / lc)
+    assert abs(ref.stretching(3, 0.65, 1.0, -0.5) - half) < 1e-15
+    # Souza's s: inside (-1, 0), increasing, finer at the surface than at the bottom.
+    q = ref.souza_s_rho(20)
+    assert q[0] > -1 and q[-1] < 0 and np.all(np.diff(q) > 0) and q[-1] - q[-2] < q[1] - q[0]
+
+
+def test_used_levels_bracket_the_depth_or_band():
+    d = np.array([0.5, 10.0, 50.0, 100.0, 500.0])
+    used = lambda a, b: list(np.nonzero(ref.used_levels(d, a, b))[0])
+    assert used(60, 60) == [2, 3] and used(50, 50) == [2] and used(0.1, 0.1) == [0] and used(900, 900) == [4]
+    assert used(0, 0.7) == [0, 1] and used(3, 200) == [0, 1, 2, 3, 4] and used(20, 80) == [1, 2, 3] and used(600, 700) == [4]
