@@ -81,6 +81,8 @@ fn parse_header(header: &str) -> (Vec<Function>, BTreeMap<String, Vec<Decl>>) {
         structs.insert(name, fields);
         rest = after;
     }
+    // The C++ guard's `extern "C" {` (its `#ifdef` is dropped above) would hide the first export.
+    let text = text.replace("extern \"C\" {", " ");
     let mut functions = Vec::new();
     for chunk in text.split(';') {
         let c = chunk.trim();
@@ -543,8 +545,19 @@ fn run_matrix(exe: &Path, wrapper: &[&str], range: Option<(usize, usize)>) -> St
 #[test]
 fn header_parser_sees_every_export_and_struct() {
     let (functions, structs) = parse_header(&header_text());
-    let exported = header_text().matches(" ocean_nav_").count();
-    assert!(functions.len() >= 40 && exported >= functions.len(), "{} functions", functions.len());
+    // Every export the header declares (a line starting with a return type and `ocean_nav_`),
+    // each exactly once: the matrix covers them all.
+    let header = header_text();
+    let declared: std::collections::BTreeSet<&str> = header
+        .lines()
+        .filter_map(|l| ["OceanNavStatus ", "void ", "const char *"].iter().find_map(|r| l.strip_prefix(r)))
+        .filter(|l| l.starts_with("ocean_nav_"))
+        .filter_map(|l| l.split('(').next())
+        .collect();
+    let parsed: std::collections::BTreeSet<&str> = functions.iter().map(|f| f.name.as_str()).collect();
+    assert!(functions.len() >= 40, "{} functions", functions.len());
+    assert_eq!(parsed, declared, "the parser and the header disagree on the exports");
+    assert_eq!(parsed.len(), functions.len(), "an export parsed twice");
     for f in &functions {
         assert!(f.ret == "OceanNavStatus" || f.ret == "void" || f.ret == "const char *", "{}: returns `{}`", f.name, f.ret);
     }
