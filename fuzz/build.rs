@@ -14,6 +14,7 @@ fn main() {
     println!("cargo::rustc-link-arg=-Wl,--start-group");
     for archive in [netcdf.join("lib/libnetcdf.a"), hdf5.join("lib/libhdf5_hl.a"), hdf5.join("lib/libhdf5.a")] {
         assert!(archive.is_file(), "{} is missing", archive.display());
+        println!("cargo::rerun-if-changed={}", archive.display());
         println!("cargo::rustc-link-arg={}", archive.display());
     }
     println!("cargo::rustc-link-arg=-Wl,--end-group");

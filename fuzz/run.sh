@@ -29,6 +29,29 @@ fi
 if ! rustc --version | grep -q nightly; then
   export RUSTC_BOOTSTRAP=1
 fi
+# libnetcdf 4.10.1 and HDF5 2.2.0: linked from the static libraries of the project's own release
+# build (target/release/build/{netcdf-src,hdf5-metno-src}-*/out, made by its tests) when they are
+# there, instead of compiling them once more here (HDF5 alone took over 50 min under load): the
+# same sources and flags, uninstrumented either way (README.md). FUZZ_NETCDF=source builds them
+# here (the fuzz crate's default feature `static-netcdf`).
+build_flags=()
+nc_out=$(ls -td ../target/release/build/netcdf-src-*/out 2>/dev/null | head -n 1 || true)
+h5_out=$(ls -td ../target/release/build/hdf5-metno-src-*/out 2>/dev/null | head -n 1 || true)
+if [ "${FUZZ_NETCDF:-auto}" != source ] && [ -f "$nc_out/lib/libnetcdf.a" ] && [ -f "$h5_out/lib/libhdf5_hl.a" ]; then
+  prebuilt="$PWD/target/prebuilt"
+  if ! cmp -s "$nc_out/lib/libnetcdf.a" "$prebuilt/netcdf/lib/libnetcdf.a" || ! cmp -s "$h5_out/lib/libhdf5.a" "$prebuilt/hdf5/lib/libhdf5.a"; then
+    rm -rf "$prebuilt"
+    mkdir -p "$prebuilt/netcdf" "$prebuilt/hdf5/bin"
+    cp -r "$nc_out/include" "$nc_out/lib" "$prebuilt/netcdf/"
+    cp -r "$h5_out/include" "$h5_out/lib" "$prebuilt/hdf5/"
+    # hdf5-sys's build script checks the headers' version by loading a shared libhdf5: one for
+    # that check only, in bin/ (the link takes lib/libhdf5.a, found first).
+    cc -shared -o "$prebuilt/hdf5/bin/libhdf5.so" -Wl,--whole-archive "$prebuilt/hdf5/lib/libhdf5.a" -Wl,--no-whole-archive -lz -lm -ldl -lpthread
+  fi
+  export NETCDF_DIR="$prebuilt/netcdf" HDF5_DIR="$prebuilt/hdf5"
+  build_flags=(--no-default-features)
+  echo "libnetcdf/HDF5: linked from $nc_out and $h5_out"
+fi
 mkdir -p corpus/load_netcdf corpus/load_policy corpus/option_structs
 for cdl in seeds/*.cdl; do
   name=$(basename "${cdl%.cdl}")
@@ -45,7 +68,7 @@ for target in "${targets[@]}"; do
   echo "== $target: $seconds s"
   mkdir -p "artifacts/$target"
   before=$(ls "artifacts/$target" | wc -l)
-  cargo fuzz run "$target" "corpus/$target" -- -max_total_time="$seconds" -max_len=600000 -rss_limit_mb=4096 -timeout=60 \
+  cargo fuzz run "${build_flags[@]}" "$target" "corpus/$target" -- -max_total_time="$seconds" -max_len=600000 -rss_limit_mb=4096 -timeout=60 \
     -print_final_stats=1 2>&1 | tee "fuzz-$target.log" | grep -E "^#[0-9]+ +(DONE|pulse)|SUMMARY|crash-|Done [0-9]+ runs" || true
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "fuzz-$target.log" | tail -n 1)
   took=$(sed -n 's/^Done [0-9]* runs in \([0-9]*\) second.*/\1/p' "fuzz-$target.log" | tail -n 1)
