@@ -4,6 +4,8 @@
 #   fuzz/run.sh [SECONDS] [TARGET...]   # default: 60 s each for load_netcdf, load_policy, option_structs
 #   fuzz/run.sh 60                      # CI-sized run: a minute each
 #   fuzz/run.sh 600                     # the longer run: ten minutes each
+#   FUZZ_CONCURRENT=1 fuzz/run.sh 600   # the targets at the same time (wall time SECONDS in all)
+#   FUZZ_NETCDF=source fuzz/run.sh 60   # build libnetcdf/HDF5 here rather than link the project's
 #
 # Seeds: NetCDF files built from seeds/*.cdl (classic and netCDF-4, with ncgen) plus the real
 # files in $OCEAN_DATA (default ../../shared/data/ocean); the shipped ONNX policy and the test
@@ -64,14 +66,28 @@ done
 cp ../models/policy.onnx corpus/load_policy/ 2>/dev/null || true
 find ../tests/data/policy_fixture -name '*.onnx' -exec cp {} corpus/load_policy/ \; 2>/dev/null || true
 head -c 2048 /dev/zero > corpus/option_structs/zeros
-for target in "${targets[@]}"; do
-  echo "== $target: $seconds s"
+fuzz_one() {
+  local target=$1 before after runs took
   mkdir -p "artifacts/$target"
   before=$(ls "artifacts/$target" | wc -l)
   cargo fuzz run "${build_flags[@]}" "$target" "corpus/$target" -- -max_total_time="$seconds" -max_len=600000 -rss_limit_mb=4096 -timeout=60 \
-    -print_final_stats=1 2>&1 | tee "fuzz-$target.log" | grep -E "^#[0-9]+ +(DONE|pulse)|SUMMARY|crash-|Done [0-9]+ runs" || true
+    -print_final_stats=1 >"fuzz-$target.log" 2>&1 || true
+  grep -E "SUMMARY|crash-|timeout-|oom-|leak-" "fuzz-$target.log" | head -n 20 || true
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "fuzz-$target.log" | tail -n 1)
   took=$(sed -n 's/^Done [0-9]* runs in \([0-9]*\) second.*/\1/p' "fuzz-$target.log" | tail -n 1)
   after=$(ls "artifacts/$target" | wc -l)
   echo "$target: ${runs:-?} executions in ${took:-$seconds} s, $((after - before)) crash inputs"
+}
+# Build once, then fuzz: one target after the other, or all at once with FUZZ_CONCURRENT=1
+# (each still gets its SECONDS of wall time; on a loaded machine fewer executions each).
+cargo fuzz build "${build_flags[@]}" 2>&1 | tail -n 3
+for target in "${targets[@]}"; do
+  echo "== $target: $seconds s"
+  if [ "${FUZZ_CONCURRENT:-0}" = 1 ]; then
+    fuzz_one "$target" &
+  else
+    fuzz_one "$target"
+  fi
 done
+wait
+echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"

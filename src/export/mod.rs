@@ -8,6 +8,9 @@
 //! ([`Route::from_plan`]), simulated tracks ([`Route::from_trajectory`]) and time-optimal paths
 //! ([`Route::from_path`]) all become routes.
 
+// The `ocean-nav plan` command line (clap): only with the binary's feature, so the library builds
+// without `eval`/`train` (the default features, the packagers' and the fuzz build).
+#[cfg(feature = "eval")]
 pub mod cli;
 mod csv_format;
 mod geojson;
