@@ -176,6 +176,54 @@ fn configurations_written_before_the_teacher_existed_still_read() {
     v["guide"].as_object_mut().unwrap().remove("kind");
     v["guide"].as_object_mut().unwrap().remove("time_optimal_cell_size_m");
     v.as_object_mut().unwrap().remove("curriculum");
+    // ... and before the second pass of issue #18 (warm start over all samples, init model,
+    // switching penalty).
+    v.as_object_mut().unwrap().remove("warm_start_all_samples");
+    v.as_object_mut().unwrap().remove("init_model");
+    v["loss"].as_object_mut().unwrap().remove("switching_penalty");
     let c: TrainConfig = serde_json::from_value(v).unwrap();
     assert_eq!(c, TrainConfig::preset("paper").unwrap());
+}
+
+/// The wide-view recipe (issue #18, item 4): the shipped weights, the vehicle vector grown by the
+/// wide-view features (zero weights), the switching penalty, the warm start over all samples.
+#[test]
+fn the_wide_recipe_starts_from_the_shipped_weights_with_a_grown_vehicle_vector() {
+    use ocean_nav::controllers::policy::read_onnx;
+    use ocean_nav::training::Trainer;
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    std::env::set_current_dir(&root).unwrap();
+    let c = TrainConfig::from_file(&root.join("configs/wide-policy.toml")).unwrap();
+    assert_eq!(c.vehicle_layout, VehicleFeature::WIDE_LAYOUT.to_vec());
+    assert_eq!((c.guide.kind, c.num_actions), (GuideKind::TimeOptimal, 7));
+    assert!(c.loss.switching_penalty > 0.0 && c.warm_start_all_samples);
+    let init = c.init_model.clone().unwrap();
+    let (old_contract, old) = read_onnx(&std::fs::read(root.join(&init)).unwrap()).unwrap();
+    assert_eq!(old_contract.vehicle_layout, VehicleFeature::TRAINING_LAYOUT.to_vec());
+    let t = Trainer::new(c).unwrap();
+    let w = t.weights().unwrap();
+    assert_eq!(w.get("head.fc2.weight"), old.get("head.fc2.weight"));
+    assert_eq!(w.get("rcl1.input.weight"), old.get("rcl1.input.weight"));
+    // The first vehicle layer: the old columns in place (the new features come last), zeros beside.
+    let (a, b) = (w.get("vehicle.fc1.weight").unwrap(), old.get("vehicle.fc1.weight").unwrap());
+    assert_eq!((a.shape.clone(), b.shape.clone()), (vec![32, 45], vec![32, 33]));
+    for row in 0..32 {
+        for time in 0..3 {
+            for f in 0..15 {
+                let v = a.data[row * 45 + time * 15 + f];
+                if f < 11 {
+                    assert_eq!(v, b.data[row * 33 + time * 11 + f]);
+                } else {
+                    assert_eq!(v, 0.0);
+                }
+            }
+        }
+    }
+    // A missing or unfit init model is refused.
+    let mut bad = TrainConfig::from_file(&root.join("configs/wide-policy.toml")).unwrap();
+    bad.init_model = Some("models/no-such.onnx".into());
+    assert!(Trainer::new(bad.clone()).is_err());
+    bad.init_model = Some(init);
+    bad.num_actions = 15;
+    assert!(Trainer::new(bad).is_err());
 }

@@ -63,3 +63,33 @@ fn every_batch_holds_the_whole_newest_episode_and_distinct_items() {
     let a = b.batch_indices(40, &mut ChaCha8Rng::seed_from_u64(9));
     assert_eq!(a, b.batch_indices(40, &mut ChaCha8Rng::seed_from_u64(9)));
 }
+
+/// The warm start clones every guiding sample, not only those the replay keeps (issue #18: the
+/// default recipe's 120 warm-start episodes, 36 000 samples, overflowed the 10 000-sample
+/// replay, so behaviour cloning saw the newest 33 episodes).
+#[test]
+fn the_warm_start_passes_over_all_its_guiding_samples_when_the_replay_is_smaller() {
+    use ocean_nav::training::{TrainConfig, Trainer};
+    let updates = |all: bool| {
+        let mut c = TrainConfig::preset("tiny").unwrap();
+        c.warm_start_all_samples = all;
+        c.warm_start_episodes = 3;
+        c.warm_start_epochs = 1;
+        c.warm_start_batch_size = 16;
+        c.batch_size = 16;
+        c.chunk_size = 16;
+        c.replay_capacity = 40;
+        c.threads = 1;
+        let mut t = Trainer::new(c).unwrap();
+        let log = t.warm_start(std::time::Instant::now()).unwrap();
+        // The replay keeps its capacity either way.
+        assert!(t.replay_len() <= 40);
+        (log.updates, log.guide_episodes)
+    };
+    let (all, episodes) = updates(true);
+    let (kept, _) = updates(false);
+    assert_eq!(episodes, 3);
+    // 3 tiny episodes of up to 40 steps: more than the 40 the replay keeps.
+    assert!(all > kept, "{all} updates over all samples, {kept} over the replay's");
+    assert_eq!(kept, 40usize.div_ceil(16));
+}

@@ -39,6 +39,61 @@ enum Command {
     Evaluate(EvalArgs),
     /// Fly a range of a training job's episodes (the worker side of --episode-runner).
     Episodes(ocean_nav::training::remote::EpisodesArgs),
+    /// How closely a model imitates the time-optimal teacher on held-out teacher states
+    /// (`training::imitation`), beside the straight-to-goal command and zero.
+    Imitation(ImitationArgs),
+}
+
+#[derive(Args)]
+struct ImitationArgs {
+    /// The ONNX model.
+    #[arg(long)]
+    model: PathBuf,
+    /// Training configuration whose scenario mixture and guide are used (default: the `default`
+    /// preset: all six patterns at 0.3–1.5 m/s, the time-optimal teacher).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Patterns, comma-separated (default: the configuration's).
+    #[arg(long, value_delimiter = ',')]
+    patterns: Option<Vec<String>>,
+    /// Peak current range `LO HI` (m/s; default: the configuration's).
+    #[arg(long, num_args = 2)]
+    peak_speed: Option<Vec<f64>>,
+    /// Teacher episodes.
+    #[arg(long, default_value_t = 20)]
+    episodes: usize,
+    /// Seed of the held-out scenarios.
+    #[arg(long, default_value_t = 2024)]
+    seed: u64,
+    #[arg(long, default_value_t = 2)]
+    threads: usize,
+}
+
+fn imitation_cmd(args: ImitationArgs) -> Result<()> {
+    let mut config = match &args.config {
+        Some(path) => TrainConfig::from_file(path)?,
+        None => TrainConfig::preset("default")?,
+    };
+    if let Some(p) = &args.patterns {
+        config.set_patterns(p)?;
+    }
+    if let Some(r) = &args.peak_speed {
+        config.scenario.peak_speed_mps = ocean_nav::training::scenario::Range::new(r[0], r[1]);
+    }
+    let config = config.validated()?;
+    let bytes = std::fs::read(&args.model).map_err(|e| Error::FileNotFound { path: args.model.clone(), message: e.to_string() })?;
+    let (contract, weights) = ocean_nav::controllers::policy::read_onnx(&bytes)?;
+    let report = ocean_nav::training::imitation::imitation_report(
+        &weights,
+        &contract,
+        &config.guide,
+        &config.scenario,
+        args.episodes,
+        args.seed,
+        args.threads,
+    )?;
+    println!("{}", serde_json::to_string_pretty(&report).map_err(|e| Error::Internal(e.to_string()))?);
+    Ok(())
 }
 
 #[derive(Args)]
@@ -252,6 +307,7 @@ fn main() -> ExitCode {
         Command::Train(a) => train(a),
         Command::Evaluate(a) => evaluate_cmd(a),
         Command::Episodes(a) => ocean_nav::training::remote::episodes_command(&a),
+        Command::Imitation(a) => imitation_cmd(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

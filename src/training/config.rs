@@ -108,6 +108,16 @@ pub struct TrainConfig {
     pub chunk_size: usize,
     /// Guiding (iLQR-MPC) episodes collected for the warm start.
     pub warm_start_episodes: usize,
+    /// Behaviour cloning in the warm start passes over every guiding sample, not only those the
+    /// replay's capacity keeps (the replay keeps its newest either way). Configurations written
+    /// before it existed read as `false`.
+    #[serde(default)]
+    pub warm_start_all_samples: bool,
+    /// Start from this ONNX model's weights instead of a seeded initialisation (`init.rs`:
+    /// its contract must equal the configuration's but for added vehicle features, which start
+    /// with zero weights). A path relative to where the command runs. None: a fresh network.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub init_model: Option<String>,
     /// Passes over the guiding samples in the warm start, in mini-batches of
     /// `warm_start_batch_size` drawn uniformly (`ReplayBuffer::epoch_batches`).
     pub warm_start_epochs: usize,
@@ -181,6 +191,8 @@ impl TrainConfig {
             batch_size: 500,
             chunk_size: 64,
             warm_start_episodes: 80,
+            warm_start_all_samples: false,
+            init_model: None,
             warm_start_epochs: 6,
             warm_start_batch_size: 128,
             rounds: 30,
@@ -205,6 +217,7 @@ impl TrainConfig {
             curriculum: Some(Curriculum { start_peak_speed_mps: Range::new(0.3, 0.9), full_at_round: 10 }),
             guide: GuideConfig { kind: GuideKind::TimeOptimal, time_optimal_cell_size_m: 100.0, ..GuideConfig::default() },
             warm_start_episodes: 120,
+            warm_start_all_samples: true,
             warm_start_epochs: 3,
             rounds: 24,
             policy_episodes_per_round: 4,

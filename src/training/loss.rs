@@ -50,11 +50,23 @@ pub struct PgLossConfig {
     pub entropy_bonus: f64,
     /// Weight `λ` of the imitation term on guiding samples (0 turns it off).
     pub guide_imitation_weight: f64,
+    /// Weight `μ` of the switching penalty ([`switching_loss`]): the squared change of the
+    /// greedy (expectation) command from the previous step's, over the squared turn-rate
+    /// limit. 0 (the default, and what configurations written before it existed read as)
+    /// turns it off.
+    #[serde(default)]
+    pub switching_penalty: f64,
 }
 
 impl Default for PgLossConfig {
     fn default() -> Self {
-        PgLossConfig { max_importance_weight: 5.0, standardise_rewards: true, entropy_bonus: 1e-3, guide_imitation_weight: 1.0 }
+        PgLossConfig {
+            max_importance_weight: 5.0,
+            standardise_rewards: true,
+            entropy_bonus: 1e-3,
+            guide_imitation_weight: 1.0,
+            switching_penalty: 0.0,
+        }
     }
 }
 
@@ -71,6 +83,45 @@ pub fn imitation_loss(logits: &Tensor, targets: &Tensor, batch_size: usize, weig
     let logp = candle_nn::ops::log_softmax(logits, D::Minus1)?;
     let cross = (targets.to_dtype(logits.dtype())? * logp)?.sum_all()?;
     Ok((cross * (-weight / batch_size as f64))?)
+}
+
+/// The switching penalty of one chunk (issue #18, item 3: smooth commands are part of the
+/// objective), `(μ/B) Σ_i m_i ((Σ_k π_θ(k|s_i) u_k − u_prev,i) / u_max)²`: the squared change of
+/// the expectation command (what the shipped decode flies) from the command flown at the previous
+/// step, `m_i` = 1 where there was one (0 at an episode's first step), `u_max` the largest
+/// |turn rate|. It pulls the command toward the last one, so the policy changes its turn rate
+/// only where the imitation and reward terms pay for it.
+pub fn switching_loss(
+    logits: &Tensor,
+    turn_rates_radps: &[f64],
+    previous_radps: &[f64],
+    mask: &[f64],
+    batch_size: usize,
+    weight: f64,
+) -> Result<Tensor> {
+    let (b, k) = logits.dims2()?;
+    if turn_rates_radps.len() != k || previous_radps.len() != b || mask.len() != b || batch_size < b || batch_size == 0 {
+        return Err(Error::invalid(format!(
+            "chunk of {b} × {k} logits, {} turn rates, {} previous commands, {} mask entries, batch of {batch_size}",
+            turn_rates_radps.len(),
+            previous_radps.len(),
+            mask.len()
+        )));
+    }
+    if !(weight.is_finite() && weight >= 0.0) {
+        return Err(Error::invalid(format!("switching_penalty {weight} must be finite and >= 0")));
+    }
+    let u_max = turn_rates_radps.iter().fold(0.0f64, |m, u| m.max(u.abs())).max(1e-12);
+    let dev = logits.device();
+    let dtype = logits.dtype();
+    let rates = Tensor::from_vec(turn_rates_radps.iter().map(|u| u / u_max).collect::<Vec<_>>(), (k, 1), dev)?.to_dtype(dtype)?;
+    let prev = Tensor::from_vec(previous_radps.iter().map(|u| u / u_max).collect::<Vec<_>>(), (b, 1), dev)?.to_dtype(dtype)?;
+    let m = Tensor::from_vec(mask.to_vec(), (b, 1), dev)?.to_dtype(dtype)?;
+    let probs = candle_nn::ops::log_softmax(logits, D::Minus1)?.exp()?;
+    let expected = probs.matmul(&rates)?;
+    let change = (expected - prev)?;
+    let sum = (change.sqr()? * m)?.sum_all()?;
+    Ok((sum * (weight / batch_size as f64))?)
 }
 
 /// Diagnostics of one loss evaluation.
@@ -232,5 +283,28 @@ mod tests {
         assert!((loss - expected).abs() < 1e-12, "{loss} vs {expected}");
         assert!(imitation_loss(&logits, &targets, 1, 1.0).is_err());
         assert!(imitation_loss(&logits, &targets, 4, -1.0).is_err());
+    }
+
+    #[test]
+    fn switching_is_the_squared_change_of_the_expectation_command() {
+        let dev = candle_core::Device::Cpu;
+        let logits = Tensor::new(&[[0.0f64, 1.0, 2.0], [1.0, 1.0, 1.0], [3.0, 0.0, 0.0]], &dev).unwrap();
+        let rates = [-0.02, 0.0, 0.02];
+        let loss = scalar(&switching_loss(&logits, &rates, &[0.01, 0.0, 0.02], &[1.0, 1.0, 0.0], 4, 3.0).unwrap()).unwrap();
+        let e = [1f64, 1f64.exp(), 2f64.exp()];
+        let z: f64 = e.iter().sum();
+        let u0 = (e[2] - e[0]) / z; // expectation in units of the limit
+        let expected = 3.0 / 4.0 * ((u0 - 0.5).powi(2) + 0.0);
+        assert!((loss - expected).abs() < 1e-12, "{loss} vs {expected}");
+        // Its gradient against finite differences (first logit of the first sample).
+        let var = candle_core::Var::from_tensor(&logits).unwrap();
+        let l = switching_loss(var.as_tensor(), &rates, &[0.01, 0.0, 0.02], &[1.0, 1.0, 0.0], 4, 3.0).unwrap();
+        let g = l.backward().unwrap().get(var.as_tensor()).unwrap().to_vec2::<f64>().unwrap()[0][0];
+        let h = 1e-6;
+        let bumped = Tensor::new(&[[h, 1.0, 2.0], [1.0, 1.0, 1.0], [3.0, 0.0, 0.0]], &dev).unwrap();
+        let lp = scalar(&switching_loss(&bumped, &rates, &[0.01, 0.0, 0.02], &[1.0, 1.0, 0.0], 4, 3.0).unwrap()).unwrap();
+        assert!(((lp - loss) / h - g).abs() < 1e-5, "{g} vs {}", (lp - loss) / h);
+        assert!(switching_loss(&logits, &rates[..2], &[0.0; 3], &[1.0; 3], 4, 1.0).is_err());
+        assert!(switching_loss(&logits, &rates, &[0.0; 3], &[1.0; 3], 4, -1.0).is_err());
     }
 }

@@ -9,6 +9,8 @@
 pub mod config;
 pub mod episodes;
 pub mod evaluate;
+pub mod imitation;
+pub mod init;
 pub mod loss;
 pub mod network;
 pub mod optim;

@@ -24,7 +24,7 @@ use super::episodes::{
     guiding_probabilities, rebuild_frames, run_guide_episode, run_policy_episode, write_step_inputs, ActionChoice, Episode, EpisodeRecord,
     Source,
 };
-use super::loss::{chosen_probabilities, chunk_loss, imitation_loss, policy_gradient_coefficients, LossStats};
+use super::loss::{chosen_probabilities, chunk_loss, imitation_loss, policy_gradient_coefficients, switching_loss, LossStats};
 use super::network::{dropout_mask, PolicyNet};
 use super::optim::Adam;
 use super::remote::{self, EpisodeJob, EpisodeSource, JobKind};
@@ -73,6 +73,10 @@ struct Batch {
     /// The guiding distribution `q(·|s)` of each sample with a guide command, zeros for the
     /// others: `[b, K]`.
     guide_targets: Tensor,
+    /// The turn rate flown at the previous step of each sample's episode (rad/s; 0 at a first
+    /// step) and whether there was one, for the switching penalty.
+    previous_radps: Vec<f64>,
+    previous_mask: Vec<f64>,
 }
 
 /// What one round did (one JSON line of the log).
@@ -136,8 +140,18 @@ pub fn contract_for(config: &TrainConfig) -> Result<PolicyContract> {
 }
 
 impl Trainer {
-    /// A fresh trainer (seeded initial network).
+    /// A fresh trainer: a seeded initial network, or the weights of `config.init_model`.
     pub fn new(config: TrainConfig) -> Result<Self> {
+        let trainer = Self::with_seeded_network(config)?;
+        if let Some(path) = &trainer.config.init_model {
+            let weights = super::init::weights_from_model(Path::new(path), &trainer.contract)?;
+            trainer.net.load_weights(&weights)?;
+        }
+        Ok(trainer)
+    }
+
+    /// A trainer with the seeded initial network (a checkpoint's weights replace it).
+    fn with_seeded_network(config: TrainConfig) -> Result<Self> {
         let config = config.validated()?;
         let contract = contract_for(&config)?;
         let builder = ObservationBuilder::new(&contract)?;
@@ -306,6 +320,7 @@ impl Trainer {
         let k = rates.len();
         let mut targets = vec![0.0f32; b * k];
         let mut history = ObservationHistory::new(&self.builder);
+        let (mut previous_radps, mut previous_mask) = (Vec::with_capacity(b), Vec::with_capacity(b));
         for (j, &i) in indices.iter().enumerate() {
             let item = &self.replay.get(i).ok_or_else(|| Error::Internal(format!("replay index {i} out of range")))?.item;
             write_step_inputs(
@@ -316,6 +331,16 @@ impl Trainer {
                 &mut vehicle[j * vl..(j + 1) * vl],
             )?;
             let s = &item.episode.record.steps[item.step];
+            match item.step.checked_sub(1).and_then(|p| item.episode.record.steps.get(p)) {
+                Some(prev) => {
+                    previous_radps.push(rates.get(prev.action as usize).copied().unwrap_or(0.0));
+                    previous_mask.push(1.0);
+                }
+                None => {
+                    previous_radps.push(0.0);
+                    previous_mask.push(0.0);
+                }
+            }
             actions.push(s.action);
             behaviour.push(s.behaviour_prob);
             rewards.push(item.episode.record.reward);
@@ -341,6 +366,8 @@ impl Trainer {
             behaviour,
             rewards,
             guide_targets: Tensor::from_vec(targets, (b, k), dev)?,
+            previous_radps,
+            previous_mask,
         })
     }
 
@@ -380,7 +407,12 @@ impl Trainer {
         for (start, len, batch) in &chunks {
             let logits = self.net.logits(&batch.field, &batch.vehicle, Some(&mask.narrow(0, *start, *len)?))?;
             let (pg, lp, h) = chunk_loss(&logits, &batch.actions, &coeff[*start..*start + *len], b, beta)?;
-            let loss = (pg + imitation_loss(&logits, &batch.guide_targets, b, imitation)?)?;
+            let mut loss = (pg + imitation_loss(&logits, &batch.guide_targets, b, imitation)?)?;
+            let mu = self.config.loss.switching_penalty;
+            if mu > 0.0 {
+                let rates = &self.contract.actions.turn_rates_radps;
+                loss = (loss + switching_loss(&logits, rates, &batch.previous_radps, &batch.previous_mask, b, mu)?)?;
+            }
             loss_sum += loss.to_dtype(DType::F64)?.to_scalar::<f64>()?;
             logp_sum += lp;
             h_sum += h;
@@ -409,8 +441,28 @@ impl Trainer {
         let c = self.config.clone();
         let episodes = self.guide_episodes(0, c.warm_start_episodes)?;
         let records: Vec<EpisodeRecord> = episodes.iter().map(|e| e.record.clone()).collect();
+        // With `warm_start_all_samples`, behaviour cloning passes over every guiding sample in a
+        // buffer of their own (the replay's capacity would otherwise keep only the newest
+        // episodes: 10 000 of the default recipe's 36 000 samples); the replay then keeps the
+        // newest of them, as without. Configurations written before it existed clone what the
+        // replay keeps.
+        let total: usize = episodes.iter().map(|e| e.record.steps.len()).sum();
+        let mut warm = if c.warm_start_all_samples && total > self.replay.capacity() {
+            let mut buffer = ReplayBuffer::new(total)?;
+            for e in &episodes {
+                let e = Arc::new(e.clone());
+                let n = e.record.steps.len();
+                buffer.push_episode((0..n).map(|step| SampleRef { episode: e.clone(), step }));
+            }
+            Some(buffer)
+        } else {
+            None
+        };
         for e in episodes {
             self.push(e);
+        }
+        if let Some(buffer) = &mut warm {
+            std::mem::swap(&mut self.replay, buffer);
         }
         self.adam.set_learning_rate(c.warm_start_learning_rate);
         let mut losses = Vec::new();
@@ -422,6 +474,9 @@ impl Trainer {
                 losses.push(last.loss);
                 update += 1;
             }
+        }
+        if let Some(buffer) = &mut warm {
+            std::mem::swap(&mut self.replay, buffer);
         }
         self.adam.set_learning_rate(c.optimiser.learning_rate);
         self.completed_round = Some(0);
@@ -535,7 +590,7 @@ impl Trainer {
             std::fs::read_to_string(&state_path).map_err(|e| Error::FileNotFound { path: state_path.clone(), message: e.to_string() })?;
         let state: CheckpointState =
             serde_json::from_str(&text).map_err(|e| Error::Format { path: state_path.clone(), message: e.to_string() })?;
-        let mut trainer = Trainer::new(state.config)?;
+        let mut trainer = Trainer::with_seeded_network(state.config)?;
         let params_path = dir.join("params.safetensors");
         let tensors = candle_core::safetensors::load(&params_path, &candle_core::Device::Cpu)
             .map_err(|e| Error::Format { path: params_path.clone(), message: e.to_string() })?;

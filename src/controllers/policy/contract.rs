@@ -15,8 +15,11 @@
 //!   "vehicle_layout": ["ground_velocity_east", "ground_velocity_north", "heading_cos", "heading_sin",
 //!                      "goal_direction_east", "goal_direction_north", "goal_distance"],
 //!                     (any distinct subset, in any order, of the names `VehicleFeature::name`
-//!                      gives; the shipped model adds "goal_bearing_cos", "goal_bearing_sin",
-//!                      "current_forward", "current_left")
+//!                      gives; the training layout adds "goal_bearing_cos", "goal_bearing_sin",
+//!                      "current_forward", "current_left"; the wide-view layout of issue #18
+//!                      also "goal_line_current_along", "goal_line_current_across",
+//!                      "goal_distance_log", "speed_ratio" — a library that predates a name
+//!                      refuses the model, naming the feature)
 //!   "normalisation": {"current_scale_mps": 1.0, "velocity_scale_mps": 1.0, "goal_distance_clip": 4.0},
 //!   "actions": {"kind": "turn_rate", "turn_rates_radps": [-0.02, ..., 0.02],
 //!               "decode": "expectation"},   (optional: "argmax", the default, or "expectation",
@@ -137,13 +140,35 @@ pub enum VehicleFeature {
     /// The current at the vehicle across the heading, positive to the left, over
     /// `current_scale_mps`.
     CurrentLeft,
+    /// The mean current along the straight line to the goal (sampled at
+    /// [`GOAL_LINE_SAMPLES`] evenly spaced points from the vehicle to the goal, at the
+    /// observation's time; points not in water count as zero), component along the goal
+    /// direction, over `current_scale_mps`: the flow the whole crossing meets, also beyond the
+    /// patch. 0 at the goal. (Since issue #18, item 4.)
+    GoalLineCurrentAlong,
+    /// The same mean current's component across the goal direction, positive to the left of
+    /// it, over `current_scale_mps`: what a crossing must compensate.
+    GoalLineCurrentAcross,
+    /// `ln(1 + d / h)` of the goal distance `d` in half patch widths `h`, unclipped: tells goals
+    /// beyond the patch (and beyond `goal_distance`'s clip) apart.
+    GoalDistanceLog,
+    /// The speed ratio: the strongest current in the patch over the vehicle's through-water
+    /// speed (`max |ω| / speed_mps` over the patch's water cells, 0 when none), so the network
+    /// knows whether it can cross the flow or must ride it.
+    SpeedRatio,
 }
+
+/// Points on the line to the goal averaged by the goal-line features (the vehicle's position
+/// is the first, the goal the last).
+///
+/// cbindgen:ignore
+pub const GOAL_LINE_SAMPLES: usize = 9;
 
 impl VehicleFeature {
     /// Every feature this version can build.
     ///
     /// cbindgen:ignore
-    pub const ALL: [VehicleFeature; 13] = [
+    pub const ALL: [VehicleFeature; 17] = [
         VehicleFeature::GroundVelocityEast,
         VehicleFeature::GroundVelocityNorth,
         VehicleFeature::HeadingCos,
@@ -157,6 +182,10 @@ impl VehicleFeature {
         VehicleFeature::GoalBearingSin,
         VehicleFeature::CurrentForward,
         VehicleFeature::CurrentLeft,
+        VehicleFeature::GoalLineCurrentAlong,
+        VehicleFeature::GoalLineCurrentAcross,
+        VehicleFeature::GoalDistanceLog,
+        VehicleFeature::SpeedRatio,
     ];
 
     /// The default layout (V = 7): ground velocity, heading, goal direction, goal distance.
@@ -194,6 +223,31 @@ impl VehicleFeature {
         VehicleFeature::CurrentLeft,
     ];
 
+    /// The wide-view layout (V = 15, issue #18 item 4): [`Self::TRAINING_LAYOUT`] plus the mean
+    /// current on the line to the goal (along, across), the unclipped log goal distance and the
+    /// speed ratio: what the time-optimal teacher's heading depends on beyond the vehicle's
+    /// cell. Models with it need an ocean-nav that knows these names (0.3.x after issue #18);
+    /// older libraries refuse them as having an unknown vehicle feature.
+    ///
+    /// cbindgen:ignore
+    pub const WIDE_LAYOUT: [VehicleFeature; 15] = [
+        VehicleFeature::GroundVelocityEast,
+        VehicleFeature::GroundVelocityNorth,
+        VehicleFeature::HeadingCos,
+        VehicleFeature::HeadingSin,
+        VehicleFeature::GoalDirectionEast,
+        VehicleFeature::GoalDirectionNorth,
+        VehicleFeature::GoalDistance,
+        VehicleFeature::GoalBearingCos,
+        VehicleFeature::GoalBearingSin,
+        VehicleFeature::CurrentForward,
+        VehicleFeature::CurrentLeft,
+        VehicleFeature::GoalLineCurrentAlong,
+        VehicleFeature::GoalLineCurrentAcross,
+        VehicleFeature::GoalDistanceLog,
+        VehicleFeature::SpeedRatio,
+    ];
+
     /// The JSON name.
     pub fn name(self) -> &'static str {
         match self {
@@ -210,6 +264,10 @@ impl VehicleFeature {
             VehicleFeature::GoalBearingSin => "goal_bearing_sin",
             VehicleFeature::CurrentForward => "current_forward",
             VehicleFeature::CurrentLeft => "current_left",
+            VehicleFeature::GoalLineCurrentAlong => "goal_line_current_along",
+            VehicleFeature::GoalLineCurrentAcross => "goal_line_current_across",
+            VehicleFeature::GoalDistanceLog => "goal_distance_log",
+            VehicleFeature::SpeedRatio => "speed_ratio",
         }
     }
 }
@@ -553,7 +611,7 @@ mod tests {
         let c = contract().with_num_actions(5).with_patch_size(32).with_vehicle_layout(VehicleFeature::ALL.to_vec());
         c.validate().unwrap();
         assert_eq!(c.network.num_actions, 5);
-        assert_eq!(c.network.vehicle_features, 13);
+        assert_eq!(c.network.vehicle_features, 17);
         assert_eq!(c.actions.turn_rates_radps, vec![-0.02, -0.01, 0.0, 0.01, 0.02]);
     }
 

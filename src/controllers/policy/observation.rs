@@ -25,7 +25,11 @@
 //! direction to the goal, no absolute position. The trainer's layout
 //! ([`VehicleFeature::TRAINING_LAYOUT`], V = 11) adds the same in the vehicle's own frame: the
 //! goal's bearing relative to the heading (cos, sin; positive sine = goal to the left) and the
-//! current along and across the heading.
+//! current along and across the heading. The wide-view layout ([`VehicleFeature::WIDE_LAYOUT`],
+//! V = 15, issue #18) adds what lies beyond the vehicle's cell: the mean current on the straight
+//! line to the goal (along and across the goal direction; [`GOAL_LINE_SAMPLES`] samples, also
+//! beyond the patch), `ln(1 + d/h)` of the goal distance (unclipped) and the speed ratio (the
+//! strongest current in the patch over the vehicle's speed).
 //!
 //! The network takes the current and the T − 1 prior observations, one per control step, oldest
 //! first; [`ObservationHistory`] keeps them (at the start of an episode it repeats the first).
@@ -37,7 +41,7 @@ use crate::error::{ensure_finite, ensure_positive, Error, Result};
 use crate::fields::{CurrentField, Medium};
 use crate::vehicle::GliderState;
 
-use super::contract::{CellSizeSource, MapEncoding, Normalisation, PolicyContract, VehicleFeature};
+use super::contract::{CellSizeSource, MapEncoding, Normalisation, PolicyContract, VehicleFeature, GOAL_LINE_SAMPLES};
 
 /// One observation: the patch `[3, P, P]` and the vehicle vector `[V]`, row-major f32.
 #[derive(Debug, Clone, PartialEq)]
@@ -169,7 +173,15 @@ impl ObservationBuilder {
                 map[r * p + q] = self.map.robot;
             }
         }
-        self.vehicle_vector(field, state, speed_mps, goal_in_world_m, t_s, cell, &mut out.vehicle);
+        // The speed ratio from the patch just built (water cells only: others hold zeros).
+        let peak_current_mps = if self.layout.contains(&VehicleFeature::SpeedRatio) {
+            let peak2 = east.iter().zip(north.iter()).map(|(&e, &n)| (e as f64).powi(2) + (n as f64).powi(2)).fold(0.0, f64::max);
+            peak2.sqrt() * self.normalisation.current_scale_mps
+        } else {
+            0.0
+        };
+        let context = VehicleContext { speed_mps, goal: goal_in_world_m, t_s, cell, peak_current_mps };
+        self.vehicle_vector(field, state, &context, &mut out.vehicle);
         Ok(())
     }
 
@@ -187,17 +199,8 @@ impl ObservationBuilder {
         Ok(out)
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn vehicle_vector(
-        &self,
-        field: &dyn CurrentField,
-        state: &GliderState,
-        speed_mps: f64,
-        goal: [f64; 2],
-        t_s: f64,
-        cell: f64,
-        out: &mut [f32],
-    ) {
+    fn vehicle_vector(&self, field: &dyn CurrentField, state: &GliderState, context: &VehicleContext, out: &mut [f32]) {
+        let VehicleContext { speed_mps, goal, t_s, cell, peak_current_mps } = *context;
         let here = field.sample(state.x_m, state.y_m, t_s);
         let current = if here.medium == Medium::Water { here.velocity_mps } else { [0.0, 0.0] };
         let (sin_h, cos_h) = state.heading_rad.sin_cos();
@@ -206,6 +209,24 @@ impl ObservationBuilder {
         let (ux, uy) = if d > 1e-9 { (dx / d, dy / d) } else { (0.0, 0.0) };
         let n = &self.normalisation;
         let half_width_m = self.patch_size as f64 * cell / 2.0;
+        // The mean current on the straight line to the goal, in the goal's frame (along, left).
+        let line = if self.layout.iter().any(|f| matches!(f, VehicleFeature::GoalLineCurrentAlong | VehicleFeature::GoalLineCurrentAcross))
+            && d > 1e-9
+        {
+            let mut sum = [0.0f64; 2];
+            for i in 0..GOAL_LINE_SAMPLES {
+                let f = i as f64 / (GOAL_LINE_SAMPLES - 1) as f64;
+                let s = field.sample(state.x_m + f * dx, state.y_m + f * dy, t_s);
+                if s.medium == Medium::Water {
+                    sum[0] += s.velocity_mps[0];
+                    sum[1] += s.velocity_mps[1];
+                }
+            }
+            let (mx, my) = (sum[0] / GOAL_LINE_SAMPLES as f64, sum[1] / GOAL_LINE_SAMPLES as f64);
+            [(mx * ux + my * uy) / n.current_scale_mps, (my * ux - mx * uy) / n.current_scale_mps]
+        } else {
+            [0.0, 0.0]
+        };
         for (slot, feature) in out.iter_mut().zip(&self.layout) {
             let v = match feature {
                 VehicleFeature::GroundVelocityEast => (speed_mps * cos_h + current[0]) / n.velocity_scale_mps,
@@ -222,10 +243,24 @@ impl ObservationBuilder {
                 VehicleFeature::GoalBearingSin => uy * cos_h - ux * sin_h,
                 VehicleFeature::CurrentForward => (current[0] * cos_h + current[1] * sin_h) / n.current_scale_mps,
                 VehicleFeature::CurrentLeft => (current[1] * cos_h - current[0] * sin_h) / n.current_scale_mps,
+                VehicleFeature::GoalLineCurrentAlong => line[0],
+                VehicleFeature::GoalLineCurrentAcross => line[1],
+                VehicleFeature::GoalDistanceLog => (d / half_width_m).ln_1p(),
+                VehicleFeature::SpeedRatio => peak_current_mps / speed_mps,
             };
             *slot = v as f32;
         }
     }
+}
+
+/// What the vehicle vector needs beside the field and the state.
+struct VehicleContext {
+    speed_mps: f64,
+    goal: [f64; 2],
+    t_s: f64,
+    cell: f64,
+    /// The strongest current in the patch (m/s), for the speed ratio.
+    peak_current_mps: f64,
 }
 
 /// The `(row, column)` of the goal mark for a goal at `offset_cells` (east, north, in cells) from
@@ -490,6 +525,30 @@ mod tests {
         for i in 7..11 {
             assert!((rotated.vehicle[i] - v[i]).abs() < 1e-6, "entry {i}: {} vs {}", rotated.vehicle[i], v[i]);
         }
+    }
+
+    #[test]
+    fn wide_view_features_see_the_line_to_the_goal_and_the_speed_ratio() {
+        // Current 0.5 m/s north; goal 2 km due east: the crossing meets a pure left cross-current.
+        let field = uniform(0.5, std::f64::consts::FRAC_PI_2, Obstacles::none());
+        let c = contract(16).with_vehicle_layout(VehicleFeature::WIDE_LAYOUT.to_vec());
+        let b = ObservationBuilder::new(&c).unwrap();
+        let obs = b.build(&field, &GliderState::new(1000.0, 1000.0, 0.3), 2.0, [3000.0, 1000.0], 0.0).unwrap();
+        let v = &obs.vehicle;
+        assert_eq!(v.len(), 15);
+        assert!(v[11].abs() < 1e-6 && (v[12] - 0.5).abs() < 1e-6, "{v:?}");
+        // d = 2 km in half widths of 16 · 100 m / 2 = 800 m, unclipped.
+        assert!((v[13] as f64 - (2000.0f64 / 800.0).ln_1p()).abs() < 1e-6, "{v:?}");
+        // The strongest current in the patch (0.5 m/s) over the vehicle's 2 m/s.
+        assert!((v[14] - 0.25).abs() < 1e-6, "{v:?}");
+        // The goal to the west: the same current is now to the right of the goal direction.
+        let west = b.build(&field, &GliderState::new(3000.0, 1000.0, 0.3), 2.0, [1000.0, 1000.0], 0.0).unwrap();
+        assert!(west.vehicle[11].abs() < 1e-6 && (west.vehicle[12] + 0.5).abs() < 1e-6);
+        // Goal due north: all along. At the goal: zeros.
+        let north = b.build(&field, &GliderState::new(1000.0, 1000.0, 0.3), 2.0, [1000.0, 3000.0], 0.0).unwrap();
+        assert!((north.vehicle[11] - 0.5).abs() < 1e-6 && north.vehicle[12].abs() < 1e-6);
+        let there = b.build(&field, &GliderState::new(1000.0, 1000.0, 0.3), 2.0, [1000.0, 1000.0], 0.0).unwrap();
+        assert!(there.vehicle[11] == 0.0 && there.vehicle[12] == 0.0 && there.vehicle[13] == 0.0);
     }
 
     #[test]
