@@ -53,6 +53,8 @@ fn field(kind: PatternKind, peak: f64) -> AnalyticField {
 
 fn main() {
     let full = std::env::args().any(|a| a == "--bench");
+    // `--cost-only`: only the per-plan cost at N = 100 (for profiling the seed).
+    let cost_only = std::env::args().any(|a| a == "--cost-only");
     let per_cell = if full { 12 } else { 1 };
     let peaks: &[f64] = if full { &[0.8, 1.0, 1.2] } else { &[1.0] };
     let glider = Glider::default();
@@ -66,7 +68,7 @@ fn main() {
     );
     let mut all_seeded = Vec::new();
     let mut fallbacks = 0;
-    for &peak in peaks {
+    for &peak in peaks.iter().filter(|_| !cost_only) {
         for kind in PatternKind::PAPER {
             let f = field(kind, peak);
             let (mut plain_r, mut seed_r, mut t_star_failed) = (Vec::new(), Vec::new(), 0);

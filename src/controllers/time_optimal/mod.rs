@@ -7,7 +7,8 @@
 //! turn-rate-limited glider, so every controller's achieved time can be measured against it.
 //! The solver is a forward reachability level set on a grid ([`level_set`]); the time-optimal
 //! path is recovered by backtracking along the arrival-time gradient ([`path`]);
-//! [`TimeOptimal`] flies it as a reference controller.
+//! [`TimeOptimal`] flies it as a reference controller. [`coarse_route`] is a much cheaper,
+//! coarser route (time-dependent Dijkstra) for where only the route's basin matters.
 
 mod arrival;
 mod controller;
@@ -19,6 +20,7 @@ mod land;
 pub mod level_set;
 mod options;
 pub mod path;
+mod route;
 mod scheme;
 mod solve;
 mod start;
@@ -28,4 +30,5 @@ pub use grid::Bounds;
 pub use level_set::{ArrivalTimeMap, Grid, SolveStats, MAX_NODES};
 pub use options::{MinTimeOptions, TimeIntegration};
 pub use path::PathPoint;
+pub use route::coarse_route;
 pub use solve::{min_travel_time, MinTimeSolution};
