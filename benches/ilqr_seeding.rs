@@ -9,8 +9,9 @@
 //! plans that do not reach the goal are listed as such, never dropped (a plan that misses
 //! counts as its horizon, 6000 s, in the ratios, so the worst case shows it).
 //!
-//! Run: `cargo bench --bench ilqr_seeding` (12 missions per pattern and peak). Under
-//! `cargo test --all-targets` it runs a one-mission smoke version.
+//! Run: `cargo bench --bench ilqr_seeding` (12 missions per pattern and peak);
+//! `cargo bench --bench ilqr_seeding -- --cost-only` prints only the per-plan cost (for
+//! profiling the seed). Under `cargo test --all-targets` it runs a one-mission smoke version.
 
 use ocean_nav::controllers::ilqr::{plan, InitialControls, InitialGuess, PlanStatus, Problem};
 use ocean_nav::controllers::time_optimal::{min_travel_time, MinTimeOptions};
@@ -61,11 +62,13 @@ fn main() {
     let plain = IlqrOptions::default();
     let seeded = IlqrOptions { initial_guess: InitialGuess::TimeOptimal, ..plain };
 
-    println!("Open-loop plan time / T* ({per_cell} random missions per pattern and peak, N = {HORIZON}, dt = {DT_S} s, goal radius {GOAL_RADIUS_M} m)");
-    println!(
-        "{:>6} {:>12} {:>9} {:>11} {:>11} {:>11} {:>11} {:>9} {:>9} {:>9}",
-        "peak", "pattern", "missions", "T* failed", "plain mean", "plain worst", "seed mean", "seed worst", "plain <=1.1", "seed <=1.1"
-    );
+    if !cost_only {
+        println!("Open-loop plan time / T* ({per_cell} random missions per pattern and peak, N = {HORIZON}, dt = {DT_S} s, goal radius {GOAL_RADIUS_M} m)");
+        println!(
+            "{:>6} {:>12} {:>9} {:>11} {:>11} {:>11} {:>11} {:>9} {:>9} {:>9}",
+            "peak", "pattern", "missions", "T* failed", "plain mean", "plain worst", "seed mean", "seed worst", "plain <=1.1", "seed <=1.1"
+        );
+    }
     let mut all_seeded = Vec::new();
     let mut fallbacks = 0;
     for &peak in peaks.iter().filter(|_| !cost_only) {
@@ -118,13 +121,14 @@ fn main() {
         }
     }
     let n = all_seeded.len();
-    println!(
+    if !cost_only {
+        println!(
         "seeded, all missions with a T*: {} of {n} within 1.10 T*, worst {:.3}; seeds that fell back to the plain initialisation: {fallbacks}",
         all_seeded.iter().filter(|r| **r <= 1.10).count(),
-        all_seeded.iter().cloned().fold(f64::NAN, f64::max)
-    );
-
-    println!();
+            all_seeded.iter().cloned().fold(f64::NAN, f64::max)
+        );
+        println!();
+    }
     let n_steps = 100;
     println!("Plan time at N = {n_steps} (cold `plan()`, one thread), with and without seeding, at peak 1.0 m/s");
     let (mut cpu_plain, mut cpu_seed, mut cpu_guess, mut count) = (0.0, 0.0, 0.0, 0);

@@ -78,10 +78,10 @@ pub struct OceanNavPlanOptions {
     /// Unused; set to 0.
     pub reserved: i32,
     /// One of `OceanNavInitialGuess`: how a solve without a previous plan starts. The default,
-    /// `OCEAN_NAV_INITIAL_GUESS_TIME_OPTIMAL`, seeds it with the time-optimal path (a coarse
-    /// `T*` solve, flown at the turn-rate limit) so plans land in the minimum-time route's
+    /// `OCEAN_NAV_INITIAL_GUESS_TIME_OPTIMAL`, seeds it with the minimum-time route (a coarse
+    /// route search, flown at the turn-rate limit) so plans land in the minimum-time route's
     /// basin, and keeps that seed when it reaches the goal earlier than the solved plan; when
-    /// `T*` fails it falls back to `OCEAN_NAV_INITIAL_GUESS_CURRENT_COMPENSATING` (the paper's
+    /// the route fails it falls back to `OCEAN_NAV_INITIAL_GUESS_CURRENT_COMPENSATING` (the paper's
     /// plain initialisation), never to an error.
     pub initial_guess: i32,
     /// Unused; set to 0.

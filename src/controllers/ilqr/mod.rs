@@ -57,13 +57,13 @@
 //!
 //! Without a warm start, a solve starts from the current-compensating baseline flown through the
 //! field ([`Ilqr::initial_guess`], the paper's plain initialisation), or, with
-//! [`InitialGuess::TimeOptimal`], from the time-optimal path (`T*`) flown at the turn-rate limit
-//! ([`seed`]), which puts the solve in the minimum-time route's basin; when `T*` fails the plain
+//! [`InitialGuess::TimeOptimal`], from the coarse minimum-time route flown at the turn-rate limit
+//! ([`seed`]), which puts the solve in the minimum-time route's basin; when the route fails the plain
 //! initialisation is used and [`SolveReport::initial_controls`] says why.
 //!
 //! **Workspace.** [`Ilqr`] keeps every buffer between solves; after the first solve of a given
 //! horizon through a given field (which also samples the field's land map once), a solve
-//! allocates nothing on the heap (checked by `tests/ilqr_alloc.rs`), except for the seeding solve
+//! allocates nothing on the heap (checked by `tests/ilqr_alloc.rs`), except for the seeding route
 //! of a cold start with [`InitialGuess::TimeOptimal`].
 //!
 //! **Layout** (problem formulation apart from its resolution, as in crocoddyl):

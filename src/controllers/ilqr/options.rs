@@ -148,11 +148,11 @@ pub enum InitialGuess {
     /// field ([`super::Ilqr::initial_guess`]). Allocation-free once warm; the default here.
     #[default]
     CurrentCompensating = 0,
-    /// Seeded from the time-optimal path (`T*`, see [`super::seed`]): the glider flown along it
-    /// at its turn-rate limit, so the solve starts in the minimum-time route's basin. When `T*`
-    /// fails (unreachable, outside the grid, ...), the plain initialisation is used and the
-    /// report says why ([`super::InitialControls::Fallback`]). Costs one coarse level-set solve
-    /// per cold start. The default of the C API's plan options.
+    /// Seeded from the minimum-time route (see [`super::seed`]): the glider flown along it at
+    /// its turn-rate limit, so the solve starts in the minimum-time route's basin. When the
+    /// route fails (unreachable, outside the box, ...), the plain initialisation is used and the
+    /// report says why ([`super::InitialControls::Fallback`]). Costs one coarse route search
+    /// (a few milliseconds) per cold start. The default of the C API's plan options.
     TimeOptimal = 1,
 }
 

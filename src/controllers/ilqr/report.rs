@@ -58,14 +58,14 @@ pub struct IterationRecord {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[repr(i32)]
 pub enum SeedFailure {
-    /// `T*` found no way to the goal within the field's data and the seeding horizon (a goal
-    /// only reachable later, or never, against the current).
+    /// The seeding route found no way to the goal within the field's data and the seeding
+    /// horizon (a goal only reachable later, or never, against the current).
     Unreachable = 1,
-    /// Start or goal outside the seeding solve's grid, or the start time outside the data.
+    /// Start or goal outside the seeding route's box, or the start time outside the data.
     OutsideDomain = 2,
-    /// Start or goal on land as the level set's grid sees it.
+    /// Start or goal on land.
     OnLand = 3,
-    /// Any other failure of the seeding solve or of flying its path (a non-finite number).
+    /// Any other failure of the seeding route or of flying it (a non-finite number).
     Failed = 4,
 }
 
@@ -77,8 +77,9 @@ pub enum InitialControls {
     /// The current-compensating baseline, as asked ([`super::InitialGuess::CurrentCompensating`]).
     #[default]
     CurrentCompensating,
-    /// The time-optimal seed; `travel_time_s` is `T*` (s) of the seeding solve (a coarse grid's
-    /// estimate, for the point goal). `kept_seed`: the plan is the seed itself, which reached the
+    /// The time-optimal seed; `travel_time_s` (s) is the travel time of the seeding route (the
+    /// coarse minimum-time route `time_optimal::coarse_route`, a few per cent above `T*`, for the
+    /// point goal). `kept_seed`: the plan is the seed itself, which reached the
     /// goal circle before the solved plan did (see [`super::Ilqr::solve_toward`]).
     TimeOptimal { travel_time_s: f64, kept_seed: bool },
     /// The seed was asked for and failed for `reason`: the baseline was used instead.

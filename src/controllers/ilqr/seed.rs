@@ -1,9 +1,9 @@
-//! Seeding from the physical limit: a solve's first controls taken from the time-optimal path
-//! (`T*`, [`min_travel_time`]), so that iLQR starts in the basin of the minimum-time route
+//! Seeding from the physical limit: a solve's first controls taken from a minimum-time route,
+//! so that iLQR starts in the basin of the minimum-time route
 //! rather than in the local optimum nearest the current-compensating guess (in a strong vortex
 //! that optimum can be a third slower than `T*`).
 //!
-//! The time-optimal path assumes a freely chosen heading; the glider turns at most `u_max`. The
+//! The route assumes a freely chosen heading; the glider turns at most `u_max`. The
 //! seed therefore flies the glider through the field, at the plan's own steps and with the
 //! plan's integrator, under the time-optimal controller ([`TimeOptimal`]: it steers toward the
 //! optimal heading one step ahead plus a feedback on the position error against the path,
@@ -15,8 +15,9 @@
 //! the longer side of the box around start and goal, at most the field's extent), searched over
 //! twice the plan's horizon (a receding-horizon plan still gets the first part of a longer
 //! route): the seed only has to pick the right basin, iLQR refines the path on the plan's own
-//! dynamics. The level set on a 64-cell grid cost about 23 ms per cold plan at N = 100; the
-//! route costs a few milliseconds (`cargo bench --bench ilqr_seeding`).
+//! dynamics. The level set's path (`T*`, `min_travel_time`) on a 64-cell grid cost about 23 ms
+//! per cold plan at N = 100 and its plans were no better; the route costs a few milliseconds
+//! (`cargo bench --bench ilqr_seeding`).
 
 use super::problem::Problem;
 use super::report::SeedFailure;
@@ -48,7 +49,7 @@ fn seed_bounds(problem: &Problem<'_>) -> Bounds {
     Bounds { x_min_m: b[0], x_max_m: b[1], y_min_m: b[2], y_max_m: b[3] }
 }
 
-/// Why a seeding solve failed, from its error.
+/// Why a seeding route failed, from its error.
 pub(super) fn failure_of(error: &Error) -> SeedFailure {
     match error {
         Error::Unreachable(_) => SeedFailure::Unreachable,

@@ -115,12 +115,15 @@ pub fn coarse_route(
     cells: usize,
     horizon_s: f64,
 ) -> Result<MinTimeSolution> {
-    for (name, v) in [("start x", start[0]), ("start y", start[1]), ("start_time_s", start_time_s), ("goal x", goal[0]), ("goal y", goal[1])]
+    for (name, v) in
+        [("start x", start[0]), ("start y", start[1]), ("start_time_s", start_time_s), ("goal x", goal[0]), ("goal y", goal[1])]
     {
         ensure_finite(name, v)?;
     }
     ensure_positive("speed_mps", speed_mps)?;
-    ensure_positive("horizon_s", horizon_s)?;
+    if !(horizon_s > 0.0) {
+        return Err(Error::invalid(format!("horizon_s must be > 0 (infinity: until the field's data ends), got {horizon_s}")));
+    }
     if !bounds.is_valid() || cells < 2 {
         return Err(Error::invalid(format!("a route needs valid bounds and at least 2 cells, got {bounds:?} and {cells}")));
     }
@@ -153,9 +156,9 @@ pub fn coarse_route(
     // Nodes within two cells of a point, by index.
     let near = |p: [f64; 2]| {
         let (i, j) = (((p[0] - bounds.x_min_m) / cx).round() as i64, ((p[1] - bounds.y_min_m) / cy).round() as i64);
-        (-2..=2).flat_map(move |dj| (-2..=2).map(move |di| (i + di, j + dj))).filter_map(move |(i, j)| {
-            (i >= 0 && j >= 0 && (i as usize) < nx && (j as usize) < ny).then(|| j as usize * nx + i as usize)
-        })
+        (-2..=2)
+            .flat_map(move |dj| (-2..=2).map(move |di| (i + di, j + dj)))
+            .filter_map(move |(i, j)| (i >= 0 && j >= 0 && (i as usize) < nx && (j as usize) < ny).then(|| j as usize * nx + i as usize))
     };
     // The goal straight from the start, when it is that close.
     let mut best: Option<(f64, usize, f64)> = None;
@@ -307,7 +310,8 @@ mod tests {
 
     #[test]
     fn routes_go_round_land_and_refuse_bad_input() {
-        let wall = Obstacles::new(vec![Obstacle::Rectangle { min_x_m: 2300.0, min_y_m: 0.0, max_x_m: 2700.0, max_y_m: 4000.0 }], None).unwrap();
+        let wall =
+            Obstacles::new(vec![Obstacle::Rectangle { min_x_m: 2300.0, min_y_m: 0.0, max_x_m: 2700.0, max_y_m: 4000.0 }], None).unwrap();
         let f = uniform(0.0, 0.0, wall);
         let r = coarse_route(&f, [1000.0, 1000.0], 0.0, [4000.0, 1000.0], 1.0, domain(), 48, f64::INFINITY).unwrap();
         assert!(r.path.iter().any(|p| p.y_m >= 4000.0), "the route goes round the wall's end");
@@ -317,5 +321,7 @@ mod tests {
         assert!(coarse_route(&f, [1000.0, 1000.0], 0.0, [4000.0, 1000.0], 0.0, domain(), 48, f64::INFINITY).is_err());
         assert!(coarse_route(&f, [f64::NAN, 1000.0], 0.0, [4000.0, 1000.0], 1.0, domain(), 48, f64::INFINITY).is_err());
         assert!(coarse_route(&f, [1000.0, 1000.0], 0.0, [4000.0, 1000.0], 1.0, domain(), 1, f64::INFINITY).is_err());
+        assert!(coarse_route(&f, [1000.0, 1000.0], 0.0, [4000.0, 1000.0], 1.0, domain(), 48, f64::NAN).is_err());
+        assert!(coarse_route(&f, [1000.0, 1000.0], 0.0, [4000.0, 1000.0], 1.0, domain(), 100_000, f64::INFINITY).is_err());
     }
 }
