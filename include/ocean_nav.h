@@ -388,11 +388,11 @@ enum {
    */
   OCEAN_NAV_INITIAL_GUESS_CURRENT_COMPENSATING = 0,
   /**
-   * Seeded from the time-optimal path (`T*`, see [`super::seed`]): the glider flown along it
-   * at its turn-rate limit, so the solve starts in the minimum-time route's basin. When `T*`
-   * fails (unreachable, outside the grid, ...), the plain initialisation is used and the
-   * report says why ([`super::InitialControls::Fallback`]). Costs one coarse level-set solve
-   * per cold start. The default of the C API's plan options.
+   * Seeded from the minimum-time route (see [`super::seed`]): the glider flown along it at
+   * its turn-rate limit, so the solve starts in the minimum-time route's basin. When the
+   * route fails (unreachable, outside the box, ...), the plain initialisation is used and the
+   * report says why ([`super::InitialControls::Fallback`]). Costs one coarse route search
+   * (a few milliseconds) per cold start. The default of the C API's plan options.
    */
   OCEAN_NAV_INITIAL_GUESS_TIME_OPTIMAL = 1,
 };
@@ -1210,10 +1210,10 @@ typedef struct {
   int32_t reserved;
   /**
    * One of `OceanNavInitialGuess`: how a solve without a previous plan starts. The default,
-   * `OCEAN_NAV_INITIAL_GUESS_TIME_OPTIMAL`, seeds it with the time-optimal path (a coarse
-   * `T*` solve, flown at the turn-rate limit) so plans land in the minimum-time route's
+   * `OCEAN_NAV_INITIAL_GUESS_TIME_OPTIMAL`, seeds it with the minimum-time route (a coarse
+   * route search, flown at the turn-rate limit) so plans land in the minimum-time route's
    * basin, and keeps that seed when it reaches the goal earlier than the solved plan; when
-   * `T*` fails it falls back to `OCEAN_NAV_INITIAL_GUESS_CURRENT_COMPENSATING` (the paper's
+   * the route fails it falls back to `OCEAN_NAV_INITIAL_GUESS_CURRENT_COMPENSATING` (the paper's
    * plain initialisation), never to an error.
    */
   int32_t initial_guess;
