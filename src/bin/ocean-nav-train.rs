@@ -79,6 +79,10 @@ struct TrainArgs {
     /// ocean_nav.distributed episode-runner --workers 2`, on Ray); the model does not depend on it.
     #[arg(long, value_name = "COMMAND")]
     episode_runner: Option<String>,
+    /// Time limit of each batch of episodes the runner flies (s; default: 300 plus 60 per
+    /// episode); a runner that does not answer in time is stopped and training fails.
+    #[arg(long, value_name = "SECONDS", requires = "episode_runner")]
+    episode_timeout_s: Option<f64>,
 }
 
 #[derive(Args)]
@@ -152,7 +156,15 @@ fn train(args: TrainArgs) -> Result<()> {
     let config = config.validated()?;
     let paths = RunPaths::in_dir(&args.run_dir);
     let episodes = match &args.episode_runner {
-        Some(command) => ocean_nav::training::remote::EpisodeSource::Runner(Box::new(ocean_nav::training::remote::Runner::new(command)?)),
+        Some(command) => {
+            let timeout = match args.episode_timeout_s {
+                Some(t) if t.is_finite() && t > 0.0 && t < 1e9 => Some(std::time::Duration::from_secs_f64(t)),
+                Some(t) => return Err(ocean_nav::Error::invalid(format!("--episode-timeout-s must be positive seconds, got {t}"))),
+                None => None,
+            };
+            let runner = ocean_nav::training::remote::Runner::new(command)?.with_timeout(timeout)?;
+            ocean_nav::training::remote::EpisodeSource::Runner(Box::new(runner))
+        }
         None => ocean_nav::training::remote::EpisodeSource::Local,
     };
     let trainer = ocean_nav::training::run_with(config, &paths, args.resume, !args.quiet, episodes)?;

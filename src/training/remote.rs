@@ -22,12 +22,23 @@
 //! for each batch it writes one line `{"job": PATH, "count": N, "out": PATH}` and reads one line
 //! back, `{"ok": true}` once `out` holds the N episodes (JSON lines `{"index": i, "episode":
 //! record}`, i = 0..N in order), or `{"ok": false, "error": "..."}`.
+//!
+//! Every batch has a time limit ([`Runner::with_timeout`], `ocean-nav-train train
+//! --episode-timeout-s`; by default [`default_timeout`]: 300 s plus 60 s per episode). The
+//! request carries `"timeout_s"`, a little less than the limit, so that the runner can stop its
+//! own tasks and answer with an error naming the episodes that did not finish; a runner that
+//! does not answer within the limit is killed (its whole process group) and the batch fails
+//! with an error naming the job, its kind, round and episodes. A hung task never hangs the
+//! trainer.
 
 use std::io::{BufRead, BufReader, Write};
 use std::ops::Range;
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
 use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 use serde_json::json;
 
@@ -102,18 +113,43 @@ pub enum EpisodeSource {
     Worker(Range<usize>),
 }
 
+/// The default time limit of a batch of `count` episodes: 300 s (a Ray start, a cluster's
+/// scheduling) plus 60 s per episode, as if one worker flew them all one after the other.
+pub fn default_timeout(count: usize) -> Duration {
+    Duration::from_secs(300u64.saturating_add(60u64.saturating_mul(count as u64)))
+}
+
 /// A running episode runner.
 pub struct Runner {
     command: String,
     io: Mutex<Option<RunnerIo>>,
     dir: PathBuf,
+    /// The time limit of every batch; `None`: [`default_timeout`] of its episode count.
+    timeout: Option<Duration>,
 }
 
 struct RunnerIo {
     child: Child,
     stdin: ChildStdin,
-    stdout: BufReader<ChildStdout>,
+    /// The runner's answer lines, read by a thread of their own (so that a wait can time out).
+    answers: Receiver<std::io::Result<String>>,
     jobs: usize,
+}
+
+impl RunnerIo {
+    /// Kills the runner's whole process group (the shell, the driver and what it started) and
+    /// reaps the shell.
+    fn kill(mut self) {
+        // The runner leads its own process group (`process_group(0)` in `start`).
+        if let Ok(pid) = i32::try_from(self.child.id()) {
+            // SAFETY: kill(2) with a negative pid signals that process group; no memory is involved.
+            unsafe {
+                libc::kill(-pid, libc::SIGKILL);
+            }
+        }
+        self.child.kill().ok();
+        self.child.wait().ok();
+    }
 }
 
 impl Runner {
@@ -123,7 +159,21 @@ impl Runner {
             return Err(Error::invalid("--episode-runner: empty command"));
         }
         let dir = std::env::temp_dir().join(format!("ocean-nav-episodes-{}", std::process::id()));
-        Ok(Runner { command: command.to_string(), io: Mutex::new(None), dir })
+        Ok(Runner { command: command.to_string(), io: Mutex::new(None), dir, timeout: None })
+    }
+
+    /// The same runner with the time limit `timeout` for every batch (`None`: [`default_timeout`]).
+    pub fn with_timeout(mut self, timeout: Option<Duration>) -> Result<Self> {
+        if timeout.is_some_and(|t| t.is_zero()) {
+            return Err(Error::invalid("--episode-timeout-s must be positive"));
+        }
+        self.timeout = timeout;
+        Ok(self)
+    }
+
+    /// The time limit of a batch of `count` episodes.
+    pub fn timeout_for(&self, count: usize) -> Duration {
+        self.timeout.unwrap_or_else(|| default_timeout(count))
     }
 
     fn start(&self) -> Result<RunnerIo> {
@@ -132,14 +182,28 @@ impl Runner {
             .arg(&self.command)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
+            .process_group(0)
+            // The runner stops when this process is gone (it is in a process group of its own).
+            .env("OCEAN_NAV_TRAINER_PID", std::process::id().to_string())
             .spawn()
             .map_err(|e| Error::Internal(format!("cannot start the episode runner `{}`: {e}", self.command)))?;
         let (stdin, stdout) = match (child.stdin.take(), child.stdout.take()) {
             (Some(i), Some(o)) => (i, BufReader::new(o)),
             _ => return Err(Error::Internal("the episode runner has no pipes".into())),
         };
+        let (send, answers) = mpsc::channel();
+        std::thread::Builder::new()
+            .name("episode-runner-answers".into())
+            .spawn(move || {
+                for line in stdout.lines() {
+                    if send.send(line).is_err() {
+                        break;
+                    }
+                }
+            })
+            .map_err(|e| Error::Internal(format!("cannot start the episode runner's reader: {e}")))?;
         std::fs::create_dir_all(&self.dir).map_err(|e| Error::FileNotFound { path: self.dir.clone(), message: e.to_string() })?;
-        Ok(RunnerIo { child, stdin, stdout, jobs: 0 })
+        Ok(RunnerIo { child, stdin, answers, jobs: 0 })
     }
 
     /// Has the runner fly `job` (its `count` episodes) and returns their records in index order.
@@ -154,20 +218,35 @@ impl Runner {
         let out_path = self.dir.join(format!("episodes{}.jsonl", io.jobs));
         let text = serde_json::to_string(job).map_err(|e| Error::Internal(format!("writing an episode job: {e}")))?;
         std::fs::write(&job_path, text).map_err(|e| Error::FileNotFound { path: job_path.clone(), message: e.to_string() })?;
-        let request = json!({"job": job_path, "count": job.count, "out": out_path});
+        let timeout = self.timeout_for(job.count);
+        // The runner's own limit leaves it time to stop its tasks and say which did not finish.
+        let runner_timeout = timeout.saturating_sub((timeout / 10).min(Duration::from_secs(30)));
+        let request = json!({"job": job_path, "count": job.count, "out": out_path, "timeout_s": runner_timeout.as_secs_f64()});
         let broken = |what: String| Error::Internal(format!("episode runner `{}`: {what}", self.command));
-        writeln!(io.stdin, "{request}").and_then(|_| io.stdin.flush()).map_err(|e| broken(format!("cannot send a job: {e}")))?;
-        let mut line = String::new();
-        let n = io.stdout.read_line(&mut line).map_err(|e| broken(format!("cannot read its answer: {e}")))?;
-        if n == 0 {
-            let status = io.child.wait().map(|s| s.to_string()).unwrap_or_default();
-            *guard = None;
-            return Err(broken(format!("exited ({status}) without answering")));
-        }
+        let which = format!("job {} ({:?} episodes 0..{} of round {})", io.jobs, job.kind, job.count, job.round).to_lowercase();
+        writeln!(io.stdin, "{request}").and_then(|_| io.stdin.flush()).map_err(|e| broken(format!("cannot send {which}: {e}")))?;
+        let line = match io.answers.recv_timeout(timeout) {
+            Ok(Ok(line)) => line,
+            Ok(Err(e)) => return Err(broken(format!("cannot read its answer to {which}: {e}"))),
+            Err(RecvTimeoutError::Disconnected) => {
+                let status = io.child.wait().map(|s| s.to_string()).unwrap_or_default();
+                *guard = None;
+                return Err(broken(format!("exited ({status}) without answering {which}")));
+            }
+            Err(RecvTimeoutError::Timeout) => {
+                if let Some(io) = guard.take() {
+                    io.kill();
+                }
+                return Err(broken(format!(
+                    "no answer to {which} within {:.0} s; the runner was stopped (--episode-timeout-s sets the limit)",
+                    timeout.as_secs_f64()
+                )));
+            }
+        };
         let answer: serde_json::Value =
-            serde_json::from_str(line.trim()).map_err(|e| broken(format!("answered `{}`: {e}", line.trim())))?;
+            serde_json::from_str(line.trim()).map_err(|e| broken(format!("answered `{}` to {which}: {e}", line.trim())))?;
         if answer["ok"] != true {
-            return Err(broken(format!("failed: {}", answer["error"].as_str().unwrap_or("no reason given"))));
+            return Err(broken(format!("failed {which}: {}", answer["error"].as_str().unwrap_or("no reason given"))));
         }
         let records = read_episodes(&out_path, 0..job.count)?;
         std::fs::remove_file(&job_path).ok();

@@ -6,11 +6,17 @@ Two commands (``python -m ocean_nav.distributed --help``):
     Splits the evaluation's trials into ``K`` shards (units numbered in suite, then trial
     order, see ``src/evaluation/shard.rs``; shard k takes every K-th unit from k, so that each
     gets its share of costly suites), runs ``ocean-nav eval ... --shard k..N:K`` for each as a
-    Ray task (one CPU, one thread each), and merges the per-trial results with
+    Ray task (one CPU, one thread each; at most ``--workers`` at once, the next one as soon as
+    one finishes), and merges the per-trial results, in shard order, with
     ``ocean-nav eval ... --merge-shards``: the tables, JSON, CSV, trajectories and pictures in
     ``--out`` are those of the single-machine run with the same arguments, byte for byte.
     Wall-clock times are not in those files; this driver reports its own (plan, shards, merge)
     on stderr and, with ``--timings FILE``, as JSON.
+
+``bench [--workers 1,2] [--repeat R] [--fresh-ray] -- <ocean-nav eval arguments>``
+    The same sharded evaluation with 1 and 2 workers on one local Ray started once (the same
+    shards in both): both times, their ratio, the time outside the tasks, and the CPU time of
+    the tasks, of Ray's own processes and of the driver (``scripts/bench-ray.sh``).
 
 ``episode-runner [--ray ADDRESS] [--workers N]``
     The episode runner of ``ocean-nav-train train --episode-runner "CMD"``: the trainer writes
@@ -19,7 +25,8 @@ Two commands (``python -m ocean_nav.distributed --help``):
     ``{"ok": true}`` back on its stdout once ``FILE`` holds the N episodes in index order. The
     episodes are flown by ``ocean-nav-train episodes --job FILE --range A..B`` in Ray tasks;
     every episode is a function of the job and its index alone, so the trained model does not
-    depend on the number of workers.
+    depend on the number of workers. A request's ``"timeout_s"`` bounds the batch: ranges not
+    done by then are killed and the answer names them (``{"ok": false, "error": ...}``).
 
 Without ``--ray`` a local Ray is started on this machine's cores (``--workers`` of them);
 ``--ray auto`` or ``--ray HOST:PORT`` joins a cluster started with ``ray start`` (README,
@@ -84,10 +91,11 @@ def split_range(count: int, parts: int) -> List[Tuple[int, int]]:
     return ranges
 
 
-def start_ray(address: Optional[str], workers: Optional[int], timeout_s: float = 120.0):
+def start_ray(address: Optional[str], workers: Optional[int], timeout_s: float = 150.0):
     """Connects to the cluster at ``address`` or starts a local Ray with ``workers`` CPUs (this
-    machine's cores by default), without a dashboard. A start that takes longer than
-    ``timeout_s`` ends the process (exit status 3) instead of hanging."""
+    machine's cores by default), without a dashboard. A local start whose raylet misses Ray's
+    own 30 s to register is tried once more; a start that takes longer than ``timeout_s`` in
+    all ends the process (exit status 3) instead of hanging."""
     import ray
 
     def give_up():
@@ -99,10 +107,20 @@ def start_ray(address: Optional[str], workers: Optional[int], timeout_s: float =
     watchdog.start()
     try:
         common = dict(include_dashboard=False, log_to_driver=False, logging_level="warning")
-        if address:
-            ray.init(address=address, **common)
-        else:
-            ray.init(num_cpus=workers or os.cpu_count() or 1, **common)
+        for attempt in range(2):
+            try:
+                if address:
+                    ray.init(address=address, **common)
+                else:
+                    ray.init(num_cpus=workers or os.cpu_count() or 1, **common)
+                break
+            except Exception as e:
+                # Ray gives its raylet 30 s to register, which an overloaded machine can miss:
+                # once more, after cleaning up what the failed start left.
+                if attempt or "timed out during startup" not in str(e):
+                    raise
+                print(f"ocean_nav.distributed: {e} Trying once more.", file=sys.stderr, flush=True)
+                ray.shutdown()
     finally:
         watchdog.cancel()
     return ray
@@ -113,12 +131,20 @@ def _tasks(ray):
     library on the workers, not this package)."""
 
     @ray.remote(num_cpus=1, max_retries=0)
-    def run_command(argv, cwd, env, outputs, input_names, *input_blobs):
+    def run_command(argv, cwd, env, outputs, input_names, deadline, *input_blobs):
+        """Runs ``argv`` in a private directory holding the input blobs and returns
+        ``(outputs by name or None, wall s, CPU s of the command, error or None)``. ``deadline``
+        (``time.time()``, or None) bounds the command: past it the command is killed."""
         import os as _os
+        import resource as _resource
         import shutil as _shutil
         import subprocess as _subprocess
         import tempfile as _tempfile
         import time as _time
+
+        def cpu():
+            r = _resource.getrusage(_resource.RUSAGE_CHILDREN)
+            return r.ru_utime + r.ru_stime
 
         work = _tempfile.mkdtemp(prefix="ocean-nav-ray-")
         try:
@@ -129,27 +155,87 @@ def _tasks(ray):
             argv = [a.replace("@WORK@", work) for a in argv]
             full_env = dict(_os.environ)
             full_env.update(env)
-            started = _time.monotonic()
-            done = _subprocess.run(
-                argv,
-                cwd=cwd if _os.path.isdir(cwd) else work,
-                env=full_env,
-                stdout=_subprocess.PIPE,
-                stderr=_subprocess.PIPE,
-            )
-            elapsed = _time.monotonic() - started
-            if done.returncode != 0:
-                tail = done.stderr.decode(errors="replace")[-4000:]
-                raise RuntimeError(f"{' '.join(argv)} exited with {done.returncode}:\n{tail}")
+            started, cpu0 = _time.monotonic(), cpu()
+            # The command's output goes to files, not pipes: a killed command's children
+            # cannot keep this task waiting for the end of a pipe.
+            with open(_os.path.join(work, ".stderr"), "wb") as err:
+                child = _subprocess.Popen(
+                    argv, cwd=cwd if _os.path.isdir(cwd) else work, env=full_env, stdin=_subprocess.DEVNULL, stdout=err, stderr=err
+                )
+                try:
+                    child.wait(timeout=None if deadline is None else max(0.0, deadline - _time.time()))
+                except _subprocess.TimeoutExpired:
+                    child.kill()
+                    child.wait()
+                    return None, _time.monotonic() - started, cpu() - cpu0, f"did not finish in time (killed after {_time.monotonic() - started:.0f} s)"
+            elapsed, cpu_s = _time.monotonic() - started, cpu() - cpu0
+            if child.returncode != 0:
+                with open(_os.path.join(work, ".stderr"), "rb") as f:
+                    tail = f.read()[-4000:].decode(errors="replace")
+                return None, elapsed, cpu_s, f"{' '.join(argv)} exited with {child.returncode}:\n{tail}"
             result = {}
             for name in outputs:
                 with open(_os.path.join(work, name), "rb") as f:
                     result[name] = f.read()
-            return result, elapsed
+            return result, elapsed, cpu_s, None
         finally:
             _shutil.rmtree(work, ignore_errors=True)
 
     return run_command
+
+
+def _ray_cpu_s() -> Optional[float]:
+    """CPU seconds used so far by this node's Ray processes (GCS, raylet, agents, workers;
+    not the commands the tasks run, nor this driver), or None without psutil."""
+    try:
+        import psutil
+    except ImportError:
+        return None
+    me, total = os.getpid(), 0.0
+    for p in psutil.process_iter(["pid", "name", "cmdline"]):
+        try:
+            cmd = p.info["cmdline"] or []
+            name = p.info["name"] or ""
+            ray_process = name.startswith("ray::") or (cmd and cmd[0].startswith("ray::")) or any(f"{os.sep}ray{os.sep}" in a for a in cmd[:3])
+            if p.pid != me and ray_process:
+                t = p.cpu_times()
+                total += t.user + t.system
+        except (psutil.Error, OSError):
+            continue
+    return total
+
+
+def _self_cpu_s() -> float:
+    import resource
+
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
+def _run_tasks(ray, run_command, calls, limit: int, deadline: Optional[float] = None):
+    """Runs ``calls`` (argument tuples of ``run_command``) with at most ``limit`` in flight,
+    the next one submitted as soon as one finishes, and returns their results in call order.
+    With ``deadline`` (``time.time()``), tasks still unfinished then are cancelled and reported
+    as timed out."""
+    results: List[Optional[tuple]] = [None] * len(calls)
+    pending: Dict[object, int] = {}
+    following = 0
+    while following < len(calls) or pending:
+        while following < len(calls) and len(pending) < limit:
+            pending[run_command.remote(*calls[following])] = following
+            following += 1
+        wait_s = None if deadline is None else max(0.0, deadline - time.time()) + 5.0
+        ready, _ = ray.wait(list(pending), num_returns=1, timeout=wait_s)
+        if not ready:
+            for ref, k in pending.items():
+                ray.cancel(ref, force=True)
+                results[k] = (None, 0.0, 0.0, "did not finish in time (cancelled)")
+            for k in range(following, len(calls)):
+                results[k] = (None, 0.0, 0.0, "not started in time")
+            break
+        for ref in ready:
+            results[pending.pop(ref)] = ray.get(ref)
+    return results
 
 
 def _forwarded_env() -> Dict[str, str]:
@@ -187,51 +273,75 @@ def sharded_eval(
     shards: Optional[int] = None,
     bin_dir: Optional[str] = None,
     keep_shards: Optional[str] = None,
+    connected=None,
+    quiet: bool = False,
+    stdout=None,
 ) -> dict:
     """Runs ``ocean-nav eval <eval_args>`` as shards on Ray and merges them into the outputs the
     single run writes; returns the timings (s) and counts. The merge's stdout (the tables) is
-    passed through."""
+    passed through.
+
+    At most ``workers`` shards run at once (default: every CPU of the cluster), each submitted
+    as soon as one finishes. ``connected``: an already initialised ``ray`` module to use (and
+    leave running) instead of starting or joining one."""
     binary = find_binary("ocean-nav", bin_dir)
     started = time.monotonic()
+    cpu_started = _self_cpu_s()
     work = Path(keep_shards) if keep_shards else Path(tempfile.mkdtemp(prefix="ocean-nav-shards-"))
     work.mkdir(parents=True, exist_ok=True)
     try:
         plan_path = work / "plan.json"
-        _run_local([binary, "eval", *eval_args, "--shard-plan", str(plan_path)])
-        units = json.loads(plan_path.read_text())["units"]
-        planned = time.monotonic()
-        ray = start_ray(address, workers)
+        # The plan is made while Ray starts.
+        planning = subprocess.Popen([binary, "eval", *eval_args, "--shard-plan", str(plan_path)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        ray = connected or start_ray(address, workers)
+        ray_ready = time.monotonic()
         try:
+            _, plan_err = planning.communicate()
+            if planning.returncode != 0:
+                sys.stderr.write(plan_err.decode(errors="replace"))
+                raise SystemExit(f"ocean_nav.distributed: ocean-nav eval --shard-plan exited with {planning.returncode}")
+            units = json.loads(plan_path.read_text())["units"]
+            planned = time.monotonic()
             cpus = int(ray.cluster_resources().get("CPU", 1))
+            slots = max(1, min(workers or cpus, cpus))
             # Shard k flies units k, k + S, k + 2S, ... (round-robin over the suites' trials, so
-            # that every shard gets its share of the costly suites).
-            stride = max(1, min(units, shards or 4 * cpus))
+            # that every shard gets its share of the costly suites); more shards than slots, so
+            # that a slot that finishes early takes the next one.
+            stride = max(1, min(units, shards or 4 * slots))
             ranges = [(k, units, stride) for k in range(stride)]
             run_command = _tasks(ray)
             shard_args = _strip(eval_args, {"--threads": True, "--quiet": False})
             cwd, env = os.getcwd(), _forwarded_env()
-            refs = [
-                run_command.remote(
+            calls = [
+                (
                     [binary, "eval", *shard_args, "--quiet", "--threads", "1", "--shard", f"{a}..{b}:{s}", "--shard-out", f"{WORK}/shard.json"],
                     cwd,
                     env,
                     ["shard.json"],
                     [],
+                    None,
                 )
                 for a, b, s in ranges
             ]
-            ray_started = time.monotonic()
-            files, task_s = [], []
-            for (a, b, s), ref in zip(ranges, refs):
-                out, elapsed = ray.get(ref)
+            ray_cpu0 = _ray_cpu_s()
+            submitted = time.monotonic()
+            results = _run_tasks(ray, run_command, calls, slots)
+            flown = time.monotonic()
+            ray_cpu1 = _ray_cpu_s()
+            files, task_s, task_cpu_s = [], [], []
+            for (a, b, s), (out, elapsed, cpu_s, error) in zip(ranges, results):
+                if error:
+                    raise SystemExit(f"ocean_nav.distributed: shard {a}..{b}:{s} failed: {error}")
                 path = work / f"shard-{a}-{b}-{s}.json"
                 path.write_bytes(out["shard.json"])
                 files.append(str(path))
                 task_s.append(elapsed)
+                task_cpu_s.append(cpu_s)
         finally:
-            ray.shutdown()
-        flown = time.monotonic()
-        done = subprocess.run([binary, "eval", *eval_args, "--merge-shards", ",".join(files)], stderr=subprocess.PIPE)
+            if connected is None:
+                ray.shutdown()
+        shut = time.monotonic()
+        done = subprocess.run([binary, "eval", *eval_args, "--merge-shards", ",".join(files)], stdout=stdout, stderr=subprocess.PIPE)
         if done.returncode != 0:
             sys.stderr.write(done.stderr.decode(errors="replace"))
             raise SystemExit(f"ocean_nav.distributed: the merge exited with {done.returncode}")
@@ -239,37 +349,75 @@ def sharded_eval(
     finally:
         if not keep_shards:
             shutil.rmtree(work, ignore_errors=True)
+    shards_s = flown - submitted
     timings = {
         "units": units,
         "shards": len(ranges),
         "cpus": cpus,
+        "slots": slots,
+        # Ray start (or join) and the plan overlap: until both are ready.
+        "ray_start_s": ray_ready - started,
         "plan_s": planned - started,
-        "ray_start_s": ray_started - planned,
-        "shards_s": flown - ray_started,
+        "shards_s": shards_s,
         "shard_task_s": task_s,
-        "merge_s": merged - flown,
+        "shard_task_cpu_s": task_cpu_s,
+        # Slot time in the shards phase in which no task ran (imbalance at the end, scheduling).
+        "idle_slot_s": max(0.0, slots * shards_s - sum(task_s)),
+        "ray_shutdown_s": shut - flown,
+        "merge_s": merged - shut,
         "total_s": merged - started,
+        # Wall time outside the shards phase: Ray start, plan, shutdown, merge.
+        "outside_tasks_s": (merged - started) - shards_s,
+        "driver_cpu_s": _self_cpu_s() - cpu_started,
+        "ray_cpu_s": None if ray_cpu0 is None or ray_cpu1 is None else ray_cpu1 - ray_cpu0,
     }
-    print(
-        f"ocean_nav.distributed: {units} trial units in {len(ranges)} shards on {cpus} Ray CPUs: plan {timings['plan_s']:.1f} s, "
-        f"Ray start {timings['ray_start_s']:.1f} s, shards {timings['shards_s']:.1f} s "
-        f"(tasks {sum(task_s):.1f} s together), merge {timings['merge_s']:.1f} s, total {timings['total_s']:.1f} s",
-        file=sys.stderr,
-    )
+    if not quiet:
+        print(
+            f"ocean_nav.distributed: {units} trial units in {len(ranges)} shards, {slots} at a time on {cpus} Ray CPUs: "
+            f"Ray start {timings['ray_start_s']:.1f} s, shards {shards_s:.1f} s (tasks {sum(task_s):.1f} s together, "
+            f"{sum(task_cpu_s):.1f} s CPU), merge {timings['merge_s']:.1f} s, total {timings['total_s']:.1f} s",
+            file=sys.stderr,
+        )
     return timings
 
 
+def _watch_trainer() -> None:
+    """Ends this process (and the local Ray it started, which shares its fate) once the trainer
+    named by ``OCEAN_NAV_TRAINER_PID`` is gone, even while tasks run: the trainer starts its
+    runner in a process group of its own, so a Ctrl-C of the trainer does not reach it."""
+    try:
+        pid = int(os.environ.get("OCEAN_NAV_TRAINER_PID", ""))
+    except ValueError:
+        return
+
+    def watch():
+        while True:
+            time.sleep(1.0)
+            try:
+                os.kill(pid, 0)
+            except ProcessLookupError:
+                os._exit(4)
+            except PermissionError:
+                pass
+
+    threading.Thread(target=watch, name="trainer-watch", daemon=True).start()
+
+
 def episode_runner(*, address: Optional[str] = None, workers: Optional[int] = None, bin_dir: Optional[str] = None) -> None:
-    """Serves the trainer's episode jobs (module docs) until its stdin closes."""
+    """Serves the trainer's episode jobs (module docs) until its stdin closes. A request's
+    ``timeout_s`` bounds the whole batch: ranges still unfinished then are stopped and the
+    answer names them."""
     # The protocol owns the original stdout; anything else written to fd 1 (Ray, children) goes
     # to stderr.
     protocol = os.fdopen(os.dup(1), "w", buffering=1)
     os.dup2(2, 1)
     sys.stdout = sys.stderr
+    _watch_trainer()
     binary = find_binary("ocean-nav-train", bin_dir)
     ray = start_ray(address, workers)
     try:
         cpus = int(ray.cluster_resources().get("CPU", 1))
+        slots = max(1, min(workers or cpus, cpus))
         run_command = _tasks(ray)
         cwd, env = os.getcwd(), _forwarded_env()
         for line in sys.stdin:
@@ -279,28 +427,145 @@ def episode_runner(*, address: Optional[str] = None, workers: Optional[int] = No
                 request = json.loads(line)
                 job = Path(request["job"]).read_bytes()
                 count = int(request["count"])
+                timeout_s = request.get("timeout_s")
+                deadline = None if timeout_s is None else time.time() + float(timeout_s)
+                header = json.loads(job)
+                what = f"{header.get('kind')} episodes of round {header.get('round')}"
                 job_ref = ray.put(job)
                 # One task per episode up to twice the CPUs, so that uneven episodes balance.
-                ranges = split_range(count, 2 * cpus) if count else []
-                refs = [
-                    run_command.remote(
+                ranges = split_range(count, 2 * slots) if count else []
+                calls = [
+                    (
                         [binary, "episodes", "--job", f"{WORK}/job.json", "--range", f"{a}..{b}", "--out", f"{WORK}/out.jsonl"],
                         cwd,
                         env,
                         ["out.jsonl"],
                         ["job.json"],
+                        deadline,
                         job_ref,
                     )
                     for a, b in ranges
                 ]
+                results = _run_tasks(ray, run_command, calls, len(calls), deadline)
+                failed = [(a, b, error) for (a, b), (_, _, _, error) in zip(ranges, results) if error]
+                if failed:
+                    late = [f"{a}..{b}" for a, b, e in failed if "in time" in e]
+                    if late:
+                        raise TimeoutError(f"{what}: episodes {', '.join(late)} (of 0..{count}) did not finish within {float(timeout_s):.0f} s")
+                    a, b, error = failed[0]
+                    raise RuntimeError(f"{what}: episodes {a}..{b}: {error}")
                 with open(request["out"], "wb") as out:
-                    for ref in refs:
-                        out.write(ray.get(ref)[0]["out.jsonl"])
+                    for result in results:
+                        out.write(result[0]["out.jsonl"])
                 protocol.write(json.dumps({"ok": True}) + "\n")
             except Exception as e:  # reported to the trainer, which fails the round with it
                 protocol.write(json.dumps({"ok": False, "error": f"{type(e).__name__}: {e}"}) + "\n")
     finally:
         ray.shutdown()
+
+
+def _tree(path: Path) -> Dict[str, bytes]:
+    return {p.relative_to(path).as_posix(): p.read_bytes() for p in sorted(path.rglob("*")) if p.is_file()}
+
+
+def _settle(ray, cpus: int, limit_s: float = 60.0) -> float:
+    """Readies a fresh Ray for measuring: one no-op task per CPU (its workers started, the task
+    exported), then waits until Ray's own processes use under 5 % of a core (its agents and
+    workers go on starting after ``ray.init`` returns), at most ``limit_s``. Returns the wait."""
+    started = time.monotonic()
+    run_command = _tasks(ray)
+    _run_tasks(ray, run_command, [([sys.executable, "-c", "pass"], os.getcwd(), {}, [], [], None)] * cpus, cpus)
+    before = _ray_cpu_s()
+    while before is not None and time.monotonic() - started < limit_s:
+        time.sleep(2.0)
+        now = _ray_cpu_s()
+        if now is None or now - before < 0.1:
+            break
+        before = now
+    return time.monotonic() - started
+
+
+def benchmark(
+    eval_args: Sequence[str],
+    out: str,
+    *,
+    workers: Sequence[int] = (1, 2),
+    repeat: int = 1,
+    shards: Optional[int] = None,
+    fresh_ray: bool = False,
+    bin_dir: Optional[str] = None,
+) -> dict:
+    """The same sharded evaluation with each number of ``workers`` (shards at a time), on one
+    local Ray started once with ``max(workers)`` CPUs (``fresh_ray``: a Ray start in each run,
+    counted in its time), ``repeat`` times in turn; the same shards (``shards``, default 4 per
+    CPU) in every run. Prints the times, the ratio of the first to the last worker count, the
+    time outside the tasks and the CPU accounting; checks that every run wrote the same files."""
+    out_dir = Path(out)
+    shutil.rmtree(out_dir, ignore_errors=True)
+    out_dir.mkdir(parents=True)
+    most = max(workers)
+    shards = shards or 4 * most
+    started = time.monotonic()
+    ray = None if fresh_ray else start_ray(None, most)
+    ray_start_s = time.monotonic() - started
+    settle_s = _settle(ray, most) if ray is not None else 0.0
+    runs: Dict[int, List[dict]] = {w: [] for w in workers}
+    try:
+        for r in range(repeat):
+            for w in workers:
+                name = f"eval-{w}" if r == 0 else f"eval-{w}-{r}"
+                with open(out_dir / f"stdout-{w}.txt", "wb") as stdout:
+                    t = sharded_eval(
+                        [*eval_args, "--out", str(out_dir / name)],
+                        workers=w,
+                        shards=shards,
+                        bin_dir=bin_dir,
+                        connected=ray,
+                        quiet=True,
+                        stdout=stdout,
+                    )
+                runs[w].append(t)
+                print(
+                    f"run {r + 1}/{repeat}, {w} worker(s): total {t['total_s']:.1f} s, shards {t['shards_s']:.1f} s, "
+                    f"tasks {sum(t['shard_task_s']):.1f} s ({sum(t['shard_task_cpu_s']):.1f} s CPU)",
+                    file=sys.stderr,
+                    flush=True,
+                )
+    finally:
+        if ray is not None:
+            ray.shutdown()
+    reference = _tree(out_dir / f"eval-{workers[0]}")
+    same = all(_tree(d) == reference for d in sorted(out_dir.glob("eval-*")))
+
+    def best(w):  # the fastest of the repeats (the least disturbed by other load)
+        return min(runs[w], key=lambda t: t["total_s"])
+
+    first, last = best(workers[0]), best(workers[-1])
+    print(
+        f"sharded ocean-nav eval {' '.join(eval_args)}: {first['units']} trial units in {first['shards']} shards; "
+        f"{'one Ray start per run' if fresh_ray else f'one local Ray with {most} CPUs started once ({ray_start_s:.1f} s, then {settle_s:.1f} s until its processes were idle; not in the times)'}; "
+        f"best of {repeat}; outputs of all runs {'identical' if same else 'DIFFERENT'}"
+    )
+    print("| workers | total s | shards s | outside tasks s | of it Ray start s | merge s | idle slot s | task s | task CPU s | Ray processes CPU s | driver CPU s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for w in workers:
+        t = best(w)
+        ray_cpu = "-" if t["ray_cpu_s"] is None else f"{t['ray_cpu_s']:.1f}"
+        print(
+            f"| {w} | {t['total_s']:.1f} | {t['shards_s']:.1f} | {t['outside_tasks_s']:.1f} | {t['ray_start_s']:.1f} | {t['merge_s']:.1f} | "
+            f"{t['idle_slot_s']:.1f} | {sum(t['shard_task_s']):.1f} | {sum(t['shard_task_cpu_s']):.1f} | {ray_cpu} | {t['driver_cpu_s']:.1f} |"
+        )
+    ratio = first["total_s"] / last["total_s"]
+    print(
+        f"ratio {workers[0]} worker(s) / {workers[-1]} workers: total {ratio:.2f}x, shards phase {first['shards_s'] / last['shards_s']:.2f}x; "
+        f"task CPU {sum(last['shard_task_cpu_s']) / max(1e-9, sum(first['shard_task_cpu_s'])):.3f} and task wall "
+        f"{sum(last['shard_task_s']) / max(1e-9, sum(first['shard_task_s'])):.3f} times the {workers[0]}-worker run's"
+    )
+    summary = {"ray_start_s": ray_start_s, "settle_s": settle_s, "shards": shards, "identical": same, "ratio": ratio, "runs": {str(w): runs[w] for w in workers}}
+    (out_dir / "timings.json").write_text(json.dumps(summary, indent=1))
+    if not same:
+        raise SystemExit("ocean_nav.distributed bench: the runs wrote different files")
+    return summary
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -310,7 +575,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
     def common(p):
         p.add_argument("--ray", metavar="ADDRESS", help="Ray cluster to join (`auto`, HOST:PORT); default: start a local Ray")
-        p.add_argument("--workers", type=int, help="CPUs of the local Ray (default: this machine's cores)")
+        p.add_argument("--workers", type=int, help="CPUs of the local Ray; with --ray, the most tasks at once (default: this machine's cores / every CPU)")
         p.add_argument("--bin-dir", help="directory of the ocean-nav binaries (default: $OCEAN_NAV_BIN_DIR, PATH, target/release)")
 
     e = sub.add_parser("eval", help="a sharded `ocean-nav eval`; its arguments follow `--`")
@@ -321,7 +586,29 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     e.add_argument("eval_args", nargs=argparse.REMAINDER, help="-- then the arguments of `ocean-nav eval`")
     r = sub.add_parser("episode-runner", help="serve `ocean-nav-train train --episode-runner` jobs on stdin/stdout")
     common(r)
+    bp = sub.add_parser("bench", help="the same sharded evaluation with 1 and 2 workers on one local Ray: times and ratio")
+    bp.add_argument("--workers", default="1,2", help="worker counts to compare, comma-separated (default 1,2)")
+    bp.add_argument("--repeat", type=int, default=1, help="runs of each worker count, in turn; the fastest counts (default 1)")
+    bp.add_argument("--shards", type=int, help="shards of every run (default: 4 per CPU of the largest worker count)")
+    bp.add_argument("--fresh-ray", action="store_true", help="start a local Ray in each run (counted in its time)")
+    bp.add_argument("--out", default="out/bench-ray", help="directory of the runs' outputs and timings.json")
+    bp.add_argument("--bin-dir", help="directory of the ocean-nav binaries")
+    bp.add_argument("eval_args", nargs=argparse.REMAINDER, help="-- then the arguments of `ocean-nav eval` (not --out)")
     args = parser.parse_args(argv)
+    if args.command == "bench":
+        try:
+            counts = [int(w) for w in args.workers.split(",")]
+        except ValueError:
+            parser.error(f"--workers {args.workers}: expected counts like 1,2")
+        if not counts or min(counts) < 1 or args.repeat < 1:
+            parser.error("--workers counts and --repeat must be at least 1")
+        eval_args = list(args.eval_args)
+        if eval_args[:1] == ["--"]:
+            eval_args = eval_args[1:]
+        if any(a.split("=", 1)[0] == "--out" for a in eval_args):
+            parser.error("bench sets --out itself (use bench --out DIR)")
+        benchmark(eval_args, args.out, workers=counts, repeat=args.repeat, shards=args.shards, fresh_ray=args.fresh_ray, bin_dir=args.bin_dir)
+        return 0
     if args.workers is not None and args.workers < 1:
         parser.error("--workers must be at least 1")
     if args.command == "eval":

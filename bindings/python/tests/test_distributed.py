@@ -9,6 +9,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -99,3 +100,75 @@ def test_training_episodes_on_ray_do_not_depend_on_the_workers(tmp_path):
         assert run[0] == local[0], f"weights and Adam state with {name} differ from the local run"
         assert run[1] == local[1], f"replay episodes with {name} differ from the local run"
         assert run[2] == local[2], f"round logs with {name} differ from the local run"
+
+
+def _fake_binary(directory: Path, name: str, body: str) -> Path:
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / name
+    path.write_text("#!/bin/sh\n" + body + "\n")
+    path.chmod(0o755)
+    return path
+
+
+def _alive(pid: int) -> bool:
+    """Whether process ``pid`` runs (a zombie, killed but not yet reaped, does not)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (FileNotFoundError, IndexError):
+        return False
+    return state != "Z"
+
+
+def test_a_hung_runner_fails_the_trainer_within_its_timeout(tmp_path):
+    """A runner that takes the job and never answers: the trainer stops it (its whole process
+    group) once --episode-timeout-s has passed and fails naming the batch."""
+    binary = _binary("ocean-nav-train")
+    pid_file = tmp_path / "runner.pid"
+    runner = _fake_binary(tmp_path / "bin", "hung-runner", f'echo $$ > {pid_file}; read request; exec sleep 600')
+    run_dir = tmp_path / "run"
+    started = time.monotonic()
+    done = subprocess.run(
+        [binary, "train", "--preset", "tiny", "--seed", "5", "--rounds", "1", "--quiet", "--output", str(run_dir / "p.onnx"),
+         "--run-dir", str(run_dir), "--episode-runner", str(runner), "--episode-timeout-s", "2"],
+        capture_output=True, timeout=120,
+    )  # fmt: skip
+    elapsed = time.monotonic() - started
+    err = done.stderr.decode()
+    assert done.returncode != 0
+    assert "no answer to job 1 (guide episodes 0..2 of round 0) within 2 s" in err, err
+    assert elapsed < 60, f"the trainer took {elapsed:.0f} s to give up on a 2 s limit"
+    assert not _alive(int(pid_file.read_text())), "the hung runner is still running"
+    bad = subprocess.run([binary, "train", "--preset", "tiny", "--episode-runner", str(runner), "--episode-timeout-s", "0"], capture_output=True, timeout=60)
+    assert bad.returncode != 0 and "--episode-timeout-s must be positive" in bad.stderr.decode()
+
+
+def test_the_ray_runner_names_the_episodes_that_did_not_finish(tmp_path):
+    """The Ray episode runner with a request's time limit and an `ocean-nav-train` that hangs:
+    it kills the ranges at the limit and answers with an error naming them, then serves on."""
+    pytest.importorskip("ray")
+    fake = tmp_path / "bin"
+    _fake_binary(fake, "ocean-nav-train", "exec sleep 600")
+    job = tmp_path / "job.json"
+    job.write_text(json.dumps({"format": "ocean-nav-episode-job/1", "kind": "policy", "round": 3}))
+    runner = subprocess.Popen(
+        [sys.executable, "-m", "ocean_nav.distributed", "episode-runner", "--workers", "1", "--bin-dir", str(fake)],
+        stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, env=_env(), text=True,
+    )  # fmt: skip
+    try:
+        runner.stdin.write(json.dumps({"job": str(job), "count": 3, "out": str(tmp_path / "out.jsonl"), "timeout_s": 2}) + "\n")
+        runner.stdin.flush()
+        answer = json.loads(runner.stdout.readline())
+        assert answer["ok"] is False
+        assert answer["error"] == "TimeoutError: policy episodes of round 3: episodes 0..2, 2..3 (of 0..3) did not finish within 2 s", answer
+        # The killed tasks freed the worker: a job whose binary fails is reported as such.
+        _fake_binary(fake, "ocean-nav-train", "echo broken >&2; exit 7")
+        runner.stdin.write(json.dumps({"job": str(job), "count": 1, "out": str(tmp_path / "out.jsonl"), "timeout_s": 60}) + "\n")
+        runner.stdin.flush()
+        answer = json.loads(runner.stdout.readline())
+        assert answer["ok"] is False and "episodes 0..1" in answer["error"] and "exited with 7" in answer["error"] and "broken" in answer["error"], answer
+        runner.stdin.close()
+        assert runner.wait(timeout=TIMEOUT_S) == 0
+    finally:
+        if runner.poll() is None:
+            runner.kill()
+            runner.wait()
