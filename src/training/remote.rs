@@ -238,7 +238,7 @@ impl Runner {
                     io.kill();
                 }
                 return Err(broken(format!(
-                    "no answer to {which} within {:.0} s; the runner was stopped (--episode-timeout-s sets the limit)",
+                    "no answer to {which} within {} s; the runner was stopped (--episode-timeout-s sets the limit)",
                     timeout.as_secs_f64()
                 )));
             }
@@ -480,6 +480,29 @@ mod tests {
         assert!(run_job(&bad, 0..1, 1).unwrap_err().to_string().contains("not an episode job"));
         assert!(run_job(&dummy(&config), 0..2, 1).unwrap_err().to_string().contains("the job has episodes 0..1"));
         std::fs::remove_dir_all(dir).ok();
+    }
+
+    /// A runner that takes the job and never answers fails the batch at the limit, naming the
+    /// job; one that exits without answering is reported as such; the default limit grows with
+    /// the batch.
+    #[test]
+    fn a_silent_runner_fails_the_batch_at_its_time_limit() {
+        let config = TrainConfig::preset("tiny").unwrap();
+        let job = JobFile { kind: JobKind::Policy, round: 2, count: 3, ..dummy(&config) };
+        let runner = Runner::new("read request; exec sleep 600").unwrap().with_timeout(Some(Duration::from_millis(500))).unwrap();
+        let started = std::time::Instant::now();
+        let err = runner.records(&job).unwrap_err().to_string();
+        assert!(err.contains("no answer to job 1 (policy episodes 0..3 of round 2) within 0.5 s"), "{err}");
+        assert!(started.elapsed() < Duration::from_secs(20), "{:?}", started.elapsed());
+        // The runner was stopped; the next batch starts a new one.
+        let err = runner.records(&job).unwrap_err().to_string();
+        assert!(err.contains("no answer to job 1"), "{err}");
+        let gone = Runner::new("read request; exit 3").unwrap();
+        let err = gone.records(&job).unwrap_err().to_string();
+        assert!(err.contains("without answering job 1") && err.contains('3'), "{err}");
+        assert!(Runner::new("x").unwrap().with_timeout(Some(Duration::ZERO)).is_err());
+        assert_eq!(default_timeout(4), Duration::from_secs(540));
+        assert_eq!(Runner::new("x").unwrap().timeout_for(0), Duration::from_secs(300));
     }
 
     fn dummy(config: &TrainConfig) -> JobFile {

@@ -451,7 +451,7 @@ def episode_runner(*, address: Optional[str] = None, workers: Optional[int] = No
                 if failed:
                     late = [f"{a}..{b}" for a, b, e in failed if "in time" in e]
                     if late:
-                        raise TimeoutError(f"{what}: episodes {', '.join(late)} (of 0..{count}) did not finish within {float(timeout_s):.0f} s")
+                        raise TimeoutError(f"{what}: episodes {', '.join(late)} (of 0..{count}) did not finish within {float(timeout_s):g} s")
                     a, b, error = failed[0]
                     raise RuntimeError(f"{what}: episodes {a}..{b}: {error}")
                 with open(request["out"], "wb") as out:

@@ -150,21 +150,28 @@ def test_the_ray_runner_names_the_episodes_that_did_not_finish(tmp_path):
     _fake_binary(fake, "ocean-nav-train", "exec sleep 600")
     job = tmp_path / "job.json"
     job.write_text(json.dumps({"format": "ocean-nav-episode-job/1", "kind": "policy", "round": 3}))
+    log = tmp_path / "runner.err"
     runner = subprocess.Popen(
         [sys.executable, "-m", "ocean_nav.distributed", "episode-runner", "--workers", "1", "--bin-dir", str(fake)],
-        stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, env=_env(), text=True,
+        stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=log.open("w"), env=_env(), text=True,
     )  # fmt: skip
+
+    def answer_line():
+        line = runner.stdout.readline()
+        assert line, f"the runner ended without answering: {log.read_text()[-2000:]}"
+        return json.loads(line)
+
     try:
         runner.stdin.write(json.dumps({"job": str(job), "count": 3, "out": str(tmp_path / "out.jsonl"), "timeout_s": 2}) + "\n")
         runner.stdin.flush()
-        answer = json.loads(runner.stdout.readline())
+        answer = answer_line()
         assert answer["ok"] is False
         assert answer["error"] == "TimeoutError: policy episodes of round 3: episodes 0..2, 2..3 (of 0..3) did not finish within 2 s", answer
         # The killed tasks freed the worker: a job whose binary fails is reported as such.
         _fake_binary(fake, "ocean-nav-train", "echo broken >&2; exit 7")
         runner.stdin.write(json.dumps({"job": str(job), "count": 1, "out": str(tmp_path / "out.jsonl"), "timeout_s": 60}) + "\n")
         runner.stdin.flush()
-        answer = json.loads(runner.stdout.readline())
+        answer = answer_line()
         assert answer["ok"] is False and "episodes 0..1" in answer["error"] and "exited with 7" in answer["error"] and "broken" in answer["error"], answer
         runner.stdin.close()
         assert runner.wait(timeout=TIMEOUT_S) == 0
