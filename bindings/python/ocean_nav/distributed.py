@@ -115,8 +115,9 @@ def start_ray(address: Optional[str], workers: Optional[int], timeout_s: float =
                     ray.init(num_cpus=workers or os.cpu_count() or 1, **common)
                 break
             except Exception as e:
-                # Ray gives its raylet 30 s to register, which an overloaded machine can miss:
-                # once more, after cleaning up what the failed start left.
+                # Ray gives its raylet 30 s to register and its agents 15 s to start (the raylet
+                # aborts otherwise, ray-project/ray#65983), which an overloaded machine can
+                # miss: once more, after cleaning up what the failed start left.
                 if attempt or "timed out during startup" not in str(e):
                     raise
                 print(f"ocean_nav.distributed: {e} Trying once more.", file=sys.stderr, flush=True)
@@ -234,7 +235,11 @@ def _run_tasks(ray, run_command, calls, limit: int, deadline: Optional[float] = 
                 results[k] = (None, 0.0, 0.0, "not started in time")
             break
         for ref in ready:
-            results[pending.pop(ref)] = ray.get(ref)
+            k = pending.pop(ref)
+            try:
+                results[k] = ray.get(ref)
+            except Exception as e:  # the worker died (out of memory, a node lost): named with its call
+                results[k] = (None, 0.0, 0.0, f"{type(e).__name__}: {e}")
     return results
 
 
@@ -255,14 +260,6 @@ def _strip(args: Sequence[str], options: Dict[str, bool]) -> List[str]:
             continue
         out.append(a)
     return out
-
-
-def _run_local(argv: List[str], capture: bool = True) -> subprocess.CompletedProcess:
-    done = subprocess.run(argv, stdout=subprocess.PIPE if capture else None, stderr=subprocess.PIPE)
-    if done.returncode != 0:
-        sys.stderr.write(done.stderr.decode(errors="replace"))
-        raise SystemExit(f"ocean_nav.distributed: {' '.join(argv[:2])} ... exited with {done.returncode}")
-    return done
 
 
 def sharded_eval(
