@@ -54,6 +54,9 @@ if [ "${FUZZ_NETCDF:-auto}" != source ] && [ -f "$nc_out/lib/libnetcdf.a" ] && [
   build_flags=(--no-default-features)
   echo "libnetcdf/HDF5: linked from $nc_out and $h5_out"
 fi
+# libnetcdf's own leak on a failed open of a malformed netCDF-4 file is suppressed (see lsan.supp);
+# every other leak still fails the run.
+export LSAN_OPTIONS="suppressions=$PWD/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 mkdir -p corpus/load_netcdf corpus/load_policy corpus/option_structs
 for cdl in seeds/*.cdl; do
   name=$(basename "${cdl%.cdl}")
