@@ -406,3 +406,114 @@ fn a_forecast_file_is_decided_on_while_the_truth_is_flown() {
     assert!(stderr.contains("real-data areas"), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Every trial of every method writes its track, a failed one too: on the shelf with a 15 min
+/// limit no 2–4 km goal is reachable, so the time-optimal controller fails when it plans (its
+/// track is the start point, outcome `error`, the message on its row and in the GeoJSON), while
+/// straight-to-goal flies the 15 min and times out. The tracks match `trials.csv` row for row.
+#[test]
+fn a_trial_that_fails_keeps_its_track() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ocean");
+    if !data.join("WCOFS_subset.nc").exists() {
+        eprintln!("skipped: no shared ocean data at {}", data.display());
+        return;
+    }
+    let dir = scratch("failed-tracks");
+    let args = [
+        "--patterns",
+        "none",
+        "--real",
+        "shelf",
+        "--real-trials",
+        "1",
+        "--real-time-limit-h",
+        "0.25",
+        "--methods",
+        "straight,time-optimal",
+        "--no-reference",
+        "--data-dir",
+        data.to_str().unwrap(),
+    ];
+    run_eval(&dir, &args);
+    let (headers, rows) = read_csv(&dir.join("trials.csv"));
+    assert_eq!(rows.len(), 3 * 2);
+    let start_col = column(&headers, "start_time_s");
+    let (suite_col, method_col, trial_col, outcome_col, error_col, x_col, y_col) = (
+        column(&headers, "suite"),
+        column(&headers, "method"),
+        column(&headers, "trial"),
+        column(&headers, "outcome"),
+        column(&headers, "error"),
+        column(&headers, "start_x_m"),
+        column(&headers, "start_y_m"),
+    );
+    let mut failed = 0;
+    for row in &rows {
+        let (suite, method, trial) = (&row[suite_col], &row[method_col], &row[trial_col]);
+        let base = dir.join("trajectories").join(suite).join(format!("trial{trial}"));
+        let (h, points) = read_csv(&base.with_extension("csv"));
+        let mine: Vec<&csv::StringRecord> = points.iter().filter(|p| &p[column(&h, "method")] == method).collect();
+        assert!(!mine.is_empty(), "{suite} {method} #{trial}: no track");
+        assert!(mine.iter().all(|p| p[column(&h, "outcome")] == row[outcome_col]), "{suite} {method}: outcome differs");
+        let last = mine[mine.len() - 1];
+        assert_eq!(&last[column(&h, "error")], &row[error_col], "{suite} {method}: the error on the last row");
+        assert!(mine[..mine.len() - 1].iter().all(|p| p[column(&h, "error")].is_empty()));
+        let t_last = last[column(&h, "t_s")].parse::<f64>().unwrap() - row[start_col].parse::<f64>().unwrap();
+        let geojson: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(base.with_extension("geojson")).unwrap()).unwrap();
+        let feature = geojson["features"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|f| f["properties"]["method"] == method)
+            .unwrap_or_else(|| panic!("{suite} {method}: no GeoJSON feature"));
+        assert_eq!(feature["properties"]["outcome"], &row[outcome_col]);
+        match method {
+            "time-optimal" => {
+                assert_eq!(&row[outcome_col], "error", "{suite}: an unreachable goal is the controller's error");
+                assert!(row[error_col].contains("reach"), "{}", &row[error_col]);
+                // Failed when planning: the start point, at the start.
+                assert_eq!(mine.len(), 1);
+                assert_eq!(&mine[0][column(&h, "x_m")], &row[x_col]);
+                assert_eq!(&mine[0][column(&h, "y_m")], &row[y_col]);
+                assert_eq!(t_last, 0.0);
+                assert_eq!(feature["geometry"]["type"], "Point");
+                assert_eq!(feature["properties"]["error"], &row[error_col]);
+                failed += 1;
+            }
+            _ => {
+                assert_eq!(&row[outcome_col], "timed_out", "{suite}: 15 min cannot reach a 2 km goal at 0.5 m/s");
+                assert_eq!(mine.len(), 16, "15 steps of 60 s and the end");
+                assert!((t_last - 900.0).abs() < 1e-6, "{t_last}");
+                assert_eq!(feature["geometry"]["type"], "LineString");
+            }
+        }
+    }
+    assert_eq!(failed, 3);
+    // The failed tracks are in the picture's data too: every method of the trial is drawn.
+    assert!(dir.join("pictures").join("shelf_south_trial0.svg").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Bad real-data input at the command line: a box outside the file and files that do not form
+/// one series are refused, each message naming the file and the problem.
+#[test]
+fn bad_real_data_is_refused_naming_the_file() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let data = root.join("../shared/data/ocean");
+    let (wcofs, cmems) = (data.join("WCOFS_subset.nc"), data.join("cmems_glo_cur_2024-01_1deg_5day.nc"));
+    if !wcofs.exists() || !cmems.exists() {
+        eprintln!("skipped: no shared ocean data at {}", data.display());
+        return;
+    }
+    let out = scratch("bad-real");
+    let base = ["eval", "--quiet", "--out", out.to_str().unwrap(), "--patterns", "none", "--methods", "straight", "--no-reference"];
+    // A box in the Indian Ocean on the Oregon shelf file.
+    let area = format!("far=60,-10,61,-9@{}", wcofs.display());
+    let stderr = run_fail(root, &[&base[..], &["--real", "none", "--area", area.as_str()]].concat(), &[]);
+    assert!(stderr.contains(wcofs.to_str().unwrap()) && stderr.contains("box"), "{stderr}");
+    // Two files of different grids given as one series.
+    let series = format!("{},{}", wcofs.display(), cmems.display());
+    let stderr = run_fail(root, &[&base[..], &["--real", "shelf", "--shelf-file", series.as_str()]].concat(), &[]);
+    assert!(stderr.contains("cmems_glo_cur_2024-01_1deg_5day.nc"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&out);
+}

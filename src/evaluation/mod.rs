@@ -20,7 +20,7 @@ use rayon::prelude::*;
 use crate::controllers::Controller;
 use crate::error::{Error, Result};
 use crate::fields::{CurrentField, ForecastField, ForecastOptions};
-use crate::missions::{rollout_with_forecast, Metrics, Mission, Outcome, TrajectoryPoint};
+use crate::missions::{rollout_recorded, Flight, Metrics, Mission, Outcome, TrajectoryPoint};
 
 pub use report::{summarise, Summary};
 pub use trials::{generate_trials, MissionTemplate, Suite, Trial};
@@ -100,7 +100,8 @@ pub struct TrialResult {
     pub trial: usize,
     pub seed: u64,
     pub mission: Mission,
-    /// `None` when the controller failed; see `error`.
+    /// `None` when the controller failed; see `error` (the metrics and the trajectory then
+    /// cover what was flown until the failure).
     pub outcome: Option<Outcome>,
     pub error: Option<String>,
     pub metrics: Metrics,
@@ -173,8 +174,17 @@ pub struct Evaluation {
 }
 
 enum Job<'a> {
-    Reference { suite: &'a Suite, trial: &'a Trial },
-    Fly { suite: &'a Suite, trial: &'a Trial, method: &'a Arc<dyn Method> },
+    /// T* of a trial (computed once per field and mission: the forecast suites fly the truth
+    /// suite's trials in the same field, and share its T*).
+    Reference {
+        suite: &'a Suite,
+        trial: &'a Trial,
+    },
+    Fly {
+        suite: &'a Suite,
+        trial: &'a Trial,
+        method: &'a Arc<dyn Method>,
+    },
 }
 
 enum JobResult {
@@ -203,16 +213,21 @@ fn fly(suite: &Suite, trial: &Trial, method: &dyn Method, keep: bool) -> TrialRe
         Some(file) => Some(Ok(Arc::clone(file))),
         None => forecast,
     };
-    let outcome = forecast.transpose().and_then(|forecast| {
-        let seen = forecast.as_ref().unwrap_or(&suite.field);
-        method
-            .controller(seen, trial)
-            .and_then(|mut controller| rollout_with_forecast(suite.field.as_ref(), forecast.as_deref(), &mission, controller.as_mut()))
-    });
-    let (outcome, error, metrics, trajectory) = match outcome {
-        Ok(r) => (Some(r.outcome), None, r.metrics, if keep { r.trajectory } else { Vec::new() }),
-        Err(e) => (None, Some(e.to_string()), Metrics::default(), Vec::new()),
+    // Every trial keeps its track, a failed one what was flown until the failure (the start
+    // point when no controller or forecast could be made).
+    let flight = match forecast.transpose() {
+        Err(e) => Flight::failed_at_start(suite.field.as_ref(), &mission, e),
+        Ok(forecast) => match method.controller(forecast.as_ref().unwrap_or(&suite.field), trial) {
+            Err(e) => Flight::failed_at_start(suite.field.as_ref(), &mission, e),
+            Ok(mut controller) => rollout_recorded(suite.field.as_ref(), forecast.as_deref(), &mission, controller.as_mut()),
+        },
     };
+    let trajectory = if keep { flight.trajectory } else { Vec::new() };
+    let (outcome, error) = match flight.result {
+        Ok(outcome) => (Some(outcome), None),
+        Err(e) => (None, Some(e.to_string())),
+    };
+    let metrics = flight.metrics;
     TrialResult {
         suite: suite.name.clone(),
         method: method.name(),
@@ -239,13 +254,25 @@ pub fn run(
     if methods.is_empty() {
         return Err(Error::invalid("no methods to evaluate"));
     }
+    // One T* per distinct (field, mission): a trial flown again with a forecast (suite
+    // `NAME+KIND`, the same field and trials) takes the truth suite's, so the reference, the
+    // costliest job on multi-day missions, is not solved once per forecast kind.
     let mut jobs = Vec::new();
+    let mut references: Vec<(*const (), &Mission)> = Vec::new();
+    let mut reference_of = Vec::new();
     for suite in suites {
+        let field = Arc::as_ptr(&suite.field) as *const ();
         for trial in &suite.trials {
-            if reference.is_some() {
-                jobs.push(Job::Reference { suite, trial });
-            }
+            let index = reference.map(|_| match references.iter().position(|(f, m)| *f == field && **m == trial.mission) {
+                Some(i) => i,
+                None => {
+                    references.push((field, &trial.mission));
+                    jobs.push(Job::Reference { suite, trial });
+                    references.len() - 1
+                }
+            });
             for method in methods {
+                reference_of.push(index);
                 jobs.push(Job::Fly { suite, trial, method });
             }
         }
@@ -276,23 +303,25 @@ pub fn run(
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
-    // Attach each trial's reference to the method results that follow it; a reference that
-    // failed is recorded on the trial (reported in every table), never fatal and never dropped.
-    let mut results = Vec::new();
-    let mut current: Option<Result<Option<f64>>> = None;
+    // Attach each trial's reference to its method results; a reference that failed is recorded
+    // on the trial (reported in every table), never fatal and never dropped.
+    let mut solved: Vec<Result<Option<f64>>> = Vec::with_capacity(references.len());
+    let mut flown = Vec::with_capacity(reference_of.len());
     for out in outputs {
         match out {
-            JobResult::Reference(r) => current = Some(r),
-            JobResult::Fly(mut result) => {
-                match &current {
-                    Some(Ok(Some(t))) => result.t_star_s = Some(*t),
-                    Some(Ok(None)) => result.unreachable = true,
-                    Some(Err(e)) => result.t_star_error = Some(e.to_string()),
-                    None => {}
-                }
-                results.push(result);
-            }
+            JobResult::Reference(r) => solved.push(r),
+            JobResult::Fly(result) => flown.push(result),
         }
+    }
+    let mut results = Vec::with_capacity(flown.len());
+    for (mut result, index) in flown.into_iter().zip(reference_of) {
+        match index.and_then(|i| solved.get(i)) {
+            Some(Ok(Some(t))) => result.t_star_s = Some(*t),
+            Some(Ok(None)) => result.unreachable = true,
+            Some(Err(e)) => result.t_star_error = Some(e.to_string()),
+            None => {}
+        }
+        results.push(result);
     }
     Ok(Evaluation {
         suites: suites.iter().map(|s| s.name.clone()).collect(),
@@ -429,6 +458,49 @@ mod tests {
         let back: Evaluation = serde_json::from_str(&serde_json::to_string(&eval).unwrap()).unwrap();
         let statuses = |e: &Evaluation| e.results.iter().map(|r| (r.reference_status(), r.t_star_error.clone())).collect::<Vec<_>>();
         assert_eq!(statuses(&back), statuses(&eval));
+    }
+
+    /// T* counting its solves.
+    struct Counting(std::sync::atomic::AtomicUsize);
+    impl ReferenceTime for Counting {
+        fn min_travel_time_s(&self, _field: &dyn CurrentField, mission: &Mission) -> Result<Option<f64>> {
+            self.0.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+            Ok(Some(1000.0 + mission.start.x_m))
+        }
+        fn tolerance(&self) -> f64 {
+            0.01
+        }
+    }
+
+    #[test]
+    fn a_forecast_suite_shares_its_truth_suites_reference() {
+        let truth = small_suite(PatternKind::Vortex, 3);
+        let mut seen = truth.clone();
+        seen.name = "vortex+persistence".into();
+        seen.template.forecast = Some(crate::fields::ForecastOptions::parse("persistence").unwrap());
+        // Another field with the same missions is solved again.
+        let other = Suite { name: "other".into(), ..small_suite(PatternKind::Vortex, 3) };
+        let reference = Counting(Default::default());
+        let suites = vec![truth, seen, other];
+        let eval = run(&suites, &baseline_methods(), Some(&reference), RunOptions { threads: 2, ..RunOptions::default() }).unwrap();
+        assert_eq!(reference.0.load(std::sync::atomic::Ordering::SeqCst), 6, "one solve per field and trial");
+        assert_eq!(eval.results.len(), 3 * 3 * 2);
+        for r in &eval.results {
+            assert_eq!(r.t_star_s, Some(1000.0 + r.mission.start.x_m), "{} {} #{}", r.suite, r.method, r.trial);
+        }
+    }
+
+    #[test]
+    fn a_trial_that_fails_keeps_its_track() {
+        let suites = vec![small_suite(PatternKind::Spin, 2)];
+        let broken: Arc<dyn Method> = Arc::new(FnMethod::new("broken", |_, _| Err(Error::invalid("no model"))));
+        let options = RunOptions { threads: 1, keep_trajectories: usize::MAX, ..RunOptions::default() };
+        let eval = run(&suites, &[broken], None, options).unwrap();
+        for (r, t) in eval.results.iter().zip(&suites[0].trials) {
+            assert!(r.outcome.is_none() && r.error.is_some());
+            assert_eq!(r.trajectory.len(), 1, "the start point");
+            assert_eq!(r.trajectory[0].state, t.mission.start);
+        }
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! Every method's trajectory of one trial, as files a user can open: a CSV (one row per point
-//! and method, written with the `csv` crate) and, on geographic fields, a GeoJSON
-//! FeatureCollection (one LineString per method in longitude/latitude, the start and the goal
+//! and method, written with the `csv` crate; a trial that ended in an error has outcome `error`
+//! on every row, the track flown until the failure, and the message on its last row) and, on geographic fields, a GeoJSON
+//! FeatureCollection (one LineString per method in longitude/latitude, a Point for a track that
+//! failed at its start, the start and the goal
 //! as points, the trial's facts as properties, written with `serde_json`).
 
 use std::path::{Path, PathBuf};
@@ -13,7 +15,7 @@ use crate::fields::CurrentField;
 use crate::missions::Outcome;
 
 /// Columns of the trajectory CSV.
-pub const CSV_HEADER: [&str; 13] = [
+pub const CSV_HEADER: [&str; 14] = [
     "method",
     "outcome",
     "point",
@@ -27,6 +29,7 @@ pub const CSV_HEADER: [&str; 13] = [
     "turn_rate_radps",
     "current_east_mps",
     "current_north_mps",
+    "error",
 ];
 
 fn io_err(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
@@ -42,6 +45,7 @@ pub fn trial_csv(field: &dyn CurrentField, results: &[&TrialResult]) -> Result<S
     let start_unix_s = field.start_unix_s();
     for r in results {
         let outcome = r.outcome.map_or("error", Outcome::name);
+        let last = r.trajectory.len().saturating_sub(1);
         for (k, p) in r.trajectory.iter().enumerate() {
             let ll = field.xy_to_latlon(p.state.x_m, p.state.y_m);
             let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.6}"));
@@ -59,6 +63,7 @@ pub fn trial_csv(field: &dyn CurrentField, results: &[&TrialResult]) -> Result<S
                 p.turn_rate_radps.to_string(),
                 p.current_mps[0].to_string(),
                 p.current_mps[1].to_string(),
+                if k == last { r.error.clone().unwrap_or_default() } else { String::new() },
             ];
             w.write_record(&record).map_err(err)?;
         }
@@ -81,10 +86,16 @@ pub fn trial_geojson(field: &dyn CurrentField, results: &[&TrialResult]) -> Opti
                "properties": {"role": "goal", "goal_radius_m": m.goal_radius_m}}),
     ];
     for r in results {
-        let coordinates: Vec<Value> = r.trajectory.iter().filter_map(|p| lonlat(p.state.x_m, p.state.y_m)).collect();
+        let mut coordinates: Vec<Value> = r.trajectory.iter().filter_map(|p| lonlat(p.state.x_m, p.state.y_m)).collect();
+        // A track that failed before its first step is one point (a LineString needs two).
+        let geometry = if coordinates.len() == 1 {
+            json!({"type": "Point", "coordinates": coordinates.swap_remove(0)})
+        } else {
+            json!({"type": "LineString", "coordinates": coordinates})
+        };
         features.push(json!({
             "type": "Feature",
-            "geometry": {"type": "LineString", "coordinates": coordinates},
+            "geometry": geometry,
             "properties": {
                 "role": "trajectory",
                 "method": r.method,

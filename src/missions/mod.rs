@@ -108,7 +108,7 @@ fn segment_distance(p0: [f64; 2], p1: [f64; 2], goal: [f64; 2]) -> f64 {
 /// Fails (without a rollout) when the mission is invalid (start or goal on land or outside the
 /// domain, bad numbers) or when the controller reports an error or a non-finite command.
 pub fn rollout(field: &dyn CurrentField, mission: &Mission, controller: &mut dyn Controller) -> Result<Rollout> {
-    fly(field, field, mission, controller)
+    fly(field, field, mission, controller).into_rollout()
 }
 
 /// Flies `controller` on `mission` through `truth` while the controller decides on `forecast`
@@ -124,16 +124,70 @@ pub fn rollout_with_forecast(
     mission: &Mission,
     controller: &mut dyn Controller,
 ) -> Result<Rollout> {
+    rollout_recorded(truth, forecast, mission, controller).into_rollout()
+}
+
+/// A rollout that keeps what was flown when it fails: [`rollout_with_forecast`]'s flight with
+/// `result` the outcome or the error that ended it, and the trajectory and metrics up to that
+/// moment (a controller that fails at step `k` leaves `k` steps and the state it failed in; one
+/// that fails in `reset` leaves the start point). An invalid mission, or a forecast on another
+/// frame, flies nothing: an empty trajectory.
+#[derive(Debug)]
+pub struct Flight {
+    pub result: Result<Outcome>,
+    pub trajectory: Vec<TrajectoryPoint>,
+    pub metrics: Metrics,
+}
+
+impl Flight {
+    /// A flight that ended on `error` before the first point (nothing flown).
+    pub fn failed(error: Error) -> Flight {
+        Flight { result: Err(error), trajectory: Vec::new(), metrics: Metrics::default() }
+    }
+
+    /// A flight that ended on `error` at the mission's start: the start point only (the current
+    /// there sampled in `truth`), e.g. when no controller could be made for it.
+    pub fn failed_at_start(truth: &dyn CurrentField, mission: &Mission, error: Error) -> Flight {
+        let state = mission.start;
+        let t_s = mission.start_time_s;
+        let point = TrajectoryPoint { t_s, state, turn_rate_radps: 0.0, current_mps: truth.sample(state.x_m, state.y_m, t_s).velocity_mps };
+        let metrics = Metrics {
+            final_distance_m: state.distance_to(mission.goal_in_world_m),
+            min_distance_m: state.distance_to(mission.goal_in_world_m),
+            ..Metrics::default()
+        };
+        Flight { result: Err(error), trajectory: vec![point], metrics }
+    }
+
+    /// The rollout, or the error that ended the flight (its trajectory dropped).
+    pub fn into_rollout(self) -> Result<Rollout> {
+        self.result.map(|outcome| Rollout { outcome, trajectory: self.trajectory, metrics: self.metrics })
+    }
+}
+
+/// [`rollout_with_forecast`] keeping what was flown when it fails (see [`Flight`]).
+pub fn rollout_recorded(
+    truth: &dyn CurrentField,
+    forecast: Option<&dyn CurrentField>,
+    mission: &Mission,
+    controller: &mut dyn Controller,
+) -> Flight {
     match forecast {
         None => fly(truth, truth, mission, controller),
-        Some(forecast) => crate::fields::align_forecast(truth, forecast, |seen| fly(truth, seen, mission, controller)),
+        Some(forecast) => {
+            crate::fields::align_forecast(truth, forecast, |seen| Ok(fly(truth, seen, mission, controller))).unwrap_or_else(Flight::failed)
+        }
     }
 }
 
 /// The one simulator: steps the glider in `field` while the controller sees `seen`.
-fn fly(field: &dyn CurrentField, seen: &dyn CurrentField, mission: &Mission, controller: &mut dyn Controller) -> Result<Rollout> {
-    mission.validate(field)?;
-    controller.reset(seen, mission)?;
+fn fly(field: &dyn CurrentField, seen: &dyn CurrentField, mission: &Mission, controller: &mut dyn Controller) -> Flight {
+    if let Err(e) = mission.validate(field) {
+        return Flight::failed(e);
+    }
+    if let Err(e) = controller.reset(seen, mission) {
+        return Flight::failed_at_start(field, mission, e);
+    }
     let extent = field.extent();
     let glider = mission.glider;
     let goal = mission.goal_in_world_m;
@@ -143,10 +197,10 @@ fn fly(field: &dyn CurrentField, seen: &dyn CurrentField, mission: &Mission, con
     let mut trajectory = Vec::with_capacity(mission.max_steps().min(100_000) + 1);
     let mut cell = extent.cell_of(state.x_m, state.y_m);
 
-    let outcome = if metrics.min_distance_m <= mission.goal_radius_m {
-        Outcome::Reached
+    let result = if metrics.min_distance_m <= mission.goal_radius_m {
+        Ok(Outcome::Reached)
     } else {
-        let mut outcome = Outcome::TimedOut;
+        let mut outcome = Ok(Outcome::TimedOut);
         for k in 0..mission.max_steps() {
             let ctx = ControlContext {
                 field: seen,
@@ -158,12 +212,26 @@ fn fly(field: &dyn CurrentField, seen: &dyn CurrentField, mission: &Mission, con
                 dt_s: mission.dt_s,
                 step_index: k,
             };
-            let command = controller.turn_rate(&ctx)?;
-            if !command.is_finite() {
-                return Err(Error::Internal(format!("controller `{}` returned a non-finite turn rate at step {k}", controller.name())));
-            }
+            let command = match controller.turn_rate(&ctx) {
+                Ok(c) if c.is_finite() => c,
+                Ok(_) => {
+                    outcome =
+                        Err(Error::Internal(format!("controller `{}` returned a non-finite turn rate at step {k}", controller.name())));
+                    break;
+                }
+                Err(e) => {
+                    outcome = Err(e);
+                    break;
+                }
+            };
             let dt = mission.dt_s.min(mission.start_time_s + mission.time_limit_s - t);
-            let step = glider.step(field, &state, command, t, dt)?;
+            let step = match glider.step(field, &state, command, t, dt) {
+                Ok(step) => step,
+                Err(e) => {
+                    outcome = Err(e);
+                    break;
+                }
+            };
             let current = field.sample(state.x_m, state.y_m, t).velocity_mps;
             trajectory.push(TrajectoryPoint { t_s: t, state, turn_rate_radps: step.applied_turn_rate_radps, current_mps: current });
             let (p0, p1) = ([state.x_m, state.y_m], [step.next.x_m, step.next.y_m]);
@@ -179,22 +247,22 @@ fn fly(field: &dyn CurrentField, seen: &dyn CurrentField, mission: &Mission, con
             state = step.next;
             if let Some(alpha) = segment_entry(p0, p1, goal, mission.goal_radius_m) {
                 t += alpha * dt;
-                outcome = Outcome::Reached;
+                outcome = Ok(Outcome::Reached);
                 break;
             }
             t += dt;
             match step.medium {
                 Medium::Water => {}
                 Medium::Land => {
-                    outcome = Outcome::Grounded;
+                    outcome = Ok(Outcome::Grounded);
                     break;
                 }
                 Medium::OutsideDomain => {
-                    outcome = Outcome::LeftDomain;
+                    outcome = Ok(Outcome::LeftDomain);
                     break;
                 }
                 Medium::OutsideTime => {
-                    outcome = Outcome::FieldTimeExhausted;
+                    outcome = Ok(Outcome::FieldTimeExhausted);
                     break;
                 }
             }
@@ -209,7 +277,7 @@ fn fly(field: &dyn CurrentField, seen: &dyn CurrentField, mission: &Mission, con
     });
     metrics.time_cost_s = t - mission.start_time_s;
     metrics.final_distance_m = state.distance_to(goal);
-    Ok(Rollout { outcome, trajectory, metrics })
+    Flight { result, trajectory, metrics }
 }
 
 #[cfg(test)]
@@ -321,6 +389,62 @@ mod tests {
         let mut nan = Mission::new(GliderState::new(1500.0, 500.0, 0.0), [4500.0, 500.0]);
         nan.dt_s = f64::NAN;
         assert!(matches!(rollout(&f, &nan, &mut StraightToGoal), Err(Error::InvalidArgument(_))));
+    }
+
+    /// Straight to the goal for `fail_at` steps, then an error (or a failing `reset`).
+    struct FailsAt {
+        fail_at: Option<usize>,
+        fail_in_reset: bool,
+    }
+    impl Controller for FailsAt {
+        fn name(&self) -> &str {
+            "fails-at"
+        }
+        fn reset(&mut self, _field: &dyn CurrentField, _mission: &Mission) -> Result<()> {
+            if self.fail_in_reset {
+                return Err(Error::Internal("no plan".into()));
+            }
+            Ok(())
+        }
+        fn turn_rate(&mut self, ctx: &ControlContext<'_>) -> Result<f64> {
+            if Some(ctx.step_index) == self.fail_at {
+                return Err(Error::Internal(format!("broke at step {}", ctx.step_index)));
+            }
+            StraightToGoal.turn_rate(ctx)
+        }
+    }
+
+    #[test]
+    fn a_failed_flight_keeps_what_was_flown() {
+        let field = still_water();
+        let mission = Mission::new(GliderState::new(500.0, 500.0, 1.0), [4500.0, 500.0]);
+        let whole = rollout(&field, &mission, &mut StraightToGoal).unwrap();
+        let flight = rollout_recorded(&field, None, &mission, &mut FailsAt { fail_at: Some(7), fail_in_reset: false });
+        assert_eq!(flight.result.as_ref().unwrap_err().to_string(), "internal error: broke at step 7");
+        // Seven steps flown, then the state the controller failed in: the successful rollout's prefix.
+        assert_eq!(flight.trajectory.len(), 8);
+        assert_eq!(flight.metrics.steps, 7);
+        for (a, b) in flight.trajectory[..7].iter().zip(&whole.trajectory) {
+            assert_eq!(a, b);
+        }
+        let last = flight.trajectory[7];
+        assert_eq!((last.t_s, last.state), (whole.trajectory[7].t_s, whole.trajectory[7].state));
+        assert_eq!(last.turn_rate_radps, 0.0);
+        assert!((flight.metrics.time_cost_s - 7.0 * mission.dt_s).abs() < 1e-9);
+        assert!((flight.metrics.final_distance_m - last.state.distance_to(mission.goal_in_world_m)).abs() < 1e-9);
+        // The plain rollout reports the same error.
+        assert!(rollout(&field, &mission, &mut FailsAt { fail_at: Some(7), fail_in_reset: false }).is_err());
+        // Failing in reset: the start point only; an invalid mission: nothing.
+        let flight = rollout_recorded(&field, Some(&field), &mission, &mut FailsAt { fail_at: None, fail_in_reset: true });
+        assert!(flight.result.is_err());
+        assert_eq!(flight.trajectory.len(), 1);
+        assert_eq!((flight.trajectory[0].t_s, flight.trajectory[0].state), (mission.start_time_s, mission.start));
+        let mut outside = mission;
+        outside.start.x_m = -5.0;
+        let flight = rollout_recorded(&field, None, &outside, &mut StraightToGoal);
+        assert!(matches!(flight.result, Err(Error::OutsideDomain(_))) && flight.trajectory.is_empty());
+        // A finished flight is the rollout.
+        assert_eq!(rollout_recorded(&field, None, &mission, &mut StraightToGoal).into_rollout().unwrap(), whole);
     }
 
     #[test]
