@@ -321,6 +321,7 @@ impl Slab {
         Slab { raw, packing, plain_below }
     }
 
+    #[cfg(test)]
     pub fn len(&self) -> usize {
         match &self.raw {
             Raw::F32(v) => v.len(),
