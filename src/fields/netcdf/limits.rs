@@ -63,6 +63,171 @@ pub(crate) fn check_signature(path: &Path) -> Result<Container> {
     )))
 }
 
+/// Walks a classic (CDF-1, CDF-2 or CDF-5) header and checks that every count and length it
+/// declares fits in the file, before libnetcdf parses it: libnetcdf allocates a name, an
+/// attribute's values or a list of dimensions, attributes or variables by its declared count
+/// before reading it, so a damaged header declaring 6.7 GB of attribute values made `nc_open`
+/// allocate 6.7 GB (the fuzzer's first out-of-memory input, `fuzz/regressions/load_netcdf/`).
+/// Layout: the NetCDF classic format specification (big-endian; CDF-5 widens counts,
+/// lengths and dimension ids to 8 bytes; CDF-2 and CDF-5 offsets are 8 bytes).
+pub(crate) fn check_classic_header(path: &Path) -> Result<()> {
+    let file = std::fs::File::open(path).map_err(|e| Error::FileNotFound { path: path.to_path_buf(), message: e.to_string() })?;
+    let len = file.metadata().map(|m| m.len()).unwrap_or(0);
+    let mut header = ClassicHeader { reader: std::io::BufReader::new(file), pos: 0, len, version: 0, path };
+    header.walk()
+}
+
+/// A cursor over a classic header that never moves past the file's end.
+struct ClassicHeader<'a> {
+    reader: std::io::BufReader<std::fs::File>,
+    pos: u64,
+    len: u64,
+    version: u8,
+    path: &'a Path,
+}
+
+const NC_DIMENSION: u32 = 0x0A;
+const NC_VARIABLE: u32 = 0x0B;
+const NC_ATTRIBUTE: u32 = 0x0C;
+
+impl ClassicHeader<'_> {
+    fn damaged(&self, what: &str) -> Error {
+        Error::Format {
+            path: self.path.to_path_buf(),
+            message: format!("damaged classic NetCDF header at byte {} of {}: {what}", self.pos, self.len),
+        }
+    }
+
+    /// Refuses `bytes` more bytes (named `what`) when the file does not hold them.
+    fn need(&self, bytes: u64, what: &str) -> Result<()> {
+        if bytes > self.len.saturating_sub(self.pos) {
+            return Err(self.damaged(&format!("{what} of {bytes} bytes declared, beyond the file's end")));
+        }
+        Ok(())
+    }
+
+    fn read_u32(&mut self, what: &str) -> Result<u32> {
+        self.need(4, what)?;
+        let mut b = [0u8; 4];
+        self.reader.read_exact(&mut b).map_err(|e| self.damaged(&format!("{what}: {e}")))?;
+        self.pos += 4;
+        Ok(u32::from_be_bytes(b))
+    }
+
+    fn read_u64(&mut self, what: &str) -> Result<u64> {
+        self.need(8, what)?;
+        let mut b = [0u8; 8];
+        self.reader.read_exact(&mut b).map_err(|e| self.damaged(&format!("{what}: {e}")))?;
+        self.pos += 8;
+        Ok(u64::from_be_bytes(b))
+    }
+
+    /// A NON_NEG count or length: 4 bytes (8 in CDF-5), never negative.
+    fn count(&mut self, what: &str) -> Result<u64> {
+        if self.version == 5 {
+            let n = self.read_u64(what)?;
+            if n > i64::MAX as u64 {
+                return Err(self.damaged(&format!("{what} is negative")));
+            }
+            Ok(n)
+        } else {
+            let n = self.read_u32(what)?;
+            if n > i32::MAX as u32 {
+                return Err(self.damaged(&format!("{what} is negative")));
+            }
+            Ok(u64::from(n))
+        }
+    }
+
+    fn skip(&mut self, bytes: u64, what: &str) -> Result<()> {
+        self.need(bytes, what)?;
+        let step = i64::try_from(bytes).map_err(|_| self.damaged(what))?;
+        self.reader.seek_relative(step).map_err(|e| self.damaged(&format!("{what}: {e}")))?;
+        self.pos += bytes;
+        Ok(())
+    }
+
+    /// `count` elements of `size` bytes, padded to 4 bytes.
+    fn skip_padded(&mut self, count: u64, size: u64, what: &str) -> Result<()> {
+        let bytes = count.checked_mul(size).and_then(|b| b.checked_add(3)).map(|b| b & !3);
+        match bytes {
+            Some(b) => self.skip(b, what),
+            None => Err(self.damaged(&format!("{what}: {count} elements overflow"))),
+        }
+    }
+
+    fn name(&mut self, what: &str) -> Result<()> {
+        let n = self.count(&format!("{what}'s name length"))?;
+        self.skip_padded(n, 1, &format!("{what}'s name"))
+    }
+
+    /// A list's tag and element count (0 for ABSENT), each element taking at least `min_item` bytes.
+    fn list(&mut self, tag: u32, min_item: u64, what: &str) -> Result<u64> {
+        let found = self.read_u32(&format!("the {what} list's tag"))?;
+        let n = self.count(&format!("the {what} count"))?;
+        if found == 0 && n == 0 {
+            return Ok(0);
+        }
+        if found != tag {
+            return Err(self.damaged(&format!("the {what} list's tag is {found:#x}, not {tag:#x}")));
+        }
+        self.need(n.saturating_mul(min_item), &format!("a list of {n} {what}s"))?;
+        Ok(n)
+    }
+
+    fn attributes(&mut self, owner: &str) -> Result<()> {
+        let count_bytes: u64 = if self.version == 5 { 8 } else { 4 };
+        let attributes = self.list(NC_ATTRIBUTE, 2 * count_bytes + 4, &format!("{owner} attribute"))?;
+        for _ in 0..attributes {
+            self.name("an attribute")?;
+            let nc_type = self.read_u32("an attribute's type")?;
+            let size = match nc_type {
+                1 | 2 => 1,
+                3 => 2,
+                4 | 5 => 4,
+                6 => 8,
+                7 if self.version == 5 => 1,
+                8 if self.version == 5 => 2,
+                9 if self.version == 5 => 4,
+                10 | 11 if self.version == 5 => 8,
+                other => return Err(self.damaged(&format!("an attribute's type {other} is not a NetCDF type"))),
+            };
+            let values = self.count("an attribute's value count")?;
+            self.skip_padded(values, size, "an attribute's values")?;
+        }
+        Ok(())
+    }
+
+    fn walk(&mut self) -> Result<()> {
+        let mut magic = [0u8; 4];
+        self.need(4, "the signature")?;
+        self.reader.read_exact(&mut magic).map_err(|e| self.damaged(&format!("the signature: {e}")))?;
+        self.pos = 4;
+        self.version = magic[3];
+        let count_bytes: u64 = if self.version == 5 { 8 } else { 4 };
+        // numrecs may be STREAMING (all ones): read, not checked.
+        self.skip(count_bytes, "the record count")?;
+        let dimensions = self.list(NC_DIMENSION, 2 * count_bytes, "dimension")?;
+        for _ in 0..dimensions {
+            self.name("a dimension")?;
+            self.count("a dimension's length")?;
+        }
+        self.attributes("global")?;
+        let variables = self.list(NC_VARIABLE, 4 * count_bytes + 8, "variable")?;
+        let offset_bytes = if self.version == 1 { 4 } else { 8 };
+        for _ in 0..variables {
+            self.name("a variable")?;
+            let rank = self.count("a variable's rank")?;
+            self.skip_padded(rank, count_bytes, "a variable's dimension ids")?;
+            self.attributes("a variable's")?;
+            self.read_u32("a variable's type")?;
+            self.count("a variable's size")?;
+            self.skip(offset_bytes, "a variable's offset")?;
+        }
+        Ok(())
+    }
+}
+
 /// Checks a read of `ranges` of variable `var` (values of `type_size` bytes) before it is made:
 /// its stored bytes against the file's size (classic files hold every value uncompressed;
 /// netCDF-4 ones at most [`MAX_COMPRESSION_RATIO`] times compressed), and its memory against
@@ -122,5 +287,61 @@ mod tests {
         let hdf = scratch("f.nc", &[b"\x89HDF\r\n\x1a\n".as_slice(), &[0u8; 184_000]].concat());
         assert!(check_read(&hdf, "u", 4, &[0..2, 0..200, 0..200]).is_ok(), "compressed data may exceed the file");
         assert!(check_read(&hdf, "u", 4, &[0..2, 0..20000, 0..20000]).is_err());
+    }
+
+    /// Classic, 64-bit-offset and CDF-5 files as ncgen (netcdf-bin) writes them, with
+    /// dimensions, a record dimension, global and variable attributes of several types.
+    fn ncgen_files() -> Vec<std::path::PathBuf> {
+        let cdl = "netcdf t {\ndimensions:\n time = UNLIMITED ;\n y = 3 ;\n x = 4 ;\nvariables:\n \
+                   double time(time) ;\n  time:units = \"seconds since 2020-01-01\" ;\n \
+                   float u(time, y, x) ;\n  u:_FillValue = -999.f ;\n  u:scale = 1.5, 2.5 ;\n \
+                   short v(time, y, x) ;\n  v:valid_range = 0s, 100s ;\n int64 n ;\n\
+                   // global attributes:\n :title = \"a test\" ;\n :version = 3 ;\n\
+                   data:\n time = 0, 3600 ;\n}\n";
+        let dir = std::env::temp_dir().join(format!("ocean-nav-limits-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let cdl_path = dir.join("t.cdl");
+        std::fs::write(&cdl_path, cdl).unwrap();
+        let mut files = Vec::new();
+        for kind in ["classic", "64-bit-offset", "cdf5"] {
+            // int64 exists only in CDF-5
+            let text = if kind == "cdf5" { cdl.to_string() } else { cdl.replace(" int64 n ;\n", "") };
+            let src = dir.join(format!("t-{kind}.cdl"));
+            std::fs::write(&src, text).unwrap();
+            let out = dir.join(format!("t-{kind}.nc"));
+            let status =
+                std::process::Command::new("ncgen").args(["-k", kind, "-o"]).arg(&out).arg(&src).status().expect("ncgen (netcdf-bin)");
+            assert!(status.success(), "ncgen -k {kind}");
+            files.push(out);
+        }
+        files
+    }
+
+    #[test]
+    fn classic_headers_that_fit_pass_and_damaged_ones_are_refused() {
+        for file in ncgen_files() {
+            assert_eq!(check_signature(&file).unwrap(), Container::Classic);
+            check_classic_header(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+            // every cut inside the header is refused (the header of these files is under 600 bytes)
+            let bytes = std::fs::read(&file).unwrap();
+            for cut in [5, 9, 20, 60, 150] {
+                let cut_file = scratch("cut.nc", &bytes[..cut]);
+                let e = check_classic_header(&cut_file).unwrap_err();
+                assert!(
+                    matches!(&e, Error::Format { message, .. } if message.contains("damaged classic")),
+                    "{}: cut at {cut}: {e}",
+                    file.display()
+                );
+            }
+        }
+        // the fuzzer's out-of-memory input: an attribute declaring 6.7 GB of values in a 1.1 kB file
+        let oom = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/regressions/load_netcdf/oom-classic-attribute-6.7GB.nc");
+        let e = check_classic_header(&oom).unwrap_err();
+        assert!(matches!(&e, Error::Format { message, .. } if message.contains("beyond the file's end")), "{e}");
+        // a count with the sign bit set
+        let mut negative = b"CDF\x01\0\0\0\0\0\0\0\x0a\x80\0\0\0".to_vec();
+        negative.extend_from_slice(&[0u8; 64]);
+        let e = check_classic_header(&scratch("neg.nc", &negative)).unwrap_err();
+        assert!(matches!(&e, Error::Format { message, .. } if message.contains("negative")), "{e}");
     }
 }

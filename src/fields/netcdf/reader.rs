@@ -42,7 +42,9 @@ impl NcFile {
         }
         // Read access is checked here so that permission problems are not reported as format ones.
         std::fs::File::open(path).map_err(|e| Error::FileNotFound { path: path.to_path_buf(), message: e.to_string() })?;
-        super::limits::check_signature(path)?;
+        if super::limits::check_signature(path)? == super::limits::Container::Classic {
+            super::limits::check_classic_header(path)?;
+        }
         silence_hdf5_error_printing();
         let file = ::netcdf::open(path)
             .map_err(|e| Error::Format { path: path.to_path_buf(), message: format!("not a readable NetCDF file ({e})") })?;
