@@ -156,9 +156,18 @@ impl ClassicHeader<'_> {
         }
     }
 
+    /// A name: its length, its bytes (UTF-8, as the format requires: the netcdf crate panics
+    /// on a name that is not, a fuzz input found it) and its padding.
     fn name(&mut self, what: &str) -> Result<()> {
         let n = self.count(&format!("{what}'s name length"))?;
-        self.skip_padded(n, 1, &format!("{what}'s name"))
+        self.need(n, &format!("{what}'s name"))?;
+        let mut bytes = vec![0u8; n as usize];
+        self.reader.read_exact(&mut bytes).map_err(|e| self.damaged(&format!("{what}'s name: {e}")))?;
+        self.pos += n;
+        if std::str::from_utf8(&bytes).is_err() {
+            return Err(self.damaged(&format!("{what}'s name {bytes:02x?} is not UTF-8")));
+        }
+        self.skip((4 - n % 4) % 4, &format!("{what}'s name padding"))
     }
 
     /// A list's tag and element count (0 for ABSENT), each element taking at least `min_item` bytes.
@@ -338,6 +347,10 @@ mod tests {
         let oom = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/regressions/load_netcdf/oom-classic-attribute-6.7GB.nc");
         let e = check_classic_header(&oom).unwrap_err();
         assert!(matches!(&e, Error::Format { message, .. } if message.contains("beyond the file's end")), "{e}");
+        // the fuzzer's panic input: a variable name that is not UTF-8
+        let bad_name = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/regressions/load_netcdf/panic-classic-name-not-utf8.nc");
+        let e = check_classic_header(&bad_name).unwrap_err();
+        assert!(matches!(&e, Error::Format { message, .. } if message.contains("not UTF-8")), "{e}");
         // a count with the sign bit set
         let mut negative = b"CDF\x01\0\0\0\0\0\0\0\x0a\x80\0\0\0".to_vec();
         negative.extend_from_slice(&[0u8; 64]);
