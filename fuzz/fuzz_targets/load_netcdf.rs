@@ -4,4 +4,4 @@
 #[path = "../targets/load_netcdf.rs"]
 mod target;
 
-libfuzzer_sys::fuzz_target!(|data: &[u8]| target::run(data));
+libfuzzer_sys::fuzz_target!(init: target::let_netcdf_crate_panics_unwind(), |data: &[u8]| target::run(data));

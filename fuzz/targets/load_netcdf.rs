@@ -13,6 +13,20 @@ use std::io::Write;
 use ocean_nav::fields::{load_netcdf, Convention, CurrentField, NetcdfOptions, Vertical};
 use ocean_nav::geo::LatLonBox;
 
+/// libFuzzer's panic hook aborts on every panic, also one the library catches. The netcdf crate
+/// (0.12) unwraps some libnetcdf errors on damaged files; `load_netcdf` catches exactly those and
+/// reports the file as malformed (`ocean_nav::fields::netcdf::is_netcdf_crate_panic`), as it does
+/// in a host process. This hook lets those unwind to it; any other panic still goes to
+/// libFuzzer's hook (a finding).
+pub fn let_netcdf_crate_panics_unwind() {
+    let fuzzer_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if !info.payload_as_str().is_some_and(ocean_nav::fields::netcdf::is_netcdf_crate_panic) {
+            fuzzer_hook(info)
+        }
+    }));
+}
+
 /// One input: returns normally unless the library misbehaves (then it panics or crashes).
 pub fn run(data: &[u8]) {
     // 1 GiB, well under libFuzzer's -rss_limit_mb=4096: whatever the limit lets a file load must

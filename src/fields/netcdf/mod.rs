@@ -80,13 +80,22 @@ pub fn load_netcdf(path: impl AsRef<Path>, options: &NetcdfOptions) -> Result<Gr
         Err(payload) => {
             let message = payload.downcast_ref::<String>().cloned().or_else(|| payload.downcast_ref::<&str>().map(|s| s.to_string()));
             match message {
-                Some(m) if m.contains("Netcdf(") => {
+                Some(m) if is_netcdf_crate_panic(&m) => {
                     Err(Error::Format { path: path.to_path_buf(), message: format!("libnetcdf failed reading it ({m})") })
                 }
                 _ => std::panic::resume_unwind(payload),
             }
         }
     }
+}
+
+/// Whether a panic message is one of the netcdf crate's (0.12) unwraps on a damaged file: a
+/// libnetcdf error (`Netcdf(-101)`, e.g. HDF5 metadata that fails while variables are listed)
+/// or a name that is not UTF-8. [`load_netcdf`] reports those as a malformed file; the fuzz
+/// target lets exactly those unwind to it (libFuzzer aborts on every other panic).
+#[doc(hidden)]
+pub fn is_netcdf_crate_panic(message: &str) -> bool {
+    message.contains("Netcdf(") || message.contains("contained invalid sequence")
 }
 
 fn load_unguarded(path: &Path, options: &NetcdfOptions) -> Result<GriddedField> {
