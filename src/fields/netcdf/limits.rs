@@ -161,6 +161,11 @@ impl ClassicHeader<'_> {
     fn name(&mut self, what: &str) -> Result<()> {
         let n = self.count(&format!("{what}'s name length"))?;
         self.need(n, &format!("{what}'s name"))?;
+        // NC_MAX_NAME: the format's longest name (so this buffer's size has a bound).
+        const MAX_NAME_BYTES: u64 = 256;
+        if n > MAX_NAME_BYTES {
+            return Err(self.damaged(&format!("{what}'s name is {n} bytes, longer than NetCDF's {MAX_NAME_BYTES}")));
+        }
         let mut bytes = vec![0u8; n as usize];
         self.reader.read_exact(&mut bytes).map_err(|e| self.damaged(&format!("{what}'s name: {e}")))?;
         self.pos += n;
