@@ -28,8 +28,10 @@ pub(crate) fn lattice_grid(x_min: f64, x_max: f64, y_min: f64, y_max: f64, cell_
         x0_m: i0 * cell_size_m,
         y0_m: j0 * cell_size_m,
         cell_size_m,
-        nx: (i1 - i0) as usize + 1,
-        ny: (j1 - j0) as usize + 1,
+        // saturating: a damaged file's coordinates can span more cells than usize holds (the
+        // fuzzer found the overflow); the node-count limit downstream refuses such a grid.
+        nx: ((i1 - i0) as usize).saturating_add(1),
+        ny: ((j1 - j0) as usize).saturating_add(1),
     })
 }
 
