@@ -9,6 +9,7 @@
 #   scripts/bench-ray.sh                          # the default: the four artificial suites, 200 trials x 5 methods + T*
 #   scripts/bench-ray.sh --repeat 3 --            # the same, each worker count 3 times in turn, the fastest counts
 #   scripts/bench-ray.sh --fresh-ray --           # a Ray start in each run, counted in its time
+#   scripts/bench-ray.sh --without-ray --         # then the same runs as local processes, Ray shut down: the machine's own ratio
 #   scripts/bench-ray.sh --patterns vortex --trials 2 --real none --methods straight   # a quick check
 #
 # Arguments replace the default `ocean-nav eval` arguments (never --out: the script sets it).
@@ -25,7 +26,7 @@ fi
 export PYTHONPATH="$PWD/bindings/python${PYTHONPATH:+:$PYTHONPATH}"
 [ -x "$OCEAN_NAV_BIN_DIR/ocean-nav" ] || { echo "bench-ray: no $OCEAN_NAV_BIN_DIR/ocean-nav; build first (cargo build --release --all-features)" >&2; exit 1; }
 
-# Options before `--` go to the benchmark (--repeat R, --fresh-ray, --shards K, --workers 1,2);
+# Options before `--` go to the benchmark (--repeat R, --fresh-ray, --without-ray, --shards K, --workers 1,2);
 # the rest, or everything without `--`, are the `ocean-nav eval` arguments.
 bench=()
 if [[ " $* " == *" -- "* ]]; then

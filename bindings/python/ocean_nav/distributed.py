@@ -91,11 +91,21 @@ def split_range(count: int, parts: int) -> List[Tuple[int, int]]:
     return ranges
 
 
+#: Ray's settings for a local start. Ray runs its workers, and so the commands a task starts, at
+#: nice 15 (`worker_niceness`), below its own processes and everything else on the machine:
+#: then every wake-up of Ray's GCS, raylet and log monitor, of this driver or of any other
+#: process preempts a task's command (measured here with 2 workers on 2 cores: each command
+#: used 8 % more CPU time and ran 10 % longer than the same command with 2 plain processes).
+#: The commands are the work, so they run at the driver's own priority. For a cluster started
+#: with `ray start`, the same is `RAY_worker_niceness=0 ray start ...` on each node.
+LOCAL_SYSTEM_CONFIG = {"worker_niceness": 0}
+
+
 def start_ray(address: Optional[str], workers: Optional[int], timeout_s: float = 150.0):
     """Connects to the cluster at ``address`` or starts a local Ray with ``workers`` CPUs (this
-    machine's cores by default), without a dashboard. A local start whose raylet misses Ray's
-    own 30 s to register is tried once more; a start that takes longer than ``timeout_s`` in
-    all ends the process (exit status 3) instead of hanging."""
+    machine's cores by default), without a dashboard, with [`LOCAL_SYSTEM_CONFIG`]. A local
+    start whose raylet misses Ray's own 30 s to register is tried once more; a start that takes
+    longer than ``timeout_s`` in all ends the process (exit status 3) instead of hanging."""
     import ray
 
     def give_up():
@@ -112,7 +122,7 @@ def start_ray(address: Optional[str], workers: Optional[int], timeout_s: float =
                 if address:
                     ray.init(address=address, **common)
                 else:
-                    ray.init(num_cpus=workers or os.cpu_count() or 1, **common)
+                    ray.init(num_cpus=workers or os.cpu_count() or 1, _system_config=LOCAL_SYSTEM_CONFIG, **common)
                 break
             except Exception as e:
                 # Ray gives its raylet 30 s to register and its agents 15 s to start (the raylet
@@ -128,24 +138,25 @@ def start_ray(address: Optional[str], workers: Optional[int], timeout_s: float =
 
 
 def _tasks(ray):
-    """The Ray task, defined here so that it travels by value (it needs only the standard
-    library on the workers, not this package)."""
+    """The Ray task: [`_command_runner`]'s function, one CPU each, never retried."""
+    return ray.remote(num_cpus=1, max_retries=0)(_command_runner())
 
-    @ray.remote(num_cpus=1, max_retries=0)
+
+def _command_runner():
+    """The body of a task, defined inside a function so that it travels to Ray's workers by
+    value (it needs only the standard library there, not this package); the benchmark's
+    baseline without Ray calls the same function in threads of the driver."""
+
     def run_command(argv, cwd, env, outputs, input_names, deadline, *input_blobs):
         """Runs ``argv`` in a private directory holding the input blobs and returns
         ``(outputs by name or None, wall s, CPU s of the command, error or None)``. ``deadline``
         (``time.time()``, or None) bounds the command: past it the command is killed."""
         import os as _os
-        import resource as _resource
         import shutil as _shutil
         import subprocess as _subprocess
         import tempfile as _tempfile
         import time as _time
 
-        def cpu():
-            r = _resource.getrusage(_resource.RUSAGE_CHILDREN)
-            return r.ru_utime + r.ru_stime
 
         work = _tempfile.mkdtemp(prefix="ocean-nav-ray-")
         try:
@@ -156,20 +167,33 @@ def _tasks(ray):
             argv = [a.replace("@WORK@", work) for a in argv]
             full_env = dict(_os.environ)
             full_env.update(env)
-            started, cpu0 = _time.monotonic(), cpu()
+            started = _time.monotonic()
             # The command's output goes to files, not pipes: a killed command's children
             # cannot keep this task waiting for the end of a pipe.
             with open(_os.path.join(work, ".stderr"), "wb") as err:
                 child = _subprocess.Popen(
                     argv, cwd=cwd if _os.path.isdir(cwd) else work, env=full_env, stdin=_subprocess.DEVNULL, stdout=err, stderr=err
                 )
-                try:
-                    child.wait(timeout=None if deadline is None else max(0.0, deadline - _time.time()))
-                except _subprocess.TimeoutExpired:
-                    child.kill()
-                    child.wait()
-                    return None, _time.monotonic() - started, cpu() - cpu0, f"did not finish in time (killed after {_time.monotonic() - started:.0f} s)"
-            elapsed, cpu_s = _time.monotonic() - started, cpu() - cpu0
+
+                def reap(options):
+                    """The child's exit and its own CPU time (wait4: not every child of this
+                    process, which in the benchmark's baseline runs several at once)."""
+                    pid, status, usage = _os.wait4(child.pid, options)
+                    if pid == 0:
+                        return None
+                    child.returncode = _os.waitstatus_to_exitcode(status)
+                    return usage.ru_utime + usage.ru_stime
+
+                if deadline is None:
+                    cpu_s = reap(0)
+                else:
+                    while (cpu_s := reap(_os.WNOHANG)) is None and _time.time() < deadline:
+                        _time.sleep(0.1)
+                    if cpu_s is None:
+                        child.kill()
+                        cpu_s = reap(0)
+                        return None, _time.monotonic() - started, cpu_s, f"did not finish in time (killed after {_time.monotonic() - started:.0f} s)"
+            elapsed = _time.monotonic() - started
             if child.returncode != 0:
                 with open(_os.path.join(work, ".stderr"), "rb") as f:
                     tail = f.read()[-4000:].decode(errors="replace")
@@ -243,6 +267,16 @@ def _run_tasks(ray, run_command, calls, limit: int, deadline: Optional[float] = 
     return results
 
 
+def _run_local(calls, limit: int):
+    """[`_run_tasks`] without Ray: the same calls of the task body as local processes, at most
+    ``limit`` at a time, each started as soon as one finishes; results in call order."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    run_command = _command_runner()
+    with ThreadPoolExecutor(max_workers=max(1, limit)) as pool:
+        return list(pool.map(lambda call: run_command(*call), calls))
+
+
 def _forwarded_env() -> Dict[str, str]:
     return {k: os.environ[k] for k in FORWARDED_ENV if os.environ.get(k)}
 
@@ -271,6 +305,7 @@ def sharded_eval(
     bin_dir: Optional[str] = None,
     keep_shards: Optional[str] = None,
     connected=None,
+    without_ray: bool = False,
     quiet: bool = False,
     stdout=None,
 ) -> dict:
@@ -280,7 +315,9 @@ def sharded_eval(
 
     At most ``workers`` shards run at once (default: every CPU of the cluster), each submitted
     as soon as one finishes. ``connected``: an already initialised ``ray`` module to use (and
-    leave running) instead of starting or joining one."""
+    leave running) instead of starting or joining one. ``without_ray``: the same shards as
+    local processes of this machine (``workers`` at a time, default its cores), no Ray at all:
+    the benchmark's baseline."""
     binary = find_binary("ocean-nav", bin_dir)
     started = time.monotonic()
     cpu_started = _self_cpu_s()
@@ -290,7 +327,7 @@ def sharded_eval(
         plan_path = work / "plan.json"
         # The plan is made while Ray starts.
         planning = subprocess.Popen([binary, "eval", *eval_args, "--shard-plan", str(plan_path)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        ray = connected or start_ray(address, workers)
+        ray = None if without_ray else (connected or start_ray(address, workers))
         ray_ready = time.monotonic()
         try:
             _, plan_err = planning.communicate()
@@ -299,14 +336,13 @@ def sharded_eval(
                 raise SystemExit(f"ocean_nav.distributed: ocean-nav eval --shard-plan exited with {planning.returncode}")
             units = json.loads(plan_path.read_text())["units"]
             planned = time.monotonic()
-            cpus = int(ray.cluster_resources().get("CPU", 1))
+            cpus = (os.cpu_count() or 1) if ray is None else int(ray.cluster_resources().get("CPU", 1))
             slots = max(1, min(workers or cpus, cpus))
             # Shard k flies units k, k + S, k + 2S, ... (round-robin over the suites' trials, so
             # that every shard gets its share of the costly suites); more shards than slots, so
             # that a slot that finishes early takes the next one.
             stride = max(1, min(units, shards or 4 * slots))
             ranges = [(k, units, stride) for k in range(stride)]
-            run_command = _tasks(ray)
             shard_args = _strip(eval_args, {"--threads": True, "--quiet": False})
             cwd, env = os.getcwd(), _forwarded_env()
             calls = [
@@ -320,11 +356,11 @@ def sharded_eval(
                 )
                 for a, b, s in ranges
             ]
-            ray_cpu0 = _ray_cpu_s()
+            ray_cpu0 = None if ray is None else _ray_cpu_s()
             submitted = time.monotonic()
-            results = _run_tasks(ray, run_command, calls, slots)
+            results = _run_local(calls, slots) if ray is None else _run_tasks(ray, _tasks(ray), calls, slots)
             flown = time.monotonic()
-            ray_cpu1 = _ray_cpu_s()
+            ray_cpu1 = None if ray is None else _ray_cpu_s()
             files, task_s, task_cpu_s = [], [], []
             for (a, b, s), (out, elapsed, cpu_s, error) in zip(ranges, results):
                 if error:
@@ -335,7 +371,7 @@ def sharded_eval(
                 task_s.append(elapsed)
                 task_cpu_s.append(cpu_s)
         finally:
-            if connected is None:
+            if connected is None and ray is not None:
                 ray.shutdown()
         shut = time.monotonic()
         done = subprocess.run([binary, "eval", *eval_args, "--merge-shards", ",".join(files)], stdout=stdout, stderr=subprocess.PIPE)
@@ -490,13 +526,19 @@ def benchmark(
     repeat: int = 1,
     shards: Optional[int] = None,
     fresh_ray: bool = False,
+    without_ray: bool = False,
     bin_dir: Optional[str] = None,
 ) -> dict:
     """The same sharded evaluation with each number of ``workers`` (shards at a time), on one
     local Ray started once with ``max(workers)`` CPUs (``fresh_ray``: a Ray start in each run,
     counted in its time), ``repeat`` times in turn; the same shards (``shards``, default 4 per
     CPU) in every run. Prints the times, the ratio of the first to the last worker count, the
-    time outside the tasks and the CPU accounting; checks that every run wrote the same files."""
+    time outside the tasks and the CPU accounting; checks that every run wrote the same files.
+
+    ``without_ray``: then, after Ray is shut down, the same runs once more as plain local
+    processes (the same shard commands, slots and merge, no Ray process on the machine): what
+    the machine itself gives, so that the table separates Ray's cost from the cores' own
+    slowdown when both are busy."""
     out_dir = Path(out)
     shutil.rmtree(out_dir, ignore_errors=True)
     out_dir.mkdir(parents=True)
@@ -531,11 +573,19 @@ def benchmark(
     finally:
         if ray is not None:
             ray.shutdown()
+    local: Dict[int, List[dict]] = {w: [] for w in workers}
+    for r in range(repeat if without_ray else 0):
+        for w in workers:
+            name = f"eval-local-{w}" if r == 0 else f"eval-local-{w}-{r}"
+            with open(out_dir / f"stdout-local-{w}.txt", "wb") as stdout:
+                t = sharded_eval([*eval_args, "--out", str(out_dir / name)], workers=w, shards=shards, bin_dir=bin_dir, without_ray=True, quiet=True, stdout=stdout)
+            local[w].append(t)
+            print(f"run {r + 1}/{repeat}, {w} local process(es), no Ray: total {t['total_s']:.1f} s, shards {t['shards_s']:.1f} s", file=sys.stderr, flush=True)
     reference = _tree(out_dir / f"eval-{workers[0]}")
     same = all(_tree(d) == reference for d in sorted(out_dir.glob("eval-*")))
 
-    def best(w):  # the fastest of the repeats (the least disturbed by other load)
-        return min(runs[w], key=lambda t: t["total_s"])
+    def best(w, of=None):  # the fastest of the repeats (the least disturbed by other load)
+        return min((of or runs)[w], key=lambda t: t["total_s"])
 
     first, last = best(workers[0]), best(workers[-1])
     print(
@@ -559,6 +609,23 @@ def benchmark(
         f"{sum(last['shard_task_s']) / max(1e-9, sum(first['shard_task_s'])):.3f} times the {workers[0]}-worker run's"
     )
     summary = {"ray_start_s": ray_start_s, "settle_s": settle_s, "shards": shards, "identical": same, "ratio": ratio, "runs": {str(w): runs[w] for w in workers}}
+    if without_ray:
+        print(f"without Ray (the same shards as local processes, Ray shut down; best of {repeat}):")
+        print("| processes at a time | total s | shards s | merge s | idle slot s | task s | task CPU s | with Ray / without |")
+        print("|---|---|---|---|---|---|---|---|")
+        for w in workers:
+            t = best(w, local)
+            print(
+                f"| {w} | {t['total_s']:.1f} | {t['shards_s']:.1f} | {t['merge_s']:.1f} | {t['idle_slot_s']:.1f} | {sum(t['shard_task_s']):.1f} | "
+                f"{sum(t['shard_task_cpu_s']):.1f} | {best(w)['total_s'] / t['total_s']:.3f} |"
+            )
+        lf, ll = best(workers[0], local), best(workers[-1], local)
+        local_ratio = lf["total_s"] / ll["total_s"]
+        print(
+            f"ratio without Ray {workers[0]} / {workers[-1]}: total {local_ratio:.2f}x, shards phase {lf['shards_s'] / ll['shards_s']:.2f}x; "
+            f"task CPU {sum(ll['shard_task_cpu_s']) / max(1e-9, sum(lf['shard_task_cpu_s'])):.3f} times the {workers[0]}-process run's"
+        )
+        summary["without_ray"] = {"ratio": local_ratio, "runs": {str(w): local[w] for w in workers}}
     (out_dir / "timings.json").write_text(json.dumps(summary, indent=1))
     if not same:
         raise SystemExit("ocean_nav.distributed bench: the runs wrote different files")
@@ -588,6 +655,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     bp.add_argument("--repeat", type=int, default=1, help="runs of each worker count, in turn; the fastest counts (default 1)")
     bp.add_argument("--shards", type=int, help="shards of every run (default: 4 per CPU of the largest worker count)")
     bp.add_argument("--fresh-ray", action="store_true", help="start a local Ray in each run (counted in its time)")
+    bp.add_argument("--without-ray", action="store_true", help="then the same runs as local processes without Ray (the machine's own ratio)")
     bp.add_argument("--out", default="out/bench-ray", help="directory of the runs' outputs and timings.json")
     bp.add_argument("--bin-dir", help="directory of the ocean-nav binaries")
     bp.add_argument("eval_args", nargs=argparse.REMAINDER, help="-- then the arguments of `ocean-nav eval` (not --out)")
@@ -604,7 +672,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             eval_args = eval_args[1:]
         if any(a.split("=", 1)[0] == "--out" for a in eval_args):
             parser.error("bench sets --out itself (use bench --out DIR)")
-        benchmark(eval_args, args.out, workers=counts, repeat=args.repeat, shards=args.shards, fresh_ray=args.fresh_ray, bin_dir=args.bin_dir)
+        benchmark(eval_args, args.out, workers=counts, repeat=args.repeat, shards=args.shards, fresh_ray=args.fresh_ray, without_ray=args.without_ray, bin_dir=args.bin_dir)
         return 0
     if args.workers is not None and args.workers < 1:
         parser.error("--workers must be at least 1")

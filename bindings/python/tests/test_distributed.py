@@ -68,6 +68,30 @@ def test_a_sharded_evaluation_is_the_single_run_bit_for_bit(tmp_path):
     assert not different, f"sharded outputs differ from the single run: {different}"
     # The merge printed the single run's tables.
     assert a["tables.md"].decode() in done.stdout.decode()
+    # The benchmark's baseline (the same shards as local processes, no Ray) writes them too.
+    local = tmp_path / "local"
+    t = distributed.sharded_eval([*args, "--out", str(local)], workers=2, shards=3, without_ray=True, quiet=True, stdout=subprocess.DEVNULL)
+    assert (t["units"], t["shards"], t["ray_cpu_s"]) == (5, 3, None)
+    # Each shard's CPU time is its own process's (wait4), not every child of the driver's.
+    assert all(0.0 < cpu <= wall * 1.05 + 0.05 for cpu, wall in zip(t["shard_task_cpu_s"], t["shard_task_s"])), t
+    c = _tree(local)
+    assert sorted(c) == sorted(a) and not [name for name in a if a[name] != c[name]]
+
+
+def test_a_local_ray_runs_the_commands_at_the_drivers_priority():
+    # Ray runs its workers at nice 15 by default, below its own processes: on 2 busy cores every
+    # wake-up of theirs preempted the tasks' commands (8 % more CPU each, README).
+    ray = pytest.importorskip("ray")
+    distributed.start_ray(None, 1)
+    try:
+
+        @ray.remote(num_cpus=1)
+        def niceness_of_a_command():
+            return int(subprocess.run(["sh", "-c", "ps -o ni= -p $$"], capture_output=True, text=True, check=True).stdout)
+
+        assert ray.get(niceness_of_a_command.remote(), timeout=TIMEOUT_S) == os.nice(0)
+    finally:
+        ray.shutdown()
 
 
 def test_training_episodes_on_ray_do_not_depend_on_the_workers(tmp_path):
