@@ -949,7 +949,10 @@ typedef struct {
   double west_deg;
   double east_deg;
   /**
-   * Grid cell of the loaded field (m); 0 (the default) for the file's native resolution.
+   * Grid cell of the loaded field (m); 0 (the default) for the file's native resolution (the
+   * median spacing of neighbouring points; a file whose points would need more than 16
+   * regular cells each at that spacing, as a damaged coordinate makes, is refused with
+   * `UNSUPPORTED` unless a cell size is given here).
    */
   double cell_size_m;
   /**

@@ -97,7 +97,10 @@ pub struct OceanNavNetcdfOptions {
     pub north_deg: f64,
     pub west_deg: f64,
     pub east_deg: f64,
-    /// Grid cell of the loaded field (m); 0 (the default) for the file's native resolution.
+    /// Grid cell of the loaded field (m); 0 (the default) for the file's native resolution (the
+    /// median spacing of neighbouring points; a file whose points would need more than 16
+    /// regular cells each at that spacing, as a damaged coordinate makes, is refused with
+    /// `UNSUPPORTED` unless a cell size is given here).
     pub cell_size_m: f64,
     /// Origin of the field's plane; NaN (the default) for the centre of the box or data.
     pub reference_lat_deg: f64,

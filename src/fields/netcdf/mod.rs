@@ -207,9 +207,12 @@ pub(crate) fn build_field(nc: &impl SourceOrigin, options: &NetcdfOptions, sourc
     }
     let native_m = regrid::native_spacing_m(&xy, nj, ni)
         .ok_or_else(|| nc.format_error("the grid coordinates do not separate the points (all equal?): no usable grid"))?;
-    let cell_size_m = options.cell_size_m.unwrap_or(native_m);
     // The rectangle: the projected data, clipped to the projected box.
     let data_bounds = bounds(xy.iter().copied());
+    let cell_size_m = match options.cell_size_m {
+        Some(cell_size_m) => cell_size_m,
+        None => default_cell_size_m(native_m, data_bounds, xy.iter().filter(|p| p.0.is_finite()).count()).map_err(|why| nc.unsupported(why))?,
+    };
     let (mut x0, mut x1, mut y0, mut y1) = data_bounds;
     if let Some(area) = &options.area {
         let pts: Vec<(f64, f64)> = area.boundary(64).into_iter().filter_map(|p| frame.to_xy(p)).collect();
@@ -303,6 +306,31 @@ fn data_center(points: &[LatLon]) -> Option<LatLon> {
     Some(LatLon { lat_deg: 0.5 * (la0 + la1), lon_deg: wrap_lon_deg(0.5 * (lo0 + lo1)) })
 }
 
+/// Most regular cells per source point at the default cell size: a real model grid regridded at
+/// its median spacing has about one (1.6 for the WCOFS file; a few where its resolution varies
+/// several-fold); many more means the points are spread very unevenly, as by a damaged
+/// coordinate value (a 4 × 4 grid stretched over 5000 km, which would otherwise take millions of
+/// cells and tens of seconds to fill).
+pub(crate) const MAX_DEFAULT_CELLS_PER_POINT: f64 = 16.0;
+
+/// The default cell size: the native spacing `native_m`, unless the data's rectangle
+/// (`x0, x1, y0, y1`) at that spacing holds more than [`MAX_DEFAULT_CELLS_PER_POINT`] cells per
+/// one of its `points`; then the reason, for an `UNSUPPORTED` status (an explicit cell size
+/// still loads such a file, within the size limit).
+fn default_cell_size_m(native_m: f64, (x0, x1, y0, y1): (f64, f64, f64, f64), points: usize) -> std::result::Result<f64, String> {
+    let cells = ((x1 - x0) / native_m + 1.0) * ((y1 - y0) / native_m + 1.0);
+    if cells > MAX_DEFAULT_CELLS_PER_POINT * points.max(1) as f64 {
+        return Err(format!(
+            "the grid's {points} points are spread too unevenly for its median spacing of {native_m:.0} m: \
+             their {:.0} km x {:.0} km rectangle would take {cells:.0} cells at that spacing (more than {MAX_DEFAULT_CELLS_PER_POINT} per point; \
+             a damaged coordinate?); give a cell size",
+            (x1 - x0) / 1e3,
+            (y1 - y0) / 1e3
+        ));
+    }
+    Ok(native_m)
+}
+
 fn bounds(points: impl Iterator<Item = (f64, f64)>) -> (f64, f64, f64, f64) {
     let mut b = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for (x, y) in points.filter(|p| p.0.is_finite() && p.1.is_finite()) {
@@ -358,6 +386,30 @@ pub(crate) mod tests {
         assert!(water > 300, "{water}");
         let err = max_jacobian_error(&field, &points, 0.01);
         assert!(err < 1e-9, "Jacobian error {err}");
+    }
+
+    #[test]
+    fn the_default_cell_size_refuses_points_spread_very_unevenly() {
+        // A 10 x 10 grid 1 km apart: about one cell per point.
+        assert_eq!(default_cell_size_m(1000.0, (0.0, 9000.0, 0.0, 9000.0), 100), Ok(1000.0));
+        // Sixteen cells per point still load; one more row of cells does not.
+        assert_eq!(default_cell_size_m(1000.0, (0.0, 39_000.0, 0.0, 39_000.0), 100), Ok(1000.0));
+        assert!(default_cell_size_m(1000.0, (0.0, 39_000.0, 0.0, 40_000.0), 100).is_err());
+    }
+
+    #[test]
+    fn a_grid_stretched_by_a_damaged_coordinate_is_refused_quickly_unless_a_cell_size_is_given() {
+        // Found by the fuzzer (`fuzz/regressions/load_netcdf/`): a 4 x 4 ROMS grid whose damaged
+        // latitude stretches it over 4900 km; at its median spacing (1.1 km) the load filled
+        // 6 million cells (2.5 s here, 30 s under the fuzzer's sanitizer).
+        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fuzz/regressions/load_netcdf/slow-grid-stretched-by-a-damaged-latitude.nc");
+        match load_netcdf(&path, &NetcdfOptions::default()) {
+            Err(Error::Unsupported(m)) => assert!(m.contains("spread too unevenly") && m.contains("give a cell size"), "{m}"),
+            other => panic!("expected UNSUPPORTED, got {other:?}"),
+        }
+        let coarse = load_netcdf(&path, &NetcdfOptions { cell_size_m: Some(100_000.0), ..Default::default() }).unwrap();
+        let grid = coarse.grid();
+        assert!(grid.nx * grid.ny < 2_000, "{} x {}", grid.nx, grid.ny);
     }
 
     #[test]

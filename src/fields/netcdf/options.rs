@@ -77,7 +77,9 @@ pub struct NetcdfOptions {
     pub time_window_unix_s: Option<(f64, f64)>,
     /// Bounding box; `None` keeps the whole file.
     pub area: Option<LatLonBox>,
-    /// Grid cell (m); `None` for the native resolution.
+    /// Grid cell (m); `None` for the native resolution (the median spacing of neighbouring
+    /// points; refused as unsupported when the points would need more than
+    /// `MAX_DEFAULT_CELLS_PER_POINT` = 16 regular cells each at it, e.g. a damaged coordinate).
     pub cell_size_m: Option<f64>,
     /// Origin of the local plane; `None` for the centre of the box (or of the data).
     pub reference: Option<LatLon>,
