@@ -53,6 +53,14 @@ fn ok(status: OceanNavStatus, what: &str) {
     assert!(!matches!(status, OceanNavStatus::Panic | OceanNavStatus::Internal), "{what}: {status:?}");
 }
 
+/// One glider step (0.01 rad/s for 10 s from `state` at t = 0) on `field` with `glider`'s
+/// (fuzzed) parameters, its status checked by [`ok`].
+fn glider_step(field: *const OceanNavField, glider: &OceanNavGliderParams, state: &OceanNavState, what: &str) {
+    let mut out = *state;
+    let (jacobians, medium) = (std::ptr::null_mut(), std::ptr::null_mut());
+    ok(ocean_nav_glider_step(field, glider, state, 0.01, 0.0, 10.0, &mut out, jacobians, jacobians, medium), what);
+}
+
 /// One input: returns normally unless the library misbehaves (then it panics or crashes).
 pub fn run(data: &[u8]) {
     let real = real_file();
@@ -68,22 +76,7 @@ pub fn run(data: &[u8]) {
     }
     let state = OceanNavState { x_m: 500.0, y_m: 500.0, heading_rad: 0.0 };
     let glider: OceanNavGliderParams = from_bytes(next());
-    let mut out = state;
-    ok(
-        ocean_nav_glider_step(
-            field,
-            &glider,
-            &state,
-            0.01,
-            0.0,
-            10.0,
-            &mut out,
-            std::ptr::null_mut(),
-            std::ptr::null_mut(),
-            std::ptr::null_mut(),
-        ),
-        "glider_step",
-    );
+    glider_step(field, &glider, &state, "glider_step");
 
     let mut mission: OceanNavMissionOptions = from_bytes(next());
     if mission.dt_s.is_finite() && mission.time_limit_s.is_finite() && mission.time_limit_s / mission.dt_s.abs().max(1e-9) > 200.0 {
@@ -163,23 +156,7 @@ pub fn run(data: &[u8]) {
                 if status == OceanNavStatus::Ok {
                     assert!(sample.u_mps.is_finite() && sample.v_mps.is_finite(), "a non-finite current with status OK");
                 }
-                let state = OceanNavState { x_m: x, y_m: y, heading_rad: 0.0 };
-                let mut out = state;
-                ok(
-                    ocean_nav_glider_step(
-                        from_file,
-                        &glider,
-                        &state,
-                        0.01,
-                        0.0,
-                        10.0,
-                        &mut out,
-                        std::ptr::null_mut(),
-                        std::ptr::null_mut(),
-                        std::ptr::null_mut(),
-                    ),
-                    "glider_step on the loaded field",
-                );
+                glider_step(from_file, &glider, &OceanNavState { x_m: x, y_m: y, heading_rad: 0.0 }, "glider_step on the loaded field");
                 ocean_nav_field_free(from_file);
             }
         }

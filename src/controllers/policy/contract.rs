@@ -230,23 +230,22 @@ impl VehicleFeature {
     /// older libraries refuse them as having an unknown vehicle feature.
     ///
     /// cbindgen:ignore
-    pub const WIDE_LAYOUT: [VehicleFeature; 15] = [
-        VehicleFeature::GroundVelocityEast,
-        VehicleFeature::GroundVelocityNorth,
-        VehicleFeature::HeadingCos,
-        VehicleFeature::HeadingSin,
-        VehicleFeature::GoalDirectionEast,
-        VehicleFeature::GoalDirectionNorth,
-        VehicleFeature::GoalDistance,
-        VehicleFeature::GoalBearingCos,
-        VehicleFeature::GoalBearingSin,
-        VehicleFeature::CurrentForward,
-        VehicleFeature::CurrentLeft,
-        VehicleFeature::GoalLineCurrentAlong,
-        VehicleFeature::GoalLineCurrentAcross,
-        VehicleFeature::GoalDistanceLog,
-        VehicleFeature::SpeedRatio,
-    ];
+    pub const WIDE_LAYOUT: [VehicleFeature; 15] = {
+        const WIDE: [VehicleFeature; 4] = [
+            VehicleFeature::GoalLineCurrentAlong,
+            VehicleFeature::GoalLineCurrentAcross,
+            VehicleFeature::GoalDistanceLog,
+            VehicleFeature::SpeedRatio,
+        ];
+        let base = Self::TRAINING_LAYOUT;
+        let mut layout = [VehicleFeature::GroundVelocityEast; 15];
+        let mut i = 0;
+        while i < layout.len() {
+            layout[i] = if i < base.len() { base[i] } else { WIDE[i - base.len()] };
+            i += 1;
+        }
+        layout
+    };
 
     /// The JSON name.
     pub fn name(self) -> &'static str {

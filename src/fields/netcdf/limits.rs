@@ -106,20 +106,21 @@ impl ClassicHeader<'_> {
         Ok(())
     }
 
-    fn read_u32(&mut self, what: &str) -> Result<u32> {
-        self.need(4, what)?;
-        let mut b = [0u8; 4];
+    /// The next `N` bytes, which the file must still hold.
+    fn read_array<const N: usize>(&mut self, what: &str) -> Result<[u8; N]> {
+        self.need(N as u64, what)?;
+        let mut b = [0u8; N];
         self.reader.read_exact(&mut b).map_err(|e| self.damaged(&format!("{what}: {e}")))?;
-        self.pos += 4;
-        Ok(u32::from_be_bytes(b))
+        self.pos += N as u64;
+        Ok(b)
+    }
+
+    fn read_u32(&mut self, what: &str) -> Result<u32> {
+        self.read_array(what).map(u32::from_be_bytes)
     }
 
     fn read_u64(&mut self, what: &str) -> Result<u64> {
-        self.need(8, what)?;
-        let mut b = [0u8; 8];
-        self.reader.read_exact(&mut b).map_err(|e| self.damaged(&format!("{what}: {e}")))?;
-        self.pos += 8;
-        Ok(u64::from_be_bytes(b))
+        self.read_array(what).map(u64::from_be_bytes)
     }
 
     /// A NON_NEG count or length: 4 bytes (8 in CDF-5), never negative.
