@@ -37,6 +37,13 @@ use crate::vehicle::{wrap_angle, Glider, GliderState};
 /// from there, it fails with [`Error::Unreachable`], which ends the mission with that error
 /// instead of a silent drift out of the domain.
 ///
+/// The routes it flies keep the re-solve distance (two cells) from the edge of the domain when
+/// start and goal lie inside that margin (a route along the edge, tracked within the re-solve
+/// distance, left the domain: seen at 1.2 and 1.5 m/s); [`Self::solution`] is still solved on
+/// the whole domain. Before each step it checks, with the glider's own dynamics, that the step
+/// ends inside the domain; when it would not, it solves again at once, and when that does not
+/// keep the glider in either, it fails with [`Error::Unreachable`] saying so.
+///
 /// Because the turn rate is limited and the path is a grid approximation, the achieved time is
 /// at least `T*` (up to the solver's discretisation error) and close to it when the start
 /// heading is the optimal one.
@@ -119,7 +126,7 @@ impl TimeOptimal {
     /// at least 20 m. A path stays within about a cell of what the glider can fly; a glider
     /// farther off (mostly: behind the path's schedule) is on a slower route than a fresh solve.
     fn resolve_distance_m(solution: &MinTimeSolution) -> f64 {
-        (2.0 * solution.stats.cell_x_m.max(solution.stats.cell_y_m)).max(20.0)
+        (RESOLVE_CELLS * solution.stats.cell_x_m.max(solution.stats.cell_y_m)).max(20.0)
     }
 
     /// Solves from `state` at `t_s`, then again from where the turn onto the path's first
@@ -135,7 +142,7 @@ impl TimeOptimal {
         t_s: f64,
     ) -> Result<(MinTimeSolution, Option<f64>)> {
         let here = [state.x_m, state.y_m];
-        let mut solution = self.solve(field, here, t_s, mission.goal, mission.goal_radius_m, mission.glider.speed_mps)?;
+        let mut solution = self.solve(field, here, t_s, mission.goal, mission.goal_radius_m, mission.glider.speed_mps, true)?;
         let mut turn = None;
         for _ in 0..Self::TURN_ITERATIONS {
             let Some(first) = solution.path.first().copied() else { break };
@@ -143,7 +150,8 @@ impl TimeOptimal {
             if t_turned <= t_s || (t_turned - first.t_s).abs() < 1e-9 {
                 break;
             }
-            match self.solve(field, [turned.x_m, turned.y_m], t_turned, mission.goal, mission.goal_radius_m, mission.glider.speed_mps) {
+            let at = [turned.x_m, turned.y_m];
+            match self.solve(field, at, t_turned, mission.goal, mission.goal_radius_m, mission.glider.speed_mps, true) {
                 Ok(next) => {
                     turn = Some(first.heading_rad);
                     let change = wrap_angle(next.path.first().map_or(first.heading_rad, |p| p.heading_rad) - first.heading_rad);
@@ -160,6 +168,10 @@ impl TimeOptimal {
     }
 
     /// Solves from `here` at `t_s` toward the mission's goal within what is left of the mission.
+    /// With `keep_off_edge` (and no bounds in the options) the route keeps the re-solve distance
+    /// from the domain's edge, when start and goal lie inside that: a glider tracking a path
+    /// along the edge within that distance would leave the domain before it re-solves.
+    #[allow(clippy::too_many_arguments)]
     fn solve(
         &self,
         field: &dyn CurrentField,
@@ -168,12 +180,19 @@ impl TimeOptimal {
         goal: [f64; 2],
         goal_radius_m: f64,
         speed_mps: f64,
+        keep_off_edge: bool,
     ) -> Result<MinTimeSolution> {
         let left_s = self.mission_end_s - t_s;
         if !(left_s > 0.0) {
             return Err(Error::Unreachable("the mission's time limit has passed".into()));
         }
         let options = MinTimeOptions { goal_radius_m, horizon_s: self.options.horizon_s.min(left_s), ..self.options };
+        if keep_off_edge && options.bounds.is_none() {
+            if let Some(inner) = inner_bounds(field, &options, [here, goal]) {
+                let inside = MinTimeOptions { bounds: Some(inner), ..options };
+                return min_travel_time(field, here, t_s, goal, speed_mps, &inside);
+            }
+        }
         min_travel_time(field, here, t_s, goal, speed_mps, &options)
     }
 }
@@ -202,14 +221,18 @@ impl Controller for TimeOptimal {
             return Ok(());
         }
         self.solution = None;
-        let solution =
-            self.solve(field, start, mission.start_time_s, mission.goal_in_world_m, mission.goal_radius_m, mission.glider.speed_mps)?;
-        let request =
-            PlanRequest { goal: mission.goal_in_world_m, goal_radius_m: mission.goal_radius_m, glider: mission.glider, dt_s: mission.dt_s };
+        let (goal, radius, speed) = (mission.goal_in_world_m, mission.goal_radius_m, mission.glider.speed_mps);
+        // The mission's own problem on the whole domain (its T*), and the route flown, kept off
+        // the domain's edge when that applies.
+        let solution = self.solve(field, start, mission.start_time_s, goal, radius, speed, false)?;
+        let off_edge = self.options.bounds.is_none() && inner_bounds(field, &self.options, [start, goal]).is_some();
+        let flown = if off_edge { Some(self.solve(field, start, mission.start_time_s, goal, radius, speed, true)?) } else { None };
+        let request = PlanRequest { goal, goal_radius_m: radius, glider: mission.glider, dt_s: mission.dt_s };
         // The path flown starts where the turn onto its first heading ends.
-        let needs_turn = solution.path.first().is_some_and(|p| {
+        let needs_turn = flown.as_ref().unwrap_or(&solution).path.first().is_some_and(|p| {
             wrap_angle(p.heading_rad - mission.start.heading_rad).abs() > mission.glider.max_turn_rate_radps * mission.dt_s
         });
+        self.resolved = flown;
         if needs_turn {
             let (turned, heading) = self.plan(field, &request, mission.start, mission.start_time_s)?;
             if heading.is_some() {
@@ -238,19 +261,54 @@ impl Controller for TimeOptimal {
             && self.resolves < Self::MAX_RESOLVES
             && self.last_resolve_step.is_none_or(|k| ctx.step_index >= k + Self::RESOLVE_EVERY_STEPS);
         if (overdue || off_path) && may_resolve {
-            self.resolves += 1;
-            self.last_resolve_step = Some(ctx.step_index);
-            let request = PlanRequest { goal: ctx.goal_in_world_m, goal_radius_m: ctx.goal_radius_m, glider: *ctx.glider, dt_s: ctx.dt_s };
-            let (fresh, heading) = self.plan(ctx.field, &request, ctx.state, t).map_err(|e| match e {
-                Error::Unreachable(why) => Error::Unreachable(format!(
-                    "time-optimal: from ({:.1} m, {:.1} m) at t = {t:.1} s the goal can no longer be reached: {why}",
-                    here[0], here[1]
-                )),
-                other => other,
-            })?;
-            self.resolved = Some(fresh);
-            self.turn_heading_rad = heading;
+            self.resolve(ctx)?;
         }
+        let command = self.command(ctx)?;
+        if self.fixed || !leaves_domain(ctx, command) {
+            return Ok(command);
+        }
+        // The step would carry the glider out of the domain: solve again from here (whatever
+        // the spacing of re-solves), and report it when that cannot keep it in.
+        if self.resolves < Self::MAX_RESOLVES && self.last_resolve_step != Some(ctx.step_index) {
+            self.resolve(ctx)?;
+            let command = self.command(ctx)?;
+            if !leaves_domain(ctx, command) {
+                return Ok(command);
+            }
+        }
+        Err(Error::Unreachable(format!(
+            "time-optimal: at ({:.1} m, {:.1} m) at t = {t:.1} s the current carries the glider out of the domain on its next step, \
+             and no re-solve keeps it in ({} re-solves done)",
+            here[0], here[1], self.resolves
+        )))
+    }
+}
+
+impl TimeOptimal {
+    /// Solves again from the measured state (see the type's documentation); fails with
+    /// [`Error::Unreachable`] when the goal can no longer be reached from there.
+    fn resolve(&mut self, ctx: &ControlContext<'_>) -> Result<()> {
+        let (t, here) = (ctx.t_s, [ctx.state.x_m, ctx.state.y_m]);
+        self.resolves += 1;
+        self.last_resolve_step = Some(ctx.step_index);
+        let request = PlanRequest { goal: ctx.goal_in_world_m, goal_radius_m: ctx.goal_radius_m, glider: *ctx.glider, dt_s: ctx.dt_s };
+        let (fresh, heading) = self.plan(ctx.field, &request, ctx.state, t).map_err(|e| match e {
+            Error::Unreachable(why) => Error::Unreachable(format!(
+                "time-optimal: from ({:.1} m, {:.1} m) at t = {t:.1} s the goal can no longer be reached: {why}",
+                here[0], here[1]
+            )),
+            other => other,
+        })?;
+        self.resolved = Some(fresh);
+        self.turn_heading_rad = heading;
+        Ok(())
+    }
+
+    /// The turn rate toward the solution being flown: its predicted turn, then its path (the
+    /// path's heading with position feedback), and on the last step straight for the goal
+    /// against the current.
+    fn command(&self, ctx: &ControlContext<'_>) -> Result<f64> {
+        let (t, here) = (ctx.t_s, [ctx.state.x_m, ctx.state.y_m]);
         let s = self.current_solution().ok_or_else(|| Error::Internal("time-optimal controller lost its solution".into()))?;
         if let Some(first) = s.path.first().filter(|p| t + 1e-6 < p.t_s) {
             return Ok(turn_toward(ctx, self.turn_heading_rad.unwrap_or(first.heading_rad)));
@@ -264,6 +322,8 @@ impl Controller for TimeOptimal {
             let w = ctx.field.sample(here[0], here[1], t).velocity_mps;
             return Ok(turn_toward(ctx, CurrentCompensating::heading(ctx.glider.speed_mps, w, [d[0] / n, d[1] / n])));
         }
+        // The path's heading one step ahead (so that the turn over the step ends on it), plus
+        // the feedback on the position error against the path at the same time.
         let reference = Reference { points: &s.path };
         let (target, _) = reference.at(t);
         let (_, heading_ahead) = reference.at(t + ctx.dt_s);
@@ -272,6 +332,29 @@ impl Controller for TimeOptimal {
         let desired = [v * heading_ahead.cos() + k * (target[0] - here[0]), v * heading_ahead.sin() + k * (target[1] - here[1])];
         Ok(turn_toward(ctx, desired[1].atan2(desired[0])))
     }
+}
+
+/// True when the glider, commanded `turn_rate` for the coming step, would end it outside the
+/// field's domain (with the glider's own dynamics, as the mission flies it).
+fn leaves_domain(ctx: &ControlContext<'_>, turn_rate: f64) -> bool {
+    ctx.glider.step(ctx.field, &ctx.state, turn_rate, ctx.t_s, ctx.dt_s).is_ok_and(|s| s.medium == crate::fields::Medium::OutsideDomain)
+}
+
+/// Distance from the path beyond which the path is solved again, in cells of the solver's grid.
+const RESOLVE_CELLS: f64 = 2.0;
+
+/// The field's extent shrunk by [`RESOLVE_CELLS`] cells of the grid `options` put on it, when it
+/// holds every point of `points` (and is a rectangle still); `None` otherwise.
+fn inner_bounds(field: &dyn CurrentField, options: &MinTimeOptions, points: [[f64; 2]; 2]) -> Option<super::grid::Bounds> {
+    let b = options.bounds_for(field).ok()?;
+    let margin = RESOLVE_CELLS * options.cell_size_for(field).ok()?;
+    let inner = super::grid::Bounds {
+        x_min_m: b.x_min_m + margin,
+        x_max_m: b.x_max_m - margin,
+        y_min_m: b.y_min_m + margin,
+        y_max_m: b.y_max_m - margin,
+    };
+    (inner.is_valid() && points.iter().all(|&p| inner.contains(p))).then_some(inner)
 }
 
 /// What a plan needs of the mission besides the state it starts from.
@@ -362,11 +445,18 @@ mod tests {
         let options = MinTimeOptions { cell_size_m: 50.0, ..MinTimeOptions::default() };
         let mut mission = Mission::new(GliderState::new(800.0, 2000.0, std::f64::consts::PI), [3800.0, 3200.0]);
         let mut controller = TimeOptimal::new(options);
+        // What the reset plans (the rollout resets again, to the same plan).
+        controller.reset(&field, &mission).unwrap();
+        let flown = controller.current_solution().unwrap().clone();
         let r = rollout(&field, &mission, &mut controller).unwrap();
         let t_star = controller.solution().unwrap().travel_time_s;
-        println!("reached in {:.1} s, T* {t_star:.1} s, {} re-solves", r.metrics.time_cost_s, controller.resolves());
+        println!(
+            "reached in {:.1} s, T* {t_star:.1} s, planned arrival {:.1} s, {} re-solves",
+            r.metrics.time_cost_s,
+            flown.arrival_time_s(),
+            controller.resolves()
+        );
         assert_eq!(r.outcome, Outcome::Reached);
-        let flown = controller.current_solution().unwrap();
         let turn_s = flown.path[0].t_s;
         assert!(turn_s >= 120.0 && turn_s <= 180.0, "the flown path starts after the turn: {turn_s} s");
         let turned = r.trajectory.iter().find(|p| (p.t_s - turn_s).abs() < 1e-6).expect("a trajectory point at the turn's end");
@@ -382,5 +472,36 @@ mod tests {
         mission.goal_in_world_m = [3800.0, 3200.0];
         mission.time_limit_s = 600.0;
         assert!(matches!(rollout(&field, &mission, &mut controller), Err(Error::Unreachable(_))));
+    }
+
+    #[test]
+    fn routes_keep_off_the_edge_and_a_step_out_of_the_domain_is_seen_before_it_is_flown() {
+        use crate::fields::{AnalyticOptions, Obstacles};
+        let mut o = AnalyticOptions::new(PatternKind::Uniform);
+        o.peak_speed_mps = 1.5;
+        let field = AnalyticField::new(o, Obstacles::none()).unwrap();
+        // 50 m cells on the 5 km square: two cells in from every edge.
+        let options = MinTimeOptions { cell_size_m: 50.0, ..MinTimeOptions::default() };
+        let inner = inner_bounds(&field, &options, [[500.0, 500.0], [4500.0, 4500.0]]).unwrap();
+        assert_eq!([inner.x_min_m, inner.x_max_m, inner.y_min_m, inner.y_max_m], [100.0, 4900.0, 100.0, 4900.0]);
+        assert!(inner_bounds(&field, &options, [[500.0, 500.0], [4950.0, 4500.0]]).is_none());
+        // A 1.5 m/s current toward the east and a glider facing east: 40 m from the east edge
+        // any turn leaves the domain within a 20 s step (it moves at 2.4–2.5 m/s east); in the
+        // middle none does.
+        let glider = Glider::default();
+        let at = |x: f64| ControlContext {
+            field: &field,
+            glider: &glider,
+            state: GliderState::new(x, 2500.0, 0.0),
+            t_s: 0.0,
+            goal_in_world_m: [2500.0, 2500.0],
+            goal_radius_m: 100.0,
+            dt_s: 20.0,
+            step_index: 0,
+        };
+        for rate in [-0.02, 0.0, 0.02] {
+            assert!(leaves_domain(&at(4960.0), rate));
+            assert!(!leaves_domain(&at(2500.0), rate));
+        }
     }
 }
