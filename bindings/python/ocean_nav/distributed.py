@@ -157,7 +157,6 @@ def _command_runner():
         import tempfile as _tempfile
         import time as _time
 
-
         work = _tempfile.mkdtemp(prefix="ocean-nav-ray-")
         try:
             # The blobs are top-level arguments, so that Ray resolves object references.
