@@ -547,39 +547,30 @@ def benchmark(
     ray = None if fresh_ray else start_ray(None, most)
     ray_start_s = time.monotonic() - started
     settle_s = _settle(ray, most) if ray is not None else 0.0
-    runs: Dict[int, List[dict]] = {w: [] for w in workers}
-    try:
+    def run_each(prefix: str, label: str, **how) -> Dict[int, List[dict]]:
+        """Every worker count ``repeat`` times in turn, with ``sharded_eval``'s ``how``; the
+        outputs go to ``eval-{prefix}{w}[-r]`` (all compared below)."""
+        results: Dict[int, List[dict]] = {w: [] for w in workers}
         for r in range(repeat):
             for w in workers:
-                name = f"eval-{w}" if r == 0 else f"eval-{w}-{r}"
-                with open(out_dir / f"stdout-{w}.txt", "wb") as stdout:
-                    t = sharded_eval(
-                        [*eval_args, "--out", str(out_dir / name)],
-                        workers=w,
-                        shards=shards,
-                        bin_dir=bin_dir,
-                        connected=ray,
-                        quiet=True,
-                        stdout=stdout,
-                    )
-                runs[w].append(t)
+                name = f"eval-{prefix}{w}" if r == 0 else f"eval-{prefix}{w}-{r}"
+                with open(out_dir / f"stdout-{prefix}{w}.txt", "wb") as stdout:
+                    t = sharded_eval([*eval_args, "--out", str(out_dir / name)], workers=w, shards=shards, bin_dir=bin_dir, quiet=True, stdout=stdout, **how)
+                results[w].append(t)
                 print(
-                    f"run {r + 1}/{repeat}, {w} worker(s): total {t['total_s']:.1f} s, shards {t['shards_s']:.1f} s, "
+                    f"run {r + 1}/{repeat}, {w} {label}: total {t['total_s']:.1f} s, shards {t['shards_s']:.1f} s, "
                     f"tasks {sum(t['shard_task_s']):.1f} s ({sum(t['shard_task_cpu_s']):.1f} s CPU)",
                     file=sys.stderr,
                     flush=True,
                 )
+        return results
+
+    try:
+        runs = run_each("", "worker(s)", connected=ray)
     finally:
         if ray is not None:
             ray.shutdown()
-    local: Dict[int, List[dict]] = {w: [] for w in workers}
-    for r in range(repeat if without_ray else 0):
-        for w in workers:
-            name = f"eval-local-{w}" if r == 0 else f"eval-local-{w}-{r}"
-            with open(out_dir / f"stdout-local-{w}.txt", "wb") as stdout:
-                t = sharded_eval([*eval_args, "--out", str(out_dir / name)], workers=w, shards=shards, bin_dir=bin_dir, without_ray=True, quiet=True, stdout=stdout)
-            local[w].append(t)
-            print(f"run {r + 1}/{repeat}, {w} local process(es), no Ray: total {t['total_s']:.1f} s, shards {t['shards_s']:.1f} s", file=sys.stderr, flush=True)
+    local = run_each("local-", "local process(es), no Ray", without_ray=True) if without_ray else {w: [] for w in workers}
     reference = _tree(out_dir / f"eval-{workers[0]}")
     same = all(_tree(d) == reference for d in sorted(out_dir.glob("eval-*")))
 

@@ -214,10 +214,7 @@ impl ClassicHeader<'_> {
     }
 
     fn walk(&mut self) -> Result<()> {
-        let mut magic = [0u8; 4];
-        self.need(4, "the signature")?;
-        self.reader.read_exact(&mut magic).map_err(|e| self.damaged(&format!("the signature: {e}")))?;
-        self.pos = 4;
+        let magic: [u8; 4] = self.read_array("the signature")?;
         self.version = magic[3];
         let count_bytes: u64 = if self.version == 5 { 8 } else { 4 };
         // numrecs may be STREAMING (all ones): read, not checked.

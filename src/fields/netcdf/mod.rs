@@ -211,7 +211,9 @@ pub(crate) fn build_field(nc: &impl SourceOrigin, options: &NetcdfOptions, sourc
     let data_bounds = bounds(xy.iter().copied());
     let cell_size_m = match options.cell_size_m {
         Some(cell_size_m) => cell_size_m,
-        None => default_cell_size_m(native_m, data_bounds, xy.iter().filter(|p| p.0.is_finite()).count()).map_err(|why| nc.unsupported(why))?,
+        None => {
+            default_cell_size_m(native_m, data_bounds, xy.iter().filter(|p| p.0.is_finite()).count()).map_err(|why| nc.unsupported(why))?
+        }
     };
     let (mut x0, mut x1, mut y0, mut y1) = data_bounds;
     if let Some(area) = &options.area {
@@ -402,7 +404,8 @@ pub(crate) mod tests {
         // Found by the fuzzer (`fuzz/regressions/load_netcdf/`): a 4 x 4 ROMS grid whose damaged
         // latitude stretches it over 4900 km; at its median spacing (1.1 km) the load filled
         // 6 million cells (2.5 s here, 30 s under the fuzzer's sanitizer).
-        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fuzz/regressions/load_netcdf/slow-grid-stretched-by-a-damaged-latitude.nc");
+        let path =
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fuzz/regressions/load_netcdf/slow-grid-stretched-by-a-damaged-latitude.nc");
         match load_netcdf(&path, &NetcdfOptions::default()) {
             Err(Error::Unsupported(m)) => assert!(m.contains("spread too unevenly") && m.contains("give a cell size"), "{m}"),
             other => panic!("expected UNSUPPORTED, got {other:?}"),
