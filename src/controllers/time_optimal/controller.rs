@@ -403,6 +403,13 @@ mod tests {
     use crate::missions::{rollout, Outcome};
     use crate::vehicle::GliderState;
 
+    /// The 5 km uniform pattern with its current (toward the east) at `peak_mps`.
+    fn uniform_field(peak_mps: f64) -> AnalyticField {
+        let mut o = crate::fields::AnalyticOptions::new(PatternKind::Uniform);
+        o.peak_speed_mps = peak_mps;
+        AnalyticField::new(o, crate::fields::Obstacles::none()).unwrap()
+    }
+
     #[test]
     fn a_precomputed_solution_flies_only_its_own_mission() {
         let field = AnalyticField::with_defaults(PatternKind::Meander).unwrap();
@@ -435,13 +442,10 @@ mod tests {
 
     #[test]
     fn it_re_solves_from_where_it_is_and_reports_what_it_cannot_reach() {
-        use crate::fields::{AnalyticOptions, Obstacles};
         // A 1.3 m/s current toward the east outruns the 1 m/s glider, which starts facing west:
         // turning round (0.02 rad/s, about 150 s) carries it ~200 m east, so it plans from where
         // that turn ends: the path it flies starts then, at the turn's predicted end.
-        let mut o = AnalyticOptions::new(PatternKind::Uniform);
-        o.peak_speed_mps = 1.3;
-        let field = AnalyticField::new(o, Obstacles::none()).unwrap();
+        let field = uniform_field(1.3);
         let options = MinTimeOptions { cell_size_m: 50.0, ..MinTimeOptions::default() };
         let mut mission = Mission::new(GliderState::new(800.0, 2000.0, std::f64::consts::PI), [3800.0, 3200.0]);
         let mut controller = TimeOptimal::new(options);
@@ -476,10 +480,7 @@ mod tests {
 
     #[test]
     fn routes_keep_off_the_edge_and_a_step_out_of_the_domain_is_seen_before_it_is_flown() {
-        use crate::fields::{AnalyticOptions, Obstacles};
-        let mut o = AnalyticOptions::new(PatternKind::Uniform);
-        o.peak_speed_mps = 1.5;
-        let field = AnalyticField::new(o, Obstacles::none()).unwrap();
+        let field = uniform_field(1.5);
         // 50 m cells on the 5 km square: two cells in from every edge.
         let options = MinTimeOptions { cell_size_m: 50.0, ..MinTimeOptions::default() };
         let inner = inner_bounds(&field, &options, [[500.0, 500.0], [4500.0, 4500.0]]).unwrap();
